@@ -1,0 +1,145 @@
+//! Command-line parsing and dispatch.
+
+mod bench;
+mod generate;
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+
+use telligram::params::{Params, RendererKind, UpdateRule};
+
+#[derive(Parser)]
+#[command(
+    name = "telligram",
+    version,
+    about = "Turn a word into a calligram: its letters form a figure that means the word."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate a calligram from a text and a prompt.
+    Generate(GenerateArgs),
+    /// List the prompts the silhouette library knows (optionally matching QUERY).
+    Prompts {
+        query: Option<String>,
+        /// How many to list.
+        #[arg(long, default_value_t = 50)]
+        limit: usize,
+    },
+    /// Time Stage 1 iterations and a whole run.
+    Bench(bench::BenchArgs),
+    /// Open the desktop app (the default with no command).
+    Gui,
+}
+
+/// Options shared by every command that runs the pipeline.
+#[derive(clap::Args, Clone, Debug)]
+pub struct RunOptions {
+    /// A TOML or JSON file of parameters (see README); flags override it.
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Stage 1 steps.
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// VSD particles (1 = SDS).
+    #[arg(long)]
+    pub particles: Option<usize>,
+    /// Stage 1 update rule.
+    #[arg(long, value_enum)]
+    pub update: Option<UpdateRule>,
+    /// Stage 1 renderer.
+    #[arg(long, value_enum)]
+    pub renderer: Option<RendererKind>,
+}
+
+impl RunOptions {
+    /// The params file (or defaults) with the flags applied, validated.
+    pub fn params(&self) -> Result<Params> {
+        let mut p = match &self.params {
+            Some(path) => Params::load(path)?,
+            None => Params::default(),
+        };
+        if let Some(s) = self.steps {
+            p.stage1.steps = s;
+        }
+        if let Some(n) = self.particles {
+            p.stage1.particles = n;
+        }
+        if let Some(u) = self.update {
+            p.stage1.update = u;
+        }
+        if let Some(r) = self.renderer {
+            p.stage1.renderer = r;
+        }
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+#[derive(clap::Args)]
+pub struct GenerateArgs {
+    /// The text; use a literal "\n" or a real newline for more lines.
+    #[arg(long)]
+    pub text: String,
+    /// The figure: a library prompt ("camel") or a silhouette .svg/.png file.
+    #[arg(long)]
+    pub prompt: Option<String>,
+    /// A silhouette file (SVG or PNG) standing in for a prompt.
+    #[arg(long, conflicts_with = "prompt")]
+    pub silhouette: Option<PathBuf>,
+    #[arg(long)]
+    pub out_dir: PathBuf,
+    #[command(flatten)]
+    pub run: RunOptions,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+pub fn run() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Generate(args)) => generate::generate(&args),
+        Some(Command::Prompts { query, limit }) => prompts(query.as_deref(), limit),
+        Some(Command::Bench(args)) => bench::bench(&args),
+        Some(Command::Gui) | None => gui(),
+    }
+}
+
+fn prompts(query: Option<&str>, limit: usize) -> Result<()> {
+    let lib = telligram::library::Library::embedded()?;
+    let q = query.unwrap_or("");
+    let hits = lib.search(q, limit);
+    if hits.is_empty() {
+        let near = telligram::library::lookup::suggest(lib, q, 8);
+        anyhow::bail!("no prompt matches \"{q}\"; closest: {}", near.join(", "));
+    }
+    for r in hits {
+        println!("{}", r.name);
+    }
+    Ok(())
+}
+
+/// Starts the app binary that sits next to this one.
+fn gui() -> Result<()> {
+    let me = std::env::current_exe().context("cannot locate the telligram binary")?;
+    let app = me.with_file_name("telligram-ui");
+    let status = std::process::Command::new(&app).status().with_context(|| {
+        format!(
+            "cannot start the app {} (build it with scripts/setup.sh)",
+            app.display()
+        )
+    })?;
+    if !status.success() {
+        anyhow::bail!("the app exited with {status}");
+    }
+    Ok(())
+}

@@ -1,0 +1,28 @@
+//! Telligram's engine: text in, calligram out.
+//!
+//! A word and a prompt go through the paper's two stages: Stage 1 ([`stage1`])
+//! deforms skeleton letters ([`font`], [`layout`]) under score distillation from
+//! a prior ([`prior`], by default the closed-form silhouette prior over the
+//! [`library`]) into a semantic occupancy; Stage 2 turns that occupancy into
+//! readable glyphs. Settings are data ([`params`]). This crate has no GUI
+//! dependency; the app in `ui/` builds on it.
+//!
+//! ```no_run
+//! use telligram::{params::Params, pipeline};
+//! let mut params = Params::default();
+//! params.stage1.steps = 100;
+//! let run = pipeline::Pipeline::new("camel", "camel", params, 7).unwrap();
+//! ```
+
+pub mod error;
+pub mod font;
+pub mod layout;
+pub mod library;
+pub mod params;
+pub mod pipeline;
+pub mod prior;
+pub mod project;
+pub mod readability;
+pub mod stage1;
+
+pub use error::{Error, Result};

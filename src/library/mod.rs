@@ -1,0 +1,88 @@
+//! The silhouette library behind the embedded closed-form prior.
+//!
+//! `assets/silhouettes.json.gz` holds the SVG bodies of two open icon sets
+//! (game-icons, CC BY 3.0; Fluent Emoji High Contrast, MIT) with keywords from
+//! emojilib (MIT); `scripts/assets/build_silhouettes.mjs` builds it. Prompts
+//! resolve by name and keyword ([`lookup`]); silhouettes rasterise with resvg,
+//! holes filled, fitted to the canvas with a margin ([`raster`]).
+//!
+//! ```
+//! let lib = telligram::library::Library::embedded().unwrap();
+//! let m = lib.resolve("Camels").unwrap();
+//! assert!(m.entries.iter().any(|&i| lib.records()[i].name == "camel"));
+//! ```
+
+pub mod lookup;
+pub mod raster;
+
+use std::io::Read;
+use std::sync::OnceLock;
+
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+pub use lookup::PromptMatch;
+pub use raster::{Mask, SilhouetteSource};
+
+static EMBEDDED: &[u8] = include_bytes!("../../assets/silhouettes.json.gz");
+
+/// One icon of the library.
+#[derive(Clone, Debug, Deserialize)]
+pub struct Record {
+    pub name: String,
+    /// `game-icons` or `fluent-emoji-high-contrast`.
+    pub set: String,
+    pub keywords: Vec<String>,
+    pub width: f64,
+    pub height: f64,
+    /// SVG inner markup.
+    pub body: String,
+}
+
+#[derive(Deserialize)]
+struct LibraryFile {
+    records: Vec<Record>,
+}
+
+/// The silhouette library.
+#[derive(Debug)]
+pub struct Library {
+    records: Vec<Record>,
+}
+
+impl Library {
+    /// The library shipped in `assets/`, parsed once per process.
+    pub fn embedded() -> Result<&'static Library> {
+        static LIB: OnceLock<std::result::Result<Library, String>> = OnceLock::new();
+        LIB.get_or_init(|| Library::from_gzip_json(EMBEDDED).map_err(|e| e.to_string()))
+            .as_ref()
+            .map_err(|e| Error::Other(e.clone()))
+    }
+
+    /// Parses a gzipped library file.
+    pub fn from_gzip_json(bytes: &[u8]) -> Result<Library> {
+        let mut json = String::new();
+        flate2::read::GzDecoder::new(bytes)
+            .read_to_string(&mut json)
+            .map_err(|e| Error::Other(format!("silhouette library: {e}")))?;
+        let file: LibraryFile =
+            serde_json::from_str(&json).map_err(|e| Error::Other(format!("silhouette library: {e}")))?;
+        Ok(Library {
+            records: file.records,
+        })
+    }
+
+    pub fn records(&self) -> &[Record] {
+        &self.records
+    }
+
+    /// Resolves a prompt to library entries (see [`lookup::resolve`]).
+    pub fn resolve(&self, prompt: &str) -> Result<PromptMatch> {
+        lookup::resolve(self, prompt)
+    }
+
+    /// The names of every entry matching `query` (for `telligram prompts` and autocomplete).
+    pub fn search(&self, query: &str, limit: usize) -> Vec<&Record> {
+        lookup::search(self, query, limit)
+    }
+}

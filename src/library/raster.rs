@@ -1,0 +1,361 @@
+//! Rasterising silhouettes: SVG (library icons or a user's file) through
+//! resvg, PNG through `image`; holes filled from the border; the shape's box
+//! fitted into the square canvas with a margin; optional augmentation.
+
+use std::path::{Path, PathBuf};
+
+use resvg::tiny_skia::{Pixmap, Transform};
+use resvg::usvg;
+
+use super::{Library, PromptMatch, Record};
+use crate::error::{Error, Result};
+
+/// A square soft mask in [0, 1], row-major, `size × size`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mask {
+    pub size: usize,
+    pub data: Vec<f32>,
+}
+
+impl Mask {
+    pub fn new(size: usize) -> Self {
+        Mask {
+            size,
+            data: vec![0.0; size * size],
+        }
+    }
+
+    /// Fraction of pixels above one half.
+    pub fn coverage(&self) -> f64 {
+        self.data.iter().filter(|v| **v > 0.5).count() as f64 / self.data.len().max(1) as f64
+    }
+
+    /// Intersection over union of the two masks thresholded at one half.
+    pub fn iou(&self, other: &Mask) -> f64 {
+        let (mut i, mut u) = (0usize, 0usize);
+        for (a, b) in self.data.iter().zip(&other.data) {
+            let (a, b) = (*a > 0.5, *b > 0.5);
+            i += usize::from(a && b);
+            u += usize::from(a || b);
+        }
+        if u == 0 {
+            0.0
+        } else {
+            i as f64 / u as f64
+        }
+    }
+
+    /// Bounding box of pixels above one half: (x0, y0, x1, y1) inclusive.
+    pub fn ink_box(&self) -> Option<(usize, usize, usize, usize)> {
+        let n = self.size;
+        let mut b: Option<(usize, usize, usize, usize)> = None;
+        for y in 0..n {
+            for x in 0..n {
+                if self.data[y * n + x] > 0.5 {
+                    b = Some(match b {
+                        None => (x, y, x, y),
+                        Some((x0, y0, x1, y1)) => (x0.min(x), y0.min(y), x1.max(x), y1.max(y)),
+                    });
+                }
+            }
+        }
+        b
+    }
+}
+
+/// A small change of a silhouette: shift (fraction of the side), scale, mirror.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Augment {
+    pub dx: f64,
+    pub dy: f64,
+    pub scale: f64,
+    pub flip: bool,
+}
+
+impl Augment {
+    pub const IDENTITY: Augment = Augment {
+        dx: 0.0,
+        dy: 0.0,
+        scale: 1.0,
+        flip: false,
+    };
+}
+
+/// Where a prompt's silhouettes come from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SilhouetteSource {
+    /// Library entries for a prompt.
+    Library(PromptMatch),
+    /// A user's SVG or PNG file standing in for a prompt.
+    File(PathBuf),
+}
+
+impl SilhouetteSource {
+    /// A prompt that names an existing `.svg`/`.png` file is that file, else a
+    /// library prompt.
+    pub fn from_prompt(lib: &Library, prompt: &str) -> Result<Self> {
+        let p = Path::new(prompt.trim());
+        let ext = p.extension().and_then(|e| e.to_str()).map(str::to_lowercase);
+        if matches!(ext.as_deref(), Some("svg") | Some("png")) {
+            return Ok(SilhouetteSource::File(p.to_path_buf()));
+        }
+        Ok(SilhouetteSource::Library(lib.resolve(prompt)?))
+    }
+
+    /// A short label for reports.
+    pub fn label(&self) -> String {
+        match self {
+            SilhouetteSource::Library(m) => m.prompt.clone(),
+            SilhouetteSource::File(p) => p.display().to_string(),
+        }
+    }
+
+    /// The base silhouettes (no augmentation) at `size`, at most `max` of them.
+    pub fn rasterise(&self, lib: &Library, size: usize, margin: f64, max: usize) -> Result<Vec<Mask>> {
+        self.rasterise_augmented(lib, size, margin, max, &[Augment::IDENTITY])
+    }
+
+    /// Every base silhouette under every augmentation.
+    pub fn rasterise_augmented(
+        &self,
+        lib: &Library,
+        size: usize,
+        margin: f64,
+        max: usize,
+        augments: &[Augment],
+    ) -> Result<Vec<Mask>> {
+        let mut out = Vec::new();
+        match self {
+            SilhouetteSource::Library(m) => {
+                for &i in m.entries.iter().take(max.max(1)) {
+                    let svg = record_svg(&lib.records()[i]);
+                    let tree = parse_svg(&svg, || lib.records()[i].name.clone())?;
+                    for a in augments {
+                        out.push(render_tree(&tree, size, margin, *a));
+                    }
+                }
+            }
+            SilhouetteSource::File(path) => {
+                let bytes = std::fs::read(path).map_err(|e| Error::Silhouette {
+                    path: path.clone(),
+                    reason: e.to_string(),
+                })?;
+                let is_png = bytes.starts_with(b"\x89PNG");
+                for a in augments {
+                    let m = if is_png {
+                        png_mask(&bytes, size, margin, *a).map_err(|reason| Error::Silhouette {
+                            path: path.clone(),
+                            reason,
+                        })?
+                    } else {
+                        let text = std::str::from_utf8(&bytes).map_err(|_| Error::Silhouette {
+                            path: path.clone(),
+                            reason: "neither a PNG nor a UTF-8 SVG file".into(),
+                        })?;
+                        let tree = usvg::Tree::from_str(text, &usvg::Options::default()).map_err(|e| {
+                            Error::Silhouette {
+                                path: path.clone(),
+                                reason: format!("not a valid SVG: {e}"),
+                            }
+                        })?;
+                        render_tree(&tree, size, margin, *a)
+                    };
+                    if m.coverage() == 0.0 {
+                        return Err(Error::Silhouette {
+                            path: path.clone(),
+                            reason: "the image has no shape (nothing dark or opaque)".into(),
+                        });
+                    }
+                    out.push(m);
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The SVG document of a library icon, ink in black.
+pub fn record_svg(r: &Record) -> String {
+    format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}">{body}</svg>"#,
+        w = r.width,
+        h = r.height,
+        body = r.body.replace("currentColor", "#000")
+    )
+}
+
+fn parse_svg(svg: &str, name: impl Fn() -> String) -> Result<usvg::Tree> {
+    usvg::Tree::from_str(svg, &usvg::Options::default())
+        .map_err(|e| Error::Other(format!("silhouette {}: {e}", name())))
+}
+
+/// The transform fitting box (x, y, w, h) into the canvas with a margin, augmented.
+fn fit_transform(bx: (f64, f64, f64, f64), size: usize, margin: f64, a: Augment) -> Transform {
+    let (x, y, w, h) = bx;
+    let n = size as f64;
+    let avail = n * (1.0 - 2.0 * margin);
+    let s = avail / w.max(h).max(1e-9) * a.scale;
+    let (cx, cy) = (x + w / 2.0, y + h / 2.0);
+    let fx = if a.flip { -1.0 } else { 1.0 };
+    let tx = n / 2.0 + a.dx * n - fx * s * cx;
+    let ty = n / 2.0 + a.dy * n - s * cy;
+    Transform::from_row((fx * s) as f32, 0.0, 0.0, s as f32, tx as f32, ty as f32)
+}
+
+fn render_tree(tree: &usvg::Tree, size: usize, margin: f64, a: Augment) -> Mask {
+    let mut mask = Mask::new(size);
+    let Some(r) = tree.root().abs_bounding_box() else {
+        return mask;
+    };
+    let bx = (r.x() as f64, r.y() as f64, r.width() as f64, r.height() as f64);
+    let Some(mut pm) = Pixmap::new(size as u32, size as u32) else {
+        return mask;
+    };
+    resvg::render(tree, fit_transform(bx, size, margin, a), &mut pm.as_mut());
+    for (d, px) in mask.data.iter_mut().zip(pm.pixels()) {
+        *d = px.alpha() as f32 / 255.0;
+    }
+    fill_holes(&mut mask);
+    mask
+}
+
+/// A PNG's shape: its alpha where it has transparency, else its dark pixels.
+fn png_mask(bytes: &[u8], size: usize, margin: f64, a: Augment) -> std::result::Result<Mask, String> {
+    let img = image::load_from_memory(bytes).map_err(|e| format!("not a readable PNG: {e}"))?;
+    let rgba = img.to_rgba8();
+    let (w, h) = rgba.dimensions();
+    if w == 0 || h == 0 {
+        return Err("the image is empty".into());
+    }
+    let has_alpha = rgba.pixels().any(|p| p[3] < 250);
+    let ink = |x: u32, y: u32| -> f32 {
+        let p = rgba.get_pixel(x, y);
+        if has_alpha {
+            p[3] as f32 / 255.0
+        } else {
+            let l = (0.299 * p[0] as f32 + 0.587 * p[1] as f32 + 0.114 * p[2] as f32) / 255.0;
+            1.0 - l
+        }
+    };
+    // The ink box in image pixels.
+    let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            if ink(x, y) > 0.5 {
+                x0 = x0.min(x);
+                y0 = y0.min(y);
+                x1 = x1.max(x);
+                y1 = y1.max(y);
+            }
+        }
+    }
+    let mut mask = Mask::new(size);
+    if x0 == u32::MAX {
+        return Ok(mask);
+    }
+    let bx = (x0 as f64, y0 as f64, (x1 - x0 + 1) as f64, (y1 - y0 + 1) as f64);
+    let t = fit_transform(bx, size, margin, a);
+    let Some(inv) = t.invert() else {
+        return Ok(mask);
+    };
+    // Nearest-neighbour sampling with 2×2 supersampling per canvas pixel.
+    for py in 0..size {
+        for px in 0..size {
+            let mut acc = 0.0;
+            for (ox, oy) in [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)] {
+                let mut p = resvg::tiny_skia::Point::from_xy(px as f32 + ox, py as f32 + oy);
+                inv.map_points(std::slice::from_mut(&mut p));
+                let (sx, sy) = (p.x.floor(), p.y.floor());
+                if sx >= 0.0 && sy >= 0.0 && (sx as u32) < w && (sy as u32) < h {
+                    acc += ink(sx as u32, sy as u32);
+                }
+            }
+            mask.data[py * size + px] = acc / 4.0;
+        }
+    }
+    fill_holes(&mut mask);
+    Ok(mask)
+}
+
+/// Fills every background region (value ≤ 0.5) that the image border cannot
+/// reach through background, 4-connected.
+pub fn fill_holes(mask: &mut Mask) {
+    let n = mask.size;
+    if n == 0 {
+        return;
+    }
+    let mut reached = vec![false; n * n];
+    let mut stack = Vec::new();
+    for i in 0..n {
+        for idx in [i, (n - 1) * n + i, i * n, i * n + n - 1] {
+            if mask.data[idx] <= 0.5 && !reached[idx] {
+                reached[idx] = true;
+                stack.push(idx);
+            }
+        }
+    }
+    while let Some(idx) = stack.pop() {
+        let (x, y) = (idx % n, idx / n);
+        let mut visit = |j: usize| {
+            if !reached[j] && mask.data[j] <= 0.5 {
+                reached[j] = true;
+                stack.push(j);
+            }
+        };
+        if x > 0 {
+            visit(idx - 1);
+        }
+        if x + 1 < n {
+            visit(idx + 1);
+        }
+        if y > 0 {
+            visit(idx - n);
+        }
+        if y + 1 < n {
+            visit(idx + n);
+        }
+    }
+    for (v, r) in mask.data.iter_mut().zip(&reached) {
+        if *v <= 0.5 && !*r {
+            *v = 1.0;
+        }
+    }
+}
+
+/// Deterministic augmentations: the identity first, then `n − 1` drawn from `seed`.
+pub fn augmentations(n: usize, max_shift: f64, max_scale: f64, flip: bool, seed: u64) -> Vec<Augment> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut out = vec![Augment::IDENTITY];
+    for i in 1..n {
+        out.push(Augment {
+            dx: rng.gen_range(-max_shift..=max_shift),
+            dy: rng.gen_range(-max_shift..=max_shift),
+            scale: 1.0 + rng.gen_range(-max_scale..=max_scale),
+            flip: flip && i % 2 == 1,
+        });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ring_hole_is_filled() {
+        let n = 32;
+        let mut m = Mask::new(n);
+        for y in 0..n {
+            for x in 0..n {
+                let d = ((x as f64 - 15.5).powi(2) + (y as f64 - 15.5).powi(2)).sqrt();
+                if (8.0..11.0).contains(&d) {
+                    m.data[y * n + x] = 1.0;
+                }
+            }
+        }
+        fill_holes(&mut m);
+        assert_eq!(m.data[16 * n + 16], 1.0);
+        assert_eq!(m.data[0], 0.0);
+    }
+}

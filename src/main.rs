@@ -1,0 +1,11 @@
+//! The `telligram` command line: generate calligrams headless, list prompts,
+//! benchmark; with no arguments it opens the app.
+
+mod cli;
+
+fn main() {
+    if let Err(e) = cli::run() {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,92 @@
+//! The headless pipeline shared by the CLI and the app: resolve the prompt,
+//! build the prior, run Stage 1, write the results.
+
+use std::path::Path;
+
+use serde::Serialize;
+use tch::Device;
+
+use crate::error::{Error, Result};
+use crate::library::raster::augmentations;
+use crate::library::{Library, Mask, SilhouetteSource};
+use crate::params::Params;
+use crate::prior::silhouette::SilhouettePrior;
+use crate::stage1::{RunSpec, Stage1};
+
+/// A prepared run: the source of the prompt's silhouettes and Stage 1.
+pub struct Pipeline {
+    pub source: SilhouetteSource,
+    /// The prompt's base silhouettes at the semantic resolution (for IoU).
+    pub silhouettes: Vec<Mask>,
+    pub stage1: Stage1,
+}
+
+impl Pipeline {
+    /// Validates the text and prompt, builds the closed-form prior.
+    pub fn new(text: &str, prompt: &str, params: Params, seed: u64) -> Result<Self> {
+        Self::with_overrides(text, prompt, params, seed, Vec::new())
+    }
+
+    pub fn with_overrides(
+        text: &str,
+        prompt: &str,
+        params: Params,
+        seed: u64,
+        overrides: Vec<Option<crate::layout::Pose>>,
+    ) -> Result<Self> {
+        params.validate()?;
+        let font = crate::font::SkeletonFont::embedded(params.layout.joint_spacing)?;
+        crate::layout::validate_text(text, &font, params.layout.max_letters)?;
+        let lib = Library::embedded()?;
+        if prompt.trim().is_empty() {
+            return Err(Error::EmptyPrompt);
+        }
+        let source = SilhouetteSource::from_prompt(lib, prompt)?;
+        let (res, pp) = (params.stage1.resolution, &params.prior);
+        let augs = augmentations(pp.augmentations, pp.max_shift, pp.max_scale, pp.flip, seed);
+        let masks = source.rasterise_augmented(lib, res, pp.margin, pp.max_silhouettes, &augs)?;
+        let silhouettes = source.rasterise(lib, res, pp.margin, pp.max_silhouettes)?;
+        let prior = SilhouettePrior::new(&source.label(), &masks, pp.temperature, Device::Cpu)?;
+        let spec = RunSpec {
+            text: text.to_owned(),
+            params,
+            seed,
+            overrides: Vec::new(),
+        };
+        let spec = RunSpec { overrides, ..spec };
+        let stage1 = Stage1::new(spec, Box::new(prior), prompt, Device::Cpu)?;
+        Ok(Pipeline {
+            source,
+            silhouettes,
+            stage1,
+        })
+    }
+
+    /// The best IoU of an occupancy (semantic resolution) with the prompt's silhouettes.
+    pub fn best_iou(&self, occupancy: &[f32]) -> f64 {
+        let size = self.stage1.params().stage1.resolution;
+        let m = Mask {
+            size,
+            data: occupancy.to_vec(),
+        };
+        self.silhouettes.iter().map(|s| s.iou(&m)).fold(0.0, f64::max)
+    }
+}
+
+/// Writes a [0, 1] mask as a PNG, dark ink on white.
+pub fn write_mask_png(path: &Path, data: &[f32], width: usize, height: usize) -> Result<()> {
+    let px: Vec<u8> = data
+        .iter()
+        .map(|v| (255.0 * (1.0 - v.clamp(0.0, 1.0))).round() as u8)
+        .collect();
+    let img = image::GrayImage::from_raw(width as u32, height as u32, px)
+        .ok_or_else(|| Error::Other("mask size mismatch".into()))?;
+    img.save(path)
+        .map_err(|e| Error::Other(format!("cannot write {}: {e}", path.display())))
+}
+
+/// Writes a value as pretty JSON.
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| Error::Other(e.to_string()))?;
+    std::fs::write(path, text + "\n").map_err(|e| Error::io(path, e))
+}

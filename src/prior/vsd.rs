@@ -1,0 +1,68 @@
+//! Score distillation: the SDS gradient and VSD over particles.
+//!
+//! For particle j with clean render x^j (diffusion space) and noise ε^j at
+//! level ᾱ, the pixel-space gradient is w(t) (ε̂_prior − ε̂_q), where ε̂_q is
+//! the closed-form score of the particles' own distribution: the posterior mean
+//! over the particles' renders, as in the silhouette prior. With one particle
+//! that mean is x^j itself, so ε̂_q = ε exactly and VSD is SDS.
+
+use tch::{Kind, Tensor};
+
+use super::silhouette::posterior_weights;
+use super::{Condition, ScorePrior};
+use crate::error::Result;
+
+/// What one distillation step produced.
+pub struct Distilled {
+    /// The gradient w.r.t. the clean renders, `[N, 1, H, W]` (no grad).
+    pub grad: Tensor,
+    /// The prior's x0 estimate, `[N, 1, H, W]`.
+    pub x0_prior: Tensor,
+}
+
+/// ε̂_q for `x_t` `[N, 1, H, W]`: the particles' closed-form score.
+pub fn particle_eps(x_t: &Tensor, x: &Tensor, alpha_bar: f64, temperature: f64) -> Tensor {
+    let shape = x_t.size();
+    let n = shape[0];
+    let flat_t = x_t.reshape([n, -1]);
+    let flat_x = x.reshape([n, -1]);
+    let norms = (&flat_x * &flat_x).sum_dim_intlist([1i64].as_slice(), false, Kind::Float);
+    let w = posterior_weights(&flat_t, &flat_x, &norms, alpha_bar, temperature);
+    let x0_q = w.matmul(&flat_x).reshape(shape.as_slice());
+    (x_t - x0_q * alpha_bar.sqrt()) / (1.0 - alpha_bar).sqrt()
+}
+
+/// The VSD gradient for clean renders `x` (diffusion space, `[N, 1, H, W]`,
+/// detached) with noise `eps` of the same shape. w(t) = 1 − ᾱ (DreamFusion).
+pub fn vsd_gradient(
+    prior: &dyn ScorePrior,
+    cond: &Condition,
+    x: &Tensor,
+    eps: &Tensor,
+    alpha_bar: f64,
+    temperature: f64,
+) -> Result<Distilled> {
+    let x = x.detach();
+    let x_t = &x * alpha_bar.sqrt() + eps * (1.0 - alpha_bar).sqrt();
+    let x0_prior = prior.predict_x0(&x_t, alpha_bar, cond)?;
+    let eps_prior = (&x_t - &x0_prior * alpha_bar.sqrt()) / (1.0 - alpha_bar).sqrt();
+    let eps_q = particle_eps(&x_t, &x, alpha_bar, temperature);
+    let grad = (eps_prior - eps_q) * (1.0 - alpha_bar);
+    Ok(Distilled { grad, x0_prior })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_particle_score_is_the_noise() {
+        let x = Tensor::rand([1, 1, 8, 8], (Kind::Float, tch::Device::Cpu)) * 2.0 - 1.0;
+        let eps = Tensor::randn([1, 1, 8, 8], (Kind::Float, tch::Device::Cpu));
+        let ab = 0.3;
+        let x_t = &x * ab.sqrt() + &eps * (1.0 - ab).sqrt();
+        let q = particle_eps(&x_t, &x, ab, 0.02);
+        let err = (q - &eps).abs().max().double_value(&[]);
+        assert!(err < 1e-4, "max |eps_q - eps| = {err}");
+    }
+}

@@ -1,0 +1,47 @@
+//! The contract between Stage 2 and the readability scorer.
+//!
+//! Stage 2 proposes candidate glyphs for a letter (binary masks at output
+//! resolution) and asks a [`Readability`] how well each reads as the intended
+//! character. Crops are taken in the letter's own font frame (its "em box"), so
+//! that size cues such as x-height versus cap height survive: `o` and `O` differ.
+
+/// Font-unit metrics of the skeleton font's em box (Hershey Simplex, y down).
+pub const CAP_TOP: f32 = 1.0;
+pub const X_HEIGHT_TOP: f32 = 8.0;
+pub const BASELINE: f32 = 22.0;
+pub const DESCENDER: f32 = 29.0;
+/// The square crop in font units: centred on the glyph's box
+/// (x = advance / 2, y = `CROP_CENTRE_Y`), side `CROP_SIDE`.
+pub const CROP_CENTRE_Y: f32 = 14.5;
+pub const CROP_SIDE: f32 = 37.0;
+/// Side of the scorer's input image in pixels.
+pub const CROP_PX: usize = 32;
+
+/// Where a letter's font frame sits in the output image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FontFrame {
+    /// Maps font units to output pixels, as kurbo `Affine` coefficients
+    /// `[a, b, c, d, e, f]`: (x, y) -> (a x + c y + e, b x + d y + f).
+    pub to_pixels: [f64; 6],
+    /// The glyph's advance width in font units (its box is x in [0, advance]).
+    pub advance: f32,
+}
+
+/// A binary mask over a rectangle of the output image.
+#[derive(Clone, Debug)]
+pub struct MaskRect<'a> {
+    /// Left, top pixel of the rectangle in the output image.
+    pub x0: usize,
+    pub y0: usize,
+    pub width: usize,
+    pub height: usize,
+    /// Row-major, `width * height`, true = ink.
+    pub ink: &'a [bool],
+}
+
+/// Scores how well candidate glyphs read as a character.
+pub trait Readability {
+    /// P(`ch` | glyph) in [0, 1] for each candidate mask of one letter, all
+    /// placed by the same `frame`.
+    fn probabilities(&self, candidates: &[MaskRect<'_>], frame: &FontFrame, ch: char) -> Vec<f32>;
+}

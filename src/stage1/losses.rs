@@ -1,0 +1,59 @@
+//! Stage 1's objective for one particle: the border-safe close and hole fill
+//! that turn the letters into an occupancy, and the shape terms on the letters
+//! (paper eqs. for L_overlap and L_single, plus the area-share floor).
+
+use tch::{Kind, Tensor};
+
+use super::morphology;
+use super::render_ref::union;
+use crate::params::Stage1Params;
+
+/// The occupancy and the shape terms of one particle.
+pub struct ParticleTerms {
+    /// The filled occupancy x = fill(close(α)), `[H, W]`, differentiable.
+    pub occupancy: Tensor,
+    pub overlap: Tensor,
+    pub single: Tensor,
+    pub area: Tensor,
+    /// Each letter's rendered area, fraction of the canvas (detached values).
+    pub areas: Vec<f64>,
+}
+
+/// Computes the occupancy and shape terms from per-letter masks `[K, H, W]`.
+pub fn particle_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params) -> ParticleTerms {
+    let size = alpha_k.size();
+    let (h, w) = (size[1], size[2]);
+    let alpha = union(alpha_k);
+    let safe = morphology::border_safe_close(
+        &alpha.view([1, 1, h, w]),
+        band,
+        p.close_radius,
+        p.close_temperature,
+    )
+    .view([h, w]);
+    let occupancy = morphology::fill_holes(&safe);
+    let overlap = (alpha_k.sum_dim_intlist([0i64].as_slice(), false, Kind::Float) - 1.0)
+        .relu()
+        .mean(Kind::Float);
+    // c(x) is measured on the closed mask, where weak pseudo-connections count.
+    let c = morphology::connectivity(&safe);
+    let single = (&alpha * (-c + 1.0)).mean(Kind::Float);
+    let per_letter = alpha_k.mean_dim([1i64, 2].as_slice(), false, Kind::Float); // [K]
+    let areas = morphology::to_vec(&per_letter)
+        .into_iter()
+        .map(f64::from)
+        .collect::<Vec<_>>();
+    let mean_area = (areas.iter().sum::<f64>() / areas.len().max(1) as f64).max(1e-9);
+    // A letter below min_area_share of the mean letter area is pulled back up.
+    let area = (p.min_area_share - per_letter / mean_area)
+        .relu()
+        .square()
+        .mean(Kind::Float);
+    ParticleTerms {
+        occupancy,
+        overlap,
+        single,
+        area,
+        areas,
+    }
+}

@@ -1,0 +1,16 @@
+//! Stage 1, semantic occupancy formation (paper §4.1): skeleton letters are
+//! rendered as soft capsules, closed and filled into an occupancy, pulled by
+//! score distillation from a prior towards the prompt's figure, regularised by
+//! shape terms, and updated under one of three rules (direct, smoothed, or the
+//! hierarchical affine-then-skeleton projection).
+
+pub mod losses;
+pub mod morphology;
+pub mod optimizer;
+pub mod projection;
+pub mod render_fused;
+pub mod render_ref;
+pub mod state;
+
+pub use optimizer::{LetterStatic, RunSpec, Stage1};
+pub use state::{Losses, Snapshot, State, Timings};

@@ -1,0 +1,311 @@
+//! Soft morphology on the rendered mask (paper §4.1): LogSumExp dilation and
+//! erosion over separable box windows, the soft close, the border band where
+//! closing is suppressed, reconstruction hole filling from the border, and the
+//! soft connectivity of the main component.
+//!
+//! The soft operators are libtorch ops (autograd, any device). Reconstruction
+//! is a sequential two-pass scan in Rust that also records, for every pixel,
+//! which pixel's value it inherited; the result is then a libtorch gather of
+//! the input at those sources, so autograd passes the exact subgradient.
+
+use tch::{Kind, Tensor};
+
+/// Soft dilation δ_r^τ: τ · log(mean over the (2r+1)² box of exp(x/τ)), for
+/// `x` in [0, 1] of shape `[N, 1, H, W]`. Equal to x on constant images, to the
+/// box maximum as τ → 0. Computed as exp((x − 1)/τ) so nothing overflows.
+pub fn soft_dilate(x: &Tensor, r: usize, tau: f64) -> Tensor {
+    if r == 0 {
+        return x.shallow_clone();
+    }
+    let k = 2 * r as i64 + 1;
+    let e = ((x - 1.0) / tau).exp();
+    let rows = e.avg_pool2d([1, k], [1, 1], [0, r as i64], false, false, None::<i64>);
+    let boxed = rows.avg_pool2d([k, 1], [1, 1], [r as i64, 0], false, false, None::<i64>);
+    boxed.clamp_min(1e-30).log() * tau + 1.0
+}
+
+/// Soft erosion ε_r^τ(x) = 1 − δ_r^τ(1 − x).
+pub fn soft_erode(x: &Tensor, r: usize, tau: f64) -> Tensor {
+    -soft_dilate(&(-x + 1.0), r, tau) + 1.0
+}
+
+/// Soft close ε(δ(x)).
+pub fn soft_close(x: &Tensor, r: usize, tau: f64) -> Tensor {
+    soft_erode(&soft_dilate(x, r, tau), r, tau)
+}
+
+/// The border band B `[H, W]` (1 within `width` pixels of the image edge).
+pub fn border_band(h: usize, w: usize, width: usize, device: tch::Device) -> Tensor {
+    let mut v = vec![0f32; h * w];
+    for y in 0..h {
+        for x in 0..w {
+            let edge = x.min(y).min(w - 1 - x).min(h - 1 - y);
+            if edge < width {
+                v[y * w + x] = 1.0;
+            }
+        }
+    }
+    Tensor::from_slice(&v)
+        .reshape([h as i64, w as i64])
+        .to_device(device)
+}
+
+/// Border-safe close: the close everywhere except in the band, where the input stays.
+pub fn border_safe_close(x: &Tensor, band: &Tensor, r: usize, tau: f64) -> Tensor {
+    let closed = soft_close(x, r, tau);
+    band * x + (-band + 1.0) * closed
+}
+
+/// Grayscale reconstruction by dilation of `marker` under `mask` (8-connected,
+/// radius-1 steps until stable): m ← min(δ(m), mask). Returns the value and, per
+/// pixel, the index of the pixel whose `mask` value it holds (`None` where the
+/// result is 0 from the marker never arriving). Marker values must be ≤ mask.
+pub fn reconstruct(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32>, Vec<Option<u32>>) {
+    let n = h * w;
+    let mut m: Vec<f32> = marker.iter().zip(mask).map(|(a, b)| a.min(*b)).collect();
+    let mut src: Vec<Option<u32>> = (0..n).map(|i| (m[i] > 0.0).then_some(i as u32)).collect();
+    let mut changed = true;
+    let mut passes = 0;
+    // Alternating raster scans converge in a few passes for ordinary shapes;
+    // the bound keeps adversarial mazes from looping for long.
+    while changed && passes < 4 * (h + w) {
+        changed = false;
+        passes += 1;
+        for fwd in [true, false] {
+            for step in 0..n {
+                let i = if fwd { step } else { n - 1 - step };
+                let (x, y) = ((i % w) as isize, (i / w) as isize);
+                let mut best = m[i];
+                let mut best_src = src[i];
+                for (dx, dy) in NEIGHBOURS {
+                    let (dx, dy) = if fwd { (dx, dy) } else { (-dx, -dy) };
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx < 0 || ny < 0 || nx >= w as isize || ny >= h as isize {
+                        continue;
+                    }
+                    let j = ny as usize * w + nx as usize;
+                    if m[j] > best {
+                        best = m[j];
+                        best_src = src[j];
+                    }
+                }
+                let v = best.min(mask[i]);
+                if v > m[i] {
+                    m[i] = v;
+                    src[i] = if mask[i] <= best { Some(i as u32) } else { best_src };
+                    changed = true;
+                }
+            }
+        }
+    }
+    (m, src)
+}
+
+// Neighbours already visited by a forward raster scan (mirrored for the backward one).
+const NEIGHBOURS: [(isize, isize); 4] = [(-1, 0), (-1, -1), (0, -1), (1, -1)];
+
+/// A value gathered through reconstruction sources: `input[src]` where a source
+/// exists, `fallback` elsewhere, differentiable in `input` (`[H, W]`).
+fn gather_sources(input: &Tensor, src: &[Option<u32>], fallback: f64) -> Tensor {
+    let size = input.size();
+    let idx: Vec<i64> = src
+        .iter()
+        .enumerate()
+        .map(|(i, s)| s.map_or(i as i64, |s| s as i64))
+        .collect();
+    let has: Vec<f32> = src.iter().map(|s| f32::from(u8::from(s.is_some()))).collect();
+    let device = input.device();
+    let idx = Tensor::from_slice(&idx).to_device(device);
+    let has = Tensor::from_slice(&has).to_device(device);
+    let g = input.reshape([-1]).index_select(0, &idx);
+    (&g * &has + (-&has + 1.0) * fallback).reshape(size)
+}
+
+/// Hole filling by reconstruction from the border (paper eq. for m^(t+1)):
+/// β = 1 − α_safe, the marker starts as β on the image border, and
+/// α_fill = 1 − m*. Pixels the border cannot reach become 1. `alpha_safe` is `[H, W]`.
+pub fn fill_holes(alpha_safe: &Tensor) -> Tensor {
+    let size = alpha_safe.size();
+    let (h, w) = (size[0] as usize, size[1] as usize);
+    let a: Vec<f32> = to_vec(alpha_safe);
+    let beta: Vec<f32> = a.iter().map(|v| 1.0 - v).collect();
+    let mut marker = vec![0f32; h * w];
+    for y in 0..h {
+        for x in 0..w {
+            if x == 0 || y == 0 || x + 1 == w || y + 1 == h {
+                marker[y * w + x] = beta[y * w + x];
+            }
+        }
+    }
+    let (_, src) = reconstruct(&beta, &marker, h, w);
+    // 1 − m* = 1 − β[src] = α_safe[src]; unreached pixels are holes: 1.
+    gather_sources(alpha_safe, &src, 1.0)
+}
+
+/// Soft connectivity c(x) of the main component of `alpha` (`[H, W]`, detached):
+/// the reconstruction of `alpha` from a seed (the largest 8-connected component
+/// of α > 0.5), so pixels joined to the main body get ≈ their α and detached
+/// blobs get the weakest link of their best path to it.
+pub fn connectivity(alpha: &Tensor) -> Tensor {
+    let size = alpha.size();
+    let (h, w) = (size[0] as usize, size[1] as usize);
+    let a = to_vec(alpha);
+    let seed = largest_component(&a, h, w, 0.5);
+    let marker: Vec<f32> = a
+        .iter()
+        .zip(&seed)
+        .map(|(v, s)| if *s { *v } else { 0.0 })
+        .collect();
+    let (c, _) = reconstruct(&a, &marker, h, w);
+    Tensor::from_slice(&c)
+        .reshape([h as i64, w as i64])
+        .to_device(alpha.device())
+}
+
+/// The largest 8-connected component of `v > thr`.
+pub fn largest_component(v: &[f32], h: usize, w: usize, thr: f32) -> Vec<bool> {
+    let n = h * w;
+    let mut label = vec![u32::MAX; n];
+    let mut best = (0usize, u32::MAX);
+    let mut stack = Vec::new();
+    let mut next = 0u32;
+    for start in 0..n {
+        if v[start] <= thr || label[start] != u32::MAX {
+            continue;
+        }
+        let mut count = 0usize;
+        label[start] = next;
+        stack.push(start);
+        while let Some(i) = stack.pop() {
+            count += 1;
+            let (x, y) = ((i % w) as isize, (i / w) as isize);
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx < 0 || ny < 0 || nx >= w as isize || ny >= h as isize {
+                        continue;
+                    }
+                    let j = ny as usize * w + nx as usize;
+                    if v[j] > thr && label[j] == u32::MAX {
+                        label[j] = next;
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+        if count > best.0 {
+            best = (count, next);
+        }
+        next += 1;
+    }
+    label.iter().map(|l| *l == best.1).collect()
+}
+
+/// A float tensor's values on the CPU, row-major.
+pub fn to_vec(t: &Tensor) -> Vec<f32> {
+    let flat = t
+        .detach()
+        .to_kind(Kind::Float)
+        .to_device(tch::Device::Cpu)
+        .reshape([-1]);
+    Vec::<f32>::try_from(&flat).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn img(h: usize, w: usize, f: impl Fn(usize, usize) -> f32) -> Tensor {
+        let v: Vec<f32> = (0..h * w).map(|i| f(i % w, i / w)).collect();
+        Tensor::from_slice(&v).reshape([h as i64, w as i64])
+    }
+
+    #[test]
+    fn hole_filling_fills_a_ring() {
+        let ring = img(32, 32, |x, y| {
+            let d = ((x as f32 - 15.5).powi(2) + (y as f32 - 15.5).powi(2)).sqrt();
+            if (7.0..10.0).contains(&d) {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let filled = to_vec(&fill_holes(&ring));
+        assert!(filled[16 * 32 + 16] > 0.99, "centre {}", filled[16 * 32 + 16]);
+        assert!(filled[0] < 0.01);
+        assert!(filled[16 * 32 + 2] < 0.01);
+    }
+
+    #[test]
+    fn hole_filling_passes_gradient_to_the_outline() {
+        let ring = img(16, 16, |x, y| {
+            if (4..12).contains(&x) && (4..12).contains(&y) && !((6..10).contains(&x) && (6..10).contains(&y))
+            {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .set_requires_grad(true);
+        let filled = fill_holes(&ring);
+        filled.sum(Kind::Float).backward();
+        let g = to_vec(&ring.grad());
+        // Outline and background pixels hold their own value; hole pixels are constant.
+        assert_eq!(g[4 * 16 + 4], 1.0);
+        assert_eq!(g[0], 1.0);
+        assert_eq!(g[8 * 16 + 8], 0.0);
+    }
+
+    #[test]
+    fn soft_dilate_keeps_constants_and_grows_shapes() {
+        let c = img(8, 8, |_, _| 0.3).view([1, 1, 8, 8]);
+        let d = to_vec(&soft_dilate(&c, 2, 0.1));
+        assert!(d.iter().all(|v| (v - 0.3).abs() < 1e-5));
+        let dot = img(9, 9, |x, y| if x == 4 && y == 4 { 1.0 } else { 0.0 }).view([1, 1, 9, 9]);
+        let d = to_vec(&soft_dilate(&dot, 1, 0.05));
+        assert!(d[3 * 9 + 3] > 0.8, "{}", d[3 * 9 + 3]);
+        assert!(d[0] < 0.05);
+    }
+
+    #[test]
+    fn border_band_keeps_a_shape_off_the_border() {
+        // A bar two pixels from the left edge: closing alone seals the gap to
+        // the edge (the window has no background beyond it), the band does not.
+        let (h, w) = (24, 24);
+        let bar = img(h, w, |x, y| {
+            if (2..6).contains(&x) && (4..20).contains(&y) {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let x4 = bar.view([1, 1, h as i64, w as i64]);
+        let closed = soft_close(&x4, 3, 0.1).view([h as i64, w as i64]);
+        let band = border_band(h, w, 3, tch::Device::Cpu);
+        let safe = border_safe_close(&x4, &band, 3, 0.1).view([h as i64, w as i64]);
+        let gap = 12 * w; // pixel (0, 12): between the bar and the edge
+        assert!(
+            to_vec(&fill_holes(&closed))[gap] > 0.5,
+            "plain close should seal the gap"
+        );
+        assert!(
+            to_vec(&fill_holes(&safe))[gap] < 0.5,
+            "the band must keep the gap open"
+        );
+    }
+
+    #[test]
+    fn connectivity_marks_detached_blobs() {
+        let v = img(20, 20, |x, y| {
+            if (2..10).contains(&x) && (2..10).contains(&y) || (15..17).contains(&x) && (15..17).contains(&y)
+            {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let c = to_vec(&connectivity(&v));
+        assert!(c[5 * 20 + 5] > 0.99);
+        assert!(c[15 * 20 + 15] < 0.01);
+    }
+}

@@ -1,0 +1,721 @@
+//! The Stage 1 driver: owns the letters, the prior and the state, and steps
+//! the optimisation one iteration at a time (the app's worker and the CLI both
+//! call [`Stage1::step`]). Tensors live only inside a step.
+
+use std::time::Instant;
+
+use kurbo::{Affine, Point, Vec2};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use tch::{Device, Kind, Tensor};
+
+use super::losses::particle_terms;
+use super::morphology::to_vec;
+use super::projection::{affine_displacement, project_affine, Smoother};
+use super::render_fused;
+use super::render_ref;
+use super::state::{
+    LetterSnapshot, LetterState, Losses, ParticleSnapshot, ParticleState, Snapshot, State, Timings,
+};
+use crate::error::{Error, Result};
+use crate::font::SkeletonFont;
+use crate::layout::{self, Layout, Pose};
+use crate::params::{Params, RendererKind, UpdateRule};
+use crate::prior::schedule::{alpha_bar, annealed_t};
+use crate::prior::vsd::vsd_gradient;
+use crate::prior::{Condition, ScorePrior};
+
+/// The fixed part of a letter: its template skeleton and smoothers.
+pub struct LetterStatic {
+    pub ch: char,
+    /// Template joints, font units.
+    pub template: Vec<Point>,
+    pub edges: Vec<[u32; 2]>,
+    /// The glyph's local centre (font units) and advance.
+    pub centre: Point,
+    pub advance: f64,
+    skel: Smoother,
+    smooth: Smoother,
+}
+
+/// What a run starts from.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    pub text: String,
+    pub params: Params,
+    pub seed: u64,
+    /// Per-letter initial poses (reading order) that replace the automatic layout.
+    pub overrides: Vec<Option<Pose>>,
+}
+
+/// Stage 1 of one text and prompt.
+pub struct Stage1 {
+    spec: RunSpec,
+    font: SkeletonFont,
+    letters: Vec<LetterStatic>,
+    prior: Box<dyn ScorePrior>,
+    cond: Condition,
+    state: State,
+    device: Device,
+    band: Tensor,
+    fused: Vec<render_fused::Render>,
+    last: Option<StepOutput>,
+}
+
+/// Plain results of the last iteration, kept for snapshots.
+#[derive(Clone, Debug, Default)]
+struct StepOutput {
+    t: f64,
+    losses: Losses,
+    timings: Timings,
+    occupancy: Vec<Vec<f32>>,
+    x0: Vec<Vec<f32>>,
+    areas: Vec<Vec<f64>>,
+}
+
+impl Stage1 {
+    /// Lays out the text and sets up the run with `prior` (whose resolution
+    /// must be the params' semantic resolution).
+    pub fn new(spec: RunSpec, prior: Box<dyn ScorePrior>, prompt: &str, device: Device) -> Result<Self> {
+        spec.params.validate()?;
+        let res = spec.params.stage1.resolution;
+        if prior.resolution() != res {
+            return Err(Error::Other(format!(
+                "the prior works at {}px but stage1.resolution is {res}",
+                prior.resolution()
+            )));
+        }
+        let font = SkeletonFont::embedded(spec.params.layout.joint_spacing)?;
+        let lay = layout::layout(
+            &spec.text,
+            &font,
+            &spec.params.layout,
+            spec.params.layout.max_letters,
+            &spec.overrides,
+        )?;
+        let letters = build_letters(&font, &lay, &spec.params);
+        let state = initial_state(&lay, &letters, &spec.params, spec.seed);
+        let band = super::morphology::border_band(res, res, spec.params.stage1.border_band, device);
+        let cond = Condition {
+            prompt: prompt.to_owned(),
+            guidance_scale: spec.params.prior.guidance_scale,
+        };
+        Ok(Stage1 {
+            spec,
+            font,
+            letters,
+            prior,
+            cond,
+            state,
+            device,
+            band,
+            fused: Vec::new(),
+            last: None,
+        })
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.spec.params
+    }
+
+    pub fn text(&self) -> &str {
+        &self.spec.text
+    }
+
+    pub fn letters(&self) -> &[LetterStatic] {
+        &self.letters
+    }
+
+    pub fn font(&self) -> &SkeletonFont {
+        &self.font
+    }
+
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    pub fn prior_name(&self) -> String {
+        self.prior.name()
+    }
+
+    pub fn is_done(&self) -> bool {
+        self.state.iteration >= self.spec.params.stage1.steps
+    }
+
+    /// Replaces the params from the next iteration on. Layout settings (spacing,
+    /// stroke radius, joint spacing) and the resolution take effect at the next
+    /// [`Stage1::reset`]; everything else applies at once. Particles are added
+    /// (copies of particle 0, jittered) or dropped to match.
+    pub fn set_params(&mut self, params: Params) -> Result<()> {
+        params.validate()?;
+        if params.stage1.resolution != self.spec.params.stage1.resolution {
+            return Err(Error::param(
+                "stage1.resolution",
+                "changes with a new run (reset with a new prior), not during one",
+            ));
+        }
+        if params.stage1.border_band != self.spec.params.stage1.border_band {
+            let res = params.stage1.resolution;
+            self.band = super::morphology::border_band(res, res, params.stage1.border_band, self.device);
+        }
+        if params.stage1.lambda_skel != self.spec.params.stage1.lambda_skel
+            || params.stage1.lambda_smooth != self.spec.params.stage1.lambda_smooth
+        {
+            for l in &mut self.letters {
+                l.skel = Smoother::new(l.template.len(), &l.edges, params.stage1.lambda_skel);
+                l.smooth = Smoother::new(l.template.len(), &l.edges, params.stage1.lambda_smooth);
+            }
+        }
+        let want = params.stage1.particles;
+        let mut rng = ChaCha8Rng::seed_from_u64(self.state.seed ^ 0x5eed ^ self.state.iteration as u64);
+        while self.state.particles.len() < want {
+            let mut p = self.state.particles[0].clone();
+            jitter(&mut p, &mut rng);
+            self.state.particles.push(p);
+        }
+        self.state.particles.truncate(want);
+        self.cond.guidance_scale = params.prior.guidance_scale;
+        self.spec.params = params;
+        Ok(())
+    }
+
+    /// Pins or unpins letter `index` (reading order) in every particle.
+    pub fn set_pinned(&mut self, index: usize, pinned: bool) -> Result<()> {
+        if index >= self.letters.len() {
+            return Err(Error::Other(format!(
+                "there is no letter {index}; the text has {}",
+                self.letters.len()
+            )));
+        }
+        for p in &mut self.state.particles {
+            p.letters[index].pinned = pinned;
+        }
+        Ok(())
+    }
+
+    /// Makes particle `j` the first (the one Stage 2 realises and the UI follows).
+    pub fn pick_particle(&mut self, j: usize) -> Result<()> {
+        if j >= self.state.particles.len() {
+            return Err(Error::Other(format!("there is no particle {j}")));
+        }
+        self.state.particles.swap(0, j);
+        Ok(())
+    }
+
+    /// Starts again from the layout, with `seed` if given. Pins are kept.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<()> {
+        let pins: Vec<bool> = self.state.particles[0].letters.iter().map(|l| l.pinned).collect();
+        if let Some(s) = seed {
+            self.spec.seed = s;
+        }
+        self.font = SkeletonFont::embedded(self.spec.params.layout.joint_spacing)?;
+        let lay = layout::layout(
+            &self.spec.text,
+            &self.font,
+            &self.spec.params.layout,
+            self.spec.params.layout.max_letters,
+            &self.spec.overrides,
+        )?;
+        self.letters = build_letters(&self.font, &lay, &self.spec.params);
+        self.state = initial_state(&lay, &self.letters, &self.spec.params, self.spec.seed);
+        for p in &mut self.state.particles {
+            for (l, pin) in p.letters.iter_mut().zip(&pins) {
+                l.pinned = *pin;
+            }
+        }
+        self.last = None;
+        Ok(())
+    }
+
+    /// Continues from a saved state; it must belong to this text.
+    pub fn load_state(&mut self, state: State) -> Result<()> {
+        let ok = !state.particles.is_empty()
+            && state.particles.iter().all(|p| {
+                p.letters.len() == self.letters.len()
+                    && p.letters.iter().zip(&self.letters).all(|(a, b)| {
+                        a.ch == b.ch
+                            && a.joints.len() == b.template.len()
+                            && a.pose.is_finite()
+                            && a.joints.iter().all(|j| j[0].is_finite() && j[1].is_finite())
+                    })
+            });
+        if !ok {
+            return Err(Error::Project("the saved Stage 1 state does not match the text (letters or joints differ, or values are not finite)".into()));
+        }
+        self.state = state;
+        self.spec.params.stage1.particles = self.state.particles.len();
+        self.last = None;
+        Ok(())
+    }
+
+    /// The canvas joints of letter `k` of particle `j`.
+    pub fn canvas_joints(&self, j: usize, k: usize) -> Vec<Point> {
+        let l = &self.state.particles[j].letters[k];
+        let m = l.pose.to_canvas(self.letters[k].centre);
+        l.joints.iter().map(|p| m * Point::new(p[0], p[1])).collect()
+    }
+
+    /// The stroke radius in canvas units (frozen for the run).
+    pub fn stroke_radius(&self) -> f64 {
+        self.spec.params.layout.stroke_radius * self.state.base_scale
+    }
+
+    /// Renders particle `j`'s per-letter masks at `res` (no grad), `[K, res, res]`.
+    pub fn render_letters(&mut self, j: usize, res: usize) -> Vec<f32> {
+        let geo = self.pixel_geometry(j, res);
+        let canvas = render_fused::Canvas {
+            width: res,
+            height: res,
+            radius: (self.stroke_radius() * res as f64) as f32,
+            softness: (self.spec.params.stage1.softness * res as f64
+                / self.spec.params.stage1.resolution as f64) as f32,
+        };
+        let letters: Vec<render_fused::LetterGeom> = geo
+            .iter()
+            .zip(&self.letters)
+            .map(|(p, l)| render_fused::LetterGeom {
+                points: p,
+                edges: &l.edges,
+            })
+            .collect();
+        render_fused::render(&canvas, &letters).alpha
+    }
+
+    fn pixel_geometry(&self, j: usize, res: usize) -> Vec<Vec<[f32; 2]>> {
+        (0..self.letters.len())
+            .map(|k| {
+                self.canvas_joints(j, k)
+                    .iter()
+                    .map(|p| [(p.x * res as f64) as f32, (p.y * res as f64) as f32])
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// One iteration: render, losses, gradients, update.
+    pub fn step(&mut self) -> Result<()> {
+        let start = Instant::now();
+        let p = self.spec.params.stage1.clone();
+        let res = p.resolution;
+        let it = self.state.iteration;
+        let t = annealed_t(it, p.steps, p.t_max, p.t_min);
+        let ab = alpha_bar(t);
+        let radius = self.stroke_radius() * res as f64;
+        let n_particles = self.state.particles.len();
+        let k = self.letters.len();
+        let mut timings = Timings::default();
+
+        // Render every particle, keeping what backward needs.
+        let geo: Vec<Vec<Vec<[f32; 2]>>> = (0..n_particles).map(|j| self.pixel_geometry(j, res)).collect();
+        let mut alpha_leaves = Vec::new();
+        let mut joint_leaves: Vec<Vec<Tensor>> = Vec::new();
+        if self.fused.len() < n_particles {
+            self.fused.resize_with(n_particles, Default::default);
+        }
+        for (j, g) in geo.iter().enumerate() {
+            match p.renderer {
+                RendererKind::Fused => {
+                    let canvas = render_fused::Canvas {
+                        width: res,
+                        height: res,
+                        radius: radius as f32,
+                        softness: p.softness as f32,
+                    };
+                    let letters: Vec<render_fused::LetterGeom> = g
+                        .iter()
+                        .zip(&self.letters)
+                        .map(|(pts, l)| render_fused::LetterGeom {
+                            points: pts,
+                            edges: &l.edges,
+                        })
+                        .collect();
+                    render_fused::render_into(&canvas, &letters, &mut self.fused[j]);
+                    let t = Tensor::from_slice(&self.fused[j].alpha)
+                        .reshape([k as i64, res as i64, res as i64])
+                        .to_device(self.device)
+                        .set_requires_grad(true);
+                    alpha_leaves.push(t);
+                }
+                RendererKind::Reference => {
+                    let leaves: Vec<Tensor> = g
+                        .iter()
+                        .map(|pts| {
+                            let flat: Vec<f32> = pts.iter().flatten().copied().collect();
+                            Tensor::from_slice(&flat)
+                                .reshape([-1, 2])
+                                .to_device(self.device)
+                                .set_requires_grad(true)
+                        })
+                        .collect();
+                    let edges: Vec<Vec<[u32; 2]>> = self.letters.iter().map(|l| l.edges.clone()).collect();
+                    alpha_leaves.push(render_ref::render(&leaves, &edges, res, res, radius, p.softness));
+                    joint_leaves.push(leaves);
+                }
+            }
+        }
+        timings.render_ms = ms(start);
+
+        // Objective.
+        let t_loss = Instant::now();
+        let terms: Vec<_> = alpha_leaves
+            .iter()
+            .map(|a| particle_terms(a, &self.band, &p))
+            .collect();
+        let occ = Tensor::stack(
+            &terms
+                .iter()
+                .map(|t| t.occupancy.shallow_clone())
+                .collect::<Vec<_>>(),
+            0,
+        )
+        .unsqueeze(1); // [N,1,H,W]
+        let x = &occ * 2.0 - 1.0;
+        let eps = noise(self.state.seed, it, n_particles, res).to_device(self.device);
+        let distilled = vsd_gradient(
+            self.prior.as_ref(),
+            &self.cond,
+            &x,
+            &eps,
+            ab,
+            self.spec.params.prior.temperature,
+        )?;
+        let npx = (res * res) as f64;
+        let vsd = (&distilled.grad * &x).sum(Kind::Float) / npx;
+        let mut total = &vsd * p.w_sem;
+        let mut losses = Losses::default();
+        for t in &terms {
+            total =
+                total + &t.overlap * p.lambda_overlap + &t.single * p.lambda_single + &t.area * p.lambda_area;
+            losses.overlap += t.overlap.double_value(&[]);
+            losses.single += t.single.double_value(&[]);
+            losses.area += t.area.double_value(&[]);
+        }
+        losses.vsd = vsd.double_value(&[]);
+        losses.total = total.double_value(&[]);
+        timings.loss_ms = ms(t_loss);
+        if !losses.total.is_finite() {
+            return Err(Error::NonFinite {
+                iteration: it,
+                what: "the loss".into(),
+            });
+        }
+
+        // Gradients w.r.t. every joint, in pixels.
+        let t_back = Instant::now();
+        total.backward();
+        let mut grads: Vec<Vec<Vec<[f32; 2]>>> = Vec::with_capacity(n_particles);
+        for j in 0..n_particles {
+            match p.renderer {
+                RendererKind::Fused => {
+                    let g_alpha = to_vec(&alpha_leaves[j].grad());
+                    let canvas = render_fused::Canvas {
+                        width: res,
+                        height: res,
+                        radius: radius as f32,
+                        softness: p.softness as f32,
+                    };
+                    let letters: Vec<render_fused::LetterGeom> = geo[j]
+                        .iter()
+                        .zip(&self.letters)
+                        .map(|(pts, l)| render_fused::LetterGeom {
+                            points: pts,
+                            edges: &l.edges,
+                        })
+                        .collect();
+                    grads.push(render_fused::backward(
+                        &canvas,
+                        &letters,
+                        &self.fused[j],
+                        &g_alpha,
+                    ));
+                }
+                RendererKind::Reference => {
+                    grads.push(
+                        joint_leaves[j]
+                            .iter()
+                            .map(|leaf| {
+                                let g = to_vec(&leaf.grad());
+                                g.chunks(2)
+                                    .map(|c| [c[0], c.get(1).copied().unwrap_or(0.0)])
+                                    .collect()
+                            })
+                            .collect(),
+                    );
+                }
+            }
+        }
+        timings.backward_ms = ms(t_back);
+        if grads
+            .iter()
+            .flatten()
+            .flatten()
+            .any(|g| !g[0].is_finite() || !g[1].is_finite())
+        {
+            return Err(Error::NonFinite {
+                iteration: it,
+                what: "a joint gradient".into(),
+            });
+        }
+
+        // Update (canvas units: dL/dp_canvas = res · dL/dp_px).
+        let t_up = Instant::now();
+        let before = self.state.clone();
+        for (j, gj) in grads.iter().enumerate() {
+            for (kk, g) in gj.iter().enumerate() {
+                let force: Vec<Vec2> = g
+                    .iter()
+                    .map(|v| Vec2::new(-(v[0] as f64) * res as f64, -(v[1] as f64) * res as f64))
+                    .collect();
+                self.update_letter(j, kk, &force);
+            }
+        }
+        if !self
+            .state
+            .particles
+            .iter()
+            .flat_map(|p| &p.letters)
+            .all(|l| l.pose.is_finite() && l.joints.iter().all(|q| q[0].is_finite() && q[1].is_finite()))
+        {
+            self.state = before;
+            return Err(Error::NonFinite {
+                iteration: it,
+                what: "a letter pose".into(),
+            });
+        }
+        self.state.iteration += 1;
+        timings.update_ms = ms(t_up);
+        timings.total_ms = ms(start);
+
+        self.last = Some(StepOutput {
+            t,
+            losses,
+            timings,
+            occupancy: (0..n_particles).map(|j| to_vec(&occ.get(j as i64))).collect(),
+            x0: (0..n_particles)
+                .map(|j| to_vec(&((distilled.x0_prior.get(j as i64) + 1.0) * 0.5)))
+                .collect(),
+            areas: terms.iter().map(|t| t.areas.clone()).collect(),
+        });
+        Ok(())
+    }
+
+    /// Applies one letter's force under the selected update rule.
+    fn update_letter(&mut self, j: usize, k: usize, force: &[Vec2]) {
+        let p = &self.spec.params.stage1;
+        let st = &self.letters[k];
+        let letter = &mut self.state.particles[j].letters[k];
+        if letter.pinned || force.is_empty() {
+            return;
+        }
+        // One shared step normaliser for the whole force of the letter.
+        let ms_now = force.iter().map(|v| v.hypot2()).sum::<f64>() / force.len() as f64;
+        letter.force_ms = p.normaliser_decay * letter.force_ms + (1.0 - p.normaliser_decay) * ms_now;
+        let bias = 1.0 - p.normaliser_decay.powi(self.state.iteration as i32 + 1);
+        let rms = (letter.force_ms / bias.max(1e-12)).sqrt();
+        if rms <= 1e-20 {
+            return;
+        }
+        let progress = self.state.iteration as f64 / p.steps.max(1) as f64;
+        let eta = p.step_size * (1.0 - (1.0 - p.final_step_fraction) * progress.min(1.0));
+        let kstep = eta / rms;
+        let pose = letter.pose;
+        let to_canvas = pose.to_canvas(st.centre);
+        let world: Vec<Point> = letter
+            .joints
+            .iter()
+            .map(|q| to_canvas * Point::new(q[0], q[1]))
+            .collect();
+        let world_delta: Vec<Vec2> = match p.update {
+            UpdateRule::Direct => force.iter().map(|g| *g * kstep).collect(),
+            UpdateRule::Smoothed => st.smooth.smooth(force).into_iter().map(|g| g * kstep).collect(),
+            UpdateRule::Hierarchical => {
+                let c = Point::new(pose.tx, pose.ty);
+                let axis = Vec2::new(pose.rot.cos(), pose.rot.sin());
+                // Work in coordinates normalised by the letter's size so the
+                // ridge weight means the same for every basis direction.
+                let rho = (world.iter().map(|q| (*q - c).hypot2()).sum::<f64>() / world.len() as f64)
+                    .sqrt()
+                    .max(1e-9);
+                let local: Vec<Point> = world.iter().map(|q| Point::ORIGIN + (*q - c) / rho).collect();
+                let a = project_affine(
+                    &local,
+                    force,
+                    Point::ORIGIN,
+                    axis,
+                    p.lambda_aff * world.len() as f64,
+                );
+                let resid: Vec<Vec2> = local
+                    .iter()
+                    .zip(force)
+                    .map(|(q, g)| *g - affine_displacement(&a, *q, Point::ORIGIN, axis))
+                    .collect();
+                let pose = &mut letter.pose;
+                pose.tx += kstep * a.tx;
+                pose.ty += kstep * a.ty;
+                pose.rot += kstep * a.rot / rho;
+                pose.sx *= (kstep * (a.scale + a.aniso) / rho).clamp(-0.2, 0.2).exp();
+                pose.sy *= (kstep * (a.scale - a.aniso) / rho).clamp(-0.2, 0.2).exp();
+                st.skel
+                    .smooth(&resid)
+                    .into_iter()
+                    .map(|g| g * (kstep * p.skeleton_step))
+                    .collect()
+            }
+        };
+        // Joint displacements go back into the letter's own frame (old pose).
+        let inv = pose.linear().inverse();
+        for (q, d) in letter.joints.iter_mut().zip(world_delta) {
+            let l = inv * d.to_point();
+            q[0] += l.x;
+            q[1] += l.y;
+        }
+    }
+
+    /// A plain-data snapshot of the run (latest iteration's results).
+    pub fn snapshot(&self) -> Snapshot {
+        let last = self.last.clone().unwrap_or_default();
+        let particles = (0..self.state.particles.len())
+            .map(|j| {
+                let areas = last.areas.get(j);
+                let total: f64 = areas.map(|a| a.iter().sum()).unwrap_or(0.0);
+                ParticleSnapshot {
+                    letters: self.state.particles[j]
+                        .letters
+                        .iter()
+                        .enumerate()
+                        .map(|(k, l)| LetterSnapshot {
+                            ch: l.ch,
+                            pose: l.pose,
+                            joints: self
+                                .canvas_joints(j, k)
+                                .iter()
+                                .map(|p| [p.x as f32, p.y as f32])
+                                .collect(),
+                            pinned: l.pinned,
+                            area_share: areas
+                                .and_then(|a| a.get(k))
+                                .map(|a| (a / total.max(1e-12)) as f32)
+                                .unwrap_or(0.0),
+                        })
+                        .collect(),
+                    occupancy: last.occupancy.get(j).cloned().unwrap_or_default(),
+                    x0: last.x0.get(j).cloned(),
+                }
+            })
+            .collect();
+        Snapshot {
+            iteration: self.state.iteration,
+            steps: self.spec.params.stage1.steps,
+            resolution: self.spec.params.stage1.resolution,
+            t: last.t,
+            losses: last.losses,
+            timings: last.timings,
+            params: self.spec.params.clone(),
+            edges: self.letters.iter().map(|l| l.edges.clone()).collect(),
+            particles,
+        }
+    }
+
+    /// The filled occupancy of particle `j` at `res` pixels, without grad:
+    /// the same capsules and morphology, radii and softness scaled with `res`.
+    pub fn occupancy_at(&mut self, j: usize, res: usize) -> Result<Vec<f32>> {
+        let alpha = self.render_letters(j, res);
+        let k = self.letters.len() as i64;
+        let a = Tensor::from_slice(&alpha).reshape([k, res as i64, res as i64]);
+        let scale = res as f64 / self.spec.params.stage1.resolution as f64;
+        let mut p = self.spec.params.stage1.clone();
+        p.close_radius = (p.close_radius as f64 * scale).round() as usize;
+        p.border_band = (p.border_band as f64 * scale).round() as usize;
+        let band = super::morphology::border_band(res, res, p.border_band, Device::Cpu);
+        let terms = tch::no_grad(|| particle_terms(&a, &band, &p));
+        Ok(to_vec(&terms.occupancy))
+    }
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) -> Vec<LetterStatic> {
+    lay.letters
+        .iter()
+        .filter_map(|l| font.glyph(l.ch))
+        .map(|g| LetterStatic {
+            ch: g.ch,
+            template: g.joints.clone(),
+            edges: g.edges.clone(),
+            centre: g.centre(),
+            advance: g.advance,
+            skel: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_skel),
+            smooth: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_smooth),
+        })
+        .collect()
+}
+
+fn initial_state(lay: &Layout, letters: &[LetterStatic], params: &Params, seed: u64) -> State {
+    let base = ParticleState {
+        letters: lay
+            .letters
+            .iter()
+            .zip(letters)
+            .map(|(pl, st)| LetterState {
+                ch: pl.ch,
+                pose: pl.pose,
+                joints: st.template.iter().map(|p| [p.x, p.y]).collect(),
+                pinned: false,
+                force_ms: 0.0,
+            })
+            .collect(),
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut particles = vec![base.clone()];
+    for _ in 1..params.stage1.particles {
+        let mut p = base.clone();
+        jitter(&mut p, &mut rng);
+        particles.push(p);
+    }
+    State {
+        iteration: 0,
+        seed,
+        base_scale: lay.base_scale,
+        particles,
+    }
+}
+
+/// A different starting layout for another particle: small moves, turns and scalings.
+fn jitter(p: &mut ParticleState, rng: &mut ChaCha8Rng) {
+    for l in &mut p.letters {
+        if l.pinned {
+            continue;
+        }
+        l.pose.tx += rng.gen_range(-0.03..0.03);
+        l.pose.ty += rng.gen_range(-0.03..0.03);
+        l.pose.rot += rng.gen_range(-0.15..0.15);
+        let s: f64 = rng.gen_range(-0.08..0.08);
+        l.pose.sx *= s.exp();
+        l.pose.sy *= s.exp();
+    }
+}
+
+/// Standard normal noise `[n, 1, res, res]` for iteration `it`, from the run's seed.
+fn noise(seed: u64, it: usize, n: usize, res: usize) -> Tensor {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ it as u64);
+    let count = n * res * res;
+    let mut v = Vec::with_capacity(count + 1);
+    while v.len() < count {
+        // Box–Muller: two normals from two uniforms.
+        let u1: f64 = rng.gen_range(f64::EPSILON..1.0);
+        let u2: f64 = rng.gen();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let th = std::f64::consts::TAU * u2;
+        v.push((r * th.cos()) as f32);
+        v.push((r * th.sin()) as f32);
+    }
+    v.truncate(count);
+    Tensor::from_slice(&v).reshape([n as i64, 1, res as i64, res as i64])
+}
+
+/// The letter's frame for Stage 2 crops: font units to canvas, as kurbo coefficients.
+pub fn frame_coeffs(pose: &Pose, centre: Point, res: f64) -> [f64; 6] {
+    (Affine::scale(res) * pose.to_canvas(centre)).as_coeffs()
+}

@@ -1,0 +1,972 @@
+//! Fused soft-capsule renderer with analytic gradients and local support.
+//!
+//! Each letter is a graph of points joined by edges; every edge is a capsule
+//! (a segment thickened by the stroke radius `r`). For a pixel centre `x`,
+//! with `d_e(x)` the distance to segment `e`:
+//!
+//! ```text
+//! z_e   = (r - d_e) / s                       softness s > 0
+//! A_k   = sum_{e in letter k} softplus(z_e)
+//! α_k   = 1 - exp(-A_k) = 1 - prod_e σ(-z_e)  soft union of the letter's capsules
+//! ```
+//!
+//! This is the same model as the dense libtorch reference renderer, but a
+//! capsule only touches pixels with `z_e > -CUTOFF` (softplus(-14) ≈ 8e-7),
+//! i.e. its bounding box grown by `r + CUTOFF·s`. That makes the cost
+//! proportional to stroke area rather than `edges × pixels`, which is what lets
+//! the optimiser call forward + backward every iteration.
+//!
+//! Why the product form: `exp(-softplus(z)) = 1 / (1 + e^z)`, so the forward
+//! pass multiplies per-letter transmittance `T_k = exp(-A_k)` by one
+//! reciprocal per pixel-edge and never evaluates a logarithm. `T_k` is kept
+//! for the backward pass, where
+//!
+//! ```text
+//! dL/dz_e = g_k · T_k · σ(z_e),   dz/dd = -1/s,
+//! dd/da = (1-t)·(c-x)/d,  dd/db = t·(c-x)/d       c = a + t(b-a), the closest point
+//! ```
+//!
+//! (clamped `t` sends everything to that endpoint; `d == 0` contributes 0, a
+//! valid subgradient). Both passes recompute the geometry instead of storing
+//! it per pixel-edge, and use a branch-free polynomial `exp` so the inner
+//! loops vectorise.
+//!
+//! Layout: images are row-major, pixel `(i, j)` (column, row) has centre
+//! `(i + 0.5, j + 0.5)`, x right, y down; per-letter buffers are stacked
+//! letter-major (`K × H × W`).
+//!
+//! Robustness: edges whose indices are out of range, or whose endpoints are
+//! non-finite (NaN/inf) or so large their length overflows, are skipped (they
+//! draw nothing and get zero gradient). A zero-length edge is a dot; its
+//! gradient goes to its first endpoint (`t = 0`). Geometry outside the image
+//! simply touches no pixels. Buffers whose sizes do not match the canvas are
+//! treated as absent (zero gradient), never indexed out of bounds.
+
+/// A capsule only affects pixels with `z_e > -CUTOFF` (softplus(-14) ≈ 8.3e-7).
+pub const CUTOFF: f32 = 14.0;
+
+/// Transmittance below this is flushed to 0 so the backward pass never works
+/// on denormals (slow on x86); α is 1 to f32 precision there anyway.
+const TINY_TRANSMITTANCE: f32 = 1e-30;
+
+/// Pixels closer than this to a segment get no gradient from it (direction undefined).
+const MIN_DIST: f32 = 1e-12;
+
+/// Pixel spans are padded to a multiple of this (one AVX or two SSE vectors),
+/// so vectorised loops never fall into a scalar epilogue.
+const LANES: usize = 8;
+
+/// One letter: points in pixel coordinates and edges as index pairs into `points`.
+#[derive(Clone, Copy, Debug)]
+pub struct LetterGeom<'a> {
+    pub points: &'a [[f32; 2]],
+    pub edges: &'a [[u32; 2]],
+}
+
+/// Image size and stroke parameters shared by all letters (radius and softness in pixels).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Canvas {
+    pub width: usize,
+    pub height: usize,
+    pub radius: f32,
+    pub softness: f32,
+}
+
+impl Canvas {
+    fn pixels(&self) -> usize {
+        self.width.saturating_mul(self.height)
+    }
+}
+
+/// Forward result: per-letter masks plus what the backward pass needs.
+/// Reuse one value across iterations with [`render_into`] to avoid reallocating.
+#[derive(Clone, Debug, Default)]
+pub struct Render {
+    /// α_k per pixel, `K × H × W`, letter-major, row-major within a letter.
+    pub alpha: Vec<f32>,
+    /// `exp(-A_k)`, same layout as `alpha`.
+    transmittance: Vec<f32>,
+    /// Pixel-centre x coordinates `i + 0.5`, a load instead of an int→float
+    /// conversion in the inner loops.
+    col_centres: Vec<f32>,
+    /// (width, height, letters) this render was made for.
+    dims: (usize, usize, usize),
+}
+
+impl Render {
+    /// `exp(-A_k)` per pixel, same layout as `alpha`.
+    pub fn transmittance(&self) -> &[f32] {
+        &self.transmittance
+    }
+}
+
+/// Per-call constants of the pixel kernel.
+#[derive(Clone, Copy)]
+struct Kernel {
+    radius: f32,
+    inv_softness: f32,
+    /// Support radius `r + CUTOFF·s` used for the pixel boxes.
+    reach: f32,
+}
+
+impl Kernel {
+    /// `None` (nothing is drawn) unless the radius is finite and the softness finite and positive.
+    fn new(canvas: &Canvas) -> Option<Self> {
+        let (r, s) = (canvas.radius, canvas.softness);
+        (r.is_finite() && s.is_finite() && s > 0.0).then(|| Kernel {
+            radius: r,
+            inv_softness: 1.0 / s,
+            reach: r + CUTOFF * s,
+        })
+    }
+}
+
+/// Per-edge constants: start point, direction, 1/|b-a|², the unit direction
+/// and length for per-row spans, and the clipped row range.
+#[derive(Clone, Copy, Debug)]
+struct Capsule {
+    ax: f32,
+    ay: f32,
+    ex: f32,
+    ey: f32,
+    inv_len2: f32,
+    ux: f32,
+    uy: f32,
+    len: f32,
+    /// Support radius, inflated a hair so rounding never drops a pixel that
+    /// the `z > -CUTOFF` test would keep.
+    reach: f32,
+    rows: (usize, usize),
+}
+
+impl Capsule {
+    /// `None` when the edge is unusable (non-finite) or touches no pixel.
+    fn new(a: [f32; 2], b: [f32; 2], reach: f32, width: usize, height: usize) -> Option<Self> {
+        if !a.iter().chain(&b).all(|v| v.is_finite()) {
+            return None;
+        }
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let len2 = ex * ex + ey * ey;
+        if !len2.is_finite() {
+            return None;
+        }
+        // A (near) zero-length segment is a point: t = 0 and no side band.
+        let (inv_len2, len) = if len2 > f32::MIN_POSITIVE {
+            (1.0 / len2, len2.sqrt())
+        } else {
+            (0.0, 0.0)
+        };
+        let (ux, uy) = if len > 0.0 {
+            (ex / len, ey / len)
+        } else {
+            (0.0, 0.0)
+        };
+        let reach = reach * (1.0 + 1e-4) + 1e-3;
+        let rows = pixel_range(a[1].min(b[1]) - reach, a[1].max(b[1]) + reach, height);
+        let cols = pixel_range(a[0].min(b[0]) - reach, a[0].max(b[0]) + reach, width);
+        if cols.0 >= cols.1 || rows.0 >= rows.1 {
+            return None;
+        }
+        Some(Capsule {
+            ax: a[0],
+            ay: a[1],
+            ex,
+            ey,
+            inv_len2,
+            ux,
+            uy,
+            len,
+            reach,
+            rows,
+        })
+    }
+
+    /// Closest-point parameter `t` and offset `q = x - c` from the closest point `c`.
+    #[inline(always)]
+    fn offset(&self, x: f32, y: f32) -> (f32, f32, f32) {
+        let (dx, dy) = (x - self.ax, y - self.ay);
+        let t = (dx * self.ex + dy * self.ey) * self.inv_len2;
+        // Written as selects (maxps/minps); a NaN projection maps to 0, never panics.
+        let t = if t > 0.0 { t } else { 0.0 };
+        let t = if t < 1.0 { t } else { 1.0 };
+        (t, dx - t * self.ex, dy - t * self.ey)
+    }
+
+    /// Columns of the row with centre `y` that the support can reach. The
+    /// capsule is convex, so its intersection with the row is one interval:
+    /// the union of what the two end disks and the side band give. This skips
+    /// the box corners (~25% of a short edge's box).
+    fn row_span(&self, y: f32, width: usize) -> (usize, usize) {
+        let r = self.reach;
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for (px, py) in [(self.ax, self.ay), (self.ax + self.ex, self.ay + self.ey)] {
+            let h2 = r * r - (y - py) * (y - py);
+            if h2 > 0.0 {
+                let h = h2.sqrt();
+                lo = lo.min(px - h);
+                hi = hi.max(px + h);
+            }
+        }
+        if self.len > 0.0 {
+            // Band: |n·(p-a)| <= r and 0 <= u·(p-a) <= len, with p = (ax + s, y).
+            let dy = y - self.ay;
+            let across = linear_span(-self.uy, self.ux * dy, -r, r);
+            let along = linear_span(self.ux, self.uy * dy, 0.0, self.len);
+            let (s0, s1) = (across.0.max(along.0), across.1.min(along.1));
+            if s0 <= s1 {
+                lo = lo.min(self.ax + s0);
+                hi = hi.max(self.ax + s1);
+            }
+        }
+        pad_to_lanes(pixel_range(lo, hi, width), width)
+    }
+}
+
+/// Interval of `s` with `lo <= c·s + off <= hi` (empty is `(inf, -inf)`).
+fn linear_span(c: f32, off: f32, lo: f32, hi: f32) -> (f32, f32) {
+    if c.abs() <= f32::MIN_POSITIVE {
+        if lo <= off && off <= hi {
+            (f32::NEG_INFINITY, f32::INFINITY)
+        } else {
+            (f32::INFINITY, f32::NEG_INFINITY)
+        }
+    } else {
+        let (s0, s1) = ((lo - off) / c, (hi - off) / c);
+        (s0.min(s1), s0.max(s1))
+    }
+}
+
+/// Half-open range of pixel indices whose centres `i + 0.5` lie in `[lo, hi]`, clipped to `0..n`.
+/// Uses truncating casts on clamped non-negative values instead of
+/// `ceil`/`floor`, which are libm calls on baseline x86-64 (this runs per row).
+fn pixel_range(lo: f32, hi: f32, n: usize) -> (usize, usize) {
+    let nf = n as f32;
+    // Clamps written as selects map NaN to 0; `as usize` saturates.
+    let clip = |v: f32| if v > 0.0 { v.min(nf) } else { 0.0 };
+    // First index: ceil(lo - 0.5); end (exclusive): floor(hi - 0.5) + 1 = floor(hi + 0.5).
+    let v = clip(lo - 0.5);
+    let t = v as usize;
+    let first = if (t as f32) < v { t + 1 } else { t };
+    let end = (clip(hi + 0.5) as usize).min(n);
+    if first < end {
+        (first, end)
+    } else {
+        (0, 0)
+    }
+}
+
+/// Grows a non-empty span to a multiple of `LANES` inside `0..width`, so the
+/// pixel loops run only full vector blocks; the extra pixels fail the
+/// `z > -CUTOFF` test and contribute nothing.
+fn pad_to_lanes((i0, i1): (usize, usize), width: usize) -> (usize, usize) {
+    if i0 >= i1 {
+        return (i0, i1);
+    }
+    let padded = (i1 - i0).div_ceil(LANES) * LANES;
+    if padded >= width {
+        return (0, width);
+    }
+    let end = (i0 + padded).min(width);
+    (end - padded, end)
+}
+
+/// Valid capsules of a letter with their endpoint indices; bad edges are skipped.
+fn capsules<'a>(
+    canvas: &Canvas,
+    kernel: &Kernel,
+    letter: &LetterGeom<'a>,
+) -> impl Iterator<Item = (usize, usize, Capsule)> + 'a {
+    let (width, height, reach) = (canvas.width, canvas.height, kernel.reach);
+    let points = letter.points;
+    letter.edges.iter().filter_map(move |&[ia, ib]| {
+        let (ia, ib) = (ia as usize, ib as usize);
+        let (a, b) = (points.get(ia)?, points.get(ib)?);
+        Capsule::new(*a, *b, reach, width, height).map(|cap| (ia, ib, cap))
+    })
+}
+
+/// Branch-free `e^x` (Cephes expf scheme: Cody-Waite range reduction plus a
+/// degree-7 polynomial, ~2 ulp on the clamped range). Inputs are clamped to
+/// ±80 so the result is always a normal float; NaN maps to e^-80. Inlined so
+/// the pixel loops vectorise, which `f32::exp` (a libm call) prevents.
+#[inline(always)]
+fn fast_exp(x: f32) -> f32 {
+    // 1.5·2^23: adding it rounds to an integer held in the low mantissa bits.
+    const ROUND: f32 = 12_582_912.0;
+    const LN2_HI: f32 = 0.693_359_4;
+    const LN2_LO: f32 = -2.121_944_4e-4;
+    // Selects, not f32::max/min: one maxps/minps each, and NaN becomes -80.
+    let x = if x > -80.0 { x } else { -80.0 };
+    let x = if x < 80.0 { x } else { 80.0 };
+    let shifted = x * std::f32::consts::LOG2_E + ROUND;
+    let k = shifted - ROUND;
+    let r = x - k * LN2_HI - k * LN2_LO;
+    let mut p = 1.987_569_1e-4;
+    p = p * r + 1.398_199_9e-3;
+    p = p * r + 8.333_452e-3;
+    p = p * r + 4.166_579_6e-2;
+    p = p * r + 1.666_666_5e-1;
+    p = p * r + 5.000_000_1e-1;
+    let er = p * r * r + r + 1.0;
+    // |k| <= 116, so k + 127 is a valid biased exponent.
+    let ki = shifted.to_bits().wrapping_sub(ROUND.to_bits()) as i32;
+    er * f32::from_bits(((ki + 127) as u32) << 23)
+}
+
+/// Forward pass into fresh buffers. See [`render_into`].
+pub fn render(canvas: &Canvas, letters: &[LetterGeom]) -> Render {
+    let mut out = Render::default();
+    render_into(canvas, letters, &mut out);
+    out
+}
+
+/// Forward pass reusing `out`'s allocations: fills `out.alpha` (`K × H × W`)
+/// and the transmittance kept for [`backward_into`].
+pub fn render_into(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render) {
+    let hw = canvas.pixels();
+    let total = letters.len().saturating_mul(hw);
+    out.dims = (canvas.width, canvas.height, letters.len());
+    out.col_centres.clear();
+    out.col_centres.extend((0..canvas.width).map(|i| i as f32 + 0.5));
+    // Accumulate D = Π (1 + e^z) = exp(A) first: no division per pixel-edge,
+    // and D only grows, so it cannot go denormal (overflow to inf means α = 1).
+    out.transmittance.clear();
+    out.transmittance.resize(total, 1.0);
+    if let (Some(kernel), true) = (Kernel::new(canvas), hw > 0) {
+        for (letter, dens) in letters.iter().zip(out.transmittance.chunks_exact_mut(hw)) {
+            for (_, _, cap) in capsules(canvas, &kernel, letter) {
+                splat_forward(&cap, &kernel, dens, &out.col_centres, canvas.width);
+            }
+        }
+    }
+    for tr in out.transmittance.iter_mut() {
+        let t = 1.0 / *tr;
+        // Flush tiny T to 0 so the backward pass never multiplies denormals.
+        *tr = if t < TINY_TRANSMITTANCE { 0.0 } else { t };
+    }
+    out.alpha.clear();
+    out.alpha.extend(out.transmittance.iter().map(|&t| 1.0 - t));
+}
+
+/// `e^z` inside the support, 0 outside: `1 + capsule_term` is `exp(softplus(z))`.
+#[inline(always)]
+fn capsule_term(cap: &Capsule, k: &Kernel, x: f32, y: f32) -> f32 {
+    let (_, qx, qy) = cap.offset(x, y);
+    let z = (k.radius - (qx * qx + qy * qy).sqrt()) * k.inv_softness;
+    let e = fast_exp(z);
+    if z > -CUTOFF {
+        e
+    } else {
+        0.0
+    }
+}
+
+/// Multiplies one capsule's `exp(softplus(z)) = 1 + e^z` into a letter's `D = exp(A)`.
+fn splat_forward(cap: &Capsule, k: &Kernel, dens: &mut [f32], xs: &[f32], width: usize) {
+    for j in cap.rows.0..cap.rows.1 {
+        let y = j as f32 + 0.5;
+        let (i0, i1) = cap.row_span(y, width);
+        // Equal-length slices and a plain indexed loop: the shape LLVM's loop
+        // vectoriser reliably handles (no bounds checks, no epilogue work
+        // since spans are padded to LANES).
+        let n = i1 - i0;
+        let d = &mut dens[j * width + i0..][..n];
+        let x = &xs[i0..][..n];
+        for i in 0..n {
+            d[i] *= 1.0 + capsule_term(cap, k, x[i], y);
+        }
+    }
+}
+
+/// Backward pass into fresh buffers. See [`backward_into`].
+pub fn backward(
+    canvas: &Canvas,
+    letters: &[LetterGeom],
+    fwd: &Render,
+    grad_alpha: &[f32],
+) -> Vec<Vec<[f32; 2]>> {
+    let mut out = Vec::new();
+    backward_into(canvas, letters, fwd, grad_alpha, &mut out);
+    out
+}
+
+/// Backward pass: given `dL/dα` (`K × H × W`, same layout as `alpha`), writes
+/// `dL/dp` for every point of every letter into `out` (one `Vec` per letter,
+/// same order as its points), reusing `out`'s allocations. If `fwd` was
+/// rendered for another canvas size or letter count, or `grad_alpha` has the
+/// wrong length, all gradients are zero.
+pub fn backward_into(
+    canvas: &Canvas,
+    letters: &[LetterGeom],
+    fwd: &Render,
+    grad_alpha: &[f32],
+    out: &mut Vec<Vec<[f32; 2]>>,
+) {
+    out.resize_with(letters.len(), Vec::new);
+    for (grads, letter) in out.iter_mut().zip(letters) {
+        grads.clear();
+        grads.resize(letter.points.len(), [0.0; 2]);
+    }
+    let hw = canvas.pixels();
+    let total = letters.len().saturating_mul(hw);
+    let consistent = fwd.dims == (canvas.width, canvas.height, letters.len())
+        && fwd.transmittance.len() == total
+        && grad_alpha.len() == total
+        && fwd.col_centres.len() == canvas.width;
+    if !consistent || hw == 0 {
+        return;
+    }
+    let Some(kernel) = Kernel::new(canvas) else {
+        return;
+    };
+    let per_letter = grad_alpha
+        .chunks_exact(hw)
+        .zip(fwd.transmittance.chunks_exact(hw));
+    let mut sums = ColumnSums::default();
+    sums.reset(canvas.width);
+    for ((letter, grads), (g, trans)) in letters.iter().zip(out.iter_mut()).zip(per_letter) {
+        for (ia, ib, cap) in capsules(canvas, &kernel, letter) {
+            let xs = &fwd.col_centres;
+            let [da, db] = edge_gradient(&cap, &kernel, g, trans, xs, canvas.width, &mut sums);
+            // Indices were validated by `capsules`; `get_mut` keeps this panic-free regardless.
+            for (i, d) in [(ia, da), (ib, db)] {
+                if let Some(p) = grads.get_mut(i) {
+                    p[0] += d[0];
+                    p[1] += d[1];
+                }
+            }
+        }
+    }
+}
+
+/// Per-column partial sums for one edge's backward pass: `Σ w·qx, Σ w·qy,
+/// Σ w·t·qx, Σ w·t·qy` over the rows. Accumulating per column keeps the pixel
+/// loop elementwise (vectorisable without reassociating float sums); the
+/// columns are reduced once per edge. All zero between edges.
+#[derive(Default)]
+struct ColumnSums {
+    wx: Vec<f32>,
+    wy: Vec<f32>,
+    twx: Vec<f32>,
+    twy: Vec<f32>,
+}
+
+impl ColumnSums {
+    fn reset(&mut self, width: usize) {
+        for v in [&mut self.wx, &mut self.wy, &mut self.twx, &mut self.twy] {
+            v.clear();
+            v.resize(width, 0.0);
+        }
+    }
+
+    /// Sums columns `lo..hi` of each array and zeroes them again.
+    fn take(&mut self, lo: usize, hi: usize) -> [f32; 4] {
+        [&mut self.wx, &mut self.wy, &mut self.twx, &mut self.twy].map(|v| {
+            let cols = &mut v[lo..hi];
+            let total = sum_lanes(cols);
+            cols.fill(0.0);
+            total
+        })
+    }
+}
+
+/// Sum with `LANES` independent accumulators (vectorises, unlike a serial sum).
+fn sum_lanes(v: &[f32]) -> f32 {
+    let (chunks, rest) = v.as_chunks::<LANES>();
+    let mut acc = [0.0f32; LANES];
+    for c in chunks {
+        for l in 0..LANES {
+            acc[l] += c[l];
+        }
+    }
+    acc.iter().sum::<f32>() + rest.iter().sum::<f32>()
+}
+
+/// Gradient of L w.r.t. one capsule's endpoints `[dL/da, dL/db]`.
+///
+/// Per pixel, `w = g·T·σ(z)/d` and `dL/dc = w·q/s` with `q = x - c`; splitting
+/// by `(1-t, t)` needs only the sums `Σ w·q` and `Σ w·t·q`.
+fn edge_gradient(
+    cap: &Capsule,
+    k: &Kernel,
+    grad: &[f32],
+    trans: &[f32],
+    xs: &[f32],
+    width: usize,
+    sums: &mut ColumnSums,
+) -> [[f32; 2]; 2] {
+    let (mut lo, mut hi) = (width, 0);
+    for j in cap.rows.0..cap.rows.1 {
+        let y = j as f32 + 0.5;
+        let (i0, i1) = cap.row_span(y, width);
+        if i0 >= i1 {
+            continue;
+        }
+        (lo, hi) = (lo.min(i0), hi.max(i1));
+        let n = i1 - i0;
+        let g = &grad[j * width + i0..][..n];
+        let tr = &trans[j * width + i0..][..n];
+        let x = &xs[i0..][..n];
+        let wx = &mut sums.wx[i0..][..n];
+        let wy = &mut sums.wy[i0..][..n];
+        let twx = &mut sums.twx[i0..][..n];
+        let twy = &mut sums.twy[i0..][..n];
+        for i in 0..n {
+            let (px, py, t) = pixel_weight(cap, k, x[i], y, g[i] * tr[i]);
+            wx[i] += px;
+            wy[i] += py;
+            twx[i] += t * px;
+            twy[i] += t * py;
+        }
+    }
+    if lo >= hi {
+        return [[0.0; 2]; 2];
+    }
+    let s = sums.take(lo, hi);
+    let inv_s = k.inv_softness;
+    [
+        [(s[0] - s[2]) * inv_s, (s[1] - s[3]) * inv_s],
+        [s[2] * inv_s, s[3] * inv_s],
+    ]
+}
+
+/// Returns `(w·qx, w·qy, t)` with `w = g·T·σ(z)/d`, or zero weight outside
+/// the support or on the segment itself.
+#[inline(always)]
+fn pixel_weight(cap: &Capsule, k: &Kernel, x: f32, y: f32, grad_trans: f32) -> (f32, f32, f32) {
+    let (t, qx, qy) = cap.offset(x, y);
+    let d = (qx * qx + qy * qy).sqrt();
+    let z = (k.radius - d) * k.inv_softness;
+    // σ(z) = e^z / (1 + e^z): accurate for small σ, where 1 - 1/(1+e^z) would cancel.
+    let e = fast_exp(z);
+    let w = if z > -CUTOFF && d > MIN_DIST {
+        grad_trans * e / ((1.0 + e) * d)
+    } else {
+        0.0
+    };
+    (w * qx, w * qy, t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Tiny xorshift64* RNG so tests need no crates.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next_u64(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        }
+        /// Uniform in [lo, hi).
+        fn range(&mut self, lo: f32, hi: f32) -> f32 {
+            let u = (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
+            lo + (hi - lo) * u
+        }
+    }
+
+    fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
+        assert!(
+            (a - b).abs() <= tol,
+            "{what}: {a} vs {b} (diff {}, tol {tol})",
+            (a - b).abs()
+        );
+    }
+
+    /// Owned letter data; `geom()` borrows it as the renderer's input type.
+    struct Letter {
+        points: Vec<[f32; 2]>,
+        edges: Vec<[u32; 2]>,
+    }
+
+    fn geoms(letters: &[Letter]) -> Vec<LetterGeom<'_>> {
+        letters
+            .iter()
+            .map(|l| LetterGeom {
+                points: &l.points,
+                edges: &l.edges,
+            })
+            .collect()
+    }
+
+    /// Letter-like random graphs: a random-walk polyline plus a few chords.
+    fn random_letters(rng: &mut Rng, k: usize, n_points: usize, w: f32, h: f32) -> Vec<Letter> {
+        (0..k)
+            .map(|_| {
+                let mut p = [rng.range(0.2 * w, 0.8 * w), rng.range(0.2 * h, 0.8 * h)];
+                let mut points = Vec::new();
+                for _ in 0..n_points {
+                    points.push(p);
+                    p[0] = (p[0] + rng.range(-4.0, 4.0)).clamp(-3.0, w + 3.0);
+                    p[1] = (p[1] + rng.range(-4.0, 4.0)).clamp(-3.0, h + 3.0);
+                }
+                let n = n_points as u32;
+                let mut edges: Vec<[u32; 2]> = (1..n).map(|i| [i - 1, i]).collect();
+                for _ in 0..n_points / 5 {
+                    let a = (rng.next_u64() % n as u64) as u32;
+                    let b = (rng.next_u64() % n as u64) as u32;
+                    edges.push([a, b]);
+                }
+                Letter { points, edges }
+            })
+            .collect()
+    }
+
+    /// Smallest distance from any pixel centre to segment a-b.
+    fn min_centre_dist(a: [f32; 2], b: [f32; 2]) -> f64 {
+        let (lo_x, hi_x) = (
+            a[0].min(b[0]).floor() as i32 - 1,
+            a[0].max(b[0]).ceil() as i32 + 1,
+        );
+        let (lo_y, hi_y) = (
+            a[1].min(b[1]).floor() as i32 - 1,
+            a[1].max(b[1]).ceil() as i32 + 1,
+        );
+        let mut best = f64::INFINITY;
+        for j in lo_y..=hi_y {
+            for i in lo_x..=hi_x {
+                best = best.min(seg_dist64([i as f64 + 0.5, j as f64 + 0.5], a, b));
+            }
+        }
+        best
+    }
+
+    /// Random-walk letters whose segments keep `margin` px from every pixel
+    /// centre, so finite differences never straddle the d = 0 kink.
+    fn clean_letters(rng: &mut Rng, k: usize, n_points: usize, w: f32, h: f32, margin: f64) -> Vec<Letter> {
+        (0..k)
+            .map(|_| {
+                let mut points = vec![[rng.range(0.3 * w, 0.7 * w), rng.range(0.3 * h, 0.7 * h)]];
+                while points.len() < n_points {
+                    let p = points[points.len() - 1];
+                    let q = [p[0] + rng.range(-4.0, 4.0), p[1] + rng.range(-4.0, 4.0)];
+                    if min_centre_dist(p, q) > margin {
+                        points.push(q);
+                    }
+                }
+                let n = n_points as u32;
+                let mut edges: Vec<[u32; 2]> = (1..n).map(|i| [i - 1, i]).collect();
+                while edges.len() < n_points + 1 {
+                    let a = (rng.next_u64() % n as u64) as u32;
+                    let b = (rng.next_u64() % n as u64) as u32;
+                    if min_centre_dist(points[a as usize], points[b as usize]) > margin {
+                        edges.push([a, b]);
+                    }
+                }
+                Letter { points, edges }
+            })
+            .collect()
+    }
+
+    fn softplus64(z: f64) -> f64 {
+        z.max(0.0) + (-z.abs()).exp().ln_1p()
+    }
+
+    fn seg_dist64(x: [f64; 2], a: [f32; 2], b: [f32; 2]) -> f64 {
+        let (ax, ay) = (a[0] as f64, a[1] as f64);
+        let (ex, ey) = (b[0] as f64 - ax, b[1] as f64 - ay);
+        let (dx, dy) = (x[0] - ax, x[1] - ay);
+        let len2 = ex * ex + ey * ey;
+        let t = if len2 > 0.0 {
+            ((dx * ex + dy * ey) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        ((dx - t * ex).powi(2) + (dy - t * ey).powi(2)).sqrt()
+    }
+
+    /// Every pixel × every edge, no cutoff, f64.
+    fn dense_alpha(c: &Canvas, letters: &[LetterGeom]) -> Vec<f64> {
+        let (r, s) = (c.radius as f64, c.softness as f64);
+        let mut out = Vec::new();
+        for l in letters {
+            for j in 0..c.height {
+                for i in 0..c.width {
+                    let x = [i as f64 + 0.5, j as f64 + 0.5];
+                    let mut a = 0.0;
+                    for &[ia, ib] in l.edges {
+                        if let (Some(&pa), Some(&pb)) = (l.points.get(ia as usize), l.points.get(ib as usize))
+                        {
+                            a += softplus64((r - seg_dist64(x, pa, pb)) / s);
+                        }
+                    }
+                    out.push(-(-a).exp_m1());
+                }
+            }
+        }
+        out
+    }
+
+    fn canvas(width: usize, height: usize, radius: f32, softness: f32) -> Canvas {
+        Canvas {
+            width,
+            height,
+            radius,
+            softness,
+        }
+    }
+
+    #[test]
+    fn fast_exp_matches_f64() {
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let x = -80.0 + 160.0 * i as f32 / 200_000.0;
+            let want = (x as f64).exp();
+            worst = worst.max(((fast_exp(x) as f64 - want) / want).abs());
+        }
+        assert!(worst < 5e-7, "worst relative error {worst}");
+        assert!(fast_exp(f32::NAN).is_finite());
+        assert_close(fast_exp(1e9) as f64, (80.0f64).exp(), 1e29, "clamp high");
+    }
+
+    #[test]
+    fn forward_matches_dense() {
+        let mut rng = Rng(0x1234_5678_9abc_def1);
+        let mut worst = 0.0f64;
+        for &(r, s) in &[(1.6, 0.5), (3.0, 1.0), (0.7, 0.3)] {
+            for _ in 0..3 {
+                let c = canvas(48, 40, r, s);
+                let letters = random_letters(&mut rng, 3, 16, 48.0, 40.0);
+                let g = geoms(&letters);
+                let fwd = render(&c, &g);
+                let dense = dense_alpha(&c, &g);
+                assert_eq!(fwd.alpha.len(), dense.len());
+                for (i, (&a, &b)) in fwd.alpha.iter().zip(&dense).enumerate() {
+                    worst = worst.max((a as f64 - b).abs());
+                    assert_close(a as f64, b, 1e-5, &format!("alpha[{i}] r={r} s={s}"));
+                }
+            }
+        }
+        eprintln!("forward vs dense: max |Δα| = {worst:.2e}");
+    }
+
+    /// L = Σ w·α in f64 over the f32 forward.
+    fn loss(c: &Canvas, letters: &[LetterGeom], w: &[f32]) -> f64 {
+        let fwd = render(c, letters);
+        fwd.alpha.iter().zip(w).map(|(&a, &w)| a as f64 * w as f64).sum()
+    }
+
+    #[test]
+    fn backward_matches_finite_differences() {
+        let mut rng = Rng(0xdead_beef_cafe_f00d);
+        let mut worst = 0.0f64;
+        for &(r, s) in &[(1.6, 0.5), (3.0, 1.0)] {
+            let c = canvas(40, 36, r, s);
+            let mut letters = clean_letters(&mut rng, 2, 10, 40.0, 36.0, 0.03);
+            let w: Vec<f32> = (0..2 * c.pixels()).map(|_| rng.range(-1.0, 1.0)).collect();
+            let grads = {
+                let g = geoms(&letters);
+                backward(&c, &g, &render(&c, &g), &w)
+            };
+            let h = 1e-2f32;
+            for k in 0..letters.len() {
+                for p in 0..letters[k].points.len() {
+                    for axis in 0..2 {
+                        let orig = letters[k].points[p][axis];
+                        letters[k].points[p][axis] = orig + h;
+                        let lp = loss(&c, &geoms(&letters), &w);
+                        letters[k].points[p][axis] = orig - h;
+                        let lm = loss(&c, &geoms(&letters), &w);
+                        letters[k].points[p][axis] = orig;
+                        let fd = (lp - lm) / (2.0 * h as f64);
+                        let an = grads[k][p][axis] as f64;
+                        let rel = (an - fd).abs() / fd.abs().max(1.0);
+                        worst = worst.max(rel);
+                        assert_close(
+                            an,
+                            fd,
+                            1e-3 * fd.abs().max(1.0),
+                            &format!("dL/dp[{k}][{p}][{axis}] r={r} s={s}"),
+                        );
+                    }
+                }
+            }
+        }
+        eprintln!("backward vs FD: max relative error = {worst:.2e}");
+    }
+
+    #[test]
+    fn odd_inputs_do_not_panic() {
+        let c = canvas(32, 24, 1.6, 0.5);
+        let far = Letter {
+            points: vec![[-1e6, -1e6], [-2e6, 5e5], [1e30, 1e30], [-3e38, 3e38]],
+            edges: vec![[0, 1], [2, 3], [1, 2]],
+        };
+        let dot = Letter {
+            points: vec![[10.3, 12.7]],
+            edges: vec![[0, 0]],
+        };
+        let bad = Letter {
+            points: vec![[5.0, 5.0], [f32::NAN, 3.0], [f32::INFINITY, 1.0]],
+            edges: vec![[0, 7], [9, 0], [u32::MAX, u32::MAX], [0, 1], [2, 0]],
+        };
+        let empty = Letter {
+            points: vec![],
+            edges: vec![],
+        };
+        let no_edges = Letter {
+            points: vec![[3.0, 4.0]],
+            edges: vec![[0, 1]],
+        };
+        let letters = [far, dot, bad, empty, no_edges];
+        let g = geoms(&letters);
+        let fwd = render(&c, &g);
+        let hw = c.pixels();
+        assert_eq!(fwd.alpha.len(), letters.len() * hw);
+        let letter = |k: usize| &fwd.alpha[k * hw..(k + 1) * hw];
+        for k in [0, 2, 3, 4] {
+            assert!(letter(k).iter().all(|&a| a == 0.0), "letter {k} should be blank");
+        }
+        // The dot renders like a point capsule, matching the dense reference.
+        let dense = dense_alpha(&c, &g[1..2]);
+        for (&a, &b) in letter(1).iter().zip(&dense) {
+            assert_close(a as f64, b, 1e-5, "dot");
+        }
+        assert!(letter(1).iter().any(|&a| a > 0.5));
+
+        let grads = backward(&c, &g, &fwd, &vec![1.0; letters.len() * hw]);
+        assert_eq!(grads.len(), letters.len());
+        for (gk, l) in grads.iter().zip(&letters) {
+            assert_eq!(gk.len(), l.points.len());
+            assert!(gk.iter().flatten().all(|v| v.is_finite()));
+        }
+        assert!(grads[0].iter().chain(&grads[2]).flatten().all(|&v| v == 0.0));
+
+        // Mismatched buffers and degenerate canvases: zero gradients, no panic.
+        let short = backward(&c, &g, &fwd, &[1.0; 3]);
+        assert!(short.iter().flatten().flatten().all(|&v| v == 0.0));
+        let other = canvas(7, 5, 1.6, 0.5);
+        let wrong = backward(&other, &g, &fwd, &vec![1.0; letters.len() * 35]);
+        assert!(wrong.iter().flatten().flatten().all(|&v| v == 0.0));
+        for c in [
+            canvas(0, 10, 1.6, 0.5),
+            canvas(10, 0, 1.6, 0.5),
+            canvas(10, 10, 1.6, 0.0),
+            canvas(10, 10, f32::NAN, f32::NAN),
+            canvas(10, 10, -1.0, 0.5),
+        ] {
+            let f = render(&c, &g);
+            assert_eq!(f.alpha.len(), letters.len() * c.pixels());
+            let _ = backward(&c, &g, &f, &vec![1.0; f.alpha.len()]);
+        }
+        // NaN inside an otherwise valid letter draws nothing for that edge only.
+        let nan_pt = Letter {
+            points: vec![[5.0, 5.0], [9.0, 5.0], [f32::NAN, f32::NAN]],
+            edges: vec![[0, 1], [1, 2]],
+        };
+        let g = geoms(std::slice::from_ref(&nan_pt));
+        let f = render(&c, &g);
+        assert!(f.alpha.iter().all(|a| a.is_finite()));
+        assert!(f.alpha.iter().any(|&a| a > 0.5));
+    }
+
+    #[test]
+    fn horizontal_capsule_profile() {
+        let (r, s) = (1.6f32, 0.5f32);
+        let c = canvas(64, 48, r, s);
+        // Centre line y = 24.5 runs through the centres of row 24.
+        let line = Letter {
+            points: vec![[10.0, 24.5], [50.0, 24.5]],
+            edges: vec![[0, 1]],
+        };
+        // Same line split in two at x = 30.5, a pixel centre.
+        let split = Letter {
+            points: vec![[10.0, 24.5], [30.5, 24.5], [50.0, 24.5]],
+            edges: vec![[0, 1], [1, 2]],
+        };
+        let letters = [line, split];
+        let g = geoms(&letters);
+        let fwd = render(&c, &g);
+        let hw = c.pixels();
+        let at = |k: usize, i: usize, j: usize| fwd.alpha[k * hw + j * c.width + i] as f64;
+        let sp = softplus64((r / s) as f64);
+        // On the centre line d = 0, so A = softplus(r/s).
+        assert_close(at(0, 20, 24), 1.0 - (-sp).exp(), 1e-6, "centre");
+        // At the joint both edges have d = 0: A = 2·softplus(r/s).
+        assert_close(at(1, 30, 24), 1.0 - (-2.0 * sp).exp(), 1e-6, "joint");
+        assert_close(at(1, 20, 24), at(0, 20, 24), 1e-6, "away from the joint");
+        for i in 0..c.width {
+            for m in 1..=24 {
+                assert_close(at(0, i, 24 - m), at(0, i, 24 + m), 1e-6, "symmetry");
+            }
+        }
+        assert!(at(0, 30, 24) > at(0, 30, 26) && at(0, 30, 26) > at(0, 30, 28));
+        assert_eq!(at(0, 63, 24), 0.0);
+
+        // Pixel centres exactly on the segment: finite gradients; a symmetric loss has no y pull.
+        let grads = backward(&c, &g, &fwd, &vec![1.0; 2 * hw]);
+        assert!(grads.iter().flatten().flatten().all(|v| v.is_finite()));
+        for p in grads.iter().flatten() {
+            assert_close(p[1] as f64, 0.0, 1e-4, "y gradient");
+        }
+        // Growing the line outward increases coverage.
+        assert!(grads[0][0][0] < 0.0 && grads[0][1][0] > 0.0);
+    }
+
+    #[test]
+    fn render_into_reuses_buffers() {
+        let mut rng = Rng(42);
+        let c = canvas(50, 30, 1.6, 0.5);
+        let a = random_letters(&mut rng, 4, 12, 50.0, 30.0);
+        let b = random_letters(&mut rng, 2, 12, 50.0, 30.0);
+        let w: Vec<f32> = (0..4 * c.pixels()).map(|_| rng.range(-1.0, 1.0)).collect();
+        let mut fwd = Render::default();
+        let mut grads = Vec::new();
+        render_into(&c, &geoms(&a), &mut fwd);
+        render_into(&c, &geoms(&b), &mut fwd);
+        backward_into(&c, &geoms(&b), &fwd, &w[..2 * c.pixels()], &mut grads);
+        render_into(&c, &geoms(&a), &mut fwd);
+        backward_into(&c, &geoms(&a), &fwd, &w, &mut grads);
+        let fresh = render(&c, &geoms(&a));
+        assert_eq!(fwd.alpha, fresh.alpha);
+        assert_eq!(fwd.transmittance(), fresh.transmittance());
+        assert_eq!(grads, backward(&c, &geoms(&a), &fresh, &w));
+    }
+}
+#[cfg(test)]
+mod count_tmp {
+    use super::*;
+    #[test]
+    fn count_spans() {
+        // same layout idea as the example: 10 letters, 40 edges of 2.5 px
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut f = || {
+            seed ^= seed >> 12;
+            seed ^= seed << 25;
+            seed ^= seed >> 27;
+            (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for (r, s) in [(1.6f32, 0.5f32), (3.0, 1.0)] {
+            let c = Canvas {
+                width: 96,
+                height: 96,
+                radius: r,
+                softness: s,
+            };
+            let k = Kernel::new(&c).unwrap();
+            let (mut n, mut nbox, mut live) = (0usize, 0usize, 0usize);
+            for _ in 0..400 {
+                let a = [10.0 + 70.0 * f(), 10.0 + 70.0 * f()];
+                let ang = f() * 6.283;
+                let b = [a[0] + 2.5 * ang.cos(), a[1] + 2.5 * ang.sin()];
+                let cap = Capsule::new(a, b, k.reach, 96, 96).unwrap();
+                for j in cap.rows.0..cap.rows.1 {
+                    let y = j as f32 + 0.5;
+                    let (i0, i1) = cap.row_span(y, 96);
+                    n += i1 - i0;
+                    for i in i0..i1 {
+                        if capsule_term(&cap, &k, i as f32 + 0.5, y) > 0.0 {
+                            live += 1;
+                        }
+                    }
+                }
+                let w = pixel_range(a[0].min(b[0]) - k.reach, a[0].max(b[0]) + k.reach, 96);
+                nbox += (w.1 - w.0) * (cap.rows.1 - cap.rows.0);
+            }
+            eprintln!("r={r} s={s}: padded spans {n}, boxes {nbox}, live {live}");
+        }
+    }
+}

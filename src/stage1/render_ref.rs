@@ -1,0 +1,76 @@
+//! The reference renderer: the same soft capsules as the fused renderer, as
+//! plain libtorch tensor ops over every pixel × every segment, differentiated by
+//! autograd. It runs on any device (the GPU path) and is what the fused
+//! renderer is tested against.
+//!
+//! Per pixel x and capsule e (segment a–b, radius r, softness s):
+//! z = (r − d(x, ab)) / s, A_k = Σ_e softplus(z), α_k = 1 − exp(−A_k).
+
+use tch::{Device, Kind, Tensor};
+
+/// Pixel centres of an `h × w` image as a `[h·w, 2]` tensor of (x, y).
+pub fn pixel_grid(h: usize, w: usize, device: Device) -> Tensor {
+    let opts = (Kind::Float, device);
+    let xs = Tensor::arange(w as i64, opts) + 0.5;
+    let ys = Tensor::arange(h as i64, opts) + 0.5;
+    let gy = ys.unsqueeze(1).expand([h as i64, w as i64], false);
+    let gx = xs.unsqueeze(0).expand([h as i64, w as i64], false);
+    Tensor::stack(&[gx, gy], 2).reshape([(h * w) as i64, 2])
+}
+
+/// The per-letter masks `[K, h, w]` for joints (`[n_k, 2]` pixel coordinates,
+/// possibly requiring grad) and edges per letter. Out-of-range edges are skipped.
+pub fn render(
+    joints: &[Tensor],
+    edges: &[Vec<[u32; 2]>],
+    h: usize,
+    w: usize,
+    radius: f64,
+    softness: f64,
+) -> Tensor {
+    let device = joints.first().map(|j| j.device()).unwrap_or(Device::Cpu);
+    let grid = pixel_grid(h, w, device);
+    let mut out = Vec::with_capacity(joints.len());
+    for (j, e) in joints.iter().zip(edges) {
+        let n = j.size().first().copied().unwrap_or(0) as u32;
+        let valid: Vec<i64> = e
+            .iter()
+            .filter(|[a, b]| *a < n && *b < n)
+            .flat_map(|[a, b]| [*a as i64, *b as i64])
+            .collect();
+        if valid.is_empty() {
+            out.push(Tensor::zeros([h as i64, w as i64], (Kind::Float, device)));
+            continue;
+        }
+        let idx = Tensor::from_slice(&valid).to_device(device).reshape([-1, 2]);
+        let a = j.index_select(0, &idx.select(1, 0)); // [E, 2]
+        let b = j.index_select(0, &idx.select(1, 1));
+        let ab = &b - &a;
+        let ab2 = (&ab * &ab)
+            .sum_dim_intlist([1i64].as_slice(), false, Kind::Float)
+            .clamp_min(1e-12); // [E]
+        let ap = grid.unsqueeze(1) - a.unsqueeze(0); // [P, E, 2]
+        let t = ((&ap * ab.unsqueeze(0)).sum_dim_intlist([2i64].as_slice(), false, Kind::Float)
+            / ab2.unsqueeze(0))
+        .clamp(0.0, 1.0);
+        let diff = ap - t.unsqueeze(2) * ab.unsqueeze(0);
+        let d = ((&diff * &diff).sum_dim_intlist([2i64].as_slice(), false, Kind::Float) + 1e-12).sqrt(); // [P, E]
+        let z = (radius - d) / softness;
+        let a_sum = z
+            .softplus()
+            .sum_dim_intlist([1i64].as_slice(), false, Kind::Float);
+        out.push((-(-a_sum).exp() + 1.0).reshape([h as i64, w as i64]));
+    }
+    if out.is_empty() {
+        return Tensor::zeros([0, h as i64, w as i64], (Kind::Float, device));
+    }
+    Tensor::stack(&out, 0)
+}
+
+/// The union of the letters' masks: α = 1 − Π_k (1 − α_k), from `[K, h, w]`.
+pub fn union(alpha_k: &Tensor) -> Tensor {
+    if alpha_k.size()[0] == 0 {
+        return alpha_k.sum_dim_intlist([0i64].as_slice(), false, Kind::Float);
+    }
+    -(-alpha_k + 1.0).prod_dim_int(0, false, Kind::Float) + 1.0
+}

@@ -1,0 +1,97 @@
+//! Stage 1's saved state (what a project file holds) and the plain-data
+//! snapshots the worker sends to the UI. Neither holds a tensor.
+
+use serde::{Deserialize, Serialize};
+
+use crate::layout::Pose;
+use crate::params::Params;
+
+/// One letter's optimisable state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LetterState {
+    pub ch: char,
+    pub pose: Pose,
+    /// Local skeleton joints, font units (the template's joints when undeformed).
+    pub joints: Vec<[f64; 2]>,
+    /// Pinned letters receive no update.
+    #[serde(default)]
+    pub pinned: bool,
+    /// Running mean of the squared force, the letter's step normaliser.
+    #[serde(default)]
+    pub force_ms: f64,
+}
+
+/// One VSD particle: a whole layout.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParticleState {
+    pub letters: Vec<LetterState>,
+}
+
+/// Everything needed to continue a Stage 1 run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    pub iteration: usize,
+    pub seed: u64,
+    /// Canvas units per font unit of the initial layout (the stroke radius scale).
+    pub base_scale: f64,
+    pub particles: Vec<ParticleState>,
+}
+
+/// Per-term losses of one iteration, summed over particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Losses {
+    pub total: f64,
+    pub vsd: f64,
+    pub overlap: f64,
+    pub single: f64,
+    pub area: f64,
+}
+
+/// Milliseconds spent in each part of one iteration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    pub render_ms: f64,
+    pub loss_ms: f64,
+    pub backward_ms: f64,
+    pub update_ms: f64,
+    pub total_ms: f64,
+}
+
+/// A letter as the UI draws it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LetterSnapshot {
+    pub ch: char,
+    pub pose: Pose,
+    /// Joints on the canvas ([0, 1]²).
+    pub joints: Vec<[f32; 2]>,
+    pub pinned: bool,
+    /// This letter's share of the letters' total rendered area.
+    pub area_share: f32,
+}
+
+/// One particle as the UI draws it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParticleSnapshot {
+    pub letters: Vec<LetterSnapshot>,
+    /// The filled occupancy, `resolution²`, row-major, [0, 1].
+    pub occupancy: Vec<f32>,
+    /// The prior's current x0 estimate in [0, 1], when computed.
+    pub x0: Option<Vec<f32>>,
+}
+
+/// A plain-data picture of the run after an iteration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    pub iteration: usize,
+    pub steps: usize,
+    pub resolution: usize,
+    /// Diffusion time of the last iteration.
+    pub t: f64,
+    pub losses: Losses,
+    pub timings: Timings,
+    /// The params in force for the last iteration.
+    pub params: Params,
+    /// Edges of every letter's joint graph, by letter (reading order).
+    pub edges: Vec<Vec<[u32; 2]>>,
+    pub particles: Vec<ParticleSnapshot>,
+}
