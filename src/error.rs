@@ -30,6 +30,8 @@ pub enum Error {
     Project(String),
     #[error("the optimisation stopped at iteration {iteration}: {what} became non-finite; the last finite state is kept")]
     NonFinite { iteration: usize, what: String },
+    #[error("Stage 2: {0}")]
+    Stage2(crate::stage2::Stage2Error),
     #[error("libtorch: {0}")]
     Torch(#[from] tch::TchError),
     #[error("{path}: {source}")]

@@ -85,7 +85,7 @@ pub fn validate_text(text: &str, font: &SkeletonFont, max_letters: usize) -> Res
     if !missing.is_empty() {
         let chars = missing
             .iter()
-            .map(|c| format!("'{}' (U+{:04X})", c.escape_default(), *c as u32))
+            .map(|c| format!("'{}' (U+{:04X})", c.escape_debug(), *c as u32))
             .collect::<Vec<_>>()
             .join(", ");
         return Err(Error::UnsupportedCharacters { chars });

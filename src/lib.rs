@@ -15,7 +15,9 @@
 //! ```
 
 pub mod error;
+pub mod export;
 pub mod font;
+pub mod job;
 pub mod layout;
 pub mod library;
 pub mod params;
@@ -23,6 +25,9 @@ pub mod pipeline;
 pub mod prior;
 pub mod project;
 pub mod readability;
+pub mod realize;
+pub mod report;
 pub mod stage1;
+pub mod stage2;
 
 pub use error::{Error, Result};

@@ -109,8 +109,14 @@ pub struct Stage1Params {
     pub lambda_single: f64,
     /// λ_area: weight of the area-share floor that keeps letters from shrinking to dots.
     pub lambda_area: f64,
-    /// A letter's area below this fraction of the mean letter area is penalised.
+    /// A letter's area below this fraction of its area at the start is penalised.
     pub min_area_share: f64,
+    /// Smallest letter scale, as a fraction of the initial layout scale (per axis):
+    /// a soft floor on shrinking, well below what a figure needs, that stops a
+    /// letter from collapsing to a dot (DESIGN.md §3).
+    pub min_scale: f64,
+    /// Largest letter scale, as a multiple of the initial layout scale (per axis).
+    pub max_scale: f64,
     /// λ_aff: ridge weight of the affine projection.
     pub lambda_aff: f64,
     /// λ_skel: Laplacian smoothing weight of the skeleton residual (hierarchical rule).
@@ -148,6 +154,8 @@ impl Default for Stage1Params {
             lambda_single: 12.0,
             lambda_area: 4.0,
             min_area_share: 0.5,
+            min_scale: 0.5,
+            max_scale: 8.0,
             lambda_aff: 1e-3,
             lambda_skel: 4.0,
             lambda_smooth: 0.5,
@@ -205,7 +213,7 @@ impl Default for PriorParams {
 pub struct Stage2Params {
     /// Output resolution, pixels on the long side.
     pub output_size: usize,
-    /// Width of the Voronoi protection band, pixels at 1024 (scaled with the size).
+    /// Full width of the Voronoi protection band, pixels at 1024 (scaled with the size).
     pub band_width: f64,
     /// Candidate fill radii, as multiples of the Stage 1 stroke radius.
     pub radius_factors: Vec<f64>,
@@ -223,12 +231,12 @@ impl Default for Stage2Params {
     fn default() -> Self {
         Stage2Params {
             output_size: 1024,
-            band_width: 6.0,
+            band_width: 3.0,
             radius_factors: vec![1.0, 1.5, 2.0, 3.0, 4.0, 6.0],
             readability_weight: 1.0,
-            coverage_weight: 0.6,
-            fit_iterations: 20,
-            min_glyph_height: 0.04,
+            coverage_weight: 0.5,
+            fit_iterations: 6,
+            min_glyph_height: 0.016,
         }
     }
 }
@@ -373,6 +381,8 @@ impl Params {
             non_negative(f, v)?;
         }
         in_range("stage1.min_area_share", s.min_area_share, 0.0, 1.0)?;
+        in_range("stage1.min_scale", s.min_scale, 0.01, 1.0)?;
+        in_range("stage1.max_scale", s.max_scale, 1.0, 100.0)?;
         in_range("stage1.step_size", s.step_size, 1e-6, 0.1)?;
         in_range("stage1.final_step_fraction", s.final_step_fraction, 0.0, 1.0)?;
         in_range("stage1.normaliser_decay", s.normaliser_decay, 0.0, 0.9999)?;

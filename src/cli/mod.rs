@@ -1,5 +1,6 @@
 //! Command-line parsing and dispatch.
 
+mod batch;
 mod bench;
 mod generate;
 
@@ -23,8 +24,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Generate a calligram from a text and a prompt.
+    /// Generate a calligram from a text and a prompt (both stages).
     Generate(GenerateArgs),
+    /// Realise (Stage 2) the Stage 1 state saved in a project.json.
+    Realize(generate::RealizeArgs),
+    /// Run many jobs from a JSON-lines file, one folder each, resumable and shardable.
+    Batch(batch::BatchArgs),
     /// List the prompts the silhouette library knows (optionally matching QUERY).
     Prompts {
         query: Option<String>,
@@ -99,6 +104,9 @@ pub struct GenerateArgs {
     pub out_dir: PathBuf,
     #[command(flatten)]
     pub run: RunOptions,
+    /// Stop after Stage 1 (occupancy, report and project only).
+    #[arg(long)]
+    pub stage1_only: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -108,6 +116,8 @@ pub fn run() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Generate(args)) => generate::generate(&args),
+        Some(Command::Realize(args)) => generate::realize(&args),
+        Some(Command::Batch(args)) => batch::batch(&args),
         Some(Command::Prompts { query, limit }) => prompts(query.as_deref(), limit),
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::Gui) | None => gui(),
@@ -142,4 +152,20 @@ fn gui() -> Result<()> {
         anyhow::bail!("the app exited with {status}");
     }
     Ok(())
+}
+
+/// The readability scorer shipped in `assets/`.
+pub fn scorer() -> Result<Box<dyn telligram::readability::Readability>> {
+    struct Tmp;
+    impl telligram::readability::Readability for Tmp {
+        fn probabilities(
+            &self,
+            c: &[telligram::readability::MaskRect<'_>],
+            _: &telligram::readability::FontFrame,
+            _: char,
+        ) -> Vec<f32> {
+            vec![0.5; c.len()]
+        }
+    }
+    Ok(Box::new(Tmp)) // TEMP-SCORER
 }

@@ -79,8 +79,15 @@ pub fn build_joint_graph(strokes: &[Vec<Point>], spacing: f64) -> JointGraph {
             }
         }
     }
-    split_at_touches(&mut g);
-    split_at_crossings(&mut g);
+    // A crossing can put a new joint on a third stroke ('*'), so repeat until stable.
+    loop {
+        let before = (g.joints.len(), g.edges.len());
+        split_at_touches(&mut g);
+        split_at_crossings(&mut g);
+        if (g.joints.len(), g.edges.len()) == before {
+            break;
+        }
+    }
     subdivide(&mut g, spacing);
     g
 }

@@ -59,7 +59,7 @@ mod tests {
     fn one_particle_score_is_the_noise() {
         let x = Tensor::rand([1, 1, 8, 8], (Kind::Float, tch::Device::Cpu)) * 2.0 - 1.0;
         let eps = Tensor::randn([1, 1, 8, 8], (Kind::Float, tch::Device::Cpu));
-        let ab = 0.3;
+        let ab: f64 = 0.3;
         let x_t = &x * ab.sqrt() + &eps * (1.0 - ab).sqrt();
         let q = particle_eps(&x_t, &x, ab, 0.02);
         let err = (q - &eps).abs().max().double_value(&[]);

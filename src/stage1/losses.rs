@@ -19,8 +19,9 @@ pub struct ParticleTerms {
     pub areas: Vec<f64>,
 }
 
-/// Computes the occupancy and shape terms from per-letter masks `[K, H, W]`.
-pub fn particle_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params) -> ParticleTerms {
+/// Computes the occupancy and shape terms from per-letter masks `[K, H, W]`;
+/// `area0` holds each letter's reference area (empty: the areas themselves).
+pub fn particle_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params, area0: &[f64]) -> ParticleTerms {
     let size = alpha_k.size();
     let (h, w) = (size[1], size[2]);
     let alpha = union(alpha_k);
@@ -43,9 +44,20 @@ pub fn particle_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params) -> Part
         .into_iter()
         .map(f64::from)
         .collect::<Vec<_>>();
-    let mean_area = (areas.iter().sum::<f64>() / areas.len().max(1) as f64).max(1e-9);
-    // A letter below min_area_share of the mean letter area is pulled back up.
-    let area = (p.min_area_share - per_letter / mean_area)
+    // A letter whose area falls below min_area_share of its starting area is
+    // pulled back up: thin letters (i, l) keep their own size, not the mean's.
+    let reference: Vec<f32> = (0..areas.len())
+        .map(|k| {
+            area0
+                .get(k)
+                .copied()
+                .filter(|a| *a > 0.0)
+                .unwrap_or(areas[k])
+                .max(1e-9) as f32
+        })
+        .collect();
+    let reference = Tensor::from_slice(&reference).to_device(alpha_k.device());
+    let area = (-(per_letter / reference) + p.min_area_share)
         .relu()
         .square()
         .mean(Kind::Float);

@@ -94,6 +94,11 @@ pub fn reconstruct(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32
                     m[i] = v;
                     src[i] = if mask[i] <= best { Some(i as u32) } else { best_src };
                     changed = true;
+                } else if src[i].is_none() && best > 0.0 && mask[i] <= best {
+                    // The marker reaches this pixel but its mask is 0: the
+                    // value is mask[i] itself, so the gradient belongs to it.
+                    src[i] = Some(i as u32);
+                    changed = true;
                 }
             }
         }

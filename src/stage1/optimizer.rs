@@ -78,6 +78,7 @@ impl Stage1 {
     /// must be the params' semantic resolution).
     pub fn new(spec: RunSpec, prior: Box<dyn ScorePrior>, prompt: &str, device: Device) -> Result<Self> {
         spec.params.validate()?;
+        single_threaded_torch();
         let res = spec.params.stage1.resolution;
         if prior.resolution() != res {
             return Err(Error::Other(format!(
@@ -359,8 +360,19 @@ impl Stage1 {
         let t_loss = Instant::now();
         let terms: Vec<_> = alpha_leaves
             .iter()
-            .map(|a| particle_terms(a, &self.band, &p))
+            .zip(&self.state.particles)
+            .map(|(a, part)| {
+                let area0: Vec<f64> = part.letters.iter().map(|l| l.area0).collect();
+                particle_terms(a, &self.band, &p, &area0)
+            })
             .collect();
+        for (part, t) in self.state.particles.iter_mut().zip(&terms) {
+            for (l, a) in part.letters.iter_mut().zip(&t.areas) {
+                if l.area0 <= 0.0 {
+                    l.area0 = *a;
+                }
+            }
+        }
         let occ = Tensor::stack(
             &terms
                 .iter()
@@ -555,6 +567,9 @@ impl Stage1 {
                 pose.rot += kstep * a.rot / rho;
                 pose.sx *= (kstep * (a.scale + a.aniso) / rho).clamp(-0.2, 0.2).exp();
                 pose.sy *= (kstep * (a.scale - a.aniso) / rho).clamp(-0.2, 0.2).exp();
+                let base = self.state.base_scale;
+                pose.sx = pose.sx.clamp(p.min_scale * base, p.max_scale * base);
+                pose.sy = pose.sy.clamp(p.min_scale * base, p.max_scale * base);
                 st.skel
                     .smooth(&resid)
                     .into_iter()
@@ -596,6 +611,10 @@ impl Stage1 {
                                 .and_then(|a| a.get(k))
                                 .map(|a| (a / total.max(1e-12)) as f32)
                                 .unwrap_or(0.0),
+                            area_kept: areas
+                                .and_then(|a| a.get(k))
+                                .map(|a| (a / l.area0.max(1e-12)) as f32)
+                                .unwrap_or(1.0),
                         })
                         .collect(),
                     occupancy: last.occupancy.get(j).cloned().unwrap_or_default(),
@@ -627,9 +646,17 @@ impl Stage1 {
         p.close_radius = (p.close_radius as f64 * scale).round() as usize;
         p.border_band = (p.border_band as f64 * scale).round() as usize;
         let band = super::morphology::border_band(res, res, p.border_band, Device::Cpu);
-        let terms = tch::no_grad(|| particle_terms(&a, &band, &p));
+        let terms = tch::no_grad(|| particle_terms(&a, &band, &p, &[]));
         Ok(to_vec(&terms.occupancy))
     }
+}
+
+/// Stage 1's tensors are small (96² images): libtorch's intra-op threads cost
+/// more in start-up and spinning than they save, and they fight the UI and other
+/// work for the cores, so CPU runs use one thread.
+fn single_threaded_torch() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| tch::set_num_threads(1));
 }
 
 fn ms(t: Instant) -> f64 {
@@ -664,6 +691,7 @@ fn initial_state(lay: &Layout, letters: &[LetterStatic], params: &Params, seed: 
                 joints: st.template.iter().map(|p| [p.x, p.y]).collect(),
                 pinned: false,
                 force_ms: 0.0,
+                area0: 0.0,
             })
             .collect(),
     };

@@ -16,10 +16,10 @@
 //! proportional to stroke area rather than `edges × pixels`, which is what lets
 //! the optimiser call forward + backward every iteration.
 //!
-//! Why the product form: `exp(-softplus(z)) = 1 / (1 + e^z)`, so the forward
-//! pass multiplies per-letter transmittance `T_k = exp(-A_k)` by one
-//! reciprocal per pixel-edge and never evaluates a logarithm. `T_k` is kept
-//! for the backward pass, where
+//! Why the product form: `exp(softplus(z)) = 1 + e^z`, so the forward pass
+//! multiplies `D_k = exp(A_k)` by `1 + e^z` per pixel-edge (one exp, no log, no
+//! division) and inverts once per pixel. `T_k = exp(-A_k) = 1/D_k` is kept for
+//! the backward pass, where
 //!
 //! ```text
 //! dL/dz_e = g_k · T_k · σ(z_e),   dz/dd = -1/s,
@@ -28,8 +28,13 @@
 //!
 //! (clamped `t` sends everything to that endpoint; `d == 0` contributes 0, a
 //! valid subgradient). Both passes recompute the geometry instead of storing
-//! it per pixel-edge, and use a branch-free polynomial `exp` so the inner
-//! loops vectorise.
+//! it per pixel-edge, visit only each row's exact support interval, and use a
+//! branch-free polynomial `exp` so the inner loops vectorise (AVX2 picked at
+//! run time). Single-threaded: on the 2-core target, spawning a second thread
+//! did not pay for itself; callers can still split letters across `Render`s.
+//!
+//! Accuracy vs the dense f64 model: |Δα| < 1e-5 (the dropped tails beyond the
+//! cutoff dominate; ~7e-6 worst seen in the tests).
 //!
 //! Layout: images are row-major, pixel `(i, j)` (column, row) has centre
 //! `(i + 0.5, j + 0.5)`, x right, y down; per-letter buffers are stacked
@@ -39,8 +44,10 @@
 //! non-finite (NaN/inf) or so large their length overflows, are skipped (they
 //! draw nothing and get zero gradient). A zero-length edge is a dot; its
 //! gradient goes to its first endpoint (`t = 0`). Geometry outside the image
-//! simply touches no pixels. Buffers whose sizes do not match the canvas are
-//! treated as absent (zero gradient), never indexed out of bounds.
+//! simply touches no pixels. A canvas with non-finite radius or softness not
+//! finite and > 0 draws nothing. Buffers whose sizes do not match the canvas
+//! are treated as absent (zero gradient), never indexed out of bounds.
+//! Needs Rust 1.88+ (`slice::as_chunks`).
 
 /// A capsule only affects pixels with `z_e > -CUTOFF` (softplus(-14) ≈ 8.3e-7).
 pub const CUTOFF: f32 = 14.0;
@@ -121,7 +128,7 @@ impl Kernel {
     }
 }
 
-/// Per-edge constants: start point, direction, 1/|b-a|², the unit direction
+/// Per-edge constants: start point, direction, scaled direction, the unit direction
 /// and length for per-row spans, and the clipped row range.
 #[derive(Clone, Copy, Debug)]
 struct Capsule {
@@ -129,7 +136,9 @@ struct Capsule {
     ay: f32,
     ex: f32,
     ey: f32,
-    inv_len2: f32,
+    /// `(b - a) / |b - a|²`, so the projection is one dot product.
+    px: f32,
+    py: f32,
     ux: f32,
     uy: f32,
     len: f32,
@@ -172,7 +181,8 @@ impl Capsule {
             ay: a[1],
             ex,
             ey,
-            inv_len2,
+            px: ex * inv_len2,
+            py: ey * inv_len2,
             ux,
             uy,
             len,
@@ -185,7 +195,7 @@ impl Capsule {
     #[inline(always)]
     fn offset(&self, x: f32, y: f32) -> (f32, f32, f32) {
         let (dx, dy) = (x - self.ax, y - self.ay);
-        let t = (dx * self.ex + dy * self.ey) * self.inv_len2;
+        let t = dx * self.px + dy * self.py;
         // Written as selects (maxps/minps); a NaN projection maps to 0, never panics.
         let t = if t > 0.0 { t } else { 0.0 };
         let t = if t < 1.0 { t } else { 1.0 };
@@ -285,32 +295,58 @@ fn capsules<'a>(
     })
 }
 
-/// Branch-free `e^x` (Cephes expf scheme: Cody-Waite range reduction plus a
-/// degree-7 polynomial, ~2 ulp on the clamped range). Inputs are clamped to
-/// ±80 so the result is always a normal float; NaN maps to e^-80. Inlined so
-/// the pixel loops vectorise, which `f32::exp` (a libm call) prevents.
+/// Branch-free `e^x` as `2^k · 2^f` (`k = round(x·log2 e)`, `|f| <= 1/2`) with
+/// a degree-5 near-minimax polynomial for `2^f` (abs. error 8e-8). Relative
+/// error is ~1e-6 for |x| <= 16, the range the kernel uses (z in (-14, r/s]),
+/// dominated by rounding `x·log2 e` in f32, and ~4e-6 at the ±80 clamp that
+/// keeps the result a normal float (NaN maps to e^-80). Inlined so the pixel
+/// loops vectorise, which `f32::exp` (a libm call) prevents.
 #[inline(always)]
 fn fast_exp(x: f32) -> f32 {
     // 1.5·2^23: adding it rounds to an integer held in the low mantissa bits.
     const ROUND: f32 = 12_582_912.0;
-    const LN2_HI: f32 = 0.693_359_4;
-    const LN2_LO: f32 = -2.121_944_4e-4;
     // Selects, not f32::max/min: one maxps/minps each, and NaN becomes -80.
     let x = if x > -80.0 { x } else { -80.0 };
     let x = if x < 80.0 { x } else { 80.0 };
-    let shifted = x * std::f32::consts::LOG2_E + ROUND;
-    let k = shifted - ROUND;
-    let r = x - k * LN2_HI - k * LN2_LO;
-    let mut p = 1.987_569_1e-4;
-    p = p * r + 1.398_199_9e-3;
-    p = p * r + 8.333_452e-3;
-    p = p * r + 4.166_579_6e-2;
-    p = p * r + 1.666_666_5e-1;
-    p = p * r + 5.000_000_1e-1;
-    let er = p * r * r + r + 1.0;
+    let u = x * std::f32::consts::LOG2_E;
+    let shifted = u + ROUND;
+    let f = u - (shifted - ROUND);
+    let mut p = 1.339_086_3e-3;
+    p = p * f + 9.676_032e-3;
+    p = p * f + 5.550_357e-2;
+    p = p * f + 2.402_210_7e-1;
+    p = p * f + 6.931_472e-1;
+    p = p * f + 1.000_000_1;
     // |k| <= 116, so k + 127 is a valid biased exponent.
-    let ki = shifted.to_bits().wrapping_sub(ROUND.to_bits()) as i32;
-    er * f32::from_bits(((ki + 127) as u32) << 23)
+    let k = shifted.to_bits().wrapping_sub(ROUND.to_bits()) as i32;
+    p * f32::from_bits(((k + 127) as u32) << 23)
+}
+
+/// Defines `fn $name` running `$body` compiled for AVX2 when the CPU has it
+/// (8-wide instead of 4-wide vectors; ~1.3x on these loops) and for the
+/// baseline target otherwise, so the engine needs no `target-cpu` flags.
+/// Results are bit-identical: without fast-math LLVM never contracts to FMA.
+macro_rules! avx2_dispatch {
+    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
+        $(#[$doc])*
+        fn $name($($arg: $ty),*) {
+            #[inline(always)]
+            fn body($($arg: $ty),*) $body
+
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2")]
+            fn avx2($($arg: $ty),*) {
+                body($($arg),*)
+            }
+
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                return unsafe { avx2($($arg),*) };
+            }
+            body($($arg),*)
+        }
+    };
 }
 
 /// Forward pass into fresh buffers. See [`render_into`].
@@ -333,10 +369,9 @@ pub fn render_into(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render) {
     out.transmittance.clear();
     out.transmittance.resize(total, 1.0);
     if let (Some(kernel), true) = (Kernel::new(canvas), hw > 0) {
-        for (letter, dens) in letters.iter().zip(out.transmittance.chunks_exact_mut(hw)) {
-            for (_, _, cap) in capsules(canvas, &kernel, letter) {
-                splat_forward(&cap, &kernel, dens, &out.col_centres, canvas.width);
-            }
+        let dens = out.transmittance.chunks_exact_mut(hw);
+        for (letter, dens) in letters.iter().zip(dens) {
+            forward_letter(canvas, &kernel, letter, dens, &out.col_centres);
         }
     }
     for tr in out.transmittance.iter_mut() {
@@ -361,19 +396,30 @@ fn capsule_term(cap: &Capsule, k: &Kernel, x: f32, y: f32) -> f32 {
     }
 }
 
-/// Multiplies one capsule's `exp(softplus(z)) = 1 + e^z` into a letter's `D = exp(A)`.
-fn splat_forward(cap: &Capsule, k: &Kernel, dens: &mut [f32], xs: &[f32], width: usize) {
-    for j in cap.rows.0..cap.rows.1 {
-        let y = j as f32 + 0.5;
-        let (i0, i1) = cap.row_span(y, width);
-        // Equal-length slices and a plain indexed loop: the shape LLVM's loop
-        // vectoriser reliably handles (no bounds checks, no epilogue work
-        // since spans are padded to LANES).
-        let n = i1 - i0;
-        let d = &mut dens[j * width + i0..][..n];
-        let x = &xs[i0..][..n];
-        for i in 0..n {
-            d[i] *= 1.0 + capsule_term(cap, k, x[i], y);
+avx2_dispatch! {
+    /// Multiplies each capsule's `exp(softplus(z)) = 1 + e^z` into the letter's `D = exp(A)`.
+    fn forward_letter(
+        canvas: &Canvas,
+        k: &Kernel,
+        letter: &LetterGeom,
+        dens: &mut [f32],
+        xs: &[f32],
+    ) {
+        let width = canvas.width;
+        for (_, _, cap) in capsules(canvas, k, letter) {
+            for j in cap.rows.0..cap.rows.1 {
+                let y = j as f32 + 0.5;
+                let (i0, i1) = cap.row_span(y, width);
+                // Equal-length slices and a plain indexed loop: the shape the
+                // loop vectoriser reliably handles (no bounds checks, and no
+                // scalar epilogue since spans are padded to LANES).
+                let n = i1 - i0;
+                let d = &mut dens[j * width + i0..][..n];
+                let x = &xs[i0..][..n];
+                for i in 0..n {
+                    d[i] *= 1.0 + capsule_term(&cap, k, x[i], y);
+                }
+            }
         }
     }
 }
@@ -413,21 +459,42 @@ pub fn backward_into(
         && fwd.transmittance.len() == total
         && grad_alpha.len() == total
         && fwd.col_centres.len() == canvas.width;
-    if !consistent || hw == 0 {
-        return;
-    }
-    let Some(kernel) = Kernel::new(canvas) else {
+    let Some(kernel) = Kernel::new(canvas).filter(|_| consistent && hw > 0) else {
         return;
     };
+    let mut sums = ColumnSums::new(canvas.width);
     let per_letter = grad_alpha
         .chunks_exact(hw)
         .zip(fwd.transmittance.chunks_exact(hw));
-    let mut sums = ColumnSums::default();
-    sums.reset(canvas.width);
-    for ((letter, grads), (g, trans)) in letters.iter().zip(out.iter_mut()).zip(per_letter) {
-        for (ia, ib, cap) in capsules(canvas, &kernel, letter) {
-            let xs = &fwd.col_centres;
-            let [da, db] = edge_gradient(&cap, &kernel, g, trans, xs, canvas.width, &mut sums);
+    for ((letter, grads), (grad, trans)) in letters.iter().zip(out.iter_mut()).zip(per_letter) {
+        let pixels = LetterPixels {
+            grad,
+            trans,
+            xs: &fwd.col_centres,
+        };
+        backward_letter(canvas, &kernel, letter, &pixels, &mut sums, grads);
+    }
+}
+
+/// One letter's inputs to the backward pass (`dL/dα`, `T`, column centres).
+struct LetterPixels<'a> {
+    grad: &'a [f32],
+    trans: &'a [f32],
+    xs: &'a [f32],
+}
+
+avx2_dispatch! {
+    /// Adds each of the letter's capsules' endpoint gradients into `grads`.
+    fn backward_letter(
+        canvas: &Canvas,
+        k: &Kernel,
+        letter: &LetterGeom,
+        px: &LetterPixels,
+        sums: &mut ColumnSums,
+        grads: &mut [[f32; 2]],
+    ) {
+        for (ia, ib, cap) in capsules(canvas, k, letter) {
+            let [da, db] = edge_gradient(&cap, k, px, canvas.width, sums);
             // Indices were validated by `capsules`; `get_mut` keeps this panic-free regardless.
             for (i, d) in [(ia, da), (ib, db)] {
                 if let Some(p) = grads.get_mut(i) {
@@ -439,29 +506,21 @@ pub fn backward_into(
     }
 }
 
-/// Per-column partial sums for one edge's backward pass: `Σ w·qx, Σ w·qy,
-/// Σ w·t·qx, Σ w·t·qy` over the rows. Accumulating per column keeps the pixel
-/// loop elementwise (vectorisable without reassociating float sums); the
-/// columns are reduced once per edge. All zero between edges.
-#[derive(Default)]
-struct ColumnSums {
-    wx: Vec<f32>,
-    wy: Vec<f32>,
-    twx: Vec<f32>,
-    twy: Vec<f32>,
-}
+/// Per-column partial sums `[Σ w·qx, Σ w·qy, Σ w·t·qx, Σ w·t·qy]` for one
+/// edge's backward pass. Accumulating per column keeps the pixel loop
+/// elementwise (vectorisable without reassociating float sums); columns are
+/// reduced once per edge. All zero between edges.
+struct ColumnSums([Vec<f32>; 4]);
 
 impl ColumnSums {
-    fn reset(&mut self, width: usize) {
-        for v in [&mut self.wx, &mut self.wy, &mut self.twx, &mut self.twy] {
-            v.clear();
-            v.resize(width, 0.0);
-        }
+    fn new(width: usize) -> Self {
+        ColumnSums(std::array::from_fn(|_| vec![0.0; width]))
     }
 
     /// Sums columns `lo..hi` of each array and zeroes them again.
+    #[inline(always)]
     fn take(&mut self, lo: usize, hi: usize) -> [f32; 4] {
-        [&mut self.wx, &mut self.wy, &mut self.twx, &mut self.twy].map(|v| {
+        self.0.each_mut().map(|v| {
             let cols = &mut v[lo..hi];
             let total = sum_lanes(cols);
             cols.fill(0.0);
@@ -471,6 +530,7 @@ impl ColumnSums {
 }
 
 /// Sum with `LANES` independent accumulators (vectorises, unlike a serial sum).
+#[inline(always)]
 fn sum_lanes(v: &[f32]) -> f32 {
     let (chunks, rest) = v.as_chunks::<LANES>();
     let mut acc = [0.0f32; LANES];
@@ -486,12 +546,11 @@ fn sum_lanes(v: &[f32]) -> f32 {
 ///
 /// Per pixel, `w = g·T·σ(z)/d` and `dL/dc = w·q/s` with `q = x - c`; splitting
 /// by `(1-t, t)` needs only the sums `Σ w·q` and `Σ w·t·q`.
+#[inline(always)]
 fn edge_gradient(
     cap: &Capsule,
     k: &Kernel,
-    grad: &[f32],
-    trans: &[f32],
-    xs: &[f32],
+    px: &LetterPixels,
     width: usize,
     sums: &mut ColumnSums,
 ) -> [[f32; 2]; 2] {
@@ -504,13 +563,10 @@ fn edge_gradient(
         }
         (lo, hi) = (lo.min(i0), hi.max(i1));
         let n = i1 - i0;
-        let g = &grad[j * width + i0..][..n];
-        let tr = &trans[j * width + i0..][..n];
-        let x = &xs[i0..][..n];
-        let wx = &mut sums.wx[i0..][..n];
-        let wy = &mut sums.wy[i0..][..n];
-        let twx = &mut sums.twx[i0..][..n];
-        let twy = &mut sums.twy[i0..][..n];
+        let g = &px.grad[j * width + i0..][..n];
+        let tr = &px.trans[j * width + i0..][..n];
+        let x = &px.xs[i0..][..n];
+        let [wx, wy, twx, twy] = sums.0.each_mut().map(|v| &mut v[i0..][..n]);
         for i in 0..n {
             let (px, py, t) = pixel_weight(cap, k, x[i], y, g[i] * tr[i]);
             wx[i] += px;
@@ -711,15 +767,52 @@ mod tests {
 
     #[test]
     fn fast_exp_matches_f64() {
-        let mut worst = 0.0f64;
-        for i in 0..=200_000 {
-            let x = -80.0 + 160.0 * i as f32 / 200_000.0;
-            let want = (x as f64).exp();
-            worst = worst.max(((fast_exp(x) as f64 - want) / want).abs());
-        }
-        assert!(worst < 5e-7, "worst relative error {worst}");
+        let worst = |lo: f32, hi: f32| {
+            (0..=200_000)
+                .map(|i| {
+                    let x = lo + (hi - lo) * i as f32 / 200_000.0;
+                    let want = (x as f64).exp();
+                    ((fast_exp(x) as f64 - want) / want).abs()
+                })
+                .fold(0.0, f64::max)
+        };
+        let (kernel_range, full_range) = (worst(-16.0, 16.0), worst(-80.0, 80.0));
+        eprintln!("fast_exp max rel. error: {kernel_range:.2e} on ±16, {full_range:.2e} on ±80");
+        assert!(kernel_range < 1.5e-6);
+        assert!(full_range < 1e-5);
         assert!(fast_exp(f32::NAN).is_finite());
         assert_close(fast_exp(1e9) as f64, (80.0f64).exp(), 1e29, "clamp high");
+    }
+
+    #[test]
+    fn row_spans_cover_the_support() {
+        let mut rng = Rng(99);
+        let c = canvas(64, 48, 1.6, 0.5);
+        let k = Kernel::new(&c).expect("valid canvas");
+        for n in 0..500 {
+            let a = [rng.range(-20.0, 84.0), rng.range(-20.0, 68.0)];
+            let len = if n % 10 == 0 { 0.0 } else { rng.range(0.0, 30.0) };
+            let ang = rng.range(0.0, std::f32::consts::TAU);
+            let b = [a[0] + len * ang.cos(), a[1] + len * ang.sin()];
+            let cap = Capsule::new(a, b, k.reach, c.width, c.height);
+            for j in 0..c.height {
+                let y = j as f32 + 0.5;
+                let span = match cap {
+                    Some(cap) if (cap.rows.0..cap.rows.1).contains(&j) => cap.row_span(y, c.width),
+                    _ => (0, 0),
+                };
+                for i in 0..c.width {
+                    let d = seg_dist64([i as f64 + 0.5, y as f64], a, b);
+                    let z = (c.radius as f64 - d) / c.softness as f64;
+                    if z > -CUTOFF as f64 + 1e-3 {
+                        assert!(
+                            span.0 <= i && i < span.1,
+                            "pixel ({i}, {j}) z={z} outside {span:?}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
@@ -752,7 +845,7 @@ mod tests {
     #[test]
     fn backward_matches_finite_differences() {
         let mut rng = Rng(0xdead_beef_cafe_f00d);
-        let mut worst = 0.0f64;
+        let (mut worst, mut worst_abs) = (0.0f64, 0.0f64);
         for &(r, s) in &[(1.6, 0.5), (3.0, 1.0)] {
             let c = canvas(40, 36, r, s);
             let mut letters = clean_letters(&mut rng, 2, 10, 40.0, 36.0, 0.03);
@@ -762,9 +855,9 @@ mod tests {
                 backward(&c, &g, &render(&c, &g), &w)
             };
             let h = 1e-2f32;
-            for k in 0..letters.len() {
-                for p in 0..letters[k].points.len() {
-                    for axis in 0..2 {
+            for (k, gk) in grads.iter().enumerate() {
+                for (p, gp) in gk.iter().enumerate() {
+                    for (axis, &an) in gp.iter().enumerate() {
                         let orig = letters[k].points[p][axis];
                         letters[k].points[p][axis] = orig + h;
                         let lp = loss(&c, &geoms(&letters), &w);
@@ -772,20 +865,19 @@ mod tests {
                         let lm = loss(&c, &geoms(&letters), &w);
                         letters[k].points[p][axis] = orig;
                         let fd = (lp - lm) / (2.0 * h as f64);
-                        let an = grads[k][p][axis] as f64;
-                        let rel = (an - fd).abs() / fd.abs().max(1.0);
-                        worst = worst.max(rel);
-                        assert_close(
-                            an,
-                            fd,
-                            1e-3 * fd.abs().max(1.0),
-                            &format!("dL/dp[{k}][{p}][{axis}] r={r} s={s}"),
-                        );
+                        let an = an as f64;
+                        // Relative to max(|fd|, 1): f32 forward noise puts an
+                        // absolute floor of ~2e-4 under the FD estimate.
+                        let scale = fd.abs().max(1.0);
+                        worst = worst.max((an - fd).abs() / scale);
+                        worst_abs = worst_abs.max((an - fd).abs());
+                        let what = format!("dL/dp[{k}][{p}][{axis}] r={r} s={s}");
+                        assert_close(an, fd, 1e-3 * scale, &what);
                     }
                 }
             }
         }
-        eprintln!("backward vs FD: max relative error = {worst:.2e}");
+        eprintln!("backward vs FD: max error {worst:.2e} relative to max(|fd|,1), {worst_abs:.2e} absolute");
     }
 
     #[test]
@@ -924,49 +1016,5 @@ mod tests {
         assert_eq!(fwd.alpha, fresh.alpha);
         assert_eq!(fwd.transmittance(), fresh.transmittance());
         assert_eq!(grads, backward(&c, &geoms(&a), &fresh, &w));
-    }
-}
-#[cfg(test)]
-mod count_tmp {
-    use super::*;
-    #[test]
-    fn count_spans() {
-        // same layout idea as the example: 10 letters, 40 edges of 2.5 px
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut f = || {
-            seed ^= seed >> 12;
-            seed ^= seed << 25;
-            seed ^= seed >> 27;
-            (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 40) as f32 / (1u64 << 24) as f32
-        };
-        for (r, s) in [(1.6f32, 0.5f32), (3.0, 1.0)] {
-            let c = Canvas {
-                width: 96,
-                height: 96,
-                radius: r,
-                softness: s,
-            };
-            let k = Kernel::new(&c).unwrap();
-            let (mut n, mut nbox, mut live) = (0usize, 0usize, 0usize);
-            for _ in 0..400 {
-                let a = [10.0 + 70.0 * f(), 10.0 + 70.0 * f()];
-                let ang = f() * 6.283;
-                let b = [a[0] + 2.5 * ang.cos(), a[1] + 2.5 * ang.sin()];
-                let cap = Capsule::new(a, b, k.reach, 96, 96).unwrap();
-                for j in cap.rows.0..cap.rows.1 {
-                    let y = j as f32 + 0.5;
-                    let (i0, i1) = cap.row_span(y, 96);
-                    n += i1 - i0;
-                    for i in i0..i1 {
-                        if capsule_term(&cap, &k, i as f32 + 0.5, y) > 0.0 {
-                            live += 1;
-                        }
-                    }
-                }
-                let w = pixel_range(a[0].min(b[0]) - k.reach, a[0].max(b[0]) + k.reach, 96);
-                nbox += (w.1 - w.0) * (cap.rows.1 - cap.rows.0);
-            }
-            eprintln!("r={r} s={s}: padded spans {n}, boxes {nbox}, live {live}");
-        }
     }
 }

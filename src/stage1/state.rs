@@ -19,6 +19,10 @@ pub struct LetterState {
     /// Running mean of the squared force, the letter's step normaliser.
     #[serde(default)]
     pub force_ms: f64,
+    /// The letter's rendered area (fraction of the canvas) at the first
+    /// iteration: the reference of the area-share floor. 0 until measured.
+    #[serde(default)]
+    pub area0: f64,
 }
 
 /// One VSD particle: a whole layout.
@@ -67,6 +71,8 @@ pub struct LetterSnapshot {
     pub pinned: bool,
     /// This letter's share of the letters' total rendered area.
     pub area_share: f32,
+    /// This letter's rendered area over its area at the first iteration.
+    pub area_kept: f32,
 }
 
 /// One particle as the UI draws it.

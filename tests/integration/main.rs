@@ -1,1 +1,17 @@
+//! Integration tests, one binary (as tiny-skia does): the CLI as a user runs
+//! it, the font, layout and library contracts, the engine's dependency rule,
+//! and Stage 1 end to end.
 
+mod cli;
+mod deps;
+mod font;
+mod layout;
+mod library;
+mod stage1;
+//mod stage2;
+
+/// Asserts |a − b| ≤ tol, printing both.
+#[track_caller]
+pub fn assert_close(a: f64, b: f64, tol: f64) {
+    assert!((a - b).abs() <= tol, "{a} vs {b} (tolerance {tol})");
+}

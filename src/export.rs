@@ -1,0 +1,180 @@
+//! Writing a realised calligram: `calligram.svg` (vector paths, no raster),
+//! `calligram.png` (the same paths filled with tiny-skia), and one crop per
+//! letter in `letters/NNN_C.png`.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use resvg::tiny_skia::{self, FillRule, Paint, PathBuilder, Pixmap, Transform};
+
+use crate::error::{Error, Result};
+use crate::params::{parse_color, ExportParams, MAX_OUTPUT_SIZE};
+use crate::realize::Calligram;
+use crate::stage2::contour::{trace, Polygon};
+
+/// Distinct letter colours for `color_per_letter`.
+const PALETTE: [[u8; 3]; 10] = [
+    [0x1f, 0x77, 0xb4],
+    [0xd6, 0x27, 0x28],
+    [0x2c, 0xa0, 0x2c],
+    [0xff, 0x7f, 0x0e],
+    [0x94, 0x67, 0xbd],
+    [0x8c, 0x56, 0x4b],
+    [0xe3, 0x77, 0xc2],
+    [0x17, 0xbe, 0xcf],
+    [0xbc, 0xbd, 0x22],
+    [0x44, 0x44, 0x44],
+];
+
+/// The ink colour of letter `k`.
+pub fn letter_color(export: &ExportParams, k: usize) -> [u8; 3] {
+    if export.color_per_letter {
+        PALETTE[k % PALETTE.len()]
+    } else {
+        parse_color(&export.color).unwrap_or([0x11, 0x11, 0x11])
+    }
+}
+
+fn hex(c: [u8; 3]) -> String {
+    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+}
+
+/// A file-name-safe form of a character: itself when alphanumeric, else its code point.
+pub fn char_slug(ch: char) -> String {
+    if ch.is_ascii_alphanumeric() {
+        ch.to_string()
+    } else {
+        format!("U{:04X}", ch as u32)
+    }
+}
+
+/// The calligram as an SVG document in output pixels.
+pub fn svg(c: &Calligram, export: &ExportParams, title: &str) -> String {
+    let s = c.size;
+    let mut out = String::new();
+    let _ = writeln!(out, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        out,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{s}" height="{s}" viewBox="0 0 {s} {s}">"#
+    );
+    let _ = writeln!(out, "<title>{}</title>", xml_escape(title));
+    if !export.transparent {
+        let _ = writeln!(
+            out,
+            r##"<rect x="0" y="0" width="{s}" height="{s}" fill="#ffffff"/>"##
+        );
+    }
+    let _ = writeln!(out, r#"<g fill-rule="nonzero" stroke="none">"#);
+    for (k, l) in c.output.letters.iter().enumerate() {
+        if l.path.is_empty() {
+            continue;
+        }
+        let _ = writeln!(
+            out,
+            r#"<path id="letter-{k:03}-{}" fill="{}" d="{}"/>"#,
+            char_slug(l.ch),
+            hex(letter_color(export, k)),
+            l.path
+        );
+    }
+    out.push_str("</g>\n</svg>\n");
+    out
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// A glyph's outline polygons in output pixels.
+pub fn glyph_polygons(c: &Calligram, k: usize) -> Vec<Polygon> {
+    let g = &c.output.letters[k].glyph;
+    trace(&g.ink, g.width, g.height, [g.x0 as f32, g.y0 as f32], 0.5)
+}
+
+fn polygon_path(polys: &[Polygon]) -> Option<tiny_skia::Path> {
+    let mut pb = PathBuilder::new();
+    for p in polys {
+        for ring in std::iter::once(&p.outer).chain(&p.holes) {
+            let mut it = ring.iter();
+            let Some(first) = it.next() else { continue };
+            pb.move_to(first[0], first[1]);
+            for q in it {
+                pb.line_to(q[0], q[1]);
+            }
+            pb.close();
+        }
+    }
+    pb.finish()
+}
+
+/// Renders the calligram at `size` pixels (long side) with tiny-skia.
+pub fn render_png(c: &Calligram, export: &ExportParams, size: usize) -> Result<Pixmap> {
+    if size == 0 || size > MAX_OUTPUT_SIZE {
+        return Err(Error::param(
+            "export.png_size",
+            format!("must be between 1 and {MAX_OUTPUT_SIZE} pixels, got {size}"),
+        ));
+    }
+    let mut pm = Pixmap::new(size as u32, size as u32)
+        .ok_or_else(|| Error::Other("cannot allocate the PNG".into()))?;
+    if !export.transparent {
+        pm.fill(tiny_skia::Color::WHITE);
+    }
+    let scale = size as f32 / c.size as f32;
+    let t = Transform::from_scale(scale, scale);
+    for k in 0..c.output.letters.len() {
+        let Some(path) = polygon_path(&glyph_polygons(c, k)) else {
+            continue;
+        };
+        let [r, g, b] = letter_color(export, k);
+        let mut paint = Paint::default();
+        paint.set_color_rgba8(r, g, b, 255);
+        paint.anti_alias = true;
+        pm.fill_path(&path, &paint, FillRule::Winding, t, None);
+    }
+    Ok(pm)
+}
+
+/// One crop per letter, dark on white, with a small margin.
+pub fn letter_crops(c: &Calligram) -> Vec<(String, image::GrayImage)> {
+    let pad = (c.size / 128).max(4);
+    c.output
+        .letters
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            let g = &l.glyph;
+            let (w, h) = (g.width + 2 * pad, g.height + 2 * pad);
+            let mut img = image::GrayImage::from_pixel(w.max(1) as u32, h.max(1) as u32, image::Luma([255]));
+            for (x, y) in g.pixels() {
+                img.put_pixel(
+                    (x - g.x0 + pad) as u32,
+                    (y - g.y0 + pad) as u32,
+                    image::Luma([17]),
+                );
+            }
+            (format!("{k:03}_{}.png", char_slug(l.ch)), img)
+        })
+        .collect()
+}
+
+/// Writes `calligram.svg`, `calligram.png` and `letters/` into `dir`.
+pub fn write_all(c: &Calligram, export: &ExportParams, title: &str, dir: &Path) -> Result<()> {
+    let svg_path = dir.join("calligram.svg");
+    std::fs::write(&svg_path, svg(c, export, title)).map_err(|e| Error::io(&svg_path, e))?;
+    let png_path = dir.join("calligram.png");
+    render_png(c, export, export.png_size)?
+        .save_png(&png_path)
+        .map_err(|e| Error::Other(format!("cannot write {}: {e}", png_path.display())))?;
+    let letters = dir.join("letters");
+    std::fs::create_dir_all(&letters).map_err(|e| Error::io(&letters, e))?;
+    for (name, img) in letter_crops(c) {
+        let p = letters.join(name);
+        img.save(&p)
+            .map_err(|e| Error::Other(format!("cannot write {}: {e}", p.display())))?;
+    }
+    Ok(())
+}

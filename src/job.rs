@@ -1,0 +1,195 @@
+//! One headless job, as `generate`, `realize` and `batch` run it: Stage 1 from
+//! a spec (or a saved state), then Stage 2 and export, all files into one folder.
+
+use std::path::Path;
+use std::time::Instant;
+
+use crate::error::{Error, Result};
+use crate::export;
+use crate::layout::Pose;
+use crate::params::Params;
+use crate::pipeline::{self, Pipeline};
+use crate::project::Project;
+use crate::readability::Readability;
+use crate::realize;
+use crate::report::{mean_variance, Report, ReportLetter, ReportTimings};
+use crate::stage1::Stage1;
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct JobSpec {
+    pub text: String,
+    pub prompt: String,
+    pub seed: u64,
+    pub params: Params,
+    pub overrides: Vec<Option<Pose>>,
+    /// Stop after Stage 1.
+    pub stage1_only: bool,
+}
+
+/// Checks early that results can be written, before minutes of work.
+pub fn ensure_writable(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Error::Other(format!("cannot create the output folder {}: {e}", dir.display())))?;
+    let probe = dir.join(".telligram-write-test");
+    std::fs::write(&probe, b"").map_err(|e| {
+        Error::Other(format!(
+            "cannot write to the output folder {}: {e}",
+            dir.display()
+        ))
+    })?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}
+
+/// Runs Stage 1 to its end (calling `progress` after each iteration), then
+/// Stage 2 unless `stage1_only`, writing every file of DESIGN.md §5 into `dir`.
+pub fn run(
+    spec: &JobSpec,
+    dir: &Path,
+    scorer: &dyn Readability,
+    progress: &mut dyn FnMut(&Stage1),
+) -> Result<Report> {
+    let mut run = Pipeline::with_overrides(
+        &spec.text,
+        &spec.prompt,
+        spec.params.clone(),
+        spec.seed,
+        spec.overrides.clone(),
+    )?;
+    ensure_writable(dir)?;
+    let res = spec.params.stage1.resolution;
+    let initial = run.stage1.occupancy_at(0, res)?;
+    let iou_initial = run.best_iou(&initial);
+    let start = Instant::now();
+    while !run.stage1.is_done() {
+        run.stage1.step()?;
+        progress(&run.stage1);
+    }
+    let stage1_ms = start.elapsed().as_secs_f64() * 1e3;
+    finish(&mut run, spec, dir, scorer, iou_initial, stage1_ms)
+}
+
+/// Realises a saved project's Stage 1 state into `dir` (Stage 1 does not run).
+pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) -> Result<Report> {
+    let state = project.state.clone().ok_or_else(|| {
+        Error::Project("the project has no Stage 1 state to realise; run generate first".into())
+    })?;
+    let spec = JobSpec {
+        text: project.text.clone(),
+        prompt: project.prompt.clone(),
+        seed: project.seed,
+        params: project.params.clone(),
+        overrides: project.overrides.clone(),
+        stage1_only: false,
+    };
+    let mut run = Pipeline::with_overrides(
+        &spec.text,
+        &spec.prompt,
+        spec.params.clone(),
+        spec.seed,
+        spec.overrides.clone(),
+    )?;
+    ensure_writable(dir)?;
+    let res = spec.params.stage1.resolution;
+    let initial = run.stage1.occupancy_at(0, res)?;
+    let iou_initial = run.best_iou(&initial);
+    run.stage1.load_state(state)?;
+    finish(&mut run, &spec, dir, scorer, iou_initial, 0.0)
+}
+
+fn finish(
+    run: &mut Pipeline,
+    spec: &JobSpec,
+    dir: &Path,
+    scorer: &dyn Readability,
+    iou_initial: f64,
+    stage1_ms: f64,
+) -> Result<Report> {
+    let params = &spec.params;
+    let res = params.stage1.resolution;
+    let occ = run.stage1.occupancy_at(0, res)?;
+    let size = params.stage2.output_size;
+    let snap = run.stage1.snapshot();
+    let shares: Vec<f64> = snap.particles[0]
+        .letters
+        .iter()
+        .map(|l| l.area_share as f64)
+        .collect();
+    let iterations = run.stage1.state().iteration;
+    let mut report = Report {
+        text: spec.text.clone(),
+        prompt: spec.prompt.clone(),
+        seed: spec.seed,
+        prior: run.stage1.prior_name(),
+        params: params.clone(),
+        timings: ReportTimings {
+            stage1_ms,
+            ms_per_iteration: if stage1_ms > 0.0 {
+                stage1_ms / iterations.max(1) as f64
+            } else {
+                0.0
+            },
+            iterations,
+            stage2_ms: 0.0,
+        },
+        iou_initial,
+        iou_final: run.best_iou(&occ),
+        letters: snap.particles[0]
+            .letters
+            .iter()
+            .enumerate()
+            .map(|(i, l)| ReportLetter {
+                index: i,
+                ch: l.ch,
+                stage1_area_ratio: l.area_share as f64,
+                ..Default::default()
+            })
+            .collect(),
+        max_region_ratio: shares.iter().copied().fold(0.0, f64::max),
+        region_variance: mean_variance(&shares).1,
+        warnings: Vec::new(),
+        realized: false,
+    };
+    let occ_hi = run.stage1.occupancy_at(0, size)?;
+    let binary: Vec<f32> = occ_hi.iter().map(|v| if *v > 0.5 { 1.0 } else { 0.0 }).collect();
+    pipeline::write_mask_png(&dir.join("occupancy.png"), &binary, size, size)?;
+    if !spec.stage1_only {
+        let c = realize::realize(&mut run.stage1, scorer)?;
+        export::write_all(
+            &c,
+            &params.export,
+            &format!("{} — {}", spec.text.replace('\n', " "), spec.prompt),
+            dir,
+        )?;
+        report.realized = true;
+        report.timings.stage2_ms = c.stage2_ms;
+        report.max_region_ratio = c.output.max_region_ratio as f64;
+        report.region_variance = c.output.region_variance as f64;
+        for (r, l) in report.letters.iter_mut().zip(&c.output.letters) {
+            r.area_ratio = l.area_ratio as f64;
+            r.radius = l.radius as f64;
+            r.readability = l
+                .candidates
+                .iter()
+                .find(|c| c.radius == l.radius)
+                .map(|c| c.readability as f64)
+                .unwrap_or(0.0);
+            r.warnings = l.warnings.clone();
+            for w in &l.warnings {
+                report
+                    .warnings
+                    .push(format!("letter {} '{}': {w}", r.index, r.ch));
+            }
+        }
+    }
+    let mut project = Project::new(&spec.text, &spec.prompt, spec.seed, params.clone());
+    project.overrides = spec.overrides.clone();
+    project.state = Some(run.stage1.state().clone());
+    project.save(&dir.join("project.json"))?;
+    // The report is written last: its presence marks a finished job (batch resumes on it).
+    let tmp = dir.join("report.json.tmp");
+    pipeline::write_json(&tmp, &report)?;
+    std::fs::rename(&tmp, dir.join("report.json")).map_err(|e| Error::io(dir.join("report.json"), e))?;
+    Ok(report)
+}

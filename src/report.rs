@@ -1,0 +1,59 @@
+//! `report.json`: what a run did and measured (DESIGN.md §5; paper Tables 3–4).
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::Params;
+
+/// The report of one `generate`, `realize` or batch job.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Report {
+    pub text: String,
+    pub prompt: String,
+    pub seed: u64,
+    pub prior: String,
+    pub params: Params,
+    pub timings: ReportTimings,
+    /// Best IoU of the Stage 1 occupancy with the prompt's library silhouettes,
+    /// before and after Stage 1 (semantic resolution).
+    pub iou_initial: f64,
+    pub iou_final: f64,
+    pub letters: Vec<ReportLetter>,
+    /// Largest letter region over the occupancy (Stage 2), or over the letters'
+    /// total area when Stage 2 did not run.
+    pub max_region_ratio: f64,
+    /// Variance of the letters' region ratios.
+    pub region_variance: f64,
+    pub warnings: Vec<String>,
+    /// Whether Stage 2 ran.
+    pub realized: bool,
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct ReportTimings {
+    pub stage1_ms: f64,
+    pub ms_per_iteration: f64,
+    pub iterations: usize,
+    pub stage2_ms: f64,
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct ReportLetter {
+    pub index: usize,
+    pub ch: char,
+    /// Stage 1: the letter's share of the letters' rendered area.
+    pub stage1_area_ratio: f64,
+    /// Stage 2: the glyph's share of all glyph area.
+    pub area_ratio: f64,
+    /// Stage 2: the chosen fill radius, output pixels.
+    pub radius: f64,
+    /// Stage 2: the readability score of the chosen glyph.
+    pub readability: f64,
+    pub warnings: Vec<String>,
+}
+
+/// Mean and population variance.
+pub fn mean_variance(v: &[f64]) -> (f64, f64) {
+    let n = v.len().max(1) as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    (mean, v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n)
+}

@@ -1,0 +1,170 @@
+//! Stage 2 — readability-constrained glyph realisation (paper §4.2, DESIGN.md §4).
+//!
+//! Turns Stage 1's occupancy M and per-letter skeletons back into readable
+//! glyphs, per letter k:
+//!
+//! 1. support = occupied pixels with α_k > 0.5 and its convex hull Π_k (`hull.rs`);
+//! 2. the readable template skeleton is fitted into Π_k onto that mass (`fit.rs`);
+//! 3. every occupied pixel goes to the nearest fitted skeleton, giving M_k (`regions.rs`);
+//! 4. Voronoi separators between different letters' skeletons, thickened, give
+//!    the protection band C (`voronoi.rs`);
+//! 5. candidate radii are scored by readability and coverage and the glyph is
+//!    Ĝ_k = (Dilate(S_k, r_k) ∩ M_k) \ C_k (`radius.rs`); a letter is never erased;
+//! 6. glyphs become vector paths (`contour.rs`).
+//!
+//! Coordinates are output pixels, x right, y down; pixel (x, y) has its centre
+//! at (x + 0.5, y + 0.5) (`raster.rs`).
+//!
+//! ```
+//! use telligram::readability::{FontFrame, MaskRect, Readability};
+//! use telligram::stage2::{realize, LetterInput, Stage2Config, Stage2Input};
+//!
+//! /// A scorer that finds everything readable.
+//! struct Any;
+//! impl Readability for Any {
+//!     fn probabilities(&self, c: &[MaskRect<'_>], _: &FontFrame, _: char) -> Vec<f32> {
+//!         vec![1.0; c.len()]
+//!     }
+//! }
+//!
+//! // An "I" (one vertical stroke) in a 64×64 occupancy slab.
+//! let (w, h) = (64, 64);
+//! let mut occupancy = vec![0.0; w * h];
+//! for y in 4..60 {
+//!     for x in 26..38 {
+//!         occupancy[y * w + x] = 1.0;
+//!     }
+//! }
+//! let joints = vec![[32.0, 8.0], [32.0, 56.0]];
+//! let letter = LetterInput {
+//!     ch: 'I',
+//!     joints: joints.clone(),
+//!     template: joints,
+//!     edges: vec![[0, 1]],
+//!     frame: FontFrame { to_pixels: [2.3, 0.0, 0.0, 2.3, 22.8, 5.7], advance: 8.0 },
+//!     support: Vec::new(), // rendered from `joints`
+//!     stroke_radius: 3.0,
+//!     pinned: false,
+//! };
+//! let input = Stage2Input { width: w, height: h, occupancy, letters: vec![letter] };
+//! let out = realize(&input, &Stage2Config::default(), &Any)?;
+//! let glyph = &out.letters[0];
+//! assert!(glyph.glyph.area() > 0 && glyph.path.starts_with('M'));
+//! assert_eq!(out.max_region_ratio, 1.0);
+//! # Ok::<(), telligram::stage2::Stage2Error>(())
+//! ```
+
+mod check;
+pub mod config;
+pub mod contour;
+mod fallback;
+pub(crate) mod fit;
+pub(crate) mod geom;
+pub mod hull;
+pub(crate) mod radius;
+pub(crate) mod raster;
+pub(crate) mod regions;
+pub(crate) mod voronoi;
+
+mod pipeline;
+
+pub use config::{Stage2Config, Stage2Error, MAX_SIDE};
+pub use contour::Polygon;
+pub use pipeline::realize;
+pub use radius::CandidateScore;
+pub use raster::BoxMask;
+
+use crate::readability::FontFrame;
+
+/// One letter as Stage 1 left it, in reading order.
+#[derive(Clone, Debug)]
+pub struct LetterInput {
+    pub ch: char,
+    /// Stage 1's final (deformed) skeleton joints, output pixels. Used to
+    /// render the support when `support` is empty.
+    pub joints: Vec<[f32; 2]>,
+    /// The same joints undeformed (the readable letter) placed by the
+    /// letter's Stage 1 pose, output pixels; same length as `joints`.
+    pub template: Vec<[f32; 2]>,
+    /// Skeleton edges (joint index pairs), shared by `joints` and `template`.
+    /// Empty: every joint is a dot.
+    pub edges: Vec<[u32; 2]>,
+    /// Font units → output pixels for the template placement.
+    pub frame: FontFrame,
+    /// The letter's soft mask α_k, W·H row-major, or empty: then the support is
+    /// rendered from `joints` as capsules of `stroke_radius` (what α_k > 0.5 is).
+    pub support: Vec<f32>,
+    /// Stage 1 stroke radius, output pixels (finite, >= 0; raised to
+    /// `min_radius` where smaller).
+    pub stroke_radius: f32,
+    /// Pinned letters were not moved by Stage 1: their template is kept as the
+    /// fitted skeleton (no fitting).
+    pub pinned: bool,
+}
+
+/// Everything Stage 2 needs.
+#[derive(Clone, Debug)]
+pub struct Stage2Input {
+    /// Output image size in pixels, each side in 1..=[`MAX_SIDE`].
+    pub width: usize,
+    pub height: usize,
+    /// Stage 1 filled occupancy M at output resolution, W·H row-major, in
+    /// [0, 1]; occupied means > 0.5 (NaN is unoccupied).
+    pub occupancy: Vec<f32>,
+    pub letters: Vec<LetterInput>,
+}
+
+/// One realised letter.
+#[derive(Clone, Debug)]
+pub struct LetterOutput {
+    pub ch: char,
+    /// Fitted skeleton S_k (same joints and edges as the input), output pixels.
+    pub fitted_joints: Vec<[f32; 2]>,
+    /// The template frame composed with the fitted affine map (and the
+    /// fallback's rescaling, if any): where the letter's em box now sits.
+    pub fitted_frame: FontFrame,
+    /// Convex hull Π_k of the support, positive shoelace area in image
+    /// coordinates (clockwise on screen).
+    pub hull: Vec<[f32; 2]>,
+    /// Chosen filling radius r_k, output pixels.
+    pub radius: f32,
+    /// Every candidate, ascending radius.
+    pub candidates: Vec<CandidateScore>,
+    /// The glyph Ĝ_k over its own bounding box (never empty while any part
+    /// of the letter lies in the image).
+    pub glyph: BoxMask,
+    /// SVG path data of the glyph (absolute M/L/Z, two decimals, output
+    /// pixels); fill with `fill-rule` nonzero or evenodd.
+    pub path: String,
+    /// |M_k|: pixels of the letter's region.
+    pub region_area: usize,
+    /// |Ĝ_k| / Σ_j |Ĝ_j|.
+    pub area_ratio: f32,
+    /// True when the glyph is the unconstrained fallback Dilate(S_k, r_min).
+    pub fallback: bool,
+    /// What went wrong for this letter, for the report; empty when nothing did.
+    pub warnings: Vec<String>,
+}
+
+/// Stage 2's result.
+#[derive(Clone, Debug)]
+pub struct Stage2Output {
+    pub width: usize,
+    pub height: usize,
+    /// W·H row-major: −1 background, else the index of the letter owning the pixel.
+    pub labels: Vec<i32>,
+    /// W·H row-major: the protection band C restricted to occupied pixels
+    /// (thickened Voronoi separators plus the one-pixel seam where two regions
+    /// meet, which guarantees glyphs of different letters never 4-touch).
+    pub band: Vec<bool>,
+    pub letters: Vec<LetterOutput>,
+    /// |M|: occupied pixels.
+    pub occupied_area: usize,
+    /// max_k |M_k| / |M| (0 when nothing is occupied).
+    pub max_region_ratio: f32,
+    /// Population variance of |M_k| / |M| over the letters.
+    pub region_variance: f32,
+}
+
+#[cfg(test)]
+mod tests;

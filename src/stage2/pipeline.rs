@@ -1,0 +1,375 @@
+//! [`realize`]: the Stage 2 steps in order, plus input checks and fallbacks.
+
+use crate::readability::{FontFrame, Readability};
+
+use super::check::check_input;
+use super::config::{Stage2Config, Stage2Error};
+use super::fit::{self, FitParams};
+use super::geom::{bounds, Affine, Pt};
+use super::hull;
+use super::radius::{self, Query, Region};
+use super::raster::{skeleton_mask, BoxMask, PixRect};
+use super::regions::{assign_regions, Segment};
+use super::voronoi::protection_band;
+use super::{contour, fallback, LetterInput, LetterOutput, Stage2Input, Stage2Output};
+
+/// A letter between the steps.
+pub(super) struct Work {
+    pub(super) segs: Vec<[usize; 2]>,
+    pub(super) template: Vec<Pt>,
+    pub(super) joints: Vec<Pt>,
+    /// Fitted frame (fit ∘ input frame) and the input frame itself.
+    pub(super) frame: Affine,
+    pub(super) template_frame: Affine,
+    pub(super) hull: Vec<Pt>,
+    pub(super) stroke: f64,
+    pub(super) warnings: Vec<String>,
+}
+
+/// Per-call constants, in output pixels.
+struct Ctx<'a> {
+    config: &'a Stage2Config,
+    w: usize,
+    h: usize,
+    image: PixRect,
+    /// Output long side / `config.reference_size`.
+    scale: f64,
+    min_radius: f64,
+    occupied: Vec<bool>,
+}
+
+/// Runs Stage 2. Errors only for unusable input or config; per-letter
+/// trouble (no support, collapsed skeleton, erased glyph) is repaired and
+/// reported in that letter's `warnings`.
+pub fn realize(
+    input: &Stage2Input,
+    config: &Stage2Config,
+    scorer: &dyn Readability,
+) -> Result<Stage2Output, Stage2Error> {
+    config.validate()?;
+    let segs = check_input(input)?;
+    let (w, h) = (input.width, input.height);
+    let scale = w.max(h) as f64 / f64::from(config.reference_size);
+    let ctx = Ctx {
+        config,
+        w,
+        h,
+        image: PixRect::full(w, h),
+        scale,
+        min_radius: (f64::from(config.min_radius) * scale).max(0.75),
+        occupied: input.occupancy.iter().map(|&v| v > 0.5).collect(),
+    };
+    // Steps 1–2: support, hull, fit.
+    let work: Vec<Work> = input
+        .letters
+        .iter()
+        .zip(segs)
+        .map(|(l, s)| prepare_letter(l, s, &ctx))
+        .collect();
+    // Step 3: regions.
+    let segments: Vec<Segment> = work
+        .iter()
+        .enumerate()
+        .flat_map(|(k, l)| {
+            l.segs.iter().map(move |&[i, j]| Segment {
+                a: l.joints[i],
+                b: l.joints[j],
+                letter: k as u32,
+            })
+        })
+        .collect();
+    let (labels, dist) = assign_regions(&segments, w, h, &ctx.occupied);
+    // Step 4: protection band.
+    let site_spacing = f64::from(config.site_spacing) * scale;
+    let band_width = f64::from(config.band_width) * scale;
+    let mut band = protection_band(&segments, site_spacing, band_width, w, h);
+    add_seam(&mut band, &labels, w, h);
+    for (b, &o) in band.iter_mut().zip(&ctx.occupied) {
+        *b &= o;
+    }
+    // Steps 5–6: glyphs and their paths.
+    let regions = RegionMaps {
+        labels: &labels,
+        dist: &dist,
+        band: &band,
+    };
+    let mut letters = realise_glyphs(input, work, &regions, scorer, &ctx);
+    let stats = word_stats(&mut letters, &ctx.occupied);
+    Ok(Stage2Output {
+        width: w,
+        height: h,
+        labels,
+        band,
+        letters,
+        occupied_area: stats.0,
+        max_region_ratio: stats.1,
+        region_variance: stats.2,
+    })
+}
+
+/// Steps 1–2 for one letter: support, hull Π_k, fitted skeleton and frame.
+fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) -> Work {
+    let (config, w) = (ctx.config, ctx.w);
+    let stroke = f64::from(letter.stroke_radius).max(ctx.min_radius);
+    let template: Vec<Pt> = letter.template.iter().map(|&p| Pt::from_f32(p)).collect();
+    let mut warnings = Vec::new();
+    let mut support = if letter.support.is_empty() {
+        let deformed: Vec<Pt> = letter.joints.iter().map(|&p| Pt::from_f32(p)).collect();
+        let m = skeleton_mask(&deformed, &segs, stroke, ctx.image);
+        masked(&m, |x, y| ctx.occupied[y * w + x])
+    } else {
+        support_mask(&letter.support, &ctx.occupied, w, ctx.h)
+    };
+    if support.area() == 0 {
+        warnings.push("no support in the occupancy; the template's capsules stand in".to_string());
+        support = skeleton_mask(&template, &segs, stroke, ctx.image);
+    }
+    let hull_pts = if support.area() > 0 {
+        hull::pixel_hull(support.row_extents())
+    } else {
+        hull::convex_hull(&template)
+    };
+    let params = FitParams {
+        iterations: config.fit_iterations,
+        step: f64::from(config.fit_step),
+        smoothing: f64::from(config.fit_smoothing),
+        max_scale: f64::from(config.max_fit_scale),
+        max_shift: f64::from(config.max_joint_shift) * stroke,
+    };
+    let (mut joints, mut affine) = if letter.pinned {
+        (template.clone(), Affine::IDENTITY)
+    } else {
+        fit_letter(&template, &segs, &support, &hull_pts, stroke, ctx.image, &params)
+    };
+    if let Some(shift) = shift_into_image(&joints, w, ctx.h) {
+        warnings.push("the letter lay outside the image; moved inside".to_string());
+        joints.iter_mut().for_each(|p| *p += shift);
+        affine = Affine::translate(shift).compose(&affine);
+    }
+    let template_frame = Affine(letter.frame.to_pixels);
+    Work {
+        segs,
+        template,
+        joints,
+        frame: affine.compose(&template_frame),
+        template_frame,
+        hull: hull_pts,
+        stroke,
+        warnings,
+    }
+}
+
+/// The whole-image maps the glyph step reads.
+struct RegionMaps<'a> {
+    labels: &'a [i32],
+    dist: &'a [f32],
+    band: &'a [bool],
+}
+
+/// Steps 5–6: radius selection per letter, rescue of erased letters, paths.
+fn realise_glyphs(
+    input: &Stage2Input,
+    work: Vec<Work>,
+    maps: &RegionMaps<'_>,
+    scorer: &dyn Readability,
+    ctx: &Ctx<'_>,
+) -> Vec<LetterOutput> {
+    let (config, w) = (ctx.config, ctx.w);
+    let n = work.len();
+    let mut region_rect = vec![PixRect::default(); n];
+    let mut region_area = vec![0usize; n];
+    for (i, &l) in maps.labels.iter().enumerate() {
+        if l >= 0 {
+            region_rect[l as usize].include(i % w, i / w);
+            region_area[l as usize] += 1;
+        }
+    }
+    let mut letters = Vec::with_capacity(n);
+    let mut rescues = Vec::new();
+    for (k, (l, letter)) in work.into_iter().zip(&input.letters).enumerate() {
+        let radii = candidate_radii(&config.radius_factors, l.stroke, ctx.min_radius);
+        let frame = FontFrame {
+            to_pixels: l.frame.0,
+            advance: letter.frame.advance,
+        };
+        let region = Region {
+            rect: region_rect[k],
+            width: w,
+            labels: maps.labels,
+            dist: maps.dist,
+            band: maps.band,
+            letter: k as i32,
+        };
+        let query = Query {
+            scorer,
+            frame: &frame,
+            ch: letter.ch,
+            readability_weight: f64::from(config.readability_weight),
+            coverage_weight: f64::from(config.coverage_weight),
+        };
+        let selection = radius::select(&region, &radii, &query);
+        let limits = fallback::Limits {
+            r_min: radii[0],
+            min_fraction: f64::from(config.min_glyph_fraction),
+            min_extent: f64::from(config.min_glyph_extent) * ctx.scale,
+        };
+        if let Some(rescue) = fallback::rescue(&l, selection.glyph.area(), &limits, ctx.image) {
+            rescues.push((k, rescue));
+        }
+        let mut warnings = l.warnings;
+        warnings.extend(selection.warnings);
+        letters.push(LetterOutput {
+            ch: letter.ch,
+            fitted_joints: l.joints.iter().map(|p| p.to_f32()).collect(),
+            fitted_frame: frame,
+            hull: l.hull.iter().map(|p| p.to_f32()).collect(),
+            radius: selection.candidates[selection.chosen].radius,
+            candidates: selection.candidates,
+            glyph: selection.glyph,
+            path: String::new(),
+            region_area: region_area[k],
+            area_ratio: 0.0,
+            fallback: false,
+            warnings,
+        });
+    }
+    fallback::apply(&mut letters, rescues, w, ctx.h);
+    for out in &mut letters {
+        let g = &out.glyph;
+        let polygons = contour::trace(
+            &g.ink,
+            g.width,
+            g.height,
+            [g.x0 as f32, g.y0 as f32],
+            config.contour_tolerance,
+        );
+        out.path = contour::svg_path(&polygons);
+    }
+    letters
+}
+
+/// Fills each letter's area ratio and returns (|M|, max_k |M_k| / |M|,
+/// variance of |M_k| / |M|) — the paper's Tables 3–4 statistics.
+fn word_stats(letters: &mut [LetterOutput], occupied: &[bool]) -> (usize, f32, f32) {
+    let total_glyph: usize = letters.iter().map(|l| l.glyph.area()).sum();
+    for l in letters.iter_mut() {
+        l.area_ratio = if total_glyph > 0 {
+            l.glyph.area() as f32 / total_glyph as f32
+        } else {
+            0.0
+        };
+    }
+    let occupied_area = occupied.iter().filter(|&&o| o).count();
+    let ratios: Vec<f64> = letters
+        .iter()
+        .map(|l| {
+            if occupied_area > 0 {
+                l.region_area as f64 / occupied_area as f64
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let n = ratios.len().max(1) as f64;
+    let mean = ratios.iter().sum::<f64>() / n;
+    let variance = ratios.iter().map(|r| (r - mean) * (r - mean)).sum::<f64>() / n;
+    (
+        occupied_area,
+        ratios.iter().copied().fold(0.0, f64::max) as f32,
+        variance as f32,
+    )
+}
+
+/// α_k > 0.5 on occupied pixels, over its bounding box.
+fn support_mask(alpha: &[f32], occupied: &[bool], w: usize, h: usize) -> BoxMask {
+    let inside = |i: usize| alpha[i] > 0.5 && occupied[i];
+    let mut rect = PixRect::default();
+    for i in (0..w * h).filter(|&i| inside(i)) {
+        rect.include(i % w, i / w);
+    }
+    let mut m = BoxMask::empty_over(rect);
+    for y in rect.y0..rect.y1 {
+        for x in rect.x0..rect.x1 {
+            m.ink[(y - rect.y0) * rect.width() + x - rect.x0] = inside(y * w + x);
+        }
+    }
+    m
+}
+
+/// `m` ∩ {keep(x, y)}, cropped.
+fn masked(m: &BoxMask, keep: impl Fn(usize, usize) -> bool) -> BoxMask {
+    let mut out = m.clone();
+    for (i, ink) in out.ink.iter_mut().enumerate() {
+        *ink = *ink && keep(m.x0 + i % m.width, m.y0 + i / m.width);
+    }
+    out.cropped()
+}
+
+/// Affine moment fit of the template's capsules onto the support, joints
+/// projected into the hull, then local refinement.
+fn fit_letter(
+    template: &[Pt],
+    segs: &[[usize; 2]],
+    support: &BoxMask,
+    hull_pts: &[Pt],
+    stroke: f64,
+    image: PixRect,
+    params: &FitParams,
+) -> (Vec<Pt>, Affine) {
+    let mass = skeleton_mask(template, segs, stroke, image);
+    let affine = match (fit::moments(&mass), fit::moments(support)) {
+        (Some(t), Some(s)) => fit::moment_fit(&t, &s, params.max_scale),
+        _ => Affine::IDENTITY,
+    };
+    let mut joints: Vec<Pt> = template
+        .iter()
+        .map(|&p| hull::project_into(hull_pts, affine.apply(p)))
+        .collect();
+    fit::refine(&mut joints, segs, support, hull_pts, params);
+    (joints, affine)
+}
+
+/// The translation that brings the joints' bbox centre into the image, if
+/// it lies outside.
+fn shift_into_image(joints: &[Pt], w: usize, h: usize) -> Option<Pt> {
+    let (lo, hi) = bounds(joints)?;
+    let c = (lo + hi) * 0.5;
+    let inside = Pt::new(c.x.clamp(0.5, w as f64 - 0.5), c.y.clamp(0.5, h as f64 - 0.5));
+    (inside != c).then(|| inside - c)
+}
+
+/// Marks, where two regions meet (4-neighbours with different labels), the
+/// pixel of the higher label: glyphs then never 4-touch, even where the
+/// sampled Voronoi and the segment-distance labels disagree by a pixel.
+fn add_seam(band: &mut [bool], labels: &[i32], w: usize, h: usize) {
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            let a = labels[i];
+            if a < 0 {
+                continue;
+            }
+            for j in [(x + 1 < w).then(|| i + 1), (y + 1 < h).then(|| i + w)]
+                .into_iter()
+                .flatten()
+            {
+                let b = labels[j];
+                if b >= 0 && b != a {
+                    band[if a > b { i } else { j }] = true;
+                }
+            }
+        }
+    }
+}
+
+/// Candidate radii in output pixels: factor × stroke radius, at least
+/// `min_radius`, ascending without duplicates.
+fn candidate_radii(factors: &[f32], stroke: f64, min_radius: f64) -> Vec<f64> {
+    let mut radii: Vec<f64> = factors
+        .iter()
+        .map(|&f| (f64::from(f) * stroke).max(min_radius))
+        .collect();
+    radii.sort_by(f64::total_cmp);
+    radii.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    radii
+}

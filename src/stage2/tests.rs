@@ -1,0 +1,643 @@
+//! End-to-end tests of [`realize`] on synthetic words: letters are simple
+//! skeletons in font units ("I", "L", "O" ring), placed side by side by a
+//! frame, and the occupancy is the union of their thick capsules.
+
+use std::cell::Cell;
+
+use super::geom::{segment_distance, tests::assert_approx, Affine, Pt};
+use super::raster::{skeleton_mask, PixRect};
+use super::*;
+use crate::readability::{FontFrame, MaskRect, Readability};
+
+/// Stroke radius of the test font, font units.
+const STROKE_FONT: f64 = 1.6;
+
+/// (joints, edges, advance) of a test letter in font units (y down, cap top 1,
+/// baseline 22).
+fn shape(ch: char) -> (Vec<[f32; 2]>, Vec<[u32; 2]>, f32) {
+    match ch {
+        'I' => (vec![[4.0, 1.0], [4.0, 22.0]], vec![[0, 1]], 8.0),
+        'L' => (
+            vec![[3.0, 1.0], [3.0, 22.0], [15.0, 22.0]],
+            vec![[0, 1], [1, 2]],
+            17.0,
+        ),
+        'O' => {
+            let n = 16;
+            let pts = (0..n)
+                .map(|i| {
+                    let a = i as f32 / n as f32 * std::f32::consts::TAU;
+                    [10.0 + 8.0 * a.cos(), 11.5 + 10.5 * a.sin()]
+                })
+                .collect();
+            let edges = (0..n).map(|i| [i, (i + 1) % n]).collect();
+            (pts, edges, 20.0)
+        }
+        _ => (vec![[4.0, 12.0]], vec![], 8.0),
+    }
+}
+
+/// Font units → pixels: scale `s`, em box origin at `origin`.
+fn frame(s: f64, origin: [f64; 2], advance: f32) -> FontFrame {
+    FontFrame {
+        to_pixels: [s, 0.0, 0.0, s, origin[0], origin[1]],
+        advance,
+    }
+}
+
+fn apply(f: &FontFrame, p: [f32; 2]) -> [f32; 2] {
+    Affine(f.to_pixels).apply(Pt::from_f32(p)).to_f32()
+}
+
+fn pts(v: &[[f32; 2]]) -> Vec<Pt> {
+    v.iter().map(|&p| Pt::from_f32(p)).collect()
+}
+
+fn segs(edges: &[[u32; 2]], n: usize) -> Vec<[usize; 2]> {
+    if edges.is_empty() {
+        (0..n).map(|i| [i, i]).collect()
+    } else {
+        edges.iter().map(|e| [e[0] as usize, e[1] as usize]).collect()
+    }
+}
+
+/// A letter placed at `origin` with font scale `s`; Stage 1 left it undeformed
+/// unless `deform` moves its joints.
+fn letter(ch: char, s: f64, origin: [f64; 2], deform: impl Fn([f32; 2]) -> [f32; 2]) -> LetterInput {
+    let (font, edges, advance) = shape(ch);
+    let frame = frame(s, origin, advance);
+    let template: Vec<[f32; 2]> = font.iter().map(|&p| apply(&frame, p)).collect();
+    LetterInput {
+        ch,
+        joints: template.iter().map(|&p| deform(p)).collect(),
+        template,
+        edges,
+        frame,
+        support: Vec::new(),
+        stroke_radius: (STROKE_FONT * s) as f32,
+        pinned: false,
+    }
+}
+
+/// Occupancy = union of every letter's deformed capsules (plus `extra`).
+fn input(w: usize, h: usize, letters: Vec<LetterInput>, extra: impl Fn(usize, usize) -> bool) -> Stage2Input {
+    let mut occ = vec![0.0f32; w * h];
+    for l in &letters {
+        let m = skeleton_mask(
+            &pts(&l.joints),
+            &segs(&l.edges, l.joints.len()),
+            f64::from(l.stroke_radius),
+            PixRect::full(w, h),
+        );
+        for (x, y) in m.pixels() {
+            occ[y * w + x] = 1.0;
+        }
+    }
+    for (i, o) in occ.iter_mut().enumerate() {
+        if extra(i % w, i / w) {
+            *o = 1.0;
+        }
+    }
+    Stage2Input {
+        width: w,
+        height: h,
+        occupancy: occ,
+        letters,
+    }
+}
+
+/// The honest stand-in for the CNN scorer: it knows each letter's skeleton in
+/// font units, places it by the frame it is given (as the real scorer crops in
+/// that frame) and scores precision × recall: the share of ink within 2.5
+/// stroke radii of the skeleton (blobs read badly) times the share of the
+/// skeleton that is inked (missing strokes read badly).
+struct SkeletonScorer {
+    calls: Cell<usize>,
+}
+
+impl SkeletonScorer {
+    fn new() -> Self {
+        SkeletonScorer { calls: Cell::new(0) }
+    }
+}
+
+impl Readability for SkeletonScorer {
+    fn probabilities(&self, candidates: &[MaskRect<'_>], frame: &FontFrame, ch: char) -> Vec<f32> {
+        self.calls.set(self.calls.get() + 1);
+        let (font, edges, _) = shape(ch);
+        let a = Affine(frame.to_pixels);
+        let joints: Vec<Pt> = font.iter().map(|&p| a.apply(Pt::from_f32(p))).collect();
+        let segs = segs(&edges, joints.len());
+        let [fa, fb, fc, fd, _, _] = frame.to_pixels;
+        let near = 2.5 * STROKE_FONT * (fa * fd - fb * fc).abs().sqrt();
+        let dist = |p: Pt| {
+            segs.iter()
+                .map(|&[i, j]| segment_distance(p, joints[i], joints[j]))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let mut samples = Vec::new();
+        for &[i, j] in &segs {
+            let n = (joints[i].distance(joints[j]).ceil() as usize).max(1);
+            samples.extend((0..=n).map(|t| joints[i] + (joints[j] - joints[i]) * (t as f64 / n as f64)));
+        }
+        candidates
+            .iter()
+            .map(|m| {
+                let ink = |x: i64, y: i64| {
+                    x >= m.x0 as i64
+                        && y >= m.y0 as i64
+                        && (x as usize) < m.x0 + m.width
+                        && (y as usize) < m.y0 + m.height
+                        && m.ink[(y as usize - m.y0) * m.width + x as usize - m.x0]
+                };
+                let (mut total, mut close) = (0usize, 0usize);
+                for (i, &b) in m.ink.iter().enumerate() {
+                    if b {
+                        total += 1;
+                        let p = Pt::new(
+                            (m.x0 + i % m.width) as f64 + 0.5,
+                            (m.y0 + i / m.width) as f64 + 0.5,
+                        );
+                        close += usize::from(dist(p) <= near);
+                    }
+                }
+                let hit = samples
+                    .iter()
+                    .filter(|p| ink(p.x.floor() as i64, p.y.floor() as i64))
+                    .count();
+                let precision = close as f64 / total.max(1) as f64;
+                let recall = hit as f64 / samples.len().max(1) as f64;
+                (precision * recall) as f32
+            })
+            .collect()
+    }
+}
+
+fn run(input: &Stage2Input) -> Stage2Output {
+    match realize(input, &Stage2Config::default(), &SkeletonScorer::new()) {
+        Ok(out) => out,
+        Err(e) => panic!("realize failed: {e}"),
+    }
+}
+
+/// "LIO" with touching, merged capsules; an extra blob bridges I and O.
+fn lio(w: usize, h: usize) -> Stage2Input {
+    let s = 6.0;
+    let letters = vec![
+        letter('L', s, [20.0, 20.0], |p| p),
+        letter('I', s, [20.0 + 14.0 * s, 20.0], |p| p),
+        letter('O', s, [20.0 + 20.0 * s, 20.0], |p| p),
+    ];
+    input(w, h, letters, |x, y| {
+        (x as f64 - 150.0).abs() < 12.0 && (y as f64 - 90.0).abs() < 10.0
+    })
+}
+
+#[test]
+fn regions_partition_the_occupancy() {
+    let inp = lio(260, 180);
+    let out = run(&inp);
+    for (i, (&l, &o)) in out.labels.iter().zip(&inp.occupancy).enumerate() {
+        assert_eq!(l >= 0, o > 0.5, "pixel {i}: label {l}, occupancy {o}");
+        assert!(l < 3, "pixel {i}: label {l}");
+    }
+    let total: usize = out.letters.iter().map(|l| l.region_area).sum();
+    assert_eq!(total, out.occupied_area);
+    // Each letter owns its own skeleton's pixels.
+    for (k, l) in inp.letters.iter().enumerate() {
+        let p = l.template[0];
+        assert_eq!(
+            out.labels[p[1] as usize * inp.width + p[0] as usize],
+            k as i32,
+            "letter {k}"
+        );
+    }
+}
+
+/// Fails if glyphs of two different letters are 4-adjacent (or overlap);
+/// returns whether any two regions touch.
+fn assert_glyphs_apart(out: &Stage2Output) -> bool {
+    let (w, h) = (out.width, out.height);
+    let mut owner = vec![-1i32; w * h];
+    for (k, l) in out.letters.iter().enumerate() {
+        for (x, y) in l.glyph.pixels() {
+            let o = owner[y * w + x];
+            assert!(o < 0, "glyphs {o} and {k} overlap at ({x}, {y})");
+            owner[y * w + x] = k as i32;
+        }
+    }
+    let mut regions_touch = false;
+    for y in 0..h {
+        for x in 0..w {
+            for (nx, ny) in [(x + 1, y), (x, y + 1)] {
+                if nx >= w || ny >= h {
+                    continue;
+                }
+                let (i, j) = (y * w + x, ny * w + nx);
+                let (a, b) = (out.labels[i], out.labels[j]);
+                regions_touch |= a >= 0 && b >= 0 && a != b;
+                let (ga, gb) = (owner[i], owner[j]);
+                assert!(
+                    ga < 0 || gb < 0 || ga == gb,
+                    "glyphs {ga} and {gb} touch at ({x}, {y})-({nx}, {ny})"
+                );
+            }
+        }
+    }
+    regions_touch
+}
+
+#[test]
+fn band_separates_touching_letters() {
+    let inp = lio(260, 180);
+    let out = run(&inp);
+    assert!(assert_glyphs_apart(&out), "the fixture must make regions touch");
+    assert!(out.band.iter().any(|&b| b));
+    for l in &out.letters {
+        assert!(!l.fallback, "{}: {:?}", l.ch, l.warnings);
+    }
+}
+
+#[test]
+fn swallowed_letter_is_redrawn_beside_its_neighbour() {
+    // Stage 1 left this "I" with no mass of its own, its template crossing the
+    // "L"'s bar: its region is a small wedge of the bar, so it is redrawn
+    // from its skeleton outside the region and carved out of the "L".
+    let s = 6.0;
+    let only_l = input(260, 220, vec![letter('L', s, [20.0, 20.0], |p| p)], |_, _| false);
+    let swallowed = letter('I', s, [56.0, 60.0], |p| [p[0] + 100.0, p[1]]);
+    let inp = Stage2Input {
+        letters: vec![only_l.letters[0].clone(), swallowed],
+        ..only_l
+    };
+    let out = run(&inp);
+    let i = &out.letters[1];
+    assert!(i.fallback, "{:?}", i.candidates);
+    assert!(i.glyph.area() > 1000, "area {}", i.glyph.area());
+    assert!(
+        i.warnings.iter().any(|w| w.contains("outside its region")),
+        "{:?}",
+        i.warnings
+    );
+    assert!(!out.letters[0].fallback);
+    assert_glyphs_apart(&out);
+}
+
+#[test]
+fn thick_region_gets_a_larger_radius() {
+    // "I" sits in a slab 5 stroke radii wide; "L" has exactly its capsules.
+    let s = 6.0;
+    let r = STROKE_FONT * s;
+    let letters = vec![
+        letter('L', s, [20.0, 20.0], |p| p),
+        letter('I', s, [200.0, 20.0], |p| p),
+    ];
+    let ix = 200.0 + 4.0 * s;
+    let inp = input(320, 180, letters, |x, y| {
+        (x as f64 + 0.5 - ix).abs() <= 5.0 * r && (26.0..152.0).contains(&(y as f64))
+    });
+    let scorer = SkeletonScorer::new();
+    let out = realize(&inp, &Stage2Config::default(), &scorer).expect("valid input");
+    let (l, i) = (&out.letters[0], &out.letters[1]);
+    assert!(
+        i.radius > i.candidates[0].radius,
+        "I: radius {} of {:?}",
+        i.radius,
+        i.candidates
+    );
+    assert!(
+        f64::from(i.radius) >= 2.0 * r - 1e-3,
+        "I: radius {} of {:?}",
+        i.radius,
+        i.candidates
+    );
+    // The thin letter's region is its own capsules: at most the next radius
+    // (the refitted skeleton sits a fraction of a pixel off the rim).
+    assert!(f64::from(l.radius) <= 1.5 * r + 1e-3, "L: {:?}", l.candidates);
+    // One scorer call per letter, all candidates at once.
+    assert_eq!(scorer.calls.get(), 2);
+    assert_eq!(i.candidates.len(), Stage2Config::default().radius_factors.len());
+    for l in &out.letters {
+        assert!(
+            l.glyph.area() > 0 && l.warnings.is_empty(),
+            "{}: {:?}",
+            l.ch,
+            l.warnings
+        );
+    }
+    assert!(out.max_region_ratio > 0.5 && out.region_variance > 0.0);
+    assert_approx(
+        out.letters.iter().map(|l| f64::from(l.area_ratio)).sum(),
+        1.0,
+        1e-5,
+    );
+}
+
+#[test]
+fn letter_without_support_is_not_erased() {
+    // The second "I" lies in an empty part of the image.
+    let s = 6.0;
+    let mut letters = vec![
+        letter('L', s, [20.0, 20.0], |p| p),
+        letter('I', s, [200.0, 20.0], |p| p),
+    ];
+    let only_l = input(300, 180, vec![letters.remove(0)], |_, _| false);
+    let inp = Stage2Input {
+        letters: vec![only_l.letters[0].clone(), letters.remove(0)],
+        ..only_l
+    };
+    let out = run(&inp);
+    let i = &out.letters[1];
+    assert!(i.glyph.area() > 50, "area {}", i.glyph.area());
+    assert!(i.fallback);
+    assert!(
+        i.warnings.iter().any(|w| w.contains("no support")),
+        "{:?}",
+        i.warnings
+    );
+    assert!(!i.path.is_empty());
+    assert!(
+        out.letters[0].warnings.is_empty(),
+        "{:?}",
+        out.letters[0].warnings
+    );
+}
+
+#[test]
+fn empty_occupancy_still_draws_every_letter() {
+    let mut inp = lio(260, 180);
+    inp.occupancy.fill(0.0);
+    let out = run(&inp);
+    assert!(out.labels.iter().all(|&l| l == -1));
+    assert_eq!(
+        (out.occupied_area, out.max_region_ratio, out.region_variance),
+        (0, 0.0, 0.0)
+    );
+    for l in &out.letters {
+        assert!(l.glyph.area() > 0 && l.fallback, "{}", l.ch);
+    }
+}
+
+#[test]
+fn collapsed_and_outside_letters_come_back() {
+    let s = 6.0;
+    // Stage 1 shrank this "L" to a point; its template is fine.
+    let mut collapsed = letter('L', s, [20.0, 20.0], |_| [60.0, 80.0]);
+    collapsed.template = collapsed
+        .template
+        .iter()
+        .map(|p| [p[0] * 0.02 + 59.0, p[1] * 0.02 + 79.0])
+        .collect();
+    // This one lies entirely left of the image.
+    let outside = letter('I', s, [-500.0, 20.0], |p| p);
+    let inp = input(200, 180, vec![collapsed, outside], |_, _| false);
+    let out = run(&inp);
+    let min_extent = f64::from(Stage2Config::default().min_glyph_extent) * 200.0 / 1024.0;
+    for l in &out.letters {
+        let rect = l.glyph.rect();
+        assert!(l.glyph.area() > 0, "{}: {:?}", l.ch, l.warnings);
+        assert!(
+            rect.width().max(rect.height()) as f64 >= min_extent,
+            "{}: {rect:?}",
+            l.ch
+        );
+    }
+    assert!(
+        out.letters[1].warnings.iter().any(|w| w.contains("outside")),
+        "{:?}",
+        out.letters[1].warnings
+    );
+}
+
+#[test]
+fn fitting_moves_the_template_onto_its_support() {
+    // Stage 1 stretched and shifted the "I" and "L"; the template (input) is
+    // the undeformed letter. The fit should land on the deformed mass.
+    let s = 6.0;
+    let warp = |p: [f32; 2]| [p[0] * 1.15 + 12.0, p[1] * 1.2 - 4.0];
+    let letters = vec![
+        letter('L', s, [20.0, 20.0], warp),
+        letter('I', s, [150.0, 20.0], warp),
+    ];
+    let inp = input(320, 220, letters, |_, _| false);
+    let out = run(&inp);
+    for (l, o) in inp.letters.iter().zip(&out.letters) {
+        let err = pts(&l.joints)
+            .iter()
+            .zip(pts(&o.fitted_joints))
+            .map(|(a, b)| a.distance(b))
+            .fold(0.0, f64::max);
+        let before = pts(&l.joints)
+            .iter()
+            .zip(pts(&l.template))
+            .map(|(a, b)| a.distance(b))
+            .fold(0.0, f64::max);
+        assert!(
+            err < 0.25 * before && err < f64::from(l.stroke_radius),
+            "{}: error {err}, before {before}",
+            l.ch
+        );
+        let hull = pts(&o.hull);
+        assert!(pts(&o.fitted_joints)
+            .iter()
+            .all(|&p| super::hull::contains(&hull, p)));
+        // The fitted frame places the font skeleton near the fitted joints.
+        let (font, _, _) = shape(l.ch);
+        for (f, j) in font.iter().zip(&o.fitted_joints) {
+            let p = apply(&o.fitted_frame, *f);
+            assert!(
+                Pt::from_f32(p).distance(Pt::from_f32(*j)) < f64::from(l.stroke_radius),
+                "{}: {p:?} vs {j:?}",
+                l.ch
+            );
+        }
+    }
+}
+
+#[test]
+fn pinned_and_matching_letters_stay_put() {
+    let mut inp = lio(260, 180);
+    inp.letters[1].pinned = true;
+    // Supports given explicitly as α_k for one letter.
+    let l0 = &inp.letters[0];
+    let m = skeleton_mask(
+        &pts(&l0.joints),
+        &segs(&l0.edges, 3),
+        f64::from(l0.stroke_radius),
+        PixRect::full(260, 180),
+    );
+    let mut alpha = vec![0.0; 260 * 180];
+    m.pixels().for_each(|(x, y)| alpha[y * 260 + x] = 1.0);
+    inp.letters[0].support = alpha;
+    let out = run(&inp);
+    assert_eq!(out.letters[1].fitted_joints, inp.letters[1].template);
+    assert_eq!(out.letters[1].fitted_frame, inp.letters[1].frame);
+    for (l, o) in inp.letters.iter().zip(&out.letters) {
+        for (a, b) in pts(&l.template).iter().zip(pts(&o.fitted_joints)) {
+            assert!(
+                a.distance(b) < 0.15 * f64::from(l.stroke_radius),
+                "{}: {a:?} -> {b:?}",
+                l.ch
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_input_is_refused_not_panicked_on() {
+    let scorer = SkeletonScorer::new();
+    let config = Stage2Config::default();
+    let good = lio(260, 180);
+    let err = |inp: &Stage2Input| realize(inp, &config, &scorer).err();
+    let with = |f: &dyn Fn(&mut Stage2Input)| {
+        let mut inp = good.clone();
+        f(&mut inp);
+        inp
+    };
+    assert!(matches!(
+        err(&with(&|i| i.width = 0)),
+        Some(Stage2Error::EmptyImage { .. })
+    ));
+    let big = Stage2Input {
+        width: 9000,
+        height: 1,
+        occupancy: vec![],
+        letters: good.letters.clone(),
+    };
+    assert!(matches!(
+        err(&big),
+        Some(Stage2Error::TooLarge { limit: 8192, .. })
+    ));
+    assert!(matches!(
+        err(&with(&|i| {
+            i.occupancy.pop();
+        })),
+        Some(Stage2Error::SizeMismatch { .. })
+    ));
+    assert_eq!(err(&with(&|i| i.letters.clear())), Some(Stage2Error::NoLetters));
+    assert!(matches!(
+        err(&with(&|i| i.letters[1].joints[0][0] = f32::NAN)),
+        Some(Stage2Error::InvalidLetter { letter: 1, .. })
+    ));
+    assert!(matches!(
+        err(&with(&|i| i.letters[0].edges.push([0, 9]))),
+        Some(Stage2Error::InvalidLetter { letter: 0, .. })
+    ));
+    assert!(matches!(
+        err(&with(&|i| {
+            i.letters[2].joints.pop();
+        })),
+        Some(Stage2Error::InvalidLetter { .. })
+    ));
+    assert!(matches!(
+        err(&with(&|i| i.letters[0].support = vec![1.0; 7])),
+        Some(Stage2Error::SizeMismatch { .. })
+    ));
+    assert!(matches!(
+        err(&with(&|i| i.letters[0].stroke_radius = -1.0)),
+        Some(Stage2Error::InvalidLetter { .. })
+    ));
+    assert!(matches!(
+        err(&with(&|i| i.letters[0].frame.to_pixels[0] = f64::INFINITY)),
+        Some(Stage2Error::InvalidLetter { .. })
+    ));
+    assert!(matches!(
+        err(&with(&|i| {
+            i.letters[0].template.clear();
+            i.letters[0].joints.clear()
+        })),
+        Some(Stage2Error::InvalidLetter { .. })
+    ));
+    let bad_config = Stage2Config {
+        band_width: f32::NAN,
+        ..Default::default()
+    };
+    assert!(matches!(
+        realize(&good, &bad_config, &scorer),
+        Err(Stage2Error::InvalidConfig {
+            field: "band_width",
+            ..
+        })
+    ));
+    // NaN occupancy is simply unoccupied; a zero stroke radius and an edgeless letter are fine.
+    let odd = with(&|i| {
+        i.occupancy[0] = f32::NAN;
+        i.letters[0].stroke_radius = 0.0;
+        i.letters.push(letter('.', 6.0, [200.0, 150.0], |p| p));
+    });
+    let out = realize(&odd, &config, &scorer).expect("odd but valid");
+    assert!(out.letters.iter().all(|l| l.glyph.area() > 0));
+    // A single-pixel image.
+    let tiny = Stage2Input {
+        width: 1,
+        height: 1,
+        occupancy: vec![1.0],
+        letters: vec![letter('I', 0.01, [0.0, 0.0], |p| p)],
+    };
+    let out = realize(&tiny, &config, &scorer).expect("tiny but valid");
+    assert_eq!(out.labels, vec![0]);
+}
+
+/// Ten letters on a `side`² canvas, touching, with a blob; returns ms per
+/// `realize` (the scorer here is trivial, so this excludes scorer time).
+/// Half the letters pass α_k as full W·H buffers, half let Stage 2 render it.
+fn time_realize(side: usize, runs: usize) -> f64 {
+    struct Flat;
+    impl Readability for Flat {
+        fn probabilities(&self, c: &[MaskRect<'_>], _: &FontFrame, _: char) -> Vec<f32> {
+            vec![0.8; c.len()]
+        }
+    }
+    let k_scale = side as f64 / 1024.0;
+    let s = 8.0 * k_scale;
+    let mut letters = Vec::new();
+    let mut x = 30.0 * k_scale;
+    for (k, ch) in "LIOLIOLIOL".chars().enumerate() {
+        let y = (100.0 + 300.0 * (k / 5) as f64) * k_scale;
+        if k % 5 == 0 {
+            x = 30.0 * k_scale;
+        }
+        // A gentle Stage 1 style warp so fitting has work to do.
+        letters.push(letter(ch, s, [x, y], move |p| {
+            [p[0] + 0.05 * (p[1] - y as f32), p[1] * 1.05]
+        }));
+        x += f64::from(shape(ch).2) * s * 0.95;
+    }
+    let (cx, cy, r) = (500.0 * k_scale, 400.0 * k_scale, 120.0 * k_scale);
+    let mut inp = input(side, side, letters, |x, y| {
+        ((x as f64 - cx).powi(2) + (y as f64 - cy).powi(2)).sqrt() < r
+    });
+    for l in inp.letters.iter_mut().step_by(2) {
+        let m = skeleton_mask(
+            &pts(&l.joints),
+            &segs(&l.edges, l.joints.len()),
+            f64::from(l.stroke_radius),
+            PixRect::full(side, side),
+        );
+        let mut alpha = vec![0.0; side * side];
+        m.pixels().for_each(|(x, y)| alpha[y * side + x] = 1.0);
+        l.support = alpha;
+    }
+    let config = Stage2Config::default();
+    let start = std::time::Instant::now();
+    for _ in 0..runs {
+        let out = realize(&inp, &config, &Flat).expect("valid input");
+        assert!(out.letters.iter().all(|l| l.glyph.area() > 0 && !l.fallback));
+    }
+    start.elapsed().as_secs_f64() * 1000.0 / runs as f64
+}
+
+#[test]
+#[ignore = "timing; run with --ignored --nocapture in release"]
+fn timing_1024_ten_letters() {
+    let ms = time_realize(1024, 5);
+    println!("realize 1024x1024, 10 letters: {ms:.1} ms per run");
+    assert!(ms < 1000.0, "{ms} ms");
+}
+
+#[test]
+#[ignore = "timing; run with --ignored --nocapture in release"]
+fn timing_4096_ten_letters() {
+    let ms = time_realize(4096, 1);
+    println!("realize 4096x4096, 10 letters: {ms:.1} ms per run");
+}

@@ -1,0 +1,275 @@
+//! The command line as a user runs it: every bad input gets a clear message
+//! and a non-zero exit, never a panic.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn telligram(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_telligram"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("telligram-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[track_caller]
+fn fails_with(out: &Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "expected failure, got success; stderr: {err}"
+    );
+    assert!(!err.contains("panicked"), "panic: {err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr lacks {n:?}: {err}");
+    }
+}
+
+fn gen<'a>(text: &'a str, prompt: &'a str, out: &'a str) -> Vec<&'a str> {
+    vec![
+        "generate",
+        "--text",
+        text,
+        "--prompt",
+        prompt,
+        "--out-dir",
+        out,
+        "--quiet",
+        "--steps",
+        "3",
+    ]
+}
+
+#[test]
+fn generate_writes_the_stage1_files() {
+    let d = tmp("ok");
+    let out = telligram(&gen("camel", "camel", d.to_str().unwrap()));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in ["occupancy.png", "report.json", "project.json"] {
+        assert!(d.join(f).is_file(), "{f} missing");
+    }
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["letters"].as_array().unwrap().len(), 5);
+    assert!(report["timings"]["ms_per_iteration"].as_f64().unwrap() > 0.0);
+    let project = telligram::project::Project::load(&d.join("project.json")).unwrap();
+    assert_eq!(project.text, "camel");
+    assert_eq!(project.state.unwrap().iteration, 3);
+}
+
+#[test]
+fn empty_text_is_refused() {
+    let d = tmp("empty");
+    fails_with(&telligram(&gen("", "camel", d.to_str().unwrap())), &["empty"]);
+    fails_with(
+        &telligram(&gen("  \\n ", "camel", d.to_str().unwrap())),
+        &["empty"],
+    );
+}
+
+#[test]
+fn unsupported_characters_are_named() {
+    let d = tmp("chars");
+    fails_with(
+        &telligram(&gen("café☃", "camel", d.to_str().unwrap())),
+        &["'é'", "'☃'"],
+    );
+}
+
+#[test]
+fn too_many_letters_names_the_limit() {
+    let d = tmp("many");
+    let long = "a".repeat(41);
+    fails_with(
+        &telligram(&gen(&long, "camel", d.to_str().unwrap())),
+        &["41 letters", "limit of 40"],
+    );
+}
+
+#[test]
+fn unknown_prompt_gets_suggestions() {
+    let d = tmp("prompt");
+    fails_with(
+        &telligram(&gen("camel", "camle", d.to_str().unwrap())),
+        &["camle", "closest prompts", "camel"],
+    );
+}
+
+#[test]
+fn unreadable_silhouette_file_is_named() {
+    let d = tmp("sil");
+    let out = telligram(&[
+        "generate",
+        "--text",
+        "camel",
+        "--silhouette",
+        "/nonexistent/shape.svg",
+        "--out-dir",
+        d.to_str().unwrap(),
+        "--quiet",
+    ]);
+    fails_with(&out, &["/nonexistent/shape.svg"]);
+}
+
+#[test]
+fn invalid_params_are_named() {
+    let d = tmp("params");
+    std::fs::create_dir_all(&d).unwrap();
+    let bad = d.join("bad.toml");
+    std::fs::write(&bad, "[stage1]\nstepz = 10\n").unwrap();
+    let mut args = gen("camel", "camel", d.to_str().unwrap());
+    args.extend(["--params", bad.to_str().unwrap()]);
+    fails_with(&telligram(&args), &["stepz", "bad.toml"]);
+    let zero = d.join("zero.json");
+    std::fs::write(&zero, r#"{"layout": {"stroke_radius": -2}}"#).unwrap();
+    let mut args = gen("camel", "camel", d.to_str().unwrap());
+    args.extend(["--params", zero.to_str().unwrap()]);
+    fails_with(&telligram(&args), &["layout.stroke_radius"]);
+    let mut args = gen("camel", "camel", d.to_str().unwrap());
+    args[9] = "0";
+    fails_with(&telligram(&args), &["stage1.steps"]);
+}
+
+#[test]
+fn unwritable_out_dir_is_refused() {
+    let d = tmp("unwritable");
+    std::fs::create_dir_all(&d).unwrap();
+    let file = d.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let target = file.join("sub");
+    fails_with(
+        &telligram(&gen("camel", "camel", target.to_str().unwrap())),
+        &["output folder"],
+    );
+}
+
+#[test]
+fn prompts_lists_and_suggests() {
+    let out = telligram(&["prompts", "camel"]);
+    assert!(out.status.success());
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(s.lines().any(|l| l == "camel"), "{s}");
+    fails_with(&telligram(&["prompts", "zzzqqq"]), &["closest"]);
+}
+
+#[test]
+fn batch_shards_cover_every_job_once_and_resume() {
+    let d = tmp("batch");
+    std::fs::create_dir_all(&d).unwrap();
+    let jobs = d.join("jobs.jsonl");
+    let mut lines = String::new();
+    for (i, (t, p)) in [
+        ("cat", "cat"),
+        ("dog", "dog"),
+        ("bird", "bird"),
+        ("fish", "fish"),
+        ("tree", "tree"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        lines.push_str(&format!("{{\"text\": \"{t}\", \"prompt\": \"{p}\", \"seed\": {i}, \"params\": {{\"stage1\": {{\"steps\": 3}}, \"stage2\": {{\"output_size\": 128}}, \"export\": {{\"png_size\": 128}}}}}}\n"));
+    }
+    std::fs::write(&jobs, lines).unwrap();
+    let out = d.join("out");
+    let run = |shard: &str| {
+        telligram(&[
+            "batch",
+            jobs.to_str().unwrap(),
+            "--out-dir",
+            out.to_str().unwrap(),
+            "--shard",
+            shard,
+        ])
+    };
+    let done_by = |o: &Output| -> Vec<usize> {
+        String::from_utf8_lossy(&o.stderr)
+            .lines()
+            .filter(|l| l.ends_with(") done"))
+            .filter_map(|l| l.split("job ").nth(1)?.split(' ').next()?.parse().ok())
+            .collect()
+    };
+    let a = run("0/2");
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let b = run("1/2");
+    assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+    let (mut da, db) = (done_by(&a), done_by(&b));
+    assert!(
+        da.iter().all(|i| !db.contains(i)),
+        "a job ran in both shards: {da:?} {db:?}"
+    );
+    da.extend(&db);
+    da.sort();
+    assert_eq!(da, [0, 1, 2, 3, 4]);
+    for i in 0..5 {
+        let f = out.join(format!("job-{i:05}"));
+        for name in [
+            "report.json",
+            "project.json",
+            "occupancy.png",
+            "calligram.svg",
+            "calligram.png",
+        ] {
+            assert!(f.join(name).is_file(), "{} missing", f.join(name).display());
+        }
+    }
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 6, "{summary}");
+    let again = run("0/2");
+    assert!(again.status.success());
+    assert!(done_by(&again).is_empty(), "finished jobs ran again");
+    assert!(String::from_utf8_lossy(&again.stderr).contains("3 already finished"));
+}
+
+#[test]
+fn realize_reads_a_project_and_refuses_corrupt_ones() {
+    let d = tmp("realize");
+    let mut args = gen("camel", "camel", d.to_str().unwrap());
+    args.push("--stage1-only");
+    let out = telligram(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(!d.join("calligram.svg").exists());
+    let project = d.join("project.json");
+    let real = telligram(&["realize", project.to_str().unwrap(), "--quiet"]);
+    assert!(real.status.success(), "{}", String::from_utf8_lossy(&real.stderr));
+    assert!(d.join("calligram.svg").is_file() && d.join("letters").join("000_c.png").is_file());
+
+    let corrupt = d.join("corrupt.json");
+    std::fs::write(&corrupt, "{\"version\": 1, \"text\": ").unwrap();
+    let before = std::fs::read(&corrupt).unwrap();
+    fails_with(
+        &telligram(&["realize", corrupt.to_str().unwrap()]),
+        &["corrupt.json", "not a Telligram project"],
+    );
+    assert_eq!(
+        std::fs::read(&corrupt).unwrap(),
+        before,
+        "the corrupt file was modified"
+    );
+
+    // A state whose letters do not match the text.
+    let mut p: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&project).unwrap()).unwrap();
+    p["text"] = serde_json::Value::String("cat".into());
+    let mismatched = d.join("mismatched.json");
+    std::fs::write(&mismatched, serde_json::to_string(&p).unwrap()).unwrap();
+    fails_with(
+        &telligram(&["realize", mismatched.to_str().unwrap()]),
+        &["does not match"],
+    );
+}
+
+#[test]
+fn oversized_outputs_are_refused_with_the_limit() {
+    let d = tmp("big");
+    std::fs::create_dir_all(&d).unwrap();
+    let p = d.join("big.toml");
+    std::fs::write(&p, "[stage2]\noutput_size = 100000\n").unwrap();
+    let mut args = gen("camel", "camel", d.to_str().unwrap());
+    args.extend(["--params", p.to_str().unwrap()]);
+    fails_with(&telligram(&args), &["stage2.output_size", "8192"]);
+}

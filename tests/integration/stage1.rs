@@ -1,0 +1,298 @@
+//! Stage 1: the fused renderer against the reference, pinning, the prior, and
+//! end-to-end runs whose occupancy takes the prompt's shape.
+
+use tch::{Kind, Tensor};
+use telligram::library::Mask;
+use telligram::params::{Params, RendererKind, UpdateRule};
+use telligram::pipeline::Pipeline;
+use telligram::prior::silhouette::SilhouettePrior;
+use telligram::prior::{Condition, ScorePrior};
+use telligram::stage1::{render_fused, render_ref};
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A random layout: `k` letters, each a chain of joints wandering from a random start.
+fn random_letters(rng: &mut Rng, k: usize, size: f64) -> (Vec<Vec<[f32; 2]>>, Vec<Vec<[u32; 2]>>) {
+    let mut pts = Vec::new();
+    let mut edges = Vec::new();
+    for _ in 0..k {
+        let n = 5 + (rng.next() * 10.0) as usize;
+        let mut p = [rng.next() * size, rng.next() * size];
+        let mut v = Vec::new();
+        for _ in 0..n {
+            v.push([p[0] as f32 + 0.123, p[1] as f32 + 0.321]);
+            p[0] = (p[0] + (rng.next() - 0.5) * 4.0).clamp(-2.0, size + 2.0);
+            p[1] = (p[1] + (rng.next() - 0.5) * 4.0).clamp(-2.0, size + 2.0);
+        }
+        let mut e: Vec<[u32; 2]> = (0..n as u32 - 1).map(|i| [i, i + 1]).collect();
+        e.push([0, n as u32 / 2]); // a loop, as in 'o' or 'e'
+        pts.push(v);
+        edges.push(e);
+    }
+    (pts, edges)
+}
+
+#[test]
+fn fused_renderer_matches_the_reference_in_value_and_gradient() {
+    let mut rng = Rng(0x1234_5678);
+    let (h, w) = (40, 48);
+    for case in 0..4 {
+        let (pts, edges) = random_letters(&mut rng, 3 + case, 40.0);
+        let (radius, softness) = (1.2 + case as f64 * 0.6, 0.4 + case as f64 * 0.2);
+        let canvas = render_fused::Canvas {
+            width: w,
+            height: h,
+            radius: radius as f32,
+            softness: softness as f32,
+        };
+        let geo: Vec<render_fused::LetterGeom> = pts
+            .iter()
+            .zip(&edges)
+            .map(|(p, e)| render_fused::LetterGeom { points: p, edges: e })
+            .collect();
+        let fwd = render_fused::render(&canvas, &geo);
+
+        let leaves: Vec<Tensor> = pts
+            .iter()
+            .map(|p| {
+                Tensor::from_slice(&p.iter().flatten().copied().collect::<Vec<f32>>())
+                    .reshape([-1, 2])
+                    .set_requires_grad(true)
+            })
+            .collect();
+        let reference = render_ref::render(&leaves, &edges, h, w, radius, softness);
+        let ref_vals = Vec::<f32>::try_from(&reference.detach().reshape([-1])).unwrap();
+        let max_err = fwd
+            .alpha
+            .iter()
+            .zip(&ref_vals)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
+        assert!(max_err <= 1e-4, "case {case}: value error {max_err}");
+
+        // A random weighted loss through both.
+        let weights: Vec<f32> = (0..ref_vals.len())
+            .map(|_| rng.next() as f32 * 2.0 - 1.0)
+            .collect();
+        let wt = Tensor::from_slice(&weights).reshape(reference.size());
+        (&reference * &wt).sum(Kind::Float).backward();
+        let fused_grad = render_fused::backward(&canvas, &geo, &fwd, &weights);
+        let mut scale = 0.0f64;
+        let mut worst = 0.0f64;
+        for (leaf, fg) in leaves.iter().zip(&fused_grad) {
+            let rg = Vec::<f32>::try_from(&leaf.grad().reshape([-1])).unwrap();
+            for (r, f) in rg.iter().zip(fg.iter().flatten()) {
+                scale = scale.max(r.abs() as f64);
+                worst = worst.max((r - f).abs() as f64);
+            }
+        }
+        assert!(
+            worst <= 1e-3 * scale.max(1e-6),
+            "case {case}: gradient error {worst} (scale {scale})"
+        );
+    }
+}
+
+#[test]
+fn fused_gradients_match_central_differences() {
+    let mut rng = Rng(99);
+    let (h, w) = (24, 24);
+    let (pts, edges) = random_letters(&mut rng, 2, 22.0);
+    let canvas = render_fused::Canvas {
+        width: w,
+        height: h,
+        radius: 1.8,
+        softness: 0.7,
+    };
+    let weights: Vec<f32> = (0..2 * h * w).map(|_| rng.next() as f32).collect();
+    let loss = |p: &Vec<Vec<[f32; 2]>>| -> f64 {
+        let geo: Vec<render_fused::LetterGeom> = p
+            .iter()
+            .zip(&edges)
+            .map(|(p, e)| render_fused::LetterGeom { points: p, edges: e })
+            .collect();
+        render_fused::render(&canvas, &geo)
+            .alpha
+            .iter()
+            .zip(&weights)
+            .map(|(a, w)| (*a as f64) * (*w as f64))
+            .sum()
+    };
+    let geo: Vec<render_fused::LetterGeom> = pts
+        .iter()
+        .zip(&edges)
+        .map(|(p, e)| render_fused::LetterGeom { points: p, edges: e })
+        .collect();
+    let fwd = render_fused::render(&canvas, &geo);
+    let g = render_fused::backward(&canvas, &geo, &fwd, &weights);
+    let step = 1e-2f32;
+    for k in 0..pts.len() {
+        for i in 0..pts[k].len() {
+            for c in 0..2 {
+                let mut plus = pts.clone();
+                plus[k][i][c] += step;
+                let mut minus = pts.clone();
+                minus[k][i][c] -= step;
+                let fd = (loss(&plus) - loss(&minus)) / (2.0 * step as f64);
+                let an = g[k][i][c] as f64;
+                assert!(
+                    (fd - an).abs() <= 1e-3 * fd.abs().max(an.abs()).max(1.0) + 2e-3,
+                    "letter {k} joint {i} coord {c}: fd {fd} vs analytic {an}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn posterior_mean_at_small_t_is_the_silhouette() {
+    let lib = telligram::library::Library::embedded().unwrap();
+    let src = telligram::library::SilhouetteSource::from_prompt(lib, "elephant").unwrap();
+    let mut masks: Vec<Mask> = src.rasterise(lib, 48, 0.08, 4).unwrap();
+    masks.extend(
+        telligram::library::SilhouetteSource::from_prompt(lib, "camel")
+            .unwrap()
+            .rasterise(lib, 48, 0.08, 2)
+            .unwrap(),
+    );
+    let prior = SilhouettePrior::new("test", &masks, 0.02, tch::Device::Cpu).unwrap();
+    let cond = Condition {
+        prompt: "elephant".into(),
+        guidance_scale: 0.0,
+    };
+    let ab = telligram::prior::schedule::alpha_bar(0.05);
+    for i in 0..masks.len() {
+        let x0 = prior.library().get(i as i64).reshape([1, 1, 48, 48]);
+        let eps = Tensor::randn([1, 1, 48, 48], (Kind::Float, tch::Device::Cpu));
+        let xt = &x0 * ab.sqrt() + eps * (1.0 - ab).sqrt();
+        let est = prior.predict_x0(&xt, ab, &cond).unwrap();
+        let err = (est - &x0).abs().max().double_value(&[]);
+        assert!(err < 1e-3, "entry {i}: max error {err}");
+    }
+}
+
+#[test]
+fn pinned_letters_do_not_move() {
+    let mut params = Params::default();
+    params.stage1.steps = 30;
+    let mut run = Pipeline::new("camel", "camel", params, 3).unwrap();
+    run.stage1.set_pinned(2, true).unwrap();
+    let before = run.stage1.state().particles[0].letters.clone();
+    for _ in 0..30 {
+        run.stage1.step().unwrap();
+    }
+    let after = &run.stage1.state().particles[0].letters;
+    assert_eq!(after[2].pose, before[2].pose);
+    assert_eq!(after[2].joints, before[2].joints);
+    let moved = (0..5)
+        .filter(|&k| k != 2)
+        .filter(|&k| after[k].pose != before[k].pose)
+        .count();
+    assert_eq!(moved, 4, "every unpinned letter should move");
+}
+
+#[test]
+fn every_update_rule_runs_and_the_state_round_trips() {
+    for rule in [UpdateRule::Direct, UpdateRule::Smoothed, UpdateRule::Hierarchical] {
+        let mut params = Params::default();
+        params.stage1.steps = 10;
+        params.stage1.update = rule;
+        params.stage1.particles = 2;
+        let mut run = Pipeline::new("ab", "camel", params, 1).unwrap();
+        for _ in 0..5 {
+            run.stage1.step().unwrap();
+        }
+        let saved = serde_json::to_string(run.stage1.state()).unwrap();
+        let snap = run.stage1.snapshot();
+        assert_eq!(snap.iteration, 5);
+        assert_eq!(snap.particles.len(), 2);
+        assert!(snap.losses.total.is_finite());
+        run.stage1.reset(None).unwrap();
+        assert_eq!(run.stage1.state().iteration, 0);
+        run.stage1
+            .load_state(serde_json::from_str(&saved).unwrap())
+            .unwrap();
+        assert_eq!(run.stage1.state().iteration, 5);
+        run.stage1.step().unwrap();
+    }
+}
+
+#[test]
+fn reference_renderer_drives_the_same_optimisation() {
+    let mut params = Params::default();
+    params.stage1.steps = 4;
+    let mut a = Pipeline::new("ab", "camel", params.clone(), 5).unwrap();
+    params.stage1.renderer = RendererKind::Reference;
+    let mut b = Pipeline::new("ab", "camel", params, 5).unwrap();
+    for _ in 0..4 {
+        a.stage1.step().unwrap();
+        b.stage1.step().unwrap();
+    }
+    let (pa, pb) = (
+        &a.stage1.state().particles[0].letters,
+        &b.stage1.state().particles[0].letters,
+    );
+    for (x, y) in pa.iter().zip(pb) {
+        crate::assert_close(x.pose.tx, y.pose.tx, 1e-4);
+        crate::assert_close(x.pose.ty, y.pose.ty, 1e-4);
+    }
+}
+
+/// One end-to-end run: (initial IoU, final IoU, the smallest fraction of its
+/// starting area that a letter kept).
+fn run_pair(text: &str, prompt: &str, seed: u64) -> (f64, f64, f64) {
+    let params = Params::default();
+    let res = params.stage1.resolution;
+    let mut run = Pipeline::new(text, prompt, params, seed).unwrap();
+    let occ = run.stage1.occupancy_at(0, res).unwrap();
+    let initial = run.best_iou(&occ);
+    while !run.stage1.is_done() {
+        run.stage1.step().unwrap();
+    }
+    let occ = run.stage1.occupancy_at(0, res).unwrap();
+    let fin = run.best_iou(&occ);
+    let snap = run.stage1.snapshot();
+    let min_kept = snap.particles[0]
+        .letters
+        .iter()
+        .map(|l| l.area_kept as f64)
+        .fold(f64::INFINITY, f64::min);
+    (initial, fin, min_kept)
+}
+
+#[test]
+fn end_to_end_occupancy_takes_the_prompts_shape() {
+    for (text, prompt) in [("camel", "camel"), ("elephant", "elephant"), ("violin", "violin")] {
+        let (initial, fin, min_kept) = run_pair(text, prompt, 0);
+        eprintln!("{text}/{prompt}: IoU {initial:.3} -> {fin:.3}, smallest area kept {min_kept:.3}");
+        assert!(
+            fin >= IOU_FINAL_MIN,
+            "{text}/{prompt}: final IoU {fin:.3} < {IOU_FINAL_MIN}"
+        );
+        assert!(
+            fin >= initial + IOU_GAIN_MIN,
+            "{text}/{prompt}: IoU {initial:.3} -> {fin:.3}"
+        );
+        assert!(
+            min_kept >= MIN_AREA_KEPT,
+            "{text}/{prompt}: a letter keeps only {min_kept:.3} of its area"
+        );
+    }
+}
+
+// Measured on the defaults (README, "Stage 1 quality"): final IoU 0.59-0.77
+// from 0.17-0.23, every letter keeping 0.42x or more of its area. The
+// thresholds leave room for platform noise while failing if no figure forms.
+const IOU_FINAL_MIN: f64 = 0.5;
+const IOU_GAIN_MIN: f64 = 0.25;
+// A letter shrunk to a dot keeps a few percent of its area; the area floor
+// (min_area_share = 0.5) holds letters near half or more.
+const MIN_AREA_KEPT: f64 = 0.35;

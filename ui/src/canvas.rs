@@ -1,0 +1,539 @@
+//! The canvas: the letters (thick skeletons), their skeleton lines, the
+//! occupancy and the prior's x0 estimate as textures; in the editor, letters
+//! are dragged to move them, shift-dragged (or by the corner handle) to scale,
+//! ctrl/alt-dragged (or by the round handle) to rotate.
+
+use egui::{
+    Color32, ColorImage, CursorIcon, Painter, Pos2, Rect, Response, Sense, Shape, Stroke, StrokeKind,
+    TextureHandle, TextureId, TextureOptions, Ui, Vec2,
+};
+use telligram::layout::Pose;
+use telligram::stage1::Snapshot;
+
+use crate::scene::{Scene, SceneLetter};
+use crate::state::View;
+
+pub const PAPER: Color32 = Color32::from_rgb(250, 248, 242);
+const INK_OCCUPANCY: [u8; 3] = [150, 180, 225];
+const SKELETON: Color32 = Color32::from_rgb(40, 40, 48);
+const PINNED: Color32 = Color32::from_rgb(128, 128, 136);
+const PIN_HEAD: Color32 = Color32::from_rgb(215, 40, 50);
+const SELECTED: Color32 = Color32::from_rgb(255, 196, 0);
+const HANDLE: Color32 = Color32::from_rgb(30, 110, 230);
+/// Letter colours, cycled in reading order.
+const PALETTE: [Color32; 8] = [
+    Color32::from_rgb(38, 70, 83),
+    Color32::from_rgb(42, 157, 143),
+    Color32::from_rgb(200, 120, 40),
+    Color32::from_rgb(231, 111, 81),
+    Color32::from_rgb(106, 76, 147),
+    Color32::from_rgb(25, 130, 196),
+    Color32::from_rgb(138, 154, 91),
+    Color32::from_rgb(180, 70, 120),
+];
+/// Pointer slack for picking a letter or a handle, screen points.
+const PICK_SLACK: f32 = 6.0;
+const HANDLE_RADIUS: f32 = 6.0;
+
+pub fn letter_color(i: usize) -> Color32 {
+    PALETTE[i % PALETTE.len()]
+}
+
+/// The occupancy and x0 textures of the newest snapshot, one per particle.
+#[derive(Default)]
+pub struct CanvasTextures {
+    occupancy: Vec<TextureHandle>,
+    x0: Vec<Option<TextureHandle>>,
+}
+
+impl CanvasTextures {
+    /// Uploads the snapshot's images (call once per new snapshot, not per frame).
+    pub fn update(&mut self, ctx: &egui::Context, snap: &Snapshot) {
+        let res = snap.resolution;
+        self.occupancy.truncate(snap.particles.len());
+        self.x0.truncate(snap.particles.len());
+        for (j, p) in snap.particles.iter().enumerate() {
+            if p.occupancy.len() == res * res && res > 0 {
+                let img = occupancy_image(res, &p.occupancy);
+                set_texture(ctx, &mut self.occupancy, j, &format!("occupancy-{j}"), img);
+            } else if j < self.occupancy.len() {
+                self.occupancy.truncate(j);
+            }
+            let x0 = p.x0.as_ref().filter(|v| v.len() == res * res && res > 0);
+            if self.x0.len() <= j {
+                self.x0.resize_with(j + 1, || None);
+            }
+            match x0 {
+                Some(v) => {
+                    let img = x0_image(res, v);
+                    match &mut self.x0[j] {
+                        Some(h) => h.set(img, TextureOptions::LINEAR),
+                        slot => {
+                            *slot = Some(ctx.load_texture(format!("x0-{j}"), img, TextureOptions::LINEAR))
+                        }
+                    }
+                }
+                None => self.x0[j] = None,
+            }
+        }
+    }
+
+    pub fn clear(&mut self) {
+        self.occupancy.clear();
+        self.x0.clear();
+    }
+
+    pub fn layers(&self, j: usize, view: &View) -> Layers {
+        Layers {
+            occupancy: self
+                .occupancy
+                .get(j)
+                .filter(|_| view.occupancy)
+                .map(TextureHandle::id),
+            x0: self
+                .x0
+                .get(j)
+                .and_then(Option::as_ref)
+                .filter(|_| view.x0)
+                .map(TextureHandle::id),
+        }
+    }
+}
+
+fn set_texture(ctx: &egui::Context, v: &mut Vec<TextureHandle>, j: usize, name: &str, img: ColorImage) {
+    if let Some(h) = v.get_mut(j) {
+        h.set(img, TextureOptions::LINEAR);
+    } else if v.len() == j {
+        v.push(ctx.load_texture(name, img, TextureOptions::LINEAR));
+    }
+}
+
+fn occupancy_image(res: usize, v: &[f32]) -> ColorImage {
+    let lerp = |a: u8, b: u8, t: f32| (a as f32 + (b as f32 - a as f32) * t).round() as u8;
+    let px = v
+        .iter()
+        .map(|x| {
+            let t = x.clamp(0.0, 1.0);
+            Color32::from_rgb(
+                lerp(PAPER.r(), INK_OCCUPANCY[0], t),
+                lerp(PAPER.g(), INK_OCCUPANCY[1], t),
+                lerp(PAPER.b(), INK_OCCUPANCY[2], t),
+            )
+        })
+        .collect();
+    ColorImage::new([res, res], px)
+}
+
+fn x0_image(res: usize, v: &[f32]) -> ColorImage {
+    let px = v
+        .iter()
+        .map(|x| Color32::from_rgba_unmultiplied(235, 120, 30, (x.clamp(0.0, 1.0) * 140.0) as u8))
+        .collect();
+    ColorImage::new([res, res], px)
+}
+
+/// Textures to draw under the letters.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Layers {
+    pub occupancy: Option<TextureId>,
+    pub x0: Option<TextureId>,
+}
+
+/// The largest square centred in `r`: the canvas is always square.
+pub fn square_in(r: Rect) -> Rect {
+    let side = r.width().min(r.height()).max(1.0);
+    Rect::from_center_size(r.center(), Vec2::splat(side))
+}
+
+fn to_screen(rect: Rect, p: [f32; 2]) -> Pos2 {
+    rect.min + Vec2::new(p[0], p[1]) * rect.width()
+}
+
+fn to_canvas(rect: Rect, p: Pos2) -> [f32; 2] {
+    let v = (p - rect.min) / rect.width();
+    [v.x, v.y]
+}
+
+/// Paints a scene into `rect` (square). Drawing cannot fail.
+pub fn paint_scene(
+    painter: &Painter,
+    rect: Rect,
+    scene: &Scene,
+    layers: Layers,
+    view: &View,
+    selected: Option<usize>,
+) {
+    let painter = painter.with_clip_rect(rect);
+    painter.rect_filled(rect, 0.0, PAPER);
+    let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
+    if let Some(t) = layers.occupancy {
+        painter.image(t, rect, uv, Color32::WHITE);
+    }
+    if let Some(t) = layers.x0 {
+        painter.image(t, rect, uv, Color32::WHITE);
+    }
+    let r = (scene.radius * rect.width()).max(0.75);
+    if let Some(l) = selected.and_then(|i| scene.letters.get(i)) {
+        stroke_letter(&painter, rect, l, r + 3.0, SELECTED);
+    }
+    if view.letters {
+        for (i, l) in scene.letters.iter().enumerate() {
+            let color = if l.pinned { PINNED } else { letter_color(i) };
+            stroke_letter(&painter, rect, l, r, color);
+        }
+    }
+    if view.skeleton {
+        let thin = Stroke::new(1.0, SKELETON);
+        for l in &scene.letters {
+            for c in &l.chains {
+                if c.len() >= 2 {
+                    painter.add(Shape::line(chain_points(rect, l, c), thin));
+                }
+            }
+        }
+    }
+    for l in scene.letters.iter().filter(|l| l.pinned) {
+        pin_marker(&painter, to_screen(rect, [l.pose.tx as f32, l.pose.ty as f32]));
+    }
+    painter.rect_stroke(
+        rect,
+        0.0,
+        Stroke::new(1.0, Color32::from_gray(160)),
+        StrokeKind::Inside,
+    );
+}
+
+fn chain_points(rect: Rect, l: &SceneLetter, chain: &[u32]) -> Vec<Pos2> {
+    chain
+        .iter()
+        .filter_map(|i| l.joints.get(*i as usize))
+        .map(|p| to_screen(rect, *p))
+        .collect()
+}
+
+/// A thick skeleton: one stroked path per chain, round caps at the chain ends.
+fn stroke_letter(painter: &Painter, rect: Rect, l: &SceneLetter, r: f32, color: Color32) {
+    for c in &l.chains {
+        let pts = chain_points(rect, l, c);
+        if let (Some(a), Some(b)) = (pts.first().copied(), pts.last().copied()) {
+            painter.circle_filled(a, r, color);
+            if pts.len() >= 2 {
+                painter.circle_filled(b, r, color);
+                painter.add(Shape::line(pts, Stroke::new(2.0 * r, color)));
+            }
+        }
+    }
+}
+
+fn pin_marker(painter: &Painter, at: Pos2) {
+    let head = at + Vec2::new(0.0, -14.0);
+    painter.line_segment([at, head], Stroke::new(2.0, Color32::from_gray(60)));
+    painter.circle_filled(head, 5.0, PIN_HEAD);
+    painter.circle_stroke(head, 5.0, Stroke::new(1.0, Color32::from_gray(40)));
+}
+
+/// What a drag does to the letter under it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DragKind {
+    Move,
+    Scale,
+    Rotate,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Drag {
+    letter: usize,
+    kind: DragKind,
+    /// A corner-handle scale follows the distance to the centre; a shift-drag the vertical motion.
+    by_handle: bool,
+    start_pose: Pose,
+    press: [f32; 2],
+}
+
+/// The canvas's own interaction state.
+#[derive(Default)]
+pub struct CanvasState {
+    drag: Option<Drag>,
+}
+
+impl CanvasState {
+    pub fn is_dragging(&self) -> bool {
+        self.drag.is_some()
+    }
+}
+
+/// What the user did on the canvas this frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CanvasEvent {
+    Select(Option<usize>),
+    /// A pose edit begins (record undo now).
+    DragStarted,
+    SetPose {
+        letter: usize,
+        pose: Pose,
+    },
+    DragEnded,
+    TogglePin(usize),
+}
+
+/// What [`canvas_ui`] draws and allows.
+pub struct CanvasInput<'a> {
+    pub scene: &'a Scene,
+    pub layers: Layers,
+    pub view: &'a View,
+    pub selected: Option<usize>,
+    /// The layout editor (drag, scale, rotate); otherwise click-to-select only.
+    pub editable: bool,
+    /// Stroke radius in font units (pads the handles' box).
+    pub stroke_radius_font: f64,
+    /// A line drawn over the canvas (e.g. an error or a hint), if any.
+    pub overlay: Option<&'a str>,
+}
+
+/// The canvas panel. Returns what the user did; the caller applies it.
+pub fn canvas_ui(ui: &mut Ui, st: &mut CanvasState, input: &CanvasInput<'_>) -> Vec<CanvasEvent> {
+    let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
+    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "Canvas"));
+    let rect = square_in(response.rect);
+    paint_scene(
+        &painter,
+        rect,
+        input.scene,
+        input.layers,
+        input.view,
+        input.selected,
+    );
+    let handles = input.selected.filter(|_| input.editable).and_then(|i| {
+        input
+            .scene
+            .letters
+            .get(i)
+            .map(|l| (i, Handles::of(l, rect, input.stroke_radius_font)))
+    });
+    if let Some((_, h)) = &handles {
+        h.paint(&painter);
+    }
+    if let Some(text) = input.overlay {
+        painter.text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            text,
+            egui::FontId::proportional(15.0),
+            Color32::from_gray(90),
+        );
+    }
+    let mut events = Vec::new();
+    interact(ui, st, input, &response, rect, handles.as_ref(), &mut events);
+    events
+}
+
+fn interact(
+    ui: &Ui,
+    st: &mut CanvasState,
+    input: &CanvasInput<'_>,
+    response: &Response,
+    rect: Rect,
+    handles: Option<&(usize, Handles)>,
+    events: &mut Vec<CanvasEvent>,
+) {
+    let slack = PICK_SLACK / rect.width();
+    let hit = |p: Pos2| input.scene.hit(to_canvas(rect, p), slack);
+    if let Some(p) = response.hover_pos() {
+        let over_handle = handles.is_some_and(|(_, h)| h.at(p).is_some());
+        if over_handle || (input.editable && hit(p).is_some()) {
+            ui.ctx().set_cursor_icon(CursorIcon::Grab);
+        }
+    }
+    if response.clicked() {
+        let target = response.interact_pointer_pos().and_then(hit);
+        events.push(CanvasEvent::Select(target));
+    }
+    if response.double_clicked() {
+        if let Some(i) = response.interact_pointer_pos().and_then(hit) {
+            events.push(CanvasEvent::TogglePin(i));
+        }
+    }
+    if !input.editable {
+        return;
+    }
+    if response.drag_started() {
+        let press = ui
+            .input(|i| i.pointer.press_origin())
+            .or(response.interact_pointer_pos());
+        if let Some(press) = press {
+            let modifiers = ui.input(|i| i.modifiers);
+            let picked = handles
+                .and_then(|(i, h)| h.at(press).map(|k| (*i, k, true)))
+                .or_else(|| {
+                    hit(press).map(|i| {
+                        let kind = if modifiers.shift {
+                            DragKind::Scale
+                        } else if modifiers.command || modifiers.alt {
+                            DragKind::Rotate
+                        } else {
+                            DragKind::Move
+                        };
+                        (i, kind, false)
+                    })
+                });
+            if let Some((letter, kind, by_handle)) = picked {
+                if let Some(l) = input.scene.letters.get(letter) {
+                    st.drag = Some(Drag {
+                        letter,
+                        kind,
+                        by_handle,
+                        start_pose: l.pose,
+                        press: to_canvas(rect, press),
+                    });
+                    if input.selected != Some(letter) {
+                        events.push(CanvasEvent::Select(Some(letter)));
+                    }
+                    events.push(CanvasEvent::DragStarted);
+                }
+            }
+        }
+    }
+    if let (Some(d), Some(p)) = (st.drag, response.interact_pointer_pos()) {
+        if response.dragged() {
+            let pose = dragged_pose(&d, to_canvas(rect, p));
+            events.push(CanvasEvent::SetPose {
+                letter: d.letter,
+                pose,
+            });
+        }
+    }
+    if response.drag_stopped() && st.drag.take().is_some() {
+        events.push(CanvasEvent::DragEnded);
+    }
+}
+
+/// The pose after dragging from `d.press` to `p` (canvas units).
+fn dragged_pose(d: &Drag, p: [f32; 2]) -> Pose {
+    let s = d.start_pose;
+    let (px, py) = (p[0] as f64, p[1] as f64);
+    let (qx, qy) = (d.press[0] as f64, d.press[1] as f64);
+    match d.kind {
+        DragKind::Move => Pose {
+            tx: s.tx + px - qx,
+            ty: s.ty + py - qy,
+            ..s
+        },
+        DragKind::Scale => {
+            let f = if d.by_handle {
+                let r0 = (qx - s.tx).hypot(qy - s.ty).max(1e-4);
+                (px - s.tx).hypot(py - s.ty) / r0
+            } else {
+                (-(py - qy) * 4.0).exp()
+            };
+            let f = f.clamp(0.05, 20.0);
+            Pose {
+                sx: s.sx * f,
+                sy: s.sy * f,
+                ..s
+            }
+        }
+        DragKind::Rotate => {
+            let a0 = (qy - s.ty).atan2(qx - s.tx);
+            let a1 = (py - s.ty).atan2(px - s.tx);
+            Pose {
+                rot: s.rot + (a1 - a0),
+                ..s
+            }
+        }
+    }
+}
+
+/// The selected letter's box and its scale (corner) and rotate (top) handles.
+struct Handles {
+    corners: [Pos2; 4],
+    scale: Pos2,
+    rotate: Pos2,
+    top: Pos2,
+}
+
+impl Handles {
+    fn of(l: &SceneLetter, rect: Rect, pad: f64) -> Handles {
+        let [x0, y0, x1, y1] = l.local_box;
+        let (x0, y0, x1, y1) = (x0 - pad, y0 - pad, x1 + pad, y1 + pad);
+        let m = l.pose.linear();
+        let map = |x: f64, y: f64| {
+            let v = m * kurbo::Point::new(x, y);
+            to_screen(rect, [(l.pose.tx + v.x) as f32, (l.pose.ty + v.y) as f32])
+        };
+        let top = map((x0 + x1) / 2.0, y0);
+        let centre = to_screen(rect, [l.pose.tx as f32, l.pose.ty as f32]);
+        let up = (top - centre).normalized();
+        let up = if up.is_finite() { up } else { Vec2::new(0.0, -1.0) };
+        Handles {
+            corners: [map(x0, y0), map(x1, y0), map(x1, y1), map(x0, y1)],
+            scale: map(x1, y1),
+            rotate: top + up * 18.0,
+            top,
+        }
+    }
+
+    fn paint(&self, painter: &Painter) {
+        let stroke = Stroke::new(1.0, HANDLE);
+        for k in 0..4 {
+            painter.line_segment([self.corners[k], self.corners[(k + 1) % 4]], stroke);
+        }
+        painter.line_segment([self.top, self.rotate], stroke);
+        painter.rect_filled(
+            Rect::from_center_size(self.scale, Vec2::splat(2.0 * HANDLE_RADIUS)),
+            1.0,
+            HANDLE,
+        );
+        painter.circle_filled(self.rotate, HANDLE_RADIUS, HANDLE);
+    }
+
+    fn at(&self, p: Pos2) -> Option<DragKind> {
+        let near = |q: Pos2| q.distance(p) <= HANDLE_RADIUS + 3.0;
+        if near(self.scale) {
+            Some(DragKind::Scale)
+        } else if near(self.rotate) {
+            Some(DragKind::Rotate)
+        } else {
+            None
+        }
+    }
+}
+
+/// The row of view toggles above the canvas.
+pub fn view_toggles_ui(ui: &mut Ui, view: &mut View) -> bool {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        changed |= ui.checkbox(&mut view.letters, "Letters").changed();
+        changed |= ui.checkbox(&mut view.skeleton, "Skeleton").changed();
+        changed |= ui.checkbox(&mut view.occupancy, "Occupancy").changed();
+        changed |= ui.checkbox(&mut view.x0, "Prior x0").changed();
+    });
+    changed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn approx(a: f64, b: f64) {
+        assert!((a - b).abs() < 1e-6, "{a} != {b}");
+    }
+
+    #[test]
+    fn drags_move_scale_rotate() {
+        let start = Pose::new(0.5, 0.5, 0.02, 0.02, 0.0);
+        let d = |kind, by_handle| Drag {
+            letter: 0,
+            kind,
+            by_handle,
+            start_pose: start,
+            press: [0.6, 0.5],
+        };
+        let p = dragged_pose(&d(DragKind::Move, false), [0.7, 0.4]);
+        approx(p.tx, 0.6);
+        approx(p.ty, 0.4);
+        let p = dragged_pose(&d(DragKind::Scale, true), [0.7, 0.5]);
+        approx(p.sx, 0.04);
+        let p = dragged_pose(&d(DragKind::Rotate, false), [0.5, 0.6]);
+        approx(p.rot, std::f64::consts::FRAC_PI_2);
+    }
+}

@@ -1,0 +1,446 @@
+//! The text and layout editor (left panel): the text, the prompt with
+//! autocomplete from the silhouette library or a silhouette file, the lines
+//! (reorder, realign), the letters (select, pin), and the pure layout
+//! operations behind them.
+
+use egui::{Color32, RichText, TextEdit, Ui};
+use telligram::font::SkeletonFont;
+use telligram::layout::{self, Pose};
+use telligram::library::Library;
+use telligram::params::LayoutParams;
+
+use crate::state::{Document, LayoutDoc};
+
+const ERROR: Color32 = Color32::from_rgb(200, 60, 50);
+const OK: Color32 = Color32::from_rgb(40, 140, 70);
+
+/// What the prompt resolves to, cached per prompt string.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PromptStatus {
+    Empty,
+    /// A `.svg`/`.png` path.
+    File {
+        exists: bool,
+    },
+    /// Library entries matched.
+    Matched {
+        names: Vec<String>,
+    },
+    /// Nothing matched; the engine's message and its closest prompts.
+    Unknown {
+        message: String,
+        suggestions: Vec<String>,
+    },
+}
+
+impl PromptStatus {
+    pub fn of(prompt: &str) -> (PromptStatus, Vec<String>) {
+        let p = prompt.trim();
+        if p.is_empty() {
+            return (PromptStatus::Empty, Vec::new());
+        }
+        if is_silhouette_path(p) {
+            return (
+                PromptStatus::File {
+                    exists: std::path::Path::new(p).is_file(),
+                },
+                Vec::new(),
+            );
+        }
+        let lib = match Library::embedded() {
+            Ok(l) => l,
+            Err(e) => {
+                let status = PromptStatus::Unknown {
+                    message: e.to_string(),
+                    suggestions: Vec::new(),
+                };
+                return (status, Vec::new());
+            }
+        };
+        let completions: Vec<String> = lib.search(p, 8).iter().map(|r| r.name.clone()).collect();
+        let status = match lib.resolve(p) {
+            Ok(m) => PromptStatus::Matched {
+                names: m
+                    .entries
+                    .iter()
+                    .take(4)
+                    .filter_map(|i| lib.records().get(*i))
+                    .map(|r| r.name.clone())
+                    .collect(),
+            },
+            Err(e) => PromptStatus::Unknown {
+                message: e.to_string(),
+                suggestions: telligram::library::lookup::suggest(lib, p, 6),
+            },
+        };
+        (status, completions)
+    }
+}
+
+pub fn is_silhouette_path(p: &str) -> bool {
+    let l = p.to_ascii_lowercase();
+    l.ends_with(".svg") || l.ends_with(".png")
+}
+
+/// The editor's own state.
+#[derive(Default)]
+pub struct EditorState {
+    prompt_cache: Option<(String, PromptStatus, Vec<String>)>,
+    /// An undo step was recorded for the text edit in progress (one per focus).
+    text_session: bool,
+}
+
+/// What the user asked for in the editor panel; the app applies it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EditorAction {
+    /// The text changed; `before` is the layout before the first keystroke of this edit.
+    TextChanged {
+        before: LayoutDoc,
+        record_undo: bool,
+    },
+    PromptChanged,
+    ChooseSilhouetteFile,
+    MoveLine {
+        line: usize,
+        up: bool,
+    },
+    RealignLine(usize),
+    ResetLayout,
+    Select(usize),
+    SetPinned {
+        letter: usize,
+        pinned: bool,
+    },
+}
+
+/// Facts about the current layout the editor shows.
+pub struct EditorInfo<'a> {
+    /// The letters in reading order with their pins (from the live run when there is one).
+    pub letters: &'a [(char, bool)],
+    pub selected: Option<usize>,
+    /// A run is active: text and prompt are locked.
+    pub locked: bool,
+    /// Why the layout cannot be shown, if it cannot.
+    pub layout_error: Option<&'a str>,
+}
+
+/// The left panel.
+pub fn editor_ui(
+    ui: &mut Ui,
+    st: &mut EditorState,
+    doc: &mut Document,
+    info: &EditorInfo<'_>,
+) -> Vec<EditorAction> {
+    let mut actions = Vec::new();
+    ui.add_enabled_ui(!info.locked, |ui| {
+        text_ui(ui, st, doc, info, &mut actions);
+        ui.add_space(6.0);
+        prompt_ui(ui, st, doc, &mut actions);
+    });
+    if info.locked {
+        ui.weak("Stop the run to edit the text or the prompt.");
+    }
+    ui.add_space(6.0);
+    ui.add_enabled_ui(!info.locked, |ui| lines_ui(ui, &doc.text, &mut actions));
+    ui.add_space(6.0);
+    letters_ui(ui, info, &mut actions);
+    actions
+}
+
+fn text_ui(
+    ui: &mut Ui,
+    st: &mut EditorState,
+    doc: &mut Document,
+    info: &EditorInfo<'_>,
+    actions: &mut Vec<EditorAction>,
+) {
+    let label = ui.strong("Text");
+    let before = doc.layout_doc();
+    let out = TextEdit::multiline(&mut doc.text)
+        .hint_text("Type a word, e.g. CAMEL (Enter for a new line)")
+        .desired_rows(3)
+        .desired_width(f32::INFINITY)
+        .show(ui);
+    let r = out.response.response.labelled_by(label.id);
+    if r.changed() {
+        actions.push(EditorAction::TextChanged {
+            before,
+            record_undo: !st.text_session,
+        });
+        st.text_session = true;
+    }
+    if r.lost_focus() || !r.has_focus() {
+        st.text_session = false;
+    }
+    if let Some(e) = info.layout_error {
+        ui.colored_label(ERROR, e);
+    }
+}
+
+fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mut Vec<EditorAction>) {
+    let label = ui.strong("Prompt");
+    ui.horizontal(|ui| {
+        let r = ui
+            .add(
+                TextEdit::singleline(&mut doc.prompt)
+                    .hint_text("camel, elephant, violin...")
+                    .desired_width(ui.available_width() - 60.0),
+            )
+            .labelled_by(label.id);
+        if r.changed() {
+            actions.push(EditorAction::PromptChanged);
+        }
+        if ui
+            .button("File")
+            .on_hover_text("Use a silhouette from an SVG or PNG file")
+            .clicked()
+        {
+            actions.push(EditorAction::ChooseSilhouetteFile);
+        }
+    });
+    let fresh = !matches!(&st.prompt_cache, Some((p, _, _)) if p == &doc.prompt);
+    if fresh {
+        let (status, completions) = PromptStatus::of(&doc.prompt);
+        st.prompt_cache = Some((doc.prompt.clone(), status, completions));
+    }
+    let Some((_, status, completions)) = &st.prompt_cache else {
+        return;
+    };
+    let mut pick = None;
+    match status {
+        PromptStatus::Empty => {
+            ui.weak("Name a figure, or choose a silhouette file.");
+        }
+        PromptStatus::File { exists: true } => {
+            ui.colored_label(OK, "Silhouette from the file");
+        }
+        PromptStatus::File { exists: false } => {
+            ui.colored_label(ERROR, "No such silhouette file");
+        }
+        PromptStatus::Matched { names } => {
+            ui.colored_label(OK, format!("Silhouettes: {}", names.join(", ")));
+        }
+        PromptStatus::Unknown { message, suggestions } => {
+            ui.colored_label(ERROR, message);
+            pick = chips_ui(ui, "Did you mean", suggestions);
+        }
+    }
+    let exact = matches!(status, PromptStatus::Matched { names } if names.iter().any(|n| n.eq_ignore_ascii_case(doc.prompt.trim())));
+    if !exact && pick.is_none() {
+        pick = chips_ui(ui, "Matches", completions);
+    }
+    if let Some(p) = pick {
+        doc.prompt = p;
+        actions.push(EditorAction::PromptChanged);
+    }
+}
+
+/// Clickable prompt names; returns the one clicked.
+fn chips_ui(ui: &mut Ui, title: &str, names: &[String]) -> Option<String> {
+    if names.is_empty() {
+        return None;
+    }
+    let mut picked = None;
+    ui.horizontal_wrapped(|ui| {
+        ui.weak(format!("{title}:"));
+        for n in names {
+            if ui.small_button(n).clicked() {
+                picked = Some(n.clone());
+            }
+        }
+    });
+    picked
+}
+
+fn lines_ui(ui: &mut Ui, text: &str, actions: &mut Vec<EditorAction>) {
+    let lines = layout::lines(text);
+    ui.horizontal(|ui| {
+        ui.strong("Lines");
+        if ui
+            .button("Reset layout")
+            .on_hover_text("Realign every line: drop all hand-placed poses")
+            .clicked()
+        {
+            actions.push(EditorAction::ResetLayout);
+        }
+    });
+    let n = lines.len();
+    for (i, line) in lines.iter().enumerate() {
+        ui.horizontal(|ui| {
+            ui.monospace(format!("{:>2} {}", i + 1, line));
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                if ui.add_enabled(i + 1 < n, egui::Button::new("Down")).clicked() {
+                    actions.push(EditorAction::MoveLine { line: i, up: false });
+                }
+                if ui.add_enabled(i > 0, egui::Button::new("Up")).clicked() {
+                    actions.push(EditorAction::MoveLine { line: i, up: true });
+                }
+                if ui
+                    .button("Realign")
+                    .on_hover_text("Put this line's letters back in the automatic layout")
+                    .clicked()
+                {
+                    actions.push(EditorAction::RealignLine(i));
+                }
+            });
+        });
+    }
+}
+
+fn letters_ui(ui: &mut Ui, info: &EditorInfo<'_>, actions: &mut Vec<EditorAction>) {
+    ui.strong("Letters");
+    if info.letters.is_empty() {
+        ui.weak("No letters yet.");
+        return;
+    }
+    ui.weak("Click to select; pinned letters do not move.");
+    egui::Grid::new("letters")
+        .num_columns(2)
+        .striped(true)
+        .show(ui, |ui| {
+            for (i, (ch, pinned)) in info.letters.iter().enumerate() {
+                let text = RichText::new(format!("{:>2}  {ch}", i + 1)).monospace();
+                if ui.selectable_label(info.selected == Some(i), text).clicked() {
+                    actions.push(EditorAction::Select(i));
+                }
+                let mut p = *pinned;
+                if ui.checkbox(&mut p, format!("Pin {ch} ({})", i + 1)).changed() {
+                    actions.push(EditorAction::SetPinned { letter: i, pinned: p });
+                }
+                ui.end_row();
+            }
+        });
+}
+
+/// Letters per line (what reading-order indices each line owns).
+pub fn line_letter_counts(text: &str) -> Vec<usize> {
+    layout::lines(text)
+        .iter()
+        .map(|l| l.chars().filter(|c| !c.is_whitespace()).count())
+        .collect()
+}
+
+/// Moves line `line` up or down by one. Hand-set poses move with their line:
+/// each keeps its offset from where the automatic layout puts the letter.
+pub fn move_line(
+    doc: &LayoutDoc,
+    line: usize,
+    up: bool,
+    font: &SkeletonFont,
+    params: &LayoutParams,
+) -> Option<LayoutDoc> {
+    let lines = layout::lines(&doc.text);
+    let other = if up { line.checked_sub(1)? } else { line + 1 };
+    if other >= lines.len() || line >= lines.len() {
+        return None;
+    }
+    let mut order: Vec<usize> = (0..lines.len()).collect();
+    order.swap(line, other);
+    let text = order.iter().map(|&i| lines[i]).collect::<Vec<_>>().join("\n");
+    // Old reading-order index of every letter in the new order.
+    let counts = line_letter_counts(&doc.text);
+    let starts: Vec<usize> = counts
+        .iter()
+        .scan(0, |acc, c| {
+            let s = *acc;
+            *acc += c;
+            Some(s)
+        })
+        .collect();
+    let old_index: Vec<usize> = order
+        .iter()
+        .flat_map(|&l| starts[l]..starts[l] + counts[l])
+        .collect();
+    let auto = |t: &str| layout::layout(t, font, params, usize::MAX, &[]).ok();
+    let (auto_old, auto_new) = (auto(&doc.text), auto(&text));
+    let overrides = old_index
+        .iter()
+        .enumerate()
+        .map(|(new_k, &old_k)| {
+            let o = doc.overrides.get(old_k).copied().flatten()?;
+            let shift = match (&auto_old, &auto_new) {
+                (Some(a), Some(b)) => {
+                    let (pa, pb) = (a.letters.get(old_k)?.pose, b.letters.get(new_k)?.pose);
+                    (pb.tx - pa.tx, pb.ty - pa.ty)
+                }
+                _ => (0.0, 0.0),
+            };
+            Some(Pose {
+                tx: o.tx + shift.0,
+                ty: o.ty + shift.1,
+                ..o
+            })
+        })
+        .collect();
+    let pins = old_index
+        .iter()
+        .map(|&k| doc.pins.get(k).copied().unwrap_or(false))
+        .collect();
+    Some(LayoutDoc {
+        text,
+        overrides,
+        pins,
+    })
+}
+
+/// Drops the hand-set poses of one line's letters.
+pub fn realign_line(doc: &LayoutDoc, line: usize) -> LayoutDoc {
+    let counts = line_letter_counts(&doc.text);
+    let start: usize = counts.iter().take(line).sum();
+    let end = start + counts.get(line).copied().unwrap_or(0);
+    let mut out = doc.clone();
+    for k in start..end.min(out.overrides.len()) {
+        out.overrides[k] = None;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn font() -> SkeletonFont {
+        SkeletonFont::embedded(LayoutParams::default().joint_spacing).unwrap()
+    }
+
+    #[test]
+    fn moving_a_line_carries_its_poses_and_pins() {
+        let p = LayoutParams::default();
+        let f = font();
+        let auto = layout::layout("AB\nCDE", &f, &p, 40, &[]).unwrap();
+        let a0 = auto.letters[0].pose;
+        let hand = Pose {
+            tx: a0.tx + 0.05,
+            ..a0
+        };
+        let doc = LayoutDoc {
+            text: "AB\nCDE".into(),
+            overrides: vec![Some(hand)],
+            pins: vec![false, true],
+        };
+        let moved = move_line(&doc, 0, false, &f, &p).unwrap();
+        assert_eq!(moved.text, "CDE\nAB");
+        assert_eq!(moved.overrides.len(), 5);
+        assert!(moved.overrides[..3].iter().all(Option::is_none));
+        let new_auto = layout::layout("CDE\nAB", &f, &p, 40, &[]).unwrap();
+        let o = moved.overrides[3].unwrap();
+        assert!((o.tx - (new_auto.letters[3].pose.tx + 0.05)).abs() < 1e-9);
+        assert!((o.ty - new_auto.letters[3].pose.ty).abs() < 1e-9);
+        assert_eq!(moved.pins, vec![false, false, false, false, true]);
+        assert!(move_line(&doc, 0, true, &f, &p).is_none());
+        let back = move_line(&moved, 1, true, &f, &p).unwrap();
+        assert_eq!(back.text, doc.text);
+    }
+
+    #[test]
+    fn realign_clears_one_line() {
+        let pose = Some(Pose::new(0.5, 0.5, 0.02, 0.02, 0.0));
+        let doc = LayoutDoc {
+            text: "AB\nCD".into(),
+            overrides: vec![pose, pose, pose, pose],
+            pins: vec![],
+        };
+        let r = realign_line(&doc, 1);
+        assert_eq!(r.overrides, vec![pose, pose, None, None]);
+    }
+}

@@ -1,0 +1,156 @@
+//! Live state of a Stage 1 run on the UI side: the worker handle, the newest
+//! progress and what is derived from it once per arrival (scenes, textures,
+//! the loss history, the iteration rate). Nothing here is saved.
+
+use std::collections::VecDeque;
+use std::time::{Duration, Instant};
+
+use crate::canvas::CanvasTextures;
+use crate::plot::LossHistory;
+use crate::scene::Scene;
+use crate::worker::{Command, Event, Progress, RunRequest, RunStatus, Worker};
+
+/// How long one frame may spend taking events off the channel.
+pub const DRAIN_BUDGET: Duration = Duration::from_millis(2);
+
+/// The UI's view of the run.
+#[derive(Default)]
+pub struct Live {
+    worker: Option<Worker>,
+    /// `None` before any run (or after a result was cleared).
+    pub status: Option<RunStatus>,
+    pub latest: Option<Box<Progress>>,
+    /// One scene per particle of `latest`.
+    pub scenes: Vec<Scene>,
+    pub textures: CanvasTextures,
+    pub losses: LossHistory,
+    rate: RateMeter,
+    /// Progress events taken off the channel since the run started (for tests and the bench).
+    pub received: usize,
+    /// A new progress arrived since the app last looked (set by `poll`).
+    pub fresh: bool,
+}
+
+impl Live {
+    /// Spawns the worker; `ctx` is woken after every event it sends.
+    pub fn start(&mut self, req: RunRequest, ctx: &egui::Context) -> std::io::Result<()> {
+        let continuing = req.state.is_some();
+        let ctx = ctx.clone();
+        let worker = Worker::spawn(req, move || ctx.request_repaint())?;
+        self.worker = Some(worker);
+        self.status = Some(RunStatus::Preparing);
+        self.rate = RateMeter::default();
+        self.received = 0;
+        if !continuing {
+            self.losses.clear();
+        }
+        Ok(())
+    }
+
+    pub fn is_active(&self) -> bool {
+        self.worker.is_some()
+    }
+
+    /// Sends a command; false if there is no worker to take it.
+    pub fn send(&self, cmd: Command) -> bool {
+        self.worker.as_ref().is_some_and(|w| w.send(cmd))
+    }
+
+    pub fn thread_name(&self) -> Option<&str> {
+        self.worker.as_ref().and_then(Worker::thread_name)
+    }
+
+    /// Drains the channel under [`DRAIN_BUDGET`]; keeps the newest progress and
+    /// returns the other events for the app to handle. Never blocks.
+    pub fn poll(&mut self, ctx: &egui::Context) -> Vec<Event> {
+        let Some(w) = &mut self.worker else {
+            return Vec::new();
+        };
+        let drained = w.drain(DRAIN_BUDGET);
+        let connected = w.is_connected();
+        for (it, l) in &drained.losses {
+            self.losses.push(*it, l);
+        }
+        if let Some(p) = drained.latest {
+            self.accept(ctx, p);
+        }
+        for e in &drained.events {
+            match e {
+                Event::Status(s) => self.status = Some(*s),
+                Event::Failed(_) => self.status = Some(RunStatus::Stopped),
+                _ => {}
+            }
+        }
+        if !connected || self.status == Some(RunStatus::Stopped) {
+            self.worker = None;
+            if self.status != Some(RunStatus::Stopped) {
+                self.status = Some(RunStatus::Stopped);
+            }
+        }
+        drained.events
+    }
+
+    fn accept(&mut self, ctx: &egui::Context, p: Box<Progress>) {
+        let base = p.state.base_scale;
+        self.scenes = (0..p.snapshot.particles.len())
+            .map(|j| Scene::from_snapshot(&p.snapshot, j, base))
+            .collect();
+        self.textures.update(ctx, &p.snapshot);
+        self.rate.record(p.snapshot.iteration);
+        self.received += 1;
+        self.fresh = true;
+        self.latest = Some(p);
+    }
+
+    /// Ends the worker (if any) without waiting for it, and forgets the run.
+    pub fn clear(&mut self) {
+        self.worker = None;
+        self.status = None;
+        self.latest = None;
+        self.scenes.clear();
+        self.textures.clear();
+        self.losses.clear();
+        self.rate = RateMeter::default();
+    }
+
+    /// Iterations per second over the last second or so, while running.
+    pub fn iterations_per_second(&self) -> Option<f64> {
+        if self.status == Some(RunStatus::Running) {
+            self.rate.rate()
+        } else {
+            None
+        }
+    }
+}
+
+/// Iterations per second from the arrival times of recent snapshots.
+#[derive(Debug, Default)]
+struct RateMeter {
+    samples: VecDeque<(Instant, usize)>,
+}
+
+impl RateMeter {
+    const WINDOW: Duration = Duration::from_millis(1500);
+
+    fn record(&mut self, iteration: usize) {
+        let now = Instant::now();
+        if self.samples.back().is_some_and(|(_, it)| iteration < *it) {
+            self.samples.clear();
+        }
+        self.samples.push_back((now, iteration));
+        while self
+            .samples
+            .front()
+            .is_some_and(|(t, _)| now.duration_since(*t) > Self::WINDOW)
+        {
+            self.samples.pop_front();
+        }
+    }
+
+    fn rate(&self) -> Option<f64> {
+        let (t0, i0) = self.samples.front()?;
+        let (t1, i1) = self.samples.back()?;
+        let dt = t1.duration_since(*t0).as_secs_f64();
+        (dt > 0.05).then(|| (i1 - i0) as f64 / dt)
+    }
+}

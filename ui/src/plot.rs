@@ -1,0 +1,90 @@
+//! The loss plot: every term against the iteration (egui_plot).
+
+use egui::Ui;
+use egui_plot::{Legend, Line, Plot, PlotPoint};
+use telligram::stage1::Losses;
+
+/// Most points kept per series; beyond it every other point is dropped.
+const MAX_POINTS: usize = 20_000;
+
+/// The loss terms received so far, one series each.
+#[derive(Clone, Debug, Default)]
+pub struct LossHistory {
+    series: [Vec<PlotPoint>; 5],
+    last_iteration: Option<usize>,
+}
+
+const NAMES: [&str; 5] = ["total", "vsd", "overlap", "single", "area"];
+
+impl LossHistory {
+    /// Adds one iteration; a smaller iteration than the last (a reset) starts over.
+    pub fn push(&mut self, iteration: usize, l: &Losses) {
+        if self.last_iteration.is_some_and(|last| iteration <= last) {
+            if self.last_iteration == Some(iteration) {
+                return;
+            }
+            self.clear();
+        }
+        self.last_iteration = Some(iteration);
+        let x = iteration as f64;
+        for (s, y) in self
+            .series
+            .iter_mut()
+            .zip([l.total, l.vsd, l.overlap, l.single, l.area])
+        {
+            s.push(PlotPoint::new(x, if y.is_finite() { y } else { 0.0 }));
+            if s.len() > MAX_POINTS {
+                *s = s.iter().step_by(2).copied().collect();
+            }
+        }
+    }
+
+    pub fn clear(&mut self) {
+        for s in &mut self.series {
+            s.clear();
+        }
+        self.last_iteration = None;
+    }
+
+    pub fn len(&self) -> usize {
+        self.series[0].len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The plot panel.
+pub fn loss_plot_ui(ui: &mut Ui, history: &LossHistory) {
+    if history.is_empty() {
+        ui.weak("Losses appear here once Stage 1 runs.");
+        return;
+    }
+    Plot::new("losses")
+        .legend(Legend::default())
+        .allow_scroll(false)
+        .x_axis_label("iteration")
+        .show(ui, |plot| {
+            for (name, s) in NAMES.iter().zip(&history.series) {
+                plot.line(Line::new(*name, s.as_slice()));
+            }
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reset_starts_over() {
+        let mut h = LossHistory::default();
+        let l = Losses::default();
+        h.push(1, &l);
+        h.push(2, &l);
+        h.push(2, &l);
+        assert_eq!(h.len(), 2);
+        h.push(0, &l);
+        assert_eq!(h.len(), 1);
+    }
+}

@@ -1,0 +1,283 @@
+//! What the canvas draws, as plain geometry in canvas units ([0, 1]², y down):
+//! letters as joint chains with a stroke radius. Built once per new layout or
+//! snapshot (not per frame) from the editor's [`Layout`], a live [`Snapshot`]
+//! particle, or a saved [`State`].
+
+use kurbo::Point;
+use telligram::font::SkeletonFont;
+use telligram::layout::{Layout, Pose};
+use telligram::stage1::{Snapshot, State};
+
+/// One letter, ready to draw.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneLetter {
+    pub ch: char,
+    pub pose: Pose,
+    /// Joints on the canvas.
+    pub joints: Vec<[f32; 2]>,
+    /// The joint graph as polylines (indices into `joints`), split at ends and junctions.
+    pub chains: Vec<Vec<u32>>,
+    pub pinned: bool,
+    /// The letter's ink box in its own frame, relative to the glyph centre
+    /// (font units: min x, min y, max x, max y), for the editor's handles.
+    pub local_box: [f64; 4],
+}
+
+/// Letters and their common stroke radius.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Scene {
+    pub letters: Vec<SceneLetter>,
+    /// Stroke radius, canvas units.
+    pub radius: f32,
+}
+
+impl Scene {
+    /// The editor's preview of a layout.
+    pub fn from_layout(layout: &Layout, font: &SkeletonFont, stroke_radius: f64, pins: &[bool]) -> Scene {
+        let letters = layout
+            .letters
+            .iter()
+            .enumerate()
+            .filter_map(|(i, l)| {
+                let g = font.glyph(l.ch)?;
+                let joints = layout
+                    .canvas_joints(font, i)
+                    .iter()
+                    .map(|p| [p.x as f32, p.y as f32])
+                    .collect();
+                Some(SceneLetter {
+                    ch: l.ch,
+                    pose: l.pose,
+                    joints,
+                    chains: chains(g.joints.len(), &g.edges),
+                    pinned: pins.get(i).copied().unwrap_or(false),
+                    local_box: local_box(&g.joints, g.centre()),
+                })
+            })
+            .collect();
+        Scene {
+            letters,
+            radius: (stroke_radius * layout.base_scale) as f32,
+        }
+    }
+
+    /// Particle `j` of a live snapshot; `base_scale` comes from the run's state.
+    pub fn from_snapshot(s: &Snapshot, j: usize, base_scale: f64) -> Scene {
+        let Some(p) = s.particles.get(j) else {
+            return Scene::default();
+        };
+        let letters = p
+            .letters
+            .iter()
+            .enumerate()
+            .map(|(k, l)| {
+                let edges = s.edges.get(k).map(Vec::as_slice).unwrap_or(&[]);
+                SceneLetter {
+                    ch: l.ch,
+                    pose: l.pose,
+                    joints: l.joints.clone(),
+                    chains: chains(l.joints.len(), edges),
+                    pinned: l.pinned,
+                    local_box: [0.0; 4],
+                }
+            })
+            .collect();
+        Scene {
+            letters,
+            radius: (s.params.layout.stroke_radius * base_scale) as f32,
+        }
+    }
+
+    /// Particle `j` of a saved state (a project opened from disk, before it runs).
+    pub fn from_state(state: &State, j: usize, font: &SkeletonFont, stroke_radius: f64) -> Scene {
+        let Some(p) = state.particles.get(j) else {
+            return Scene::default();
+        };
+        let letters = p
+            .letters
+            .iter()
+            .filter_map(|l| {
+                let g = font.glyph(l.ch)?;
+                if g.joints.len() != l.joints.len() {
+                    return None;
+                }
+                let m = l.pose.to_canvas(g.centre());
+                let joints = l
+                    .joints
+                    .iter()
+                    .map(|q| {
+                        let c = m * Point::new(q[0], q[1]);
+                        [c.x as f32, c.y as f32]
+                    })
+                    .collect();
+                Some(SceneLetter {
+                    ch: l.ch,
+                    pose: l.pose,
+                    joints,
+                    chains: chains(g.joints.len(), &g.edges),
+                    pinned: l.pinned,
+                    local_box: local_box(&g.joints, g.centre()),
+                })
+            })
+            .collect();
+        Scene {
+            letters,
+            radius: (stroke_radius * state.base_scale) as f32,
+        }
+    }
+
+    /// The letter under `p` (canvas units), nearest first, within `slack` beyond the stroke.
+    pub fn hit(&self, p: [f32; 2], slack: f32) -> Option<usize> {
+        let mut best: Option<(usize, f32)> = None;
+        for (i, l) in self.letters.iter().enumerate() {
+            let d = l.distance(p);
+            if d <= self.radius + slack && best.is_none_or(|(_, bd)| d < bd) {
+                best = Some((i, d));
+            }
+        }
+        best.map(|(i, _)| i)
+    }
+}
+
+impl SceneLetter {
+    /// Distance from `p` to the letter's skeleton, canvas units.
+    pub fn distance(&self, p: [f32; 2]) -> f32 {
+        let mut best = f32::INFINITY;
+        for c in &self.chains {
+            for w in c.windows(2) {
+                let (a, b) = (self.joint(w[0]), self.joint(w[1]));
+                best = best.min(segment_distance(p, a, b));
+            }
+            if c.len() == 1 {
+                let a = self.joint(c[0]);
+                best = best.min(((p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2)).sqrt());
+            }
+        }
+        best
+    }
+
+    fn joint(&self, i: u32) -> [f32; 2] {
+        self.joints.get(i as usize).copied().unwrap_or([0.0, 0.0])
+    }
+}
+
+fn local_box(joints: &[Point], centre: Point) -> [f64; 4] {
+    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    for p in joints {
+        b[0] = b[0].min(p.x - centre.x);
+        b[1] = b[1].min(p.y - centre.y);
+        b[2] = b[2].max(p.x - centre.x);
+        b[3] = b[3].max(p.y - centre.y);
+    }
+    if b[0].is_finite() {
+        b
+    } else {
+        [0.0; 4]
+    }
+}
+
+fn segment_distance(p: [f32; 2], a: [f32; 2], b: [f32; 2]) -> f32 {
+    let (abx, aby) = (b[0] - a[0], b[1] - a[1]);
+    let (apx, apy) = (p[0] - a[0], p[1] - a[1]);
+    let len2 = abx * abx + aby * aby;
+    let t = if len2 > 0.0 {
+        ((apx * abx + apy * aby) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let (dx, dy) = (apx - t * abx, apy - t * aby);
+    (dx * dx + dy * dy).sqrt()
+}
+
+/// Splits a joint graph into polylines that run between ends and junctions
+/// (cycles come out closed), so each draws as one stroked path.
+pub fn chains(n: usize, edges: &[[u32; 2]]) -> Vec<Vec<u32>> {
+    let mut adj: Vec<Vec<(u32, usize)>> = vec![Vec::new(); n];
+    for (e, [a, b]) in edges.iter().enumerate() {
+        if (*a as usize) < n && (*b as usize) < n && a != b {
+            adj[*a as usize].push((*b, e));
+            adj[*b as usize].push((*a, e));
+        }
+    }
+    let mut used = vec![false; edges.len()];
+    let mut out = Vec::new();
+    let walk = |start: u32, first: (u32, usize), used: &mut Vec<bool>| {
+        let mut path = vec![start];
+        let (mut cur, mut e) = first;
+        loop {
+            used[e] = true;
+            path.push(cur);
+            if adj[cur as usize].len() != 2 {
+                break;
+            }
+            match adj[cur as usize].iter().find(|(_, f)| !used[*f]) {
+                Some(&(next, f)) => {
+                    cur = next;
+                    e = f;
+                }
+                None => break,
+            }
+        }
+        path
+    };
+    // Open chains from every end or junction, then what is left: cycles.
+    for v in 0..n {
+        if adj[v].len() == 2 {
+            continue;
+        }
+        for k in 0..adj[v].len() {
+            let step = adj[v][k];
+            if !used[step.1] {
+                out.push(walk(v as u32, step, &mut used));
+            }
+        }
+        if adj[v].is_empty() {
+            out.push(vec![v as u32]);
+        }
+    }
+    for v in 0..n {
+        for k in 0..adj[v].len() {
+            let step = adj[v][k];
+            if !used[step.1] {
+                out.push(walk(v as u32, step, &mut used));
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chains_split_at_junctions_and_keep_cycles() {
+        // A "T": 0-1-2 across, 1-3 down; plus a separate triangle 4-5-6.
+        let edges = [[0, 1], [1, 2], [1, 3], [4, 5], [5, 6], [6, 4]];
+        let c = chains(7, &edges);
+        let total: usize = c.iter().map(|p| p.len() - 1).sum();
+        assert_eq!(total, edges.len(), "{c:?}");
+        assert_eq!(c.iter().filter(|p| p.len() == 2).count(), 3, "{c:?}");
+        let cycle = c.iter().find(|p| p.len() == 4).unwrap();
+        assert_eq!(cycle.first(), cycle.last());
+    }
+
+    #[test]
+    fn hit_finds_the_nearest_letter() {
+        let letter = |x: f32| SceneLetter {
+            ch: 'I',
+            pose: Pose::new(x as f64, 0.5, 1.0, 1.0, 0.0),
+            joints: vec![[x, 0.4], [x, 0.6]],
+            chains: vec![vec![0, 1]],
+            pinned: false,
+            local_box: [0.0; 4],
+        };
+        let s = Scene {
+            letters: vec![letter(0.3), letter(0.5)],
+            radius: 0.02,
+        };
+        assert_eq!(s.hit([0.31, 0.5], 0.0), Some(0));
+        assert_eq!(s.hit([0.49, 0.45], 0.0), Some(1));
+        assert_eq!(s.hit([0.9, 0.9], 0.01), None);
+    }
+}

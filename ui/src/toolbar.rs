@@ -1,0 +1,274 @@
+//! The toolbar (top), the banners under it (errors, recovery) and the status
+//! bar (bottom).
+//!
+//! The toolbar has three groups: project (New, Open, Recent, Save, Save as),
+//! edit (Undo, Redo) and Stage 1 (Start, Pause, Resume, Stop, Reset). A fourth
+//! group, Stage 2 (Realize, Export), goes after the Stage 1 group: see
+//! [`stage2_group_ui`].
+
+use std::path::PathBuf;
+
+use egui::{Color32, RichText, Ui};
+
+use crate::worker::RunStatus;
+
+/// What the user asked for from the toolbar (or a shortcut).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ToolbarAction {
+    New,
+    Open,
+    OpenRecent(PathBuf),
+    Save,
+    SaveAs,
+    Undo,
+    Redo,
+    Start,
+    Pause,
+    Resume,
+    Stop,
+    Reset,
+}
+
+/// What the toolbar needs to know to enable its buttons.
+pub struct ToolbarInfo<'a> {
+    pub can_undo: bool,
+    pub can_redo: bool,
+    pub status: Option<RunStatus>,
+    /// A worker is alive.
+    pub active: bool,
+    /// A run's result (live or saved) is shown.
+    pub has_result: bool,
+    pub recent: &'a [PathBuf],
+}
+
+pub fn toolbar_ui(ui: &mut Ui, info: &ToolbarInfo<'_>) -> Vec<ToolbarAction> {
+    let mut out = Vec::new();
+    let mut picked = None;
+    let mut button = |ui: &mut Ui, enabled: bool, label: &str, hint: &str, action: ToolbarAction| {
+        if ui
+            .add_enabled(enabled, egui::Button::new(label))
+            .on_hover_text(hint)
+            .clicked()
+        {
+            out.push(action);
+        }
+    };
+    ui.horizontal_wrapped(|ui| {
+        button(ui, true, "New", "A new, empty project", ToolbarAction::New);
+        button(
+            ui,
+            true,
+            "Open",
+            "Open a project.json (Ctrl+O)",
+            ToolbarAction::Open,
+        );
+        ui.add_enabled_ui(!info.recent.is_empty(), |ui| {
+            ui.menu_button("Recent", |ui| {
+                for p in info.recent {
+                    if ui.button(p.display().to_string()).clicked() {
+                        picked = Some(p.clone());
+                        ui.close();
+                    }
+                }
+            });
+        });
+        button(ui, true, "Save", "Save the project (Ctrl+S)", ToolbarAction::Save);
+        button(
+            ui,
+            true,
+            "Save as",
+            "Save the project under a new name",
+            ToolbarAction::SaveAs,
+        );
+        ui.separator();
+        let edit = !info.active;
+        button(
+            ui,
+            edit && info.can_undo,
+            "Undo",
+            "Undo a layout edit (Ctrl+Z)",
+            ToolbarAction::Undo,
+        );
+        button(
+            ui,
+            edit && info.can_redo,
+            "Redo",
+            "Redo a layout edit (Ctrl+Shift+Z)",
+            ToolbarAction::Redo,
+        );
+        ui.separator();
+        let s = info.status;
+        button(
+            ui,
+            !info.active,
+            "Start",
+            "Run Stage 1 (continues a stopped or saved run)",
+            ToolbarAction::Start,
+        );
+        button(
+            ui,
+            s == Some(RunStatus::Running),
+            "Pause",
+            "Pause after the current iteration",
+            ToolbarAction::Pause,
+        );
+        button(
+            ui,
+            s == Some(RunStatus::Paused),
+            "Resume",
+            "Continue the run",
+            ToolbarAction::Resume,
+        );
+        button(
+            ui,
+            info.active,
+            "Stop",
+            "End the run, keeping its result",
+            ToolbarAction::Stop,
+        );
+        button(
+            ui,
+            info.active || info.has_result,
+            "Reset",
+            "Back to the initial layout (with the current seed)",
+            ToolbarAction::Reset,
+        );
+        stage2_group_ui(ui);
+    });
+    if let Some(p) = picked {
+        out.push(ToolbarAction::OpenRecent(p));
+    }
+    out
+}
+
+/// Room for the Stage 2 group (Realize, Export), which the Stage 2 issue adds
+/// here on top of [`crate::export::SaveDialog`]. Empty until then: no fake buttons.
+fn stage2_group_ui(_ui: &mut Ui) {}
+
+/// A dismissible message under the toolbar.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Banner {
+    pub error: bool,
+    pub text: String,
+}
+
+impl Banner {
+    pub fn error(text: impl Into<String>) -> Self {
+        Banner {
+            error: true,
+            text: text.into(),
+        }
+    }
+
+    pub fn info(text: impl Into<String>) -> Self {
+        Banner {
+            error: false,
+            text: text.into(),
+        }
+    }
+}
+
+/// Shows the banner; true when the user dismissed it.
+pub fn banner_ui(ui: &mut Ui, banner: &Banner) -> bool {
+    let (fill, fg) = if banner.error {
+        (Color32::from_rgb(120, 30, 30), Color32::from_rgb(255, 230, 230))
+    } else {
+        (Color32::from_rgb(30, 70, 110), Color32::from_rgb(225, 240, 255))
+    };
+    let mut dismissed = false;
+    egui::Frame::new()
+        .fill(fill)
+        .inner_margin(6.0)
+        .corner_radius(4.0)
+        .show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label(RichText::new(&banner.text).color(fg));
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                    dismissed = ui.button("Dismiss").clicked();
+                });
+            });
+        });
+    dismissed
+}
+
+/// The recovery offer; `Some(true)` to restore, `Some(false)` to discard.
+pub fn recovery_ui(ui: &mut Ui, when: &str, text: &str) -> Option<bool> {
+    let mut answer = None;
+    egui::Frame::new()
+        .fill(Color32::from_rgb(90, 70, 20))
+        .inner_margin(6.0)
+        .corner_radius(4.0)
+        .show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label(
+                    RichText::new(format!(
+                        "An autosaved project (\"{text}\", {when}) is newer than your last save."
+                    ))
+                    .color(Color32::from_rgb(255, 240, 200)),
+                );
+                if ui.button("Restore autosave").clicked() {
+                    answer = Some(true);
+                }
+                if ui.button("Discard autosave").clicked() {
+                    answer = Some(false);
+                }
+            });
+        });
+    answer
+}
+
+/// What the status bar shows.
+pub struct StatusInfo<'a> {
+    pub status: Option<RunStatus>,
+    pub iteration: Option<(usize, usize)>,
+    pub losses: Option<telligram::stage1::Losses>,
+    pub rate: Option<f64>,
+    pub ms_per_iteration: Option<f64>,
+    pub path: Option<&'a std::path::Path>,
+    pub dirty: bool,
+    pub autosaved: Option<&'a str>,
+    /// Timings change from run to run: image snapshot tests hide them.
+    pub show_timings: bool,
+}
+
+pub fn status_ui(ui: &mut Ui, s: &StatusInfo<'_>) {
+    ui.horizontal(|ui| {
+        let state = s.status.map_or("idle", RunStatus::label);
+        ui.label(format!("Stage 1: {state}"));
+        if let Some((it, steps)) = s.iteration {
+            ui.separator();
+            ui.label(format!("Iteration {it} / {steps}"));
+        }
+        if let Some(l) = s.losses {
+            ui.separator();
+            ui.label(format!(
+                "loss {:.4} (vsd {:.4}, overlap {:.4}, single {:.4}, area {:.4})",
+                l.total, l.vsd, l.overlap, l.single, l.area
+            ));
+        }
+        if s.show_timings {
+            if let Some(r) = s.rate {
+                ui.separator();
+                ui.label(format!("{r:.0} it/s"));
+            }
+            if let Some(ms) = s.ms_per_iteration {
+                ui.label(format!("({ms:.1} ms/it)"));
+            }
+        }
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+            if s.show_timings {
+                if let Some(a) = s.autosaved {
+                    ui.weak(format!("autosaved {a}"));
+                }
+            }
+            let name = s
+                .path
+                .map_or_else(|| "unsaved project".to_owned(), |p| p.display().to_string());
+            ui.weak(if s.dirty {
+                format!("{name} (modified)")
+            } else {
+                name
+            });
+        });
+    });
+}

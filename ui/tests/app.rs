@@ -1,0 +1,367 @@
+//! The app driven through its widgets, as a user would: egui_kittest finds
+//! widgets by label, types, clicks; the worker runs real (small, fast) Stage 1s.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use egui::accesskit::Role;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use telligram::params::Params;
+use telligram_ui::worker::RunStatus;
+use telligram_ui::{AppConfig, Document, FixedDialog, TelligramApp};
+
+/// Settings that make a Stage 1 iteration take a few milliseconds.
+fn fast_params(steps: usize) -> Params {
+    let mut p = Params::default();
+    p.stage1.steps = steps;
+    p.stage1.resolution = 48;
+    p.stage1.close_radius = 2;
+    p.stage1.border_band = 2;
+    p.prior.augmentations = 2;
+    p.prior.max_silhouettes = 2;
+    p
+}
+
+fn config(dir: &Path, doc: Document) -> AppConfig {
+    let mut c = AppConfig::new(dir).with_document(doc);
+    c.show_timings = false;
+    c
+}
+
+fn harness(app: TelligramApp) -> Harness<'static, TelligramApp> {
+    Harness::builder()
+        .with_size([1280.0, 820.0])
+        .build_ui_state(|ui, app: &mut TelligramApp| app.ui_root(ui), app)
+}
+
+/// Steps frames until `cond` holds; the worker runs meanwhile.
+fn wait_for(h: &mut Harness<'_, TelligramApp>, what: &str, secs: u64, cond: impl Fn(&TelligramApp) -> bool) {
+    let start = Instant::now();
+    while !cond(h.state()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(secs),
+            "timed out waiting for {what}; banner: {:?}, status: {:?}",
+            h.state().banner_text(),
+            h.state().status()
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.step();
+}
+
+fn iteration(app: &TelligramApp) -> usize {
+    app.latest_snapshot().map_or(0, |s| s.iteration)
+}
+
+/// The iteration as the status bar shows it.
+fn shown_iteration(h: &Harness<'_, TelligramApp>) -> usize {
+    let label = h
+        .get_by_label_contains("Iteration ")
+        .accesskit_node()
+        .label()
+        .unwrap_or_default();
+    label
+        .trim_start_matches("Iteration ")
+        .split(' ')
+        .next()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("cannot read the iteration from {label:?}"))
+}
+
+fn type_into(h: &mut Harness<'_, TelligramApp>, label: &str, text: &str) {
+    h.get_by_label(label).focus();
+    h.step();
+    h.get_by_label(label).type_text(text);
+    h.step();
+}
+
+fn start_run(h: &mut Harness<'_, TelligramApp>) {
+    h.get_by_label("Start").click();
+    h.step();
+    wait_for(h, "the run to start", 60, |a| iteration(a) >= 2);
+}
+
+#[test]
+fn typed_text_runs_and_pauses() {
+    let dir = tempfile::tempdir().unwrap();
+    let doc = Document {
+        params: fast_params(100_000),
+        ..Document::default()
+    };
+    let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
+    type_into(&mut h, "Text", "CAMEL");
+    type_into(&mut h, "Prompt", "camel");
+    assert_eq!(h.state().document().text, "CAMEL");
+    assert_eq!(h.state().document().prompt, "camel");
+    start_run(&mut h);
+    assert_eq!(h.state().worker_thread_name(), Some("stage1-worker"));
+    let first = shown_iteration(&h);
+    wait_for(&mut h, "more iterations", 30, |a| iteration(a) >= first + 5);
+    assert!(shown_iteration(&h) > first, "the counter did not rise");
+
+    h.get_by_label("Pause").click();
+    h.step();
+    wait_for(&mut h, "the pause", 10, |a| a.status() == Some(RunStatus::Paused));
+    let paused_at = shown_iteration(&h);
+    for _ in 0..20 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(shown_iteration(&h), paused_at, "the counter moved while paused");
+
+    h.get_by_label("Resume").click();
+    h.step();
+    wait_for(&mut h, "iterations after resume", 30, |a| {
+        iteration(a) > paused_at + 2
+    });
+}
+
+#[test]
+fn pinned_letter_stays_while_others_move() {
+    let dir = tempfile::tempdir().unwrap();
+    let doc = Document::new("CAMEL", "camel", 3, fast_params(100_000));
+    let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
+    start_run(&mut h);
+    h.get_by_label("Pin A (2)").click();
+    h.step();
+    wait_for(&mut h, "the pin", 20, |a| {
+        a.latest_snapshot()
+            .is_some_and(|s| s.particles[0].letters[1].pinned)
+    });
+    let before = h.state().latest_snapshot().unwrap().clone();
+    wait_for(&mut h, "more iterations", 30, |a| {
+        iteration(a) >= before.iteration + 15
+    });
+    let after = h.state().latest_snapshot().unwrap();
+    let (b, a) = (&before.particles[0].letters, &after.particles[0].letters);
+    assert_eq!(a[1].pose, b[1].pose, "the pinned letter moved");
+    assert_eq!(a[1].joints, b[1].joints, "the pinned letter deformed");
+    let moved = (0..a.len()).filter(|&k| k != 1 && a[k].pose != b[k].pose).count();
+    assert!(moved >= 3, "only {moved} unpinned letters moved");
+    assert!(h.state().document().is_pinned(1));
+}
+
+#[test]
+fn parameter_edit_reaches_the_worker() {
+    let dir = tempfile::tempdir().unwrap();
+    let doc = Document::new("CAMEL", "camel", 1, fast_params(100_000));
+    let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
+    start_run(&mut h);
+    h.get_by_label("w_sem").set_value_accesskit(33.0);
+    h.step();
+    wait_for(&mut h, "w_sem in force", 20, |a| {
+        a.latest_snapshot().is_some_and(|s| s.params.stage1.w_sem == 33.0)
+    });
+    assert_eq!(h.state().document().params.stage1.w_sem, 33.0);
+    // A refused change (resolution during a run) shows the engine's message.
+    h.get_by_label("resolution").set_value_accesskit(64.0);
+    h.step();
+    wait_for(&mut h, "the refusal", 20, |a| {
+        a.banner_text().is_some_and(|b| b.contains("stage1.resolution"))
+    });
+    assert_eq!(h.state().document().params.stage1.resolution, 48);
+}
+
+#[test]
+fn corrupt_project_shows_an_error_and_stays_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("broken.json");
+    let bytes = b"{ \"version\": 1, \"text\": \"CAMEL\", oops".to_vec();
+    std::fs::write(&bad, &bytes).unwrap();
+    let cfg = config(
+        &dir.path().join("data"),
+        Document::new("CAMEL", "camel", 0, fast_params(50)),
+    )
+    .with_dialog(FixedDialog(bad.clone()));
+    let mut h = harness(TelligramApp::new(cfg));
+    h.get_by_label("Open").click();
+    h.step();
+    h.step();
+    let banner = h.state().banner_text().unwrap_or_default().to_owned();
+    assert!(banner.contains("broken.json"), "{banner}");
+    assert!(
+        h.query_by_label_contains("not a Telligram project file")
+            .is_some(),
+        "{banner}"
+    );
+    assert_eq!(std::fs::read(&bad).unwrap(), bytes, "the file was modified");
+    // Still running and usable.
+    assert_eq!(h.state().document().text, "CAMEL");
+    h.get_by_label("Dismiss").click();
+    h.step();
+    assert!(h.state().banner_text().is_none());
+    type_into(&mut h, "Text", "S");
+    assert_eq!(h.state().document().text, "CAMELS");
+}
+
+#[test]
+fn autosave_is_offered_back_and_restores() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path(), Document::default());
+    cfg.autosave_interval = Duration::ZERO;
+    let mut h = harness(TelligramApp::new(cfg));
+    type_into(&mut h, "Text", "ELEPHANT");
+    type_into(&mut h, "Prompt", "elephant");
+    h.step();
+    let autosave = h.state().autosave_path().to_owned();
+    let saved = std::fs::read_to_string(&autosave).expect("no autosave written");
+    assert!(saved.contains("ELEPHANT"), "{saved}");
+    drop(h);
+
+    let mut h = harness(TelligramApp::new(config(dir.path(), Document::default())));
+    assert!(h.state().has_recovery_offer());
+    h.get_by_label("Restore autosave").click();
+    h.step();
+    assert_eq!(h.state().document().text, "ELEPHANT");
+    assert_eq!(h.state().document().prompt, "elephant");
+    assert!(!h.state().has_recovery_offer());
+
+    // After an explicit save, the autosave is no longer newer: no offer.
+    let project = dir.path().join("mine.json");
+    h.state_mut().set_dialog(Box::new(FixedDialog(project.clone())));
+    h.get_by_label("Save").click();
+    h.step();
+    assert!(project.is_file());
+    drop(h);
+    let h = harness(TelligramApp::new(config(dir.path(), Document::default())));
+    assert!(!h.state().has_recovery_offer());
+    assert!(h.query_by_label("Restore autosave").is_none());
+}
+
+#[test]
+fn saved_project_opens_and_continues() {
+    let dir = tempfile::tempdir().unwrap();
+    let project = dir.path().join("camel.json");
+    let cfg = config(
+        &dir.path().join("data"),
+        Document::new("CAMEL", "camel", 5, fast_params(100_000)),
+    )
+    .with_dialog(FixedDialog(project.clone()));
+    let mut h = harness(TelligramApp::new(cfg));
+    start_run(&mut h);
+    h.get_by_label("Stop").click();
+    h.step();
+    wait_for(&mut h, "the stop", 20, |a| a.status() == Some(RunStatus::Stopped));
+    let stopped_at = h.state().document().stage1.as_ref().unwrap().iteration;
+    h.get_by_label("Save").click();
+    h.step();
+    let p = telligram::project::Project::load(&project).unwrap();
+    assert_eq!(p.state.as_ref().unwrap().iteration, stopped_at);
+
+    let cfg =
+        config(&dir.path().join("data2"), Document::default()).with_dialog(FixedDialog(project.clone()));
+    let mut h = harness(TelligramApp::new(cfg));
+    h.get_by_label("Open").click();
+    h.step();
+    assert_eq!(h.state().document().text, "CAMEL");
+    assert_eq!(
+        h.state().document().stage1.as_ref().unwrap().iteration,
+        stopped_at
+    );
+    h.get_by_label("Start").click();
+    h.step();
+    wait_for(&mut h, "the continued run", 60, |a| iteration(a) > stopped_at);
+}
+
+#[test]
+fn line_moves_and_canvas_drags_undo_and_redo() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(TelligramApp::new(config(
+        dir.path(),
+        Document::new("AB\nCD", "camel", 0, fast_params(50)),
+    )));
+    h.get_all_by_label("Down").next().unwrap().click();
+    h.step();
+    assert_eq!(h.state().document().text, "CD\nAB");
+    h.get_by_label("Undo").click();
+    h.step();
+    assert_eq!(h.state().document().text, "AB\nCD");
+    h.get_by_label("Redo").click();
+    h.step();
+    assert_eq!(h.state().document().text, "CD\nAB");
+
+    // Drag the first letter on the canvas: it gets a hand pose; Ctrl+Z takes it back.
+    let canvas = h.get_by_role(Role::Canvas).rect();
+    let side = canvas.width().min(canvas.height());
+    let origin = canvas.center() - egui::Vec2::splat(side / 2.0);
+    let (x, y) = {
+        let s = h.state();
+        let _ = s;
+        // Letter 0 ('C') of "CD\nAB" sits in the upper left quadrant: find a joint on it.
+        let font = telligram::font::SkeletonFont::embedded(1.6).unwrap();
+        let l = telligram::layout::layout("CD\nAB", &font, &Params::default().layout, 40, &[]).unwrap();
+        let j = l.canvas_joints(&font, 0)[0];
+        (j.x as f32, j.y as f32)
+    };
+    let from = origin + egui::Vec2::new(x, y) * side;
+    h.drag_at(from);
+    h.step();
+    for k in 1..=5 {
+        h.hover_at(from + egui::Vec2::new(8.0 * k as f32, 4.0 * k as f32));
+        h.step();
+    }
+    h.drop_at(from + egui::Vec2::new(40.0, 20.0));
+    h.step();
+    let pose = h
+        .state()
+        .document()
+        .overrides
+        .first()
+        .copied()
+        .flatten()
+        .expect("no hand pose after the drag");
+    assert!(pose.tx > 0.0);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.step();
+    assert!(h.state().document().overrides.iter().all(Option::is_none));
+    h.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z);
+    h.step();
+    assert_eq!(
+        h.state().document().overrides.first().copied().flatten(),
+        Some(pose)
+    );
+}
+
+#[test]
+fn variants_side_by_side_and_pick() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut p = fast_params(100_000);
+    p.stage1.particles = 3;
+    let mut h = harness(TelligramApp::new(config(
+        dir.path(),
+        Document::new("CAMEL", "camel", 2, p),
+    )));
+    start_run(&mut h);
+    h.get_by_label("Pause").click();
+    h.step();
+    wait_for(&mut h, "the pause", 10, |a| a.status() == Some(RunStatus::Paused));
+    let before = h.state().latest_snapshot().unwrap().clone();
+    assert_eq!(before.particles.len(), 3);
+    h.get_by_label("Pick variant 3").click();
+    h.step();
+    wait_for(&mut h, "the pick", 10, |a| {
+        a.latest_snapshot()
+            .is_some_and(|s| s.particles[0].letters == before.particles[2].letters)
+    });
+}
+
+#[test]
+fn unknown_prompt_explains_and_suggests() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(TelligramApp::new(config(
+        dir.path(),
+        Document::new("CAMEL", "", 0, fast_params(50)),
+    )));
+    type_into(&mut h, "Prompt", "camell");
+    h.step();
+    assert!(h.query_by_label_contains("no silhouette matches").is_some());
+    // A suggestion is one click away.
+    h.get_all_by_label("camel")
+        .next()
+        .expect("no suggestion 'camel'")
+        .click();
+    h.step();
+    assert_eq!(h.state().document().prompt, "camel");
+}
