@@ -60,45 +60,72 @@ pub fn border_safe_close(x: &Tensor, band: &Tensor, r: usize, tau: f64) -> Tenso
 /// radius-1 steps until stable): m ← min(δ(m), mask). Returns the value and, per
 /// pixel, the index of the pixel whose `mask` value it holds (`None` where the
 /// result is 0 from the marker never arriving). Marker values must be ≤ mask.
+///
+/// Vincent's hybrid algorithm: one forward and one backward raster scan, then a
+/// FIFO queue finishes what the scans could not reach, so the cost stays a few
+/// passes over the image whatever the shape.
 pub fn reconstruct(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32>, Vec<Option<u32>>) {
     let n = h * w;
     let mut m: Vec<f32> = marker.iter().zip(mask).map(|(a, b)| a.min(*b)).collect();
     let mut src: Vec<Option<u32>> = (0..n).map(|i| (m[i] > 0.0).then_some(i as u32)).collect();
-    let mut changed = true;
-    let mut passes = 0;
-    // Alternating raster scans converge in a few passes for ordinary shapes;
-    // the bound keeps adversarial mazes from looping for long.
-    while changed && passes < 4 * (h + w) {
-        changed = false;
-        passes += 1;
-        for fwd in [true, false] {
-            for step in 0..n {
-                let i = if fwd { step } else { n - 1 - step };
-                let (x, y) = ((i % w) as isize, (i / w) as isize);
-                let mut best = m[i];
-                let mut best_src = src[i];
-                for (dx, dy) in NEIGHBOURS {
-                    let (dx, dy) = if fwd { (dx, dy) } else { (-dx, -dy) };
-                    let (nx, ny) = (x + dx, y + dy);
-                    if nx < 0 || ny < 0 || nx >= w as isize || ny >= h as isize {
-                        continue;
-                    }
-                    let j = ny as usize * w + nx as usize;
+    let neighbour = |i: usize, dx: isize, dy: isize| -> Option<usize> {
+        let (x, y) = ((i % w) as isize + dx, (i / w) as isize + dy);
+        (x >= 0 && y >= 0 && x < w as isize && y < h as isize).then(|| y as usize * w + x as usize)
+    };
+    // Pixel i takes the best of neighbour values `best` (from `best_src`).
+    let raise =
+        |m: &mut [f32], src: &mut [Option<u32>], i: usize, best: f32, best_src: Option<u32>| -> bool {
+            let v = best.min(mask[i]);
+            if v > m[i] {
+                m[i] = v;
+                src[i] = if mask[i] <= best { Some(i as u32) } else { best_src };
+                true
+            } else if src[i].is_none() && best > 0.0 && mask[i] <= best {
+                // The marker reaches this pixel but its mask is 0: the value is
+                // mask[i] itself, so the gradient belongs to it.
+                src[i] = Some(i as u32);
+                false
+            } else {
+                false
+            }
+        };
+    let mut queue = std::collections::VecDeque::new();
+    for fwd in [true, false] {
+        for step in 0..n {
+            let i = if fwd { step } else { n - 1 - step };
+            let (mut best, mut best_src) = (0.0f32, None);
+            for (dx, dy) in NEIGHBOURS {
+                let (dx, dy) = if fwd { (dx, dy) } else { (-dx, -dy) };
+                if let Some(j) = neighbour(i, dx, dy) {
                     if m[j] > best {
                         best = m[j];
                         best_src = src[j];
                     }
                 }
-                let v = best.min(mask[i]);
-                if v > m[i] {
-                    m[i] = v;
-                    src[i] = if mask[i] <= best { Some(i as u32) } else { best_src };
-                    changed = true;
-                } else if src[i].is_none() && best > 0.0 && mask[i] <= best {
-                    // The marker reaches this pixel but its mask is 0: the
-                    // value is mask[i] itself, so the gradient belongs to it.
-                    src[i] = Some(i as u32);
-                    changed = true;
+            }
+            raise(&mut m, &mut src, i, best, best_src);
+            if !fwd {
+                // Seed the queue where a backward neighbour can still rise from i.
+                let can_spread = NEIGHBOURS
+                    .iter()
+                    .any(|(dx, dy)| neighbour(i, -dx, -dy).is_some_and(|j| m[j] < m[i] && m[j] < mask[j]));
+                if can_spread {
+                    queue.push_back(i);
+                }
+            }
+        }
+    }
+    while let Some(i) = queue.pop_front() {
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                if (dx, dy) == (0, 0) {
+                    continue;
+                }
+                if let Some(j) = neighbour(i, dx, dy) {
+                    let (v, vs) = (m[i], src[i]);
+                    if raise(&mut m, &mut src, j, v, vs) {
+                        queue.push_back(j);
+                    }
                 }
             }
         }
