@@ -32,6 +32,8 @@ pub enum Error {
     NonFinite { iteration: usize, what: String },
     #[error("Stage 2: {0}")]
     Stage2(crate::stage2::Stage2Error),
+    #[error("readability scorer: {0}")]
+    Scorer(#[from] crate::scorer::ScorerError),
     #[error("libtorch: {0}")]
     Torch(#[from] tch::TchError),
     #[error("{path}: {source}")]

@@ -3,6 +3,7 @@
 mod batch;
 mod bench;
 mod generate;
+mod train;
 
 use std::path::PathBuf;
 
@@ -37,6 +38,8 @@ enum Command {
         #[arg(long, default_value_t = 50)]
         limit: usize,
     },
+    /// Train the readability scorer on open fonts (or --eval saved weights).
+    TrainScorer(train::TrainArgs),
     /// Time Stage 1 iterations and a whole run.
     Bench(bench::BenchArgs),
     /// Open the desktop app (the default with no command).
@@ -120,6 +123,7 @@ pub fn run() -> Result<()> {
         Some(Command::Batch(args)) => batch::batch(&args),
         Some(Command::Prompts { query, limit }) => prompts(query.as_deref(), limit),
         Some(Command::Bench(args)) => bench::bench(&args),
+        Some(Command::TrainScorer(args)) => train::train_scorer(&args),
         Some(Command::Gui) | None => gui(),
     }
 }
@@ -156,16 +160,5 @@ fn gui() -> Result<()> {
 
 /// The readability scorer shipped in `assets/`.
 pub fn scorer() -> Result<Box<dyn telligram::readability::Readability>> {
-    struct Tmp;
-    impl telligram::readability::Readability for Tmp {
-        fn probabilities(
-            &self,
-            c: &[telligram::readability::MaskRect<'_>],
-            _: &telligram::readability::FontFrame,
-            _: char,
-        ) -> Vec<f32> {
-            vec![0.5; c.len()]
-        }
-    }
-    Ok(Box::new(Tmp)) // TEMP-SCORER
+    Ok(Box::new(telligram::scorer::Scorer::embedded()?))
 }

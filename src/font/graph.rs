@@ -46,13 +46,13 @@ pub fn components(n: usize, edges: &[[u32; 2]]) -> (usize, Vec<usize>) {
     let mut label = vec![usize::MAX; n];
     let mut count = 0;
     let mut out = vec![0; n];
-    for i in 0..n {
+    for (i, o) in out.iter_mut().enumerate() {
         let r = find(&mut parent, i);
         if label[r] == usize::MAX {
             label[r] = count;
             count += 1;
         }
-        out[i] = label[r];
+        *o = label[r];
     }
     (count, out)
 }

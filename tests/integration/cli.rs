@@ -46,16 +46,19 @@ fn gen<'a>(text: &'a str, prompt: &'a str, out: &'a str) -> Vec<&'a str> {
 }
 
 #[test]
-fn generate_writes_the_stage1_files() {
+fn generate_writes_every_output_file() {
     let d = tmp("ok");
     let out = telligram(&gen("camel", "camel", d.to_str().unwrap()));
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    for f in ["occupancy.png", "report.json", "project.json"] {
+    for f in ["occupancy.png", "report.json", "project.json", "calligram.svg", "calligram.png", "letters/000_c.png", "letters/004_l.png"] {
         assert!(d.join(f).is_file(), "{f} missing");
     }
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["letters"].as_array().unwrap().len(), 5);
+    assert_eq!(report["realized"], true);
+    assert!(report["letters"][0]["radius"].as_f64().unwrap() > 0.0);
+    assert!(report["max_region_ratio"].as_f64().unwrap() > 0.0);
     assert!(report["timings"]["ms_per_iteration"].as_f64().unwrap() > 0.0);
     let project = telligram::project::Project::load(&d.join("project.json")).unwrap();
     assert_eq!(project.text, "camel");

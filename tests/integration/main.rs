@@ -8,7 +8,7 @@ mod font;
 mod layout;
 mod library;
 mod stage1;
-//mod stage2;
+mod stage2;
 
 /// Asserts |a − b| ≤ tol, printing both.
 #[track_caller]

@@ -20,7 +20,10 @@ impl Rng {
 }
 
 /// A random layout: `k` letters, each a chain of joints wandering from a random start.
-fn random_letters(rng: &mut Rng, k: usize, size: f64) -> (Vec<Vec<[f32; 2]>>, Vec<Vec<[u32; 2]>>) {
+/// Per-letter joints and edges.
+type Letters = (Vec<Vec<[f32; 2]>>, Vec<Vec<[u32; 2]>>);
+
+fn random_letters(rng: &mut Rng, k: usize, size: f64) -> Letters {
     let mut pts = Vec::new();
     let mut edges = Vec::new();
     for _ in 0..k {

@@ -28,7 +28,10 @@ fn regions_partition_the_occupancy_and_the_band_separates_letters() {
     let out = &c.output;
     for (i, (&o, &l)) in occ.iter().zip(&out.labels).enumerate() {
         if o > 0.5 {
-            assert!(l >= 0 && (l as usize) < out.letters.len(), "pixel {i} occupied but labelled {l}");
+            assert!(
+                l >= 0 && (l as usize) < out.letters.len(),
+                "pixel {i} occupied but labelled {l}"
+            );
         } else {
             assert_eq!(l, -1, "pixel {i} unoccupied but labelled {l}");
         }
@@ -38,21 +41,35 @@ fn regions_partition_the_occupancy_and_the_band_separates_letters() {
     let mut owner = vec![-1i32; n * n];
     for (k, l) in out.letters.iter().enumerate() {
         for (x, y) in l.glyph.pixels() {
-            assert_eq!(owner[y * n + x], -1, "glyphs {k} and {} overlap", owner[y * n + x]);
+            assert_eq!(
+                owner[y * n + x],
+                -1,
+                "glyphs {k} and {} overlap",
+                owner[y * n + x]
+            );
             owner[y * n + x] = k as i32;
         }
     }
     for y in 0..n {
         for x in 0..n - 1 {
             let (a, b) = (owner[y * n + x], owner[y * n + x + 1]);
-            assert!(a < 0 || b < 0 || a == b, "letters {a} and {b} touch at ({x}, {y})");
+            assert!(
+                a < 0 || b < 0 || a == b,
+                "letters {a} and {b} touch at ({x}, {y})"
+            );
             if y + 1 < n {
                 let c = owner[(y + 1) * n + x];
-                assert!(a < 0 || c < 0 || a == c, "letters {a} and {c} touch at ({x}, {y})");
+                assert!(
+                    a < 0 || c < 0 || a == c,
+                    "letters {a} and {c} touch at ({x}, {y})"
+                );
             }
         }
     }
-    assert!(out.letters.iter().all(|l| l.glyph.area() > 0), "a letter was erased");
+    assert!(
+        out.letters.iter().all(|l| l.glyph.area() > 0),
+        "a letter was erased"
+    );
 }
 
 #[test]
@@ -60,15 +77,31 @@ fn undeformed_layouts_come_out_readable() {
     let scorer = Scorer::embedded().unwrap();
     let (mut total, mut correct) = (0, 0);
     let mut misses = Vec::new();
-    for (text, prompt) in [("camel", "camel"), ("Telligram", "cat"), ("PACIFIC\nGRAPHICS", "elephant"), ("xyz 2026", "tree")] {
+    for (text, prompt) in [
+        ("camel", "camel"),
+        ("Telligram", "cat"),
+        ("PACIFIC\nGRAPHICS", "elephant"),
+        ("xyz 2026", "tree"),
+    ] {
         let (_, c) = realized(text, prompt, 0, 1024);
         for l in &c.output.letters {
             let g = &l.glyph;
-            let rect = MaskRect { x0: g.x0, y0: g.y0, width: g.width, height: g.height, ink: &g.ink };
+            let rect = MaskRect {
+                x0: g.x0,
+                y0: g.y0,
+                width: g.width,
+                height: g.height,
+                ink: &g.ink,
+            };
             let crop = telligram::scorer::crop::crop_from_mask(&rect, &l.fitted_frame);
             let (best, _) = scorer.classify(&crop).unwrap()[0];
             total += 1;
-            if best == l.ch {
+            // In the skeleton font 'l' and 'I' are the same vertical bar: no
+            // reader can tell them apart alone, so either reading counts.
+            let twins = telligram::scorer::SKELETON_TWINS
+                .iter()
+                .any(|&(a, b)| (best, l.ch) == (a, b) || (best, l.ch) == (b, a));
+            if best == l.ch || twins {
                 correct += 1;
             } else {
                 misses.push(format!("{}->{}", l.ch, best));
@@ -77,7 +110,10 @@ fn undeformed_layouts_come_out_readable() {
     }
     let acc = correct as f64 / total as f64;
     eprintln!("undeformed readability: {correct}/{total} = {acc:.3}; misses {misses:?}");
-    assert!(acc >= 0.95, "only {correct} of {total} letters read correctly: {misses:?}");
+    assert!(
+        acc >= 0.95,
+        "only {correct} of {total} letters read correctly: {misses:?}"
+    );
 }
 
 fn iou(a: &[bool], b: &[bool]) -> f64 {
@@ -92,13 +128,18 @@ fn iou(a: &[bool], b: &[bool]) -> f64 {
 
 #[test]
 fn svg_rasterised_with_resvg_matches_the_png() {
-    for (text, prompt) in [("camel", "camel"), ("elephant", "elephant"), ("ART\nDECO", "violin")] {
+    for (text, prompt) in [
+        ("camel", "camel"),
+        ("elephant", "elephant"),
+        ("ART\nDECO", "violin"),
+    ] {
         let (_, c) = realized(text, prompt, 120, 768);
         let mut ep = Params::default().export;
         ep.png_size = 768;
         let svg = export::svg(&c, &ep, text);
         assert!(!svg.contains("<image"), "the SVG must not embed a raster");
-        let tree = resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default()).expect("the SVG parses");
+        let tree =
+            resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default()).expect("the SVG parses");
         let mut pm = resvg::tiny_skia::Pixmap::new(768, 768).unwrap();
         resvg::render(&tree, resvg::tiny_skia::Transform::identity(), &mut pm.as_mut());
         let from_svg: Vec<bool> = pm.pixels().iter().map(|p| p.red() < 128).collect();
@@ -124,7 +165,16 @@ fn letter_crops_are_named_in_reading_order() {
     let (_, c) = realized("Hi!\nyo", "cat", 5, 256);
     let crops = export::letter_crops(&c);
     let names: Vec<&str> = crops.iter().map(|(n, _)| n.as_str()).collect();
-    assert_eq!(names, ["000_H.png", "001_i.png", "002_U0021.png", "003_y.png", "004_o.png"]);
+    assert_eq!(
+        names,
+        [
+            "000_H.png",
+            "001_i.png",
+            "002_U0021.png",
+            "003_y.png",
+            "004_o.png"
+        ]
+    );
     for (_, img) in &crops {
         assert!(img.pixels().any(|p| p[0] < 128), "an empty crop");
     }
@@ -133,7 +183,15 @@ fn letter_crops_are_named_in_reading_order() {
 #[test]
 fn thick_regions_get_larger_radii_and_no_letter_is_erased() {
     let (_, c) = realized("camel", "camel", 300, 1024);
-    let smallest = c.output.letters.iter().map(|l| l.candidates.first().map(|c| c.radius).unwrap_or(0.0)).fold(f32::INFINITY, f32::min);
+    let smallest = c
+        .output
+        .letters
+        .iter()
+        .map(|l| l.candidates.first().map(|c| c.radius).unwrap_or(0.0))
+        .fold(f32::INFINITY, f32::min);
     assert!(c.output.letters.iter().all(|l| l.glyph.area() > 0));
-    assert!(c.output.letters.iter().any(|l| l.radius > smallest), "every letter took the thinnest radius");
+    assert!(
+        c.output.letters.iter().any(|l| l.radius > smallest),
+        "every letter took the thinnest radius"
+    );
 }

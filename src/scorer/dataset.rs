@@ -1,0 +1,268 @@
+//! Seeded, deterministic generation of labelled crops.
+//!
+//! Every training batch is a pure function of (seed, batch index), so batches
+//! can be produced on several threads and still arrive identical. A sample is:
+//!
+//! * with probability `p_reject`: "not a character" (empty, blobs, scribbles,
+//!   smooth noise, a filled box);
+//! * otherwise a uniformly drawn character from the skeleton font (probability
+//!   `p_skeleton`, capsule radius uniform in `radius`) or from a uniformly drawn
+//!   training font (dilated or eroded by `delta` font units half the time,
+//!   coverage threshold in 0.3–0.7);
+//! * distorted by a random [`Warp`] unless it is one of the `p_clean` clean ones;
+//! * drawn on a canvas of log-uniform size in `canvas` pixels per crop square
+//!   (≈ 1.3–4.3 px per font unit) with a random sub-pixel offset, then cropped.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::glyphs::{Glyph, GlyphSet, Pt, Shape};
+use super::render::{draw_strokes, fill_lines, render_crop, AugmentRanges, Canvas, Style, Warp};
+use super::{CROP_LEN, NUM_CLASSES, REJECT};
+use crate::readability::{BASELINE, CAP_TOP, DESCENDER};
+
+/// What the generator draws from.
+#[derive(Clone, Debug)]
+pub struct GlyphBank {
+    pub fonts: Vec<GlyphSet>,
+    pub skeleton: GlyphSet,
+}
+
+/// Mixture and augmentation settings.
+#[derive(Clone, Debug)]
+pub struct DataConfig {
+    pub p_reject: f32,
+    pub p_skeleton: f32,
+    pub p_clean: f32,
+    /// Skeleton capsule radius range, font units.
+    pub radius: (f32, f32),
+    /// Outline dilation (> 0) / erosion (< 0) range, font units.
+    pub delta: (f32, f32),
+    /// Canvas size range in pixels over the 37-unit crop square.
+    pub canvas: (f32, f32),
+    pub ranges: AugmentRanges,
+}
+
+impl Default for DataConfig {
+    fn default() -> Self {
+        DataConfig {
+            p_reject: 0.05,
+            p_skeleton: 0.35,
+            p_clean: 0.15,
+            radius: (0.8, 5.0),
+            delta: (-0.7, 1.5),
+            canvas: (48.0, 160.0),
+            ranges: AugmentRanges::default(),
+        }
+    }
+}
+
+/// Crops (`n * CROP_LEN`, row-major) and labels (`n`).
+#[derive(Clone, Debug, Default)]
+pub struct Samples {
+    pub crops: Vec<f32>,
+    pub labels: Vec<i64>,
+}
+
+impl Samples {
+    pub fn len(&self) -> usize {
+        self.labels.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.labels.is_empty()
+    }
+    fn push(&mut self, crop: Vec<f32>, label: usize) {
+        debug_assert_eq!(crop.len(), CROP_LEN);
+        self.crops.extend(crop);
+        self.labels.push(label as i64);
+    }
+}
+
+/// The RNG of item `index` of stream `stream` under `seed`.
+pub fn rng_for(seed: u64, stream: u64, index: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    rng.set_stream(index);
+    rng
+}
+
+fn random_canvas<R: Rng>(rng: &mut R, advance: f32, cfg: &DataConfig) -> Canvas {
+    let (lo, hi) = (cfg.canvas.0.max(8.0).ln(), cfg.canvas.1.max(8.0).ln());
+    let size = rng.gen_range(lo..=hi.max(lo)).exp().round() as usize;
+    Canvas::new(size, advance, [rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0)])
+}
+
+/// One augmented crop of `glyph`.
+pub fn augmented_crop<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Vec<f32> {
+    let canvas = random_canvas(rng, glyph.advance, cfg);
+    let radius = rng.gen_range(cfg.radius.0..=cfg.radius.1);
+    let mut style = Style::clean(radius);
+    if rng.gen::<f32>() >= cfg.p_clean {
+        style.warp = Warp::random(rng, glyph.advance, &cfg.ranges);
+        if matches!(glyph.shape, Shape::Filled(_)) {
+            style.threshold = rng.gen_range(0.3..0.7);
+            if rng.gen::<bool>() {
+                style.delta = rng.gen_range(cfg.delta.0..=cfg.delta.1);
+            }
+        }
+    }
+    render_crop(glyph, &style, &canvas)
+}
+
+fn ellipse(c: Pt, r: Pt, rot: f32) -> Vec<[Pt; 2]> {
+    let (s, co) = rot.sin_cos();
+    let pts: Vec<Pt> = (0..32)
+        .map(|k| {
+            let t = k as f32 / 32.0 * std::f32::consts::TAU;
+            let (x, y) = (r[0] * t.cos(), r[1] * t.sin());
+            [c[0] + co * x - s * y, c[1] + s * x + co * y]
+        })
+        .collect();
+    (0..32).map(|k| [pts[k], pts[(k + 1) % 32]]).collect()
+}
+
+/// One "not a character" crop.
+pub fn reject_crop<R: Rng>(rng: &mut R, cfg: &DataConfig) -> Vec<f32> {
+    let advance = rng.gen_range(10.0f32..26.0);
+    let canvas = random_canvas(rng, advance, cfg);
+    let n = canvas.size;
+    let id = Warp::identity();
+    let centre = [advance / 2.0, (CAP_TOP + BASELINE) / 2.0];
+    let mut ink = vec![false; n * n];
+    match rng.gen_range(0..10) {
+        0 => {} // empty
+        1..=3 => {
+            // Blobs.
+            let mut lines = Vec::new();
+            for _ in 0..rng.gen_range(1..=3) {
+                let c = [
+                    centre[0] + rng.gen_range(-4.0..4.0),
+                    centre[1] + rng.gen_range(-5.0..5.0),
+                ];
+                let r = [rng.gen_range(4.0..13.0), rng.gen_range(4.0..13.0)];
+                lines.extend(ellipse(c, r, rng.gen_range(0.0..3.2)));
+            }
+            ink = fill_lines(&lines, &id, &canvas, 0.5);
+        }
+        4..=6 => {
+            // Scribbles: many random strokes.
+            let strokes: Vec<Vec<Pt>> = (0..rng.gen_range(5..=9))
+                .map(|_| {
+                    (0..rng.gen_range(2..=4))
+                        .map(|_| {
+                            [
+                                rng.gen_range(-2.0..advance + 2.0),
+                                rng.gen_range(CAP_TOP - 2.0..DESCENDER),
+                            ]
+                        })
+                        .collect()
+                })
+                .collect();
+            draw_strokes(&strokes, rng.gen_range(0.8..3.0), &id, &canvas, &mut ink);
+        }
+        7 | 8 => {
+            // Smooth noise.
+            let waves: Vec<(f32, f32, f32)> = (0..4)
+                .map(|_| {
+                    let k = std::f32::consts::TAU / rng.gen_range(4.0f32..12.0);
+                    let d = rng.gen_range(0.0f32..std::f32::consts::TAU);
+                    (
+                        k * d.cos(),
+                        k * d.sin(),
+                        rng.gen_range(0.0..std::f32::consts::TAU),
+                    )
+                })
+                .collect();
+            let thr = rng.gen_range(-0.8f32..0.8);
+            for (i, v) in ink.iter_mut().enumerate() {
+                let u = canvas.origin[0] as f32 + (i % n) as f32 / canvas.scale as f32;
+                let w = canvas.origin[1] as f32 + (i / n) as f32 / canvas.scale as f32;
+                let f: f32 = waves
+                    .iter()
+                    .map(|(kx, ky, ph)| (kx * u + ky * w + ph).sin())
+                    .sum();
+                *v = f > thr;
+            }
+        }
+        _ => {
+            // A filled box around the glyph area.
+            let (x0, x1) = (rng.gen_range(-3.0..3.0), advance + rng.gen_range(-3.0..3.0));
+            let (y0, y1) = (rng.gen_range(-2.0..6.0), rng.gen_range(18.0..30.0));
+            let b = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
+            let lines: Vec<[Pt; 2]> = (0..4).map(|k| [b[k], b[(k + 1) % 4]]).collect();
+            ink = fill_lines(&lines, &id, &canvas, 0.5);
+        }
+    }
+    canvas.crop(&ink, advance)
+}
+
+/// Training batch `index` of stream `seed`: `size` samples.
+pub fn batch(bank: &GlyphBank, cfg: &DataConfig, seed: u64, index: u64, size: usize) -> Samples {
+    let mut rng = rng_for(seed, 1, index);
+    let mut out = Samples::default();
+    for _ in 0..size {
+        if rng.gen::<f32>() < cfg.p_reject || bank.fonts.is_empty() && bank.skeleton.glyphs.is_empty() {
+            let crop = reject_crop(&mut rng, cfg);
+            out.push(crop, REJECT);
+            continue;
+        }
+        let class = rng.gen_range(0..NUM_CLASSES);
+        let use_skeleton = bank.fonts.is_empty() || rng.gen::<f32>() < cfg.p_skeleton;
+        let set = if use_skeleton {
+            &bank.skeleton
+        } else {
+            &bank.fonts[rng.gen_range(0..bank.fonts.len())]
+        };
+        match set.glyphs.get(class) {
+            Some(g) => {
+                let crop = augmented_crop(&mut rng, g, cfg);
+                out.push(crop, class);
+            }
+            None => {
+                let crop = reject_crop(&mut rng, cfg);
+                out.push(crop, REJECT);
+            }
+        }
+    }
+    out
+}
+
+/// Clean crops of every glyph of `sets` (skeletons at `radius`) on a canvas of
+/// `canvas` pixels (128 ≈ 3.5 px per font unit).
+pub fn clean_set(sets: &[GlyphSet], radius: f32, canvas: usize) -> Samples {
+    let mut out = Samples::default();
+    for set in sets {
+        for (class, g) in set.glyphs.iter().enumerate() {
+            let c = Canvas::new(canvas, g.advance, [0.0, 0.0]);
+            out.push(render_crop(g, &Style::clean(radius), &c), class);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scorer::glyphs::parse_skeleton;
+
+    #[test]
+    fn batches_are_deterministic_and_labelled() {
+        let json = std::fs::read_to_string(crate::scorer::DEFAULT_SKELETON_FONT).expect("skeleton");
+        let bank = GlyphBank {
+            fonts: Vec::new(),
+            skeleton: parse_skeleton(&json).expect("parse"),
+        };
+        let cfg = DataConfig {
+            p_reject: 0.3,
+            ..Default::default()
+        };
+        let a = batch(&bank, &cfg, 7, 3, 64);
+        let b = batch(&bank, &cfg, 7, 3, 64);
+        let c = batch(&bank, &cfg, 7, 4, 64);
+        assert_eq!(a.crops, b.crops);
+        assert_eq!(a.labels, b.labels);
+        assert_ne!(a.crops, c.crops);
+        assert_eq!(a.crops.len(), 64 * CROP_LEN);
+        assert!(a.labels.iter().all(|&l| (0..=REJECT as i64).contains(&l)));
+        assert!(a.crops.iter().all(|v| (0.0..=1.0).contains(v)));
+    }
+}

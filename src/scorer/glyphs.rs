@@ -1,0 +1,291 @@
+//! Glyph sources, placed in the letter's font frame (font units, y down,
+//! cap top `CAP_TOP`, baseline `BASELINE`, box x in [0, advance]):
+//!
+//! * the project's skeleton font (Hershey Simplex polylines, already in that frame);
+//! * outline fonts (TTF/OTF through `ab_glyph`), scaled so that the cap height
+//!   (the top of `H`) spans [`CAP_TOP`, `BASELINE`] (21 units) with the baseline
+//!   on `BASELINE`, keeping each glyph's own advance box, so x-height, ascender
+//!   and descender cues survive.
+//!
+//! The fixed font lists for training and the held-out test are here.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use ab_glyph::{Font, FontVec, OutlineCurve};
+use serde::Deserialize;
+
+use super::{ScorerError, CLASSES};
+use crate::readability::{BASELINE, CAP_TOP};
+
+/// A point in font units of the letter's frame.
+pub type Pt = [f32; 2];
+
+/// Training fonts, relative to the font directory (Debian: `/usr/share/fonts`).
+/// Packages: fonts-dejavu-core, fonts-liberation, fonts-freefont-ttf,
+/// fonts-urw-base35. No Noto font is used for training.
+pub const TRAIN_FONTS: &[&str] = &[
+    "truetype/dejavu/DejaVuSans.ttf",
+    "truetype/dejavu/DejaVuSans-Bold.ttf",
+    "truetype/dejavu/DejaVuSans-Oblique.ttf",
+    "truetype/dejavu/DejaVuSans-BoldOblique.ttf",
+    "truetype/dejavu/DejaVuSans-ExtraLight.ttf",
+    "truetype/dejavu/DejaVuSansCondensed.ttf",
+    "truetype/dejavu/DejaVuSansCondensed-Bold.ttf",
+    "truetype/dejavu/DejaVuSansMono.ttf",
+    "truetype/dejavu/DejaVuSansMono-Bold.ttf",
+    "truetype/dejavu/DejaVuSerif.ttf",
+    "truetype/dejavu/DejaVuSerif-Bold.ttf",
+    "truetype/dejavu/DejaVuSerif-Italic.ttf",
+    "truetype/dejavu/DejaVuSerif-BoldItalic.ttf",
+    "truetype/dejavu/DejaVuSerifCondensed.ttf",
+    "truetype/liberation/LiberationSans-Regular.ttf",
+    "truetype/liberation/LiberationSans-Bold.ttf",
+    "truetype/liberation/LiberationSans-Italic.ttf",
+    "truetype/liberation/LiberationSans-BoldItalic.ttf",
+    "truetype/liberation/LiberationSansNarrow-Regular.ttf",
+    "truetype/liberation/LiberationSansNarrow-Bold.ttf",
+    "truetype/liberation/LiberationSerif-Regular.ttf",
+    "truetype/liberation/LiberationSerif-Bold.ttf",
+    "truetype/liberation/LiberationSerif-Italic.ttf",
+    "truetype/liberation/LiberationSerif-BoldItalic.ttf",
+    "truetype/liberation/LiberationMono-Regular.ttf",
+    "truetype/liberation/LiberationMono-Bold.ttf",
+    "truetype/freefont/FreeSans.ttf",
+    "truetype/freefont/FreeSansBold.ttf",
+    "truetype/freefont/FreeSansOblique.ttf",
+    "truetype/freefont/FreeSerif.ttf",
+    "truetype/freefont/FreeSerifBold.ttf",
+    "truetype/freefont/FreeSerifItalic.ttf",
+    "truetype/freefont/FreeMono.ttf",
+    "truetype/freefont/FreeMonoBold.ttf",
+    "opentype/urw-base35/NimbusSans-Regular.otf",
+    "opentype/urw-base35/NimbusSans-Bold.otf",
+    "opentype/urw-base35/NimbusSans-Italic.otf",
+    "opentype/urw-base35/NimbusSansNarrow-Regular.otf",
+    "opentype/urw-base35/NimbusRoman-Regular.otf",
+    "opentype/urw-base35/NimbusRoman-Bold.otf",
+    "opentype/urw-base35/NimbusRoman-Italic.otf",
+    "opentype/urw-base35/NimbusMonoPS-Regular.otf",
+    "opentype/urw-base35/NimbusMonoPS-Bold.otf",
+    "opentype/urw-base35/C059-Roman.otf",
+    "opentype/urw-base35/C059-Bold.otf",
+    "opentype/urw-base35/C059-Italic.otf",
+    "opentype/urw-base35/P052-Roman.otf",
+    "opentype/urw-base35/P052-Bold.otf",
+    "opentype/urw-base35/P052-Italic.otf",
+    "opentype/urw-base35/URWBookman-Light.otf",
+    "opentype/urw-base35/URWBookman-Demi.otf",
+    "opentype/urw-base35/URWBookman-LightItalic.otf",
+    "opentype/urw-base35/URWGothic-Book.otf",
+    "opentype/urw-base35/URWGothic-Demi.otf",
+    "opentype/urw-base35/URWGothic-BookOblique.otf",
+];
+
+/// The held-out family (package fonts-noto-core): Noto Sans and Noto Serif in
+/// their four styles. Never used for training.
+pub const HELDOUT_FONTS: &[&str] = &[
+    "truetype/noto/NotoSans-Regular.ttf",
+    "truetype/noto/NotoSans-Bold.ttf",
+    "truetype/noto/NotoSans-Italic.ttf",
+    "truetype/noto/NotoSans-BoldItalic.ttf",
+    "truetype/noto/NotoSerif-Regular.ttf",
+    "truetype/noto/NotoSerif-Bold.ttf",
+    "truetype/noto/NotoSerif-Italic.ttf",
+    "truetype/noto/NotoSerif-BoldItalic.ttf",
+];
+
+/// The default font directory (Debian).
+pub const DEFAULT_FONT_DIR: &str = "/usr/share/fonts";
+
+/// The geometry of a glyph in its font frame.
+#[derive(Clone, Debug)]
+pub enum Shape {
+    /// Closed outline contours flattened to line segments (non-zero fill).
+    Filled(Vec<[Pt; 2]>),
+    /// Skeleton polylines, to be drawn as capsules of some radius.
+    Strokes(Vec<Vec<Pt>>),
+}
+
+/// One character's glyph in its font frame.
+#[derive(Clone, Debug)]
+pub struct Glyph {
+    pub ch: char,
+    /// Advance width in font units: the glyph box is x in [0, advance].
+    pub advance: f32,
+    pub shape: Shape,
+}
+
+/// The glyphs of one font for all classes, in `CLASSES` order.
+#[derive(Clone, Debug)]
+pub struct GlyphSet {
+    pub name: String,
+    pub glyphs: Vec<Glyph>,
+}
+
+#[derive(Deserialize)]
+struct SkeletonFile {
+    glyphs: HashMap<String, SkeletonGlyph>,
+}
+
+#[derive(Deserialize)]
+struct SkeletonGlyph {
+    advance: f32,
+    strokes: Vec<Vec<Pt>>,
+}
+
+/// Parses the skeleton font JSON (`{"glyphs": {"A": {"advance", "strokes"}}}`)
+/// and returns the glyphs of all classes.
+pub fn parse_skeleton(json: &str) -> Result<GlyphSet, ScorerError> {
+    let file: SkeletonFile =
+        serde_json::from_str(json).map_err(|e| ScorerError::Font(format!("skeleton font: {e}")))?;
+    let mut glyphs = Vec::with_capacity(CLASSES.len());
+    for ch in CLASSES.chars() {
+        let g = file
+            .glyphs
+            .get(ch.encode_utf8(&mut [0; 4]) as &str)
+            .ok_or_else(|| ScorerError::Font(format!("skeleton font has no glyph {ch:?}")))?;
+        glyphs.push(Glyph {
+            ch,
+            advance: g.advance,
+            shape: Shape::Strokes(g.strokes.clone()),
+        });
+    }
+    Ok(GlyphSet {
+        name: "skeleton".into(),
+        glyphs,
+    })
+}
+
+/// Loads the skeleton font from a JSON file.
+pub fn load_skeleton(path: &Path) -> Result<GlyphSet, ScorerError> {
+    let json =
+        std::fs::read_to_string(path).map_err(|e| ScorerError::Io(format!("{}: {e}", path.display())))?;
+    parse_skeleton(&json)
+}
+
+fn flatten_into(out: &mut Vec<[Pt; 2]>, pts: &[Pt]) {
+    // Bezier flattening by uniform parameter steps; control polygon length
+    // decides the step count (about one segment per font unit).
+    let len: f32 = pts.windows(2).map(|w| dist(w[0], w[1])).sum();
+    let steps = (len.ceil() as usize).clamp(1, 24);
+    let eval = |t: f32| -> Pt {
+        let u = 1.0 - t;
+        match pts.len() {
+            3 => {
+                let (a, b, c) = (u * u, 2.0 * u * t, t * t);
+                [
+                    a * pts[0][0] + b * pts[1][0] + c * pts[2][0],
+                    a * pts[0][1] + b * pts[1][1] + c * pts[2][1],
+                ]
+            }
+            4 => {
+                let (a, b, c, d) = (u * u * u, 3.0 * u * u * t, 3.0 * u * t * t, t * t * t);
+                [
+                    a * pts[0][0] + b * pts[1][0] + c * pts[2][0] + d * pts[3][0],
+                    a * pts[0][1] + b * pts[1][1] + c * pts[2][1] + d * pts[3][1],
+                ]
+            }
+            _ => [u * pts[0][0] + t * pts[1][0], u * pts[0][1] + t * pts[1][1]],
+        }
+    };
+    let mut prev = pts[0];
+    for k in 1..=steps {
+        let p = eval(k as f32 / steps as f32);
+        out.push([prev, p]);
+        prev = p;
+    }
+}
+
+fn dist(a: Pt, b: Pt) -> f32 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// Loads an outline font (TTF/OTF bytes) and places all classes in the font frame.
+pub fn parse_outline_font(name: &str, data: Vec<u8>) -> Result<GlyphSet, ScorerError> {
+    let font = FontVec::try_from_vec(data).map_err(|e| ScorerError::Font(format!("{name}: {e}")))?;
+    let cap = font
+        .outline(font.glyph_id('H'))
+        // ab_glyph stores the top (y up) in `bounds.min.y`; take the larger.
+        .map(|o| o.bounds.min.y.max(o.bounds.max.y))
+        .filter(|&c| c > 0.0)
+        .ok_or_else(|| ScorerError::Font(format!("{name}: no usable 'H' for the cap height")))?;
+    let s = (BASELINE - CAP_TOP) / cap;
+    let map = |p: ab_glyph::Point| -> Pt { [p.x * s, BASELINE - p.y * s] };
+    let mut glyphs = Vec::with_capacity(CLASSES.len());
+    for ch in CLASSES.chars() {
+        let id = font.glyph_id(ch);
+        if id.0 == 0 {
+            return Err(ScorerError::Font(format!("{name}: no glyph for {ch:?}")));
+        }
+        let outline = font
+            .outline(id)
+            .ok_or_else(|| ScorerError::Font(format!("{name}: empty outline for {ch:?}")))?;
+        let mut lines = Vec::new();
+        for curve in &outline.curves {
+            match *curve {
+                OutlineCurve::Line(a, b) => lines.push([map(a), map(b)]),
+                OutlineCurve::Quad(a, b, c) => flatten_into(&mut lines, &[map(a), map(b), map(c)]),
+                OutlineCurve::Cubic(a, b, c, d) => {
+                    flatten_into(&mut lines, &[map(a), map(b), map(c), map(d)])
+                }
+            }
+        }
+        let advance = font.h_advance_unscaled(id) * s;
+        glyphs.push(Glyph {
+            ch,
+            advance,
+            shape: Shape::Filled(lines),
+        });
+    }
+    Ok(GlyphSet {
+        name: name.to_string(),
+        glyphs,
+    })
+}
+
+/// Loads the fonts `rel_paths` (relative to `font_dir`).
+pub fn load_fonts(font_dir: &Path, rel_paths: &[&str]) -> Result<Vec<GlyphSet>, ScorerError> {
+    rel_paths
+        .iter()
+        .map(|rel| {
+            let path = font_dir.join(rel);
+            let data =
+                std::fs::read(&path).map_err(|e| ScorerError::Io(format!("{}: {e}", path.display())))?;
+            let name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            parse_outline_font(&name, data)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn skeleton_font_has_all_classes() {
+        let set = load_skeleton(Path::new(super::super::DEFAULT_SKELETON_FONT)).expect("skeleton");
+        assert_eq!(set.glyphs.len(), CLASSES.len());
+        assert!(parse_skeleton("{").is_err());
+        assert!(parse_skeleton(r#"{"glyphs": {}}"#).is_err());
+    }
+
+    #[test]
+    fn outline_font_is_placed_in_the_frame() {
+        let sets = load_fonts(Path::new(DEFAULT_FONT_DIR), &HELDOUT_FONTS[..1]).expect("noto");
+        let g = &sets[0].glyphs[CLASSES.find('H').unwrap_or(0)];
+        let Shape::Filled(lines) = &g.shape else {
+            panic!("not filled")
+        };
+        let ys = lines.iter().flat_map(|l| [l[0][1], l[1][1]]);
+        let (lo, hi) = ys.fold((f32::MAX, f32::MIN), |(lo, hi), y| (lo.min(y), hi.max(y)));
+        assert!(
+            (lo - CAP_TOP).abs() < 1e-3 && (hi - BASELINE).abs() < 1e-3,
+            "{lo} {hi}"
+        );
+        assert!(parse_outline_font("junk", vec![1, 2, 3]).is_err());
+    }
+}
