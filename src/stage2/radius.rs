@@ -1,5 +1,6 @@
 //! Radius selection: candidate glyphs G_k(r) = Dilate(S_k, r) ∩ M_k, each
-//! scored by w_read · readability + w_cov · coverage, and the best one kept as
+//! scored by w_read · readability + w_cov · coverage · (readability / best
+//! readability of the letter), and the best one kept as
 //! Ĝ_k = G_k(r_k) \ C_k.
 //!
 //! The scorer sees each candidate as it would be drawn (band removed), since
@@ -107,9 +108,13 @@ pub fn select(region: &Region<'_>, radii: &[f64], q: &Query<'_>) -> Selection {
             };
         }
     }
+    // Coverage counts in proportion to how readable a candidate is next to the
+    // letter's most readable one: filling the region never buys an unreadable blob.
+    let best_read = readability.iter().copied().fold(0.0, f64::max).max(1e-6);
     let candidates: Vec<CandidateScore> = (0..masks.len())
         .map(|i| {
-            let score = q.readability_weight * readability[i] + q.coverage_weight * coverage[i];
+            let gate = readability[i] / best_read;
+            let score = q.readability_weight * readability[i] + q.coverage_weight * coverage[i] * gate;
             CandidateScore {
                 radius: radii[i] as f32,
                 readability: readability[i] as f32,
