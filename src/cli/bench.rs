@@ -145,5 +145,24 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         "whole Stage 1 run, camel/camel, 400 steps: {:.2} s",
         start.elapsed().as_secs_f64()
     );
+    stage2_times()
+}
+
+/// Stage 2 at 1024 px for a 5- and a 10-letter word after a full Stage 1.
+fn stage2_times() -> Result<()> {
+    let scorer = telligram::scorer::Scorer::embedded()?;
+    for (word, prompt) in [("camel", "camel"), ("CALLIGRAMS", "elephant")] {
+        let mut run = Pipeline::new(word, prompt, Params::default(), 1)?;
+        while !run.stage1.is_done() {
+            run.stage1.step()?;
+        }
+        let reps = 3;
+        let start = Instant::now();
+        for _ in 0..reps {
+            telligram::realize::realize(&mut run.stage1, &scorer)?;
+        }
+        let ms = start.elapsed().as_secs_f64() * 1e3 / reps as f64;
+        println!("stage 2 at 1024 px, {word} ({} letters): {ms:.0} ms", word.len());
+    }
     Ok(())
 }
