@@ -366,13 +366,6 @@ impl Stage1 {
                 particle_terms(a, &self.band, &p, &area0)
             })
             .collect();
-        for (part, t) in self.state.particles.iter_mut().zip(&terms) {
-            for (l, a) in part.letters.iter_mut().zip(&t.areas) {
-                if l.area0 <= 0.0 {
-                    l.area0 = *a;
-                }
-            }
-        }
         let occ = Tensor::stack(
             &terms
                 .iter()
@@ -410,6 +403,14 @@ impl Stage1 {
                 iteration: it,
                 what: "the loss".into(),
             });
+        }
+        // The first finite iteration fixes each letter's reference area.
+        for (part, t) in self.state.particles.iter_mut().zip(&terms) {
+            for (l, a) in part.letters.iter_mut().zip(&t.areas) {
+                if l.area0 <= 0.0 {
+                    l.area0 = *a;
+                }
+            }
         }
 
         // Gradients w.r.t. every joint, in pixels.

@@ -50,7 +50,15 @@ fn generate_writes_every_output_file() {
     let d = tmp("ok");
     let out = telligram(&gen("camel", "camel", d.to_str().unwrap()));
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    for f in ["occupancy.png", "report.json", "project.json", "calligram.svg", "calligram.png", "letters/000_c.png", "letters/004_l.png"] {
+    for f in [
+        "occupancy.png",
+        "report.json",
+        "project.json",
+        "calligram.svg",
+        "calligram.png",
+        "letters/000_c.png",
+        "letters/004_l.png",
+    ] {
         assert!(d.join(f).is_file(), "{f} missing");
     }
     let report: serde_json::Value =

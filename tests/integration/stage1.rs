@@ -299,3 +299,38 @@ const IOU_GAIN_MIN: f64 = 0.25;
 // A letter shrunk to a dot keeps a few percent of its area; the area floor
 // (min_area_share = 0.5) holds letters near half or more.
 const MIN_AREA_KEPT: f64 = 0.35;
+
+/// A prior that answers NaN: the run must stop with the iteration named and
+/// keep its last finite state.
+struct BrokenPrior;
+
+impl ScorePrior for BrokenPrior {
+    fn name(&self) -> String {
+        "broken".into()
+    }
+    fn resolution(&self) -> usize {
+        96
+    }
+    fn predict_x0(&self, x_t: &Tensor, _alpha_bar: f64, _cond: &Condition) -> telligram::Result<Tensor> {
+        Ok(x_t.full_like(f64::NAN))
+    }
+}
+
+#[test]
+fn non_finite_values_stop_the_run_and_keep_the_last_state() {
+    use telligram::stage1::{RunSpec, Stage1};
+    let mut params = Params::default();
+    params.stage1.steps = 10;
+    let spec = RunSpec {
+        text: "ab".into(),
+        params,
+        seed: 0,
+        overrides: Vec::new(),
+    };
+    let mut s1 = Stage1::new(spec, Box::new(BrokenPrior), "broken", tch::Device::Cpu).unwrap();
+    let before = s1.state().clone();
+    let err = s1.step().unwrap_err().to_string();
+    assert!(err.contains("iteration 0") && err.contains("non-finite"), "{err}");
+    assert_eq!(s1.state().particles, before.particles);
+    assert_eq!(s1.state().iteration, 0);
+}
