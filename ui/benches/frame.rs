@@ -1,6 +1,6 @@
 //! UI frame time while Stage 1 runs on the worker with a 10-letter word.
 //!
-//! `cargo bench -p telligram-ui --bench frame [-- FRAMES]` runs the app's own
+//! `cargo bench -p telligram-ui --bench frame [-- FRAMES [PARTICLES]]` runs the app's own
 //! frame (`ui_root` inside `Context::run_ui`, then tessellation) headless at a
 //! 60 Hz pace, and prints mean / p95 / max milliseconds. Presentation (the GPU
 //! upload and swap) is not included. Goal: at most 8 ms per frame on 2 cores.
@@ -32,20 +32,21 @@ fn stats(name: &str, mut v: Vec<f64>) {
 }
 
 fn main() {
-    let frames: usize = std::env::args()
-        .skip(1)
-        .find_map(|a| a.parse().ok())
-        .unwrap_or(300);
+    // `-- FRAMES [PARTICLES]` (cargo passes `--bench` too; it is not a number).
+    let numbers: Vec<usize> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let frames = numbers.first().copied().unwrap_or(300).max(1);
+    let particles = numbers.get(1).copied().unwrap_or(1);
     let dir = std::env::temp_dir().join(format!("telligram-bench-{}", std::process::id()));
     let mut params = Params::default();
     params.stage1.steps = 1_000_000;
+    params.stage1.particles = particles;
     let mut cfg = AppConfig::new(&dir).with_document(Document::new(WORD, "camel", 0, params));
     cfg.offer_recovery = false;
     cfg.autosave_interval = Duration::from_secs(5);
     let mut app = TelligramApp::new(cfg);
     let ctx = egui::Context::default();
     let t0 = Instant::now();
-    let mut frame = |app: &mut TelligramApp| {
+    let frame = |app: &mut TelligramApp| {
         let out = ctx.run_ui(input(t0.elapsed().as_secs_f64()), |ui| app.ui_root(ui));
         let a = t0.elapsed();
         let prims = ctx.tessellate(out.shapes, out.pixels_per_point);
@@ -81,7 +82,9 @@ fn main() {
     }
     let secs = run.elapsed().as_secs_f64();
     let it1 = app.latest_snapshot().map_or(0, |s| s.iteration);
-    println!("{frames} frames, \"{WORD}\" (10 letters), default params, Stage 1 on the worker");
+    println!(
+        "{frames} frames, \"{WORD}\" (10 letters), default params, {particles} particle(s), Stage 1 on the worker"
+    );
     stats("ui (run_ui)", ui_ms);
     stats("ui + tessellation", total_ms);
     println!(

@@ -3,18 +3,15 @@
 //! are dragged to move them, shift-dragged (or by the corner handle) to scale,
 //! ctrl/alt-dragged (or by the round handle) to rotate.
 
-use egui::{
-    Color32, ColorImage, CursorIcon, Painter, Pos2, Rect, Response, Sense, Shape, Stroke, StrokeKind,
-    TextureHandle, TextureId, TextureOptions, Ui, Vec2,
-};
+pub use crate::textures::{CanvasTextures, Layers};
+
+use egui::{Color32, CursorIcon, Painter, Pos2, Rect, Response, Sense, Shape, Stroke, StrokeKind, Ui, Vec2};
 use telligram::layout::Pose;
-use telligram::stage1::Snapshot;
 
 use crate::scene::{Scene, SceneLetter};
 use crate::state::View;
 
 pub const PAPER: Color32 = Color32::from_rgb(250, 248, 242);
-const INK_OCCUPANCY: [u8; 3] = [150, 180, 225];
 const SKELETON: Color32 = Color32::from_rgb(40, 40, 48);
 const PINNED: Color32 = Color32::from_rgb(128, 128, 136);
 const PIN_HEAD: Color32 = Color32::from_rgb(215, 40, 50);
@@ -37,106 +34,6 @@ const HANDLE_RADIUS: f32 = 6.0;
 
 pub fn letter_color(i: usize) -> Color32 {
     PALETTE[i % PALETTE.len()]
-}
-
-/// The occupancy and x0 textures of the newest snapshot, one per particle.
-#[derive(Default)]
-pub struct CanvasTextures {
-    occupancy: Vec<TextureHandle>,
-    x0: Vec<Option<TextureHandle>>,
-}
-
-impl CanvasTextures {
-    /// Uploads the snapshot's images (call once per new snapshot, not per frame).
-    pub fn update(&mut self, ctx: &egui::Context, snap: &Snapshot) {
-        let res = snap.resolution;
-        self.occupancy.truncate(snap.particles.len());
-        self.x0.truncate(snap.particles.len());
-        for (j, p) in snap.particles.iter().enumerate() {
-            if p.occupancy.len() == res * res && res > 0 {
-                let img = occupancy_image(res, &p.occupancy);
-                set_texture(ctx, &mut self.occupancy, j, &format!("occupancy-{j}"), img);
-            } else if j < self.occupancy.len() {
-                self.occupancy.truncate(j);
-            }
-            let x0 = p.x0.as_ref().filter(|v| v.len() == res * res && res > 0);
-            if self.x0.len() <= j {
-                self.x0.resize_with(j + 1, || None);
-            }
-            match x0 {
-                Some(v) => {
-                    let img = x0_image(res, v);
-                    match &mut self.x0[j] {
-                        Some(h) => h.set(img, TextureOptions::LINEAR),
-                        slot => {
-                            *slot = Some(ctx.load_texture(format!("x0-{j}"), img, TextureOptions::LINEAR))
-                        }
-                    }
-                }
-                None => self.x0[j] = None,
-            }
-        }
-    }
-
-    pub fn clear(&mut self) {
-        self.occupancy.clear();
-        self.x0.clear();
-    }
-
-    pub fn layers(&self, j: usize, view: &View) -> Layers {
-        Layers {
-            occupancy: self
-                .occupancy
-                .get(j)
-                .filter(|_| view.occupancy)
-                .map(TextureHandle::id),
-            x0: self
-                .x0
-                .get(j)
-                .and_then(Option::as_ref)
-                .filter(|_| view.x0)
-                .map(TextureHandle::id),
-        }
-    }
-}
-
-fn set_texture(ctx: &egui::Context, v: &mut Vec<TextureHandle>, j: usize, name: &str, img: ColorImage) {
-    if let Some(h) = v.get_mut(j) {
-        h.set(img, TextureOptions::LINEAR);
-    } else if v.len() == j {
-        v.push(ctx.load_texture(name, img, TextureOptions::LINEAR));
-    }
-}
-
-fn occupancy_image(res: usize, v: &[f32]) -> ColorImage {
-    let lerp = |a: u8, b: u8, t: f32| (a as f32 + (b as f32 - a as f32) * t).round() as u8;
-    let px = v
-        .iter()
-        .map(|x| {
-            let t = x.clamp(0.0, 1.0);
-            Color32::from_rgb(
-                lerp(PAPER.r(), INK_OCCUPANCY[0], t),
-                lerp(PAPER.g(), INK_OCCUPANCY[1], t),
-                lerp(PAPER.b(), INK_OCCUPANCY[2], t),
-            )
-        })
-        .collect();
-    ColorImage::new([res, res], px)
-}
-
-fn x0_image(res: usize, v: &[f32]) -> ColorImage {
-    let px = v
-        .iter()
-        .map(|x| Color32::from_rgba_unmultiplied(235, 120, 30, (x.clamp(0.0, 1.0) * 140.0) as u8))
-        .collect();
-    ColorImage::new([res, res], px)
-}
-
-/// Textures to draw under the letters.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Layers {
-    pub occupancy: Option<TextureId>,
-    pub x0: Option<TextureId>,
 }
 
 /// The largest square centred in `r`: the canvas is always square.
@@ -193,7 +90,11 @@ pub fn paint_scene(
         }
     }
     for l in scene.letters.iter().filter(|l| l.pinned) {
-        pin_marker(&painter, to_screen(rect, [l.pose.tx as f32, l.pose.ty as f32]));
+        pin_marker(
+            &painter,
+            to_screen(rect, [l.pose.tx as f32, l.pose.ty as f32]),
+            rect.width(),
+        );
     }
     painter.rect_stroke(
         rect,
@@ -225,11 +126,13 @@ fn stroke_letter(painter: &Painter, rect: Rect, l: &SceneLetter, r: f32, color: 
     }
 }
 
-fn pin_marker(painter: &Painter, at: Pos2) {
-    let head = at + Vec2::new(0.0, -14.0);
-    painter.line_segment([at, head], Stroke::new(2.0, Color32::from_gray(60)));
-    painter.circle_filled(head, 5.0, PIN_HEAD);
-    painter.circle_stroke(head, 5.0, Stroke::new(1.0, Color32::from_gray(40)));
+/// A push pin, sized to the canvas (small in the variant thumbnails).
+fn pin_marker(painter: &Painter, at: Pos2, side: f32) {
+    let r = (side / 110.0).clamp(2.0, 5.0);
+    let head = at + Vec2::new(0.0, -2.8 * r);
+    painter.line_segment([at, head], Stroke::new(r * 0.4, Color32::from_gray(60)));
+    painter.circle_filled(head, r, PIN_HEAD);
+    painter.circle_stroke(head, r, Stroke::new(1.0, Color32::from_gray(40)));
 }
 
 /// What a drag does to the letter under it.

@@ -22,9 +22,10 @@ pub enum PromptStatus {
     File {
         exists: bool,
     },
-    /// Library entries matched.
+    /// Library entries matched: how many, and their first distinct names.
     Matched {
         names: Vec<String>,
+        count: usize,
     },
     /// Nothing matched; the engine's message and its closest prompts.
     Unknown {
@@ -59,15 +60,18 @@ impl PromptStatus {
         };
         let completions: Vec<String> = lib.search(p, 8).iter().map(|r| r.name.clone()).collect();
         let status = match lib.resolve(p) {
-            Ok(m) => PromptStatus::Matched {
-                names: m
-                    .entries
-                    .iter()
-                    .take(4)
-                    .filter_map(|i| lib.records().get(*i))
-                    .map(|r| r.name.clone())
-                    .collect(),
-            },
+            Ok(m) => {
+                let mut names: Vec<String> = Vec::new();
+                for r in m.entries.iter().filter_map(|i| lib.records().get(*i)) {
+                    if !names.contains(&r.name) && names.len() < 4 {
+                        names.push(r.name.clone());
+                    }
+                }
+                PromptStatus::Matched {
+                    names,
+                    count: m.entries.len(),
+                }
+            }
             Err(e) => PromptStatus::Unknown {
                 message: e.to_string(),
                 suggestions: telligram::library::lookup::suggest(lib, p, 6),
@@ -217,15 +221,16 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mu
         PromptStatus::File { exists: false } => {
             ui.colored_label(ERROR, "No such silhouette file");
         }
-        PromptStatus::Matched { names } => {
-            ui.colored_label(OK, format!("Silhouettes: {}", names.join(", ")));
+        PromptStatus::Matched { names, count } => {
+            let plural = if *count == 1 { "" } else { "s" };
+            ui.colored_label(OK, format!("{count} silhouette{plural}: {}", names.join(", ")));
         }
         PromptStatus::Unknown { message, suggestions } => {
             ui.colored_label(ERROR, message);
             pick = chips_ui(ui, "Did you mean", suggestions);
         }
     }
-    let exact = matches!(status, PromptStatus::Matched { names } if names.iter().any(|n| n.eq_ignore_ascii_case(doc.prompt.trim())));
+    let exact = matches!(status, PromptStatus::Matched { names, .. } if names.iter().any(|n| n.eq_ignore_ascii_case(doc.prompt.trim())));
     if !exact && pick.is_none() {
         pick = chips_ui(ui, "Matches", completions);
     }

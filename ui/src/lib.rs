@@ -2,10 +2,13 @@
 //!
 //! The user types a text and a prompt, arranges the letters by hand, and
 //! watches Stage 1 bend them into the prompt's figure live: the engine runs on
-//! a worker thread ([`worker`]) that streams plain-data snapshots to the UI,
-//! which never waits for it. Panels are one module each ([`editor`],
-//! [`canvas`], [`controls`], [`variants`], [`plot`], [`toolbar`]); the saved
-//! state ([`state`]) is apart from the live state ([`live`]).
+//! a named worker thread ([`worker`]) that streams plain-data snapshots to the
+//! UI, which never waits for it. [`app`] is the window; its panels are one
+//! module each ([`toolbar`], [`editor`], [`canvas`], [`controls`],
+//! [`variants`], [`plot`]); [`scene`] and [`textures`] turn snapshots into
+//! drawable data once per arrival. The saved state ([`state`], [`history`],
+//! [`autosave`]) is apart from the live state ([`live`]). File dialogs sit
+//! behind [`export::SaveDialog`], which Stage 2's Realize/Export build on.
 //!
 //! ```no_run
 //! use telligram_ui::{AppConfig, TelligramApp};
@@ -25,6 +28,7 @@ pub mod live;
 pub mod plot;
 pub mod scene;
 pub mod state;
+pub mod textures;
 pub mod toolbar;
 pub mod variants;
 pub mod worker;

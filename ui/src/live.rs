@@ -3,6 +3,7 @@
 //! the loss history, the iteration rate). Nothing here is saved.
 
 use std::collections::VecDeque;
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::canvas::CanvasTextures;
@@ -29,6 +30,8 @@ pub struct Live {
     pub received: usize,
     /// A new progress arrived since the app last looked (set by `poll`).
     pub fresh: bool,
+    /// Workers let go of, still finishing their last iteration.
+    retired: Vec<JoinHandle<()>>,
 }
 
 impl Live {
@@ -37,6 +40,7 @@ impl Live {
         let continuing = req.state.is_some();
         let ctx = ctx.clone();
         let worker = Worker::spawn(req, move || ctx.request_repaint())?;
+        self.retire();
         self.worker = Some(worker);
         self.status = Some(RunStatus::Preparing);
         self.rate = RateMeter::default();
@@ -63,6 +67,7 @@ impl Live {
     /// Drains the channel under [`DRAIN_BUDGET`]; keeps the newest progress and
     /// returns the other events for the app to handle. Never blocks.
     pub fn poll(&mut self, ctx: &egui::Context) -> Vec<Event> {
+        self.retired.retain(|t| !t.is_finished());
         let Some(w) = &mut self.worker else {
             return Vec::new();
         };
@@ -82,7 +87,7 @@ impl Live {
             }
         }
         if !connected || self.status == Some(RunStatus::Stopped) {
-            self.worker = None;
+            self.retire();
             if self.status != Some(RunStatus::Stopped) {
                 self.status = Some(RunStatus::Stopped);
             }
@@ -104,13 +109,34 @@ impl Live {
 
     /// Ends the worker (if any) without waiting for it, and forgets the run.
     pub fn clear(&mut self) {
-        self.worker = None;
+        self.retire();
         self.status = None;
         self.latest = None;
         self.scenes.clear();
         self.textures.clear();
         self.losses.clear();
         self.rate = RateMeter::default();
+    }
+
+    fn retire(&mut self) {
+        if let Some(t) = self.worker.take().and_then(Worker::retire) {
+            self.retired.push(t);
+        }
+    }
+
+    /// Ends every worker and waits (up to `timeout`) for their threads, so
+    /// that none is inside libtorch when the process exits.
+    pub fn shutdown(&mut self, timeout: Duration) {
+        self.retire();
+        let deadline = Instant::now() + timeout;
+        while self.retired.iter().any(|t| !t.is_finished()) && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        for t in self.retired.drain(..) {
+            if t.is_finished() {
+                let _ = t.join();
+            }
+        }
     }
 
     /// Iterations per second over the last second or so, while running.
@@ -152,5 +178,11 @@ impl RateMeter {
         let (t1, i1) = self.samples.back()?;
         let dt = t1.duration_since(*t0).as_secs_f64();
         (dt > 0.05).then(|| (i1 - i0) as f64 / dt)
+    }
+}
+
+impl Drop for Live {
+    fn drop(&mut self) {
+        self.shutdown(Duration::from_secs(5));
     }
 }

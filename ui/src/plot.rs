@@ -62,7 +62,8 @@ pub fn loss_plot_ui(ui: &mut Ui, history: &LossHistory) {
         return;
     }
     Plot::new("losses")
-        .legend(Legend::default())
+        .height(ui.available_height().max(100.0))
+        .legend(Legend::default().position(egui_plot::Corner::LeftTop))
         .allow_scroll(false)
         .x_axis_label("iteration")
         .show(ui, |plot| {

@@ -221,23 +221,21 @@ pub fn chains(n: usize, edges: &[[u32; 2]]) -> Vec<Vec<u32>> {
         path
     };
     // Open chains from every end or junction, then what is left: cycles.
-    for v in 0..n {
-        if adj[v].len() == 2 {
+    for (v, nbrs) in adj.iter().enumerate() {
+        if nbrs.len() == 2 {
             continue;
         }
-        for k in 0..adj[v].len() {
-            let step = adj[v][k];
+        for &step in nbrs {
             if !used[step.1] {
                 out.push(walk(v as u32, step, &mut used));
             }
         }
-        if adj[v].is_empty() {
+        if nbrs.is_empty() {
             out.push(vec![v as u32]);
         }
     }
-    for v in 0..n {
-        for k in 0..adj[v].len() {
-            let step = adj[v][k];
+    for (v, nbrs) in adj.iter().enumerate() {
+        for &step in nbrs {
             if !used[step.1] {
                 out.push(walk(v as u32, step, &mut used));
             }

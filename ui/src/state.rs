@@ -14,7 +14,7 @@ use telligram::project::Project;
 use telligram::stage1::State;
 
 /// The project being edited.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Document {
     pub text: String,
@@ -28,20 +28,6 @@ pub struct Document {
     pub pins: Vec<bool>,
     /// The Stage 1 state of the last run, if any (continues on Start).
     pub stage1: Option<State>,
-}
-
-impl Default for Document {
-    fn default() -> Self {
-        Document {
-            text: String::new(),
-            prompt: String::new(),
-            seed: 0,
-            params: Params::default(),
-            overrides: Vec::new(),
-            pins: Vec::new(),
-            stage1: None,
-        }
-    }
 }
 
 impl Document {

@@ -226,7 +226,7 @@ pub struct StatusInfo<'a> {
     pub ms_per_iteration: Option<f64>,
     pub path: Option<&'a std::path::Path>,
     pub dirty: bool,
-    pub autosaved: Option<&'a str>,
+    pub autosaved: Option<String>,
     /// Timings change from run to run: image snapshot tests hide them.
     pub show_timings: bool,
 }
@@ -257,7 +257,7 @@ pub fn status_ui(ui: &mut Ui, s: &StatusInfo<'_>) {
         }
         ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
             if s.show_timings {
-                if let Some(a) = s.autosaved {
+                if let Some(a) = &s.autosaved {
                     ui.weak(format!("autosaved {a}"));
                 }
             }

@@ -122,8 +122,9 @@ pub struct Drained {
     pub events: Vec<Event>,
 }
 
-/// The UI's handle on a running worker. Dropping it ends the worker at its
-/// next check (the command channel disconnects); nothing joins on the UI thread.
+/// The UI's handle on a running worker. [`Worker::retire`] (or dropping it)
+/// disconnects both channels, so the worker ends at its next check; nothing
+/// joins on the UI thread while the app runs.
 pub struct Worker {
     commands: Sender<Command>,
     events: Receiver<Event>,
@@ -193,6 +194,12 @@ impl Worker {
     /// The thread's name.
     pub fn thread_name(&self) -> Option<&str> {
         self.thread.as_ref().and_then(|t| t.thread().name())
+    }
+
+    /// Lets the worker go: both channels disconnect (so it ends after the
+    /// iteration in progress) and the thread handle is returned for a later join.
+    pub fn retire(mut self) -> Option<JoinHandle<()>> {
+        self.thread.take()
     }
 }
 

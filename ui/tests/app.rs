@@ -5,7 +5,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use egui::accesskit::Role;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT as _, Queryable};
 use egui_kittest::Harness;
 use telligram::params::Params;
 use telligram_ui::worker::RunStatus;
@@ -57,10 +57,11 @@ fn iteration(app: &TelligramApp) -> usize {
 
 /// The iteration as the status bar shows it.
 fn shown_iteration(h: &Harness<'_, TelligramApp>) -> usize {
-    let label = h
-        .get_by_label_contains("Iteration ")
-        .accesskit_node()
+    let node = h.get_by_label_contains("Iteration ").accesskit_node();
+    let label = node
         .label()
+        .filter(|l| !l.is_empty())
+        .or(node.value())
         .unwrap_or_default();
     label
         .trim_start_matches("Iteration ")
@@ -339,12 +340,24 @@ fn variants_side_by_side_and_pick() {
     wait_for(&mut h, "the pause", 10, |a| a.status() == Some(RunStatus::Paused));
     let before = h.state().latest_snapshot().unwrap().clone();
     assert_eq!(before.particles.len(), 3);
+    // The strip scrolls sideways: bring the third variant into view, then click it.
+    h.get_by_label("Pick variant 3").scroll_to_me();
+    h.step();
     h.get_by_label("Pick variant 3").click();
     h.step();
+    let geometry = |l: &[telligram::stage1::state::LetterSnapshot]| -> Vec<_> {
+        l.iter().map(|l| (l.pose, l.joints.clone())).collect()
+    };
+    let want = geometry(&before.particles[2].letters);
     wait_for(&mut h, "the pick", 10, |a| {
         a.latest_snapshot()
-            .is_some_and(|s| s.particles[0].letters == before.particles[2].letters)
+            .is_some_and(|s| geometry(&s.particles[0].letters) == want)
     });
+    let now = h.state().latest_snapshot().unwrap();
+    assert_eq!(
+        geometry(&now.particles[2].letters),
+        geometry(&before.particles[0].letters)
+    );
 }
 
 #[test]
@@ -364,4 +377,28 @@ fn unknown_prompt_explains_and_suggests() {
         .click();
     h.step();
     assert_eq!(h.state().document().prompt, "camel");
+}
+
+#[test]
+fn a_run_that_cannot_start_explains_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let doc = Document::new("CAMEL", "no-such-figure-xyz", 0, fast_params(50));
+    let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
+    h.get_by_label("Start").click();
+    h.step();
+    wait_for(&mut h, "the failure", 30, |a| {
+        a.status() == Some(RunStatus::Stopped)
+    });
+    let banner = h.state().banner_text().unwrap_or_default().to_owned();
+    assert!(banner.contains("no silhouette matches"), "{banner}");
+    // Both the banner and the prompt field's note say what would match.
+    assert_eq!(h.query_all_by_label_contains("closest prompts").count(), 2);
+    // The app is usable: fix the prompt and start again.
+    h.get_by_label("Prompt").focus();
+    h.step();
+    h.get_by_label("Prompt").set_text_value_accesskit("camel");
+    h.step();
+    h.get_by_label("Start").click();
+    h.step();
+    wait_for(&mut h, "the run", 60, |a| iteration(a) >= 2);
 }

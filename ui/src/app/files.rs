@@ -1,0 +1,114 @@
+//! Projects on disk: open, save, autosave and recovery, app data.
+
+use std::path::{Path, PathBuf};
+use std::time::{Instant, SystemTime};
+
+use anyhow::Context as _;
+use telligram::project::Project;
+
+use super::TelligramApp;
+use crate::state::{unix_ms, Document};
+use crate::toolbar::Banner;
+
+impl TelligramApp {
+    // ---- files ----
+
+    pub(super) fn open_project(&mut self, path: &Path) {
+        match Project::load(path).with_context(|| format!("cannot open {}", path.display())) {
+            Ok(p) => {
+                self.live.clear();
+                self.doc = Document::from_project(p);
+                self.after_load(Some(path.to_owned()));
+                self.data.add_recent(path);
+                self.save_app_data();
+                self.banner = Some(Banner::info(format!("Opened {}", path.display())));
+            }
+            Err(e) => self.banner = Some(Banner::error(format!("{e:#}"))),
+        }
+    }
+
+    pub(super) fn after_load(&mut self, path: Option<PathBuf>) {
+        self.project_path = path;
+        self.history.clear();
+        self.controls.reset_to(&self.doc.params);
+        self.saved_doc = self.doc.clone();
+        self.autosaved_doc = self.doc.clone();
+        self.autosave.mark_clean();
+        self.selected = None;
+        self.preview = None;
+        self.saved_scene = None;
+    }
+
+    pub(super) fn save_as(&mut self) {
+        let default = self
+            .project_path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map_or_else(|| "project.json".to_owned(), |n| n.to_string_lossy().into_owned());
+        if let Some(p) = self.dialog.save_path("Save project", &default, "json") {
+            self.save_project(&p);
+        }
+    }
+
+    pub(super) fn save_project(&mut self, path: &Path) {
+        let res = self
+            .doc
+            .to_project()
+            .save(path)
+            .with_context(|| format!("cannot save {}", path.display()));
+        match res {
+            Ok(()) => {
+                self.project_path = Some(path.to_owned());
+                self.saved_doc = self.doc.clone();
+                self.autosaved_doc = self.doc.clone();
+                self.autosave.mark_clean();
+                self.data.last_explicit_save_ms = Some(unix_ms(SystemTime::now()));
+                self.data.add_recent(path);
+                self.save_app_data();
+                self.banner = Some(Banner::info(format!("Saved {}", path.display())));
+            }
+            Err(e) => self.banner = Some(Banner::error(format!("{e:#}"))),
+        }
+    }
+
+    pub(super) fn save_app_data(&mut self) {
+        if let Err(e) = self.data.save(&self.data_dir) {
+            self.banner = Some(Banner::error(format!("{e:#}")));
+        }
+    }
+
+    pub(super) fn restore_autosave(&mut self) {
+        if let Some(r) = self.recovery.take() {
+            self.live.clear();
+            self.doc = Document::from_project(r.project);
+            self.after_load(None);
+            // Restored work is not saved anywhere yet.
+            self.saved_doc = Document::default();
+            self.banner = Some(Banner::info("Restored the autosave; save it to keep it"));
+        }
+    }
+
+    pub(super) fn autosave_tick(&mut self) {
+        if self.recovery.is_some() {
+            return; // do not overwrite what the user may still restore
+        }
+        if self.doc != self.autosaved_doc {
+            self.autosave.mark_dirty();
+        }
+        let now = Instant::now();
+        if self.autosave.due(now) {
+            self.autosaved_doc = self.doc.clone();
+            if let Err(e) = self.autosave.write(&self.doc.to_project(), now) {
+                self.banner = Some(Banner::error(format!("{e:#}")));
+            }
+        }
+    }
+
+    /// Writes a pending autosave now (on exit).
+    pub fn flush_autosave(&mut self) {
+        if self.recovery.is_none() && self.doc != self.autosaved_doc {
+            self.autosaved_doc = self.doc.clone();
+            let _ = self.autosave.write(&self.doc.to_project(), Instant::now());
+        }
+    }
+}

@@ -1,0 +1,398 @@
+//! [`TelligramApp`]: the window and its panels. Drawing happens first; the
+//! actions the panels return are applied after (`actions.rs`), so no panel
+//! holds the app borrowed. `preview.rs` builds what the canvas shows;
+//! `files.rs` opens, saves, autosaves and recovers projects.
+
+mod actions;
+mod files;
+mod preview;
+
+use preview::{FontCache, Preview};
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use egui::{Key, KeyboardShortcut, Modifiers, Ui};
+use telligram::stage1::Snapshot;
+
+use crate::autosave::{self, Autosave, Recovery};
+use crate::canvas::{self, CanvasState};
+use crate::controls::{self, ControlsState};
+use crate::editor::{self, EditorInfo, EditorState};
+use crate::export::{NoDialog, RfdDialog, SaveDialog};
+use crate::history::History;
+use crate::live::Live;
+use crate::plot;
+use crate::scene::Scene;
+use crate::state::{AppData, Document, LayoutDoc};
+use crate::toolbar::{self, Banner, StatusInfo, ToolbarAction, ToolbarInfo};
+use crate::variants;
+use crate::worker::{Command, RunStatus};
+
+/// How the app is set up: where its data lives, how it asks for files, and
+/// what it opens with.
+pub struct AppConfig {
+    /// Autosave, recent files and app data (`TELLIGRAM_DATA_DIR`, else XDG).
+    pub data_dir: PathBuf,
+    pub dialog: Box<dyn SaveDialog>,
+    /// The document the app starts with.
+    pub document: Document,
+    /// A project to open at start (instead of `document`).
+    pub open: Option<PathBuf>,
+    pub autosave_interval: Duration,
+    /// Offer to restore a newer autosave at start.
+    pub offer_recovery: bool,
+    /// Show it/s, ms and clock times (image snapshots turn them off).
+    pub show_timings: bool,
+}
+
+impl AppConfig {
+    /// Headless defaults: no dialogs, an empty document, autosave every 5 s.
+    pub fn new(data_dir: impl Into<PathBuf>) -> Self {
+        AppConfig {
+            data_dir: data_dir.into(),
+            dialog: Box::new(NoDialog),
+            document: Document::default(),
+            open: None,
+            autosave_interval: Duration::from_secs(5),
+            offer_recovery: true,
+            show_timings: true,
+        }
+    }
+
+    /// The desktop app: native dialogs, the default data dir, a starter word.
+    pub fn desktop() -> Self {
+        AppConfig {
+            dialog: Box::new(RfdDialog),
+            document: Document::new("CAMEL", "camel", 0, Default::default()),
+            ..AppConfig::new(autosave::default_data_dir())
+        }
+    }
+
+    pub fn with_dialog(mut self, d: impl SaveDialog + 'static) -> Self {
+        self.dialog = Box::new(d);
+        self
+    }
+
+    pub fn with_document(mut self, d: Document) -> Self {
+        self.document = d;
+        self
+    }
+}
+
+/// The Telligram desktop app.
+pub struct TelligramApp {
+    data_dir: PathBuf,
+    dialog: Box<dyn SaveDialog>,
+    show_timings: bool,
+    doc: Document,
+    data: AppData,
+    project_path: Option<PathBuf>,
+    /// The document as last saved explicitly (for "modified").
+    saved_doc: Document,
+    /// The document as last autosaved.
+    autosaved_doc: Document,
+    autosave: Autosave,
+    recovery: Option<Recovery>,
+    history: History<LayoutDoc>,
+    editor: EditorState,
+    controls: ControlsState,
+    canvas: CanvasState,
+    drag_before: Option<LayoutDoc>,
+    live: Live,
+    selected: Option<usize>,
+    banner: Option<Banner>,
+    fonts: FontCache,
+    preview: Option<Preview>,
+    saved_scene: Option<(telligram::stage1::State, Scene)>,
+    /// The first progress of a run syncs the params in force back to the document.
+    sync_params: bool,
+}
+
+impl TelligramApp {
+    pub fn new(config: AppConfig) -> Self {
+        // Parse the silhouette library in the background: the first prompt lookup needs it.
+        let _ = std::thread::Builder::new()
+            .name("library-load".into())
+            .spawn(|| telligram::library::Library::embedded().map(|_| ()));
+        let mut banner = None;
+        let data = AppData::load(&config.data_dir).unwrap_or_else(|e| {
+            banner = Some(Banner::error(format!("{e:#} (using defaults)")));
+            AppData::default()
+        });
+        let recovery = if config.offer_recovery {
+            autosave::find_recovery(&config.data_dir, data.last_explicit_save_ms).unwrap_or_else(|e| {
+                banner = Some(Banner::error(format!("{e:#}")));
+                None
+            })
+        } else {
+            None
+        };
+        let doc = config.document;
+        let mut app = TelligramApp {
+            autosave: Autosave::new(&config.data_dir, config.autosave_interval),
+            data_dir: config.data_dir,
+            dialog: config.dialog,
+            show_timings: config.show_timings,
+            controls: ControlsState::new(&doc.params),
+            saved_doc: doc.clone(),
+            autosaved_doc: doc.clone(),
+            doc,
+            data,
+            project_path: None,
+            recovery,
+            history: History::default(),
+            editor: EditorState::default(),
+            canvas: CanvasState::default(),
+            drag_before: None,
+            live: Live::default(),
+            selected: None,
+            banner,
+            fonts: FontCache::default(),
+            preview: None,
+            saved_scene: None,
+            sync_params: false,
+        };
+        if let Some(p) = config.open {
+            app.open_project(&p);
+        }
+        app
+    }
+
+    // ---- read access, for tests and the bench ----
+
+    pub fn document(&self) -> &Document {
+        &self.doc
+    }
+
+    /// The newest snapshot from the worker.
+    pub fn latest_snapshot(&self) -> Option<&Snapshot> {
+        self.live.latest.as_ref().map(|p| &p.snapshot)
+    }
+
+    pub fn status(&self) -> Option<RunStatus> {
+        self.live.status
+    }
+
+    /// Progress events received from the worker in this run.
+    pub fn progress_received(&self) -> usize {
+        self.live.received
+    }
+
+    pub fn banner_text(&self) -> Option<&str> {
+        self.banner.as_ref().map(|b| b.text.as_str())
+    }
+
+    pub fn has_recovery_offer(&self) -> bool {
+        self.recovery.is_some()
+    }
+
+    pub fn worker_thread_name(&self) -> Option<&str> {
+        self.live.thread_name()
+    }
+
+    pub fn project_path(&self) -> Option<&Path> {
+        self.project_path.as_deref()
+    }
+
+    pub fn autosave_path(&self) -> &Path {
+        self.autosave.path()
+    }
+
+    pub fn set_dialog(&mut self, d: Box<dyn SaveDialog>) {
+        self.dialog = d;
+    }
+
+    /// Runs a toolbar action as if its button was clicked.
+    pub fn toolbar_action(&mut self, ctx: &egui::Context, a: ToolbarAction) {
+        self.apply_toolbar(ctx, a);
+    }
+
+    // ---- the frame ----
+
+    /// The whole window for one frame.
+    pub fn ui_root(&mut self, ui: &mut Ui) {
+        let ctx = ui.ctx().clone();
+        self.poll_worker(&ctx);
+        let mut tool_actions = self.shortcuts(ui);
+        let mut editor_actions = Vec::new();
+        let mut canvas_events = Vec::new();
+        let mut picked = None;
+        let mut params_changed = false;
+        let mut seed_action = None;
+
+        egui::Panel::top("toolbar").show(ui, |ui| {
+            tool_actions.extend(toolbar::toolbar_ui(ui, &self.toolbar_info()));
+            self.banners_ui(ui);
+        });
+        egui::Panel::bottom("status").show(ui, |ui| toolbar::status_ui(ui, &self.status_info()));
+        egui::Panel::bottom("plots")
+            .resizable(true)
+            .default_size(200.0)
+            .min_size(150.0)
+            .show(ui, |ui| {
+                ui.columns(2, |cols| {
+                    cols[0].strong("Losses");
+                    plot::loss_plot_ui(&mut cols[0], &self.live.losses);
+                    cols[1].strong("Variants");
+                    picked = variants::variants_ui(
+                        &mut cols[1],
+                        &self.live.scenes,
+                        &self.live.textures,
+                        &self.data.view,
+                    );
+                });
+            });
+        egui::Panel::left("editor")
+            .resizable(true)
+            .default_size(290.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    let letters = self.letter_list();
+                    let layout_error = self.layout_error();
+                    let info = EditorInfo {
+                        letters: &letters,
+                        selected: self.selected,
+                        locked: self.live.is_active(),
+                        layout_error: layout_error.as_deref(),
+                    };
+                    editor_actions = editor::editor_ui(ui, &mut self.editor, &mut self.doc, &info);
+                });
+            });
+        egui::Panel::right("params")
+            .resizable(true)
+            .default_size(300.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    seed_action = controls::seed_ui(ui, &mut self.doc.seed, self.live.is_active());
+                    params_changed = controls::params_ui(ui, &mut self.controls, self.live.is_active());
+                });
+            });
+        egui::CentralPanel::default().show(ui, |ui| {
+            if canvas::view_toggles_ui(ui, &mut self.data.view) {
+                self.save_app_data();
+            }
+            canvas_events = self.canvas_panel(ui);
+        });
+
+        for a in editor_actions {
+            self.apply_editor(a);
+        }
+        for e in canvas_events {
+            self.apply_canvas(e);
+        }
+        if params_changed {
+            self.apply_params();
+        }
+        if let Some(new_seed) = seed_action {
+            self.apply_seed(new_seed);
+        }
+        if let Some(j) = picked {
+            self.live.send(Command::PickParticle(j));
+        }
+        for a in tool_actions {
+            self.apply_toolbar(&ctx, a);
+        }
+        self.autosave_tick();
+    }
+
+    fn shortcuts(&mut self, ui: &Ui) -> Vec<ToolbarAction> {
+        if ui.ctx().egui_wants_keyboard_input() {
+            return Vec::new();
+        }
+        let shift_cmd = Modifiers::COMMAND | Modifiers::SHIFT;
+        let table = [
+            (KeyboardShortcut::new(shift_cmd, Key::Z), ToolbarAction::Redo),
+            (
+                KeyboardShortcut::new(Modifiers::COMMAND, Key::Y),
+                ToolbarAction::Redo,
+            ),
+            (
+                KeyboardShortcut::new(Modifiers::COMMAND, Key::Z),
+                ToolbarAction::Undo,
+            ),
+            (
+                KeyboardShortcut::new(Modifiers::COMMAND, Key::S),
+                ToolbarAction::Save,
+            ),
+            (
+                KeyboardShortcut::new(Modifiers::COMMAND, Key::O),
+                ToolbarAction::Open,
+            ),
+        ];
+        ui.input_mut(|i| {
+            table
+                .into_iter()
+                .filter(|(k, _)| i.consume_shortcut(k))
+                .map(|(_, a)| a)
+                .take(1)
+                .collect()
+        })
+    }
+
+    fn toolbar_info(&self) -> ToolbarInfo<'_> {
+        ToolbarInfo {
+            can_undo: self.history.can_undo(),
+            can_redo: self.history.can_redo(),
+            status: self.live.status,
+            active: self.live.is_active(),
+            has_result: self.live.latest.is_some() || self.doc.stage1.is_some(),
+            recent: &self.data.recent,
+        }
+    }
+
+    fn status_info(&self) -> StatusInfo<'_> {
+        let snap = self.latest_snapshot();
+        StatusInfo {
+            status: self.live.status,
+            iteration: snap.map(|s| (s.iteration, s.steps)).or_else(|| {
+                self.doc
+                    .stage1
+                    .as_ref()
+                    .map(|s| (s.iteration, self.doc.params.stage1.steps))
+            }),
+            losses: snap.filter(|s| s.iteration > 0).map(|s| s.losses),
+            rate: self.live.iterations_per_second(),
+            ms_per_iteration: snap.filter(|s| s.iteration > 0).map(|s| s.timings.total_ms),
+            path: self.project_path.as_deref(),
+            dirty: self.doc != self.saved_doc,
+            autosaved: self.autosave.written_at.map(autosave::clock),
+            show_timings: self.show_timings,
+        }
+    }
+
+    fn banners_ui(&mut self, ui: &mut Ui) {
+        if let Some(r) = &self.recovery {
+            let when = if self.show_timings {
+                autosave::clock(r.saved_at)
+            } else {
+                "recently".to_owned()
+            };
+            match toolbar::recovery_ui(ui, &when, &r.project.text.replace('\n', " / ")) {
+                Some(true) => self.restore_autosave(),
+                Some(false) => {
+                    self.recovery = None;
+                    if let Err(e) = self.autosave.discard() {
+                        self.banner = Some(Banner::error(format!("{e:#}")));
+                    }
+                }
+                None => {}
+            }
+        }
+        if let Some(b) = &self.banner {
+            if toolbar::banner_ui(ui, b) {
+                self.banner = None;
+            }
+        }
+    }
+}
+
+impl eframe::App for TelligramApp {
+    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        self.ui_root(ui);
+    }
+
+    fn on_exit(&mut self) {
+        self.flush_autosave();
+    }
+}

@@ -1,0 +1,154 @@
+//! What the canvas shows: the editor's layout preview, a saved state, or the
+//! live run, and the letter list the editor panel mirrors.
+
+use egui::Ui;
+use telligram::font::SkeletonFont;
+use telligram::layout;
+
+use super::TelligramApp;
+use crate::canvas::{self, CanvasEvent, CanvasInput, Layers};
+use crate::scene::Scene;
+use crate::worker::RunStatus;
+
+/// The editor's preview of the layout, rebuilt when its inputs change.
+pub(super) struct Preview {
+    pub(super) text: String,
+    pub(super) params: telligram::params::LayoutParams,
+    pub(super) overrides: Vec<Option<layout::Pose>>,
+    pub(super) pins: Vec<bool>,
+    pub(super) scene: Result<Scene, String>,
+}
+
+/// The skeleton font for the current joint spacing, parsed once per spacing.
+#[derive(Default)]
+pub(super) struct FontCache(Option<(f64, Result<SkeletonFont, String>)>);
+
+impl FontCache {
+    pub(super) fn get(&mut self, spacing: f64) -> Result<&SkeletonFont, String> {
+        if !matches!(&self.0, Some((s, _)) if *s == spacing) {
+            let f = SkeletonFont::embedded(spacing).map_err(|e| e.to_string());
+            self.0 = Some((spacing, f));
+        }
+        match &self.0 {
+            Some((_, Ok(f))) => Ok(f),
+            Some((_, Err(e))) => Err(e.clone()),
+            None => Err("no font".into()),
+        }
+    }
+}
+
+impl TelligramApp {
+    // ---- canvas ----
+
+    pub(super) fn canvas_panel(&mut self, ui: &mut Ui) -> Vec<CanvasEvent> {
+        self.refresh_preview();
+        let editable = !self.live.is_active() && self.live.latest.is_none() && self.doc.stage1.is_none();
+        let empty = Scene::default();
+        let (scene, layers, overlay): (&Scene, Layers, Option<String>) =
+            if let Some(s) = self.live.scenes.first() {
+                (s, self.live.textures.layers(0, &self.data.view), None)
+            } else if self.doc.stage1.is_some() {
+                self.refresh_saved_scene();
+                let s = self.saved_scene.as_ref().map_or(&empty, |(_, s)| s);
+                (
+                    s,
+                    Layers::default(),
+                    Some("Saved Stage 1 state: Start continues it, Reset returns to the layout".to_owned()),
+                )
+            } else {
+                match self.preview.as_ref().map(|p| &p.scene) {
+                    Some(Ok(s)) if !s.letters.is_empty() => (s, Layers::default(), None),
+                    Some(Err(e)) if !self.doc.text.trim().is_empty() => {
+                        (&empty, Layers::default(), Some(e.clone()))
+                    }
+                    _ => (&empty, Layers::default(), Some("Type a text to begin".to_owned())),
+                }
+            };
+        if self.live.status == Some(RunStatus::Preparing) && self.live.latest.is_none() {
+            ui.weak("Preparing the prior...");
+        }
+        let input = CanvasInput {
+            scene,
+            layers,
+            view: &self.data.view,
+            selected: self.selected.filter(|i| *i < scene.letters.len()),
+            editable,
+            stroke_radius_font: self.doc.params.layout.stroke_radius,
+            overlay: overlay.as_deref(),
+        };
+        canvas::canvas_ui(ui, &mut self.canvas, &input)
+    }
+
+    pub(super) fn refresh_preview(&mut self) {
+        let fresh = self.preview.as_ref().is_some_and(|p| {
+            p.text == self.doc.text
+                && p.params == self.doc.params.layout
+                && p.overrides == self.doc.overrides
+                && p.pins == self.doc.pins
+        });
+        if fresh {
+            return;
+        }
+        let params = self.doc.params.layout.clone();
+        let (text, overrides, pins) = (
+            self.doc.text.clone(),
+            self.doc.overrides.clone(),
+            self.doc.pins.clone(),
+        );
+        let scene = self.fonts.get(params.joint_spacing).and_then(|f| {
+            layout::layout(&text, f, &params, params.max_letters, &overrides)
+                .map(|l| Scene::from_layout(&l, f, params.stroke_radius, &pins))
+                .map_err(|e| e.to_string())
+        });
+        self.preview = Some(Preview {
+            text,
+            params,
+            overrides,
+            pins,
+            scene,
+        });
+    }
+
+    pub(super) fn refresh_saved_scene(&mut self) {
+        let Some(state) = self.doc.stage1.clone() else {
+            self.saved_scene = None;
+            return;
+        };
+        if self.saved_scene.as_ref().is_some_and(|(s, _)| *s == state) {
+            return;
+        }
+        let radius = self.doc.params.layout.stroke_radius;
+        let scene = self
+            .fonts
+            .get(self.doc.params.layout.joint_spacing)
+            .map(|f| Scene::from_state(&state, 0, f, radius))
+            .unwrap_or_default();
+        self.saved_scene = Some((state, scene));
+    }
+
+    pub(super) fn layout_error(&self) -> Option<String> {
+        if self.doc.text.trim().is_empty() {
+            return None;
+        }
+        match self.preview.as_ref().map(|p| &p.scene) {
+            Some(Err(e)) => Some(e.clone()),
+            _ => None,
+        }
+    }
+
+    /// The letters and pins the editor lists: from the run if there is one.
+    pub(super) fn letter_list(&self) -> Vec<(char, bool)> {
+        let scene = self
+            .live
+            .scenes
+            .first()
+            .or(match self.preview.as_ref().map(|p| &p.scene) {
+                Some(Ok(s)) => Some(s),
+                _ => None,
+            });
+        match scene {
+            Some(s) => s.letters.iter().map(|l| (l.ch, l.pinned)).collect(),
+            None => Vec::new(),
+        }
+    }
+}
