@@ -178,3 +178,10 @@ pub fn write_all(c: &Calligram, export: &ExportParams, title: &str, dir: &Path) 
     }
     Ok(())
 }
+
+/// Parses an SVG document with usvg (what resvg renders from): a check that an
+/// exported file is well-formed.
+pub fn parse_svg(svg: &str) -> Result<resvg::usvg::Tree> {
+    resvg::usvg::Tree::from_str(svg, &resvg::usvg::Options::default())
+        .map_err(|e| Error::Other(format!("not a valid SVG: {e}")))
+}

@@ -200,6 +200,17 @@ impl Stage1 {
             return Err(Error::Other(format!("there is no particle {j}")));
         }
         self.state.particles.swap(0, j);
+        // The last iteration's outputs follow their particle.
+        if let Some(last) = &mut self.last {
+            for v in [&mut last.occupancy, &mut last.x0] {
+                if j < v.len() {
+                    v.swap(0, j);
+                }
+            }
+            if j < last.areas.len() {
+                last.areas.swap(0, j);
+            }
+        }
         Ok(())
     }
 

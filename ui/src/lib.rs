@@ -26,6 +26,7 @@ pub mod export;
 pub mod history;
 pub mod live;
 pub mod plot;
+pub mod realize;
 pub mod scene;
 pub mod state;
 pub mod textures;

@@ -27,6 +27,12 @@ pub enum ToolbarAction {
     Resume,
     Stop,
     Reset,
+    /// Stage 2 on the current Stage 1 state.
+    Realize,
+    ExportSvg,
+    ExportPng,
+    /// Switch the canvas between the Stage 1 view and the realised calligram.
+    ShowCalligram(bool),
 }
 
 /// What the toolbar needs to know to enable its buttons.
@@ -39,11 +45,16 @@ pub struct ToolbarInfo<'a> {
     /// A run's result (live or saved) is shown.
     pub has_result: bool,
     pub recent: &'a [PathBuf],
+    /// Stage 2 is running.
+    pub realizing: bool,
+    /// A realised calligram exists, and whether the canvas shows it.
+    pub realized: Option<bool>,
 }
 
 pub fn toolbar_ui(ui: &mut Ui, info: &ToolbarInfo<'_>) -> Vec<ToolbarAction> {
     let mut out = Vec::new();
     let mut picked = None;
+    let mut toggled = None;
     let mut button = |ui: &mut Ui, enabled: bool, label: &str, hint: &str, action: ToolbarAction| {
         if ui
             .add_enabled(enabled, egui::Button::new(label))
@@ -133,17 +144,43 @@ pub fn toolbar_ui(ui: &mut Ui, info: &ToolbarInfo<'_>) -> Vec<ToolbarAction> {
             "Back to the initial layout (with the current seed)",
             ToolbarAction::Reset,
         );
-        stage2_group_ui(ui);
+        ui.separator();
+        button(
+            ui,
+            info.has_result && !info.realizing,
+            if info.realizing { "Realizing…" } else { "Realize" },
+            "Stage 2: turn the current occupancy into readable glyphs",
+            ToolbarAction::Realize,
+        );
+        button(
+            ui,
+            info.realized.is_some(),
+            "Export SVG",
+            "Save the realised calligram as vector paths",
+            ToolbarAction::ExportSvg,
+        );
+        button(
+            ui,
+            info.realized.is_some(),
+            "Export PNG",
+            "Save the realised calligram as a PNG",
+            ToolbarAction::ExportPng,
+        );
+        if let Some(shown) = info.realized {
+            let mut show = shown;
+            if ui.checkbox(&mut show, "Show calligram").changed() {
+                toggled = Some(show);
+            }
+        }
     });
     if let Some(p) = picked {
         out.push(ToolbarAction::OpenRecent(p));
     }
+    if let Some(show) = toggled {
+        out.push(ToolbarAction::ShowCalligram(show));
+    }
     out
 }
-
-/// Room for the Stage 2 group (Realize, Export), which the Stage 2 issue adds
-/// here on top of [`crate::export::SaveDialog`]. Empty until then: no fake buttons.
-fn stage2_group_ui(_ui: &mut Ui) {}
 
 /// A dismissible message under the toolbar.
 #[derive(Clone, Debug, PartialEq)]

@@ -402,3 +402,54 @@ fn a_run_that_cannot_start_explains_why() {
     h.step();
     wait_for(&mut h, "the run", 60, |a| iteration(a) >= 2);
 }
+
+#[test]
+fn realize_then_export_svg_and_png_through_the_dialog() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg_path = dir.path().join("out.svg");
+    let mut params = fast_params(30);
+    params.stage2.output_size = 256;
+    params.export.png_size = 256;
+    let cfg = config(
+        &dir.path().join("data"),
+        Document::new("CAMEL", "camel", 0, params),
+    )
+    .with_dialog(FixedDialog(svg_path.clone()));
+    let mut h = harness(TelligramApp::new(cfg));
+    start_run(&mut h);
+    wait_for(&mut h, "the run to finish", 60, |a| {
+        a.status() == Some(RunStatus::Finished)
+    });
+    h.get_by_label("Realize").click();
+    h.step();
+    assert!(h.state().is_realizing());
+    wait_for(&mut h, "Stage 2", 60, |a| a.calligram().is_some());
+    assert_eq!(h.state().calligram().map(|c| c.output.letters.len()), Some(5));
+    assert!(
+        h.query_by_label("realised calligram").is_some(),
+        "the canvas does not show the calligram"
+    );
+
+    h.get_by_label("Export SVG").click();
+    h.step();
+    let svg = std::fs::read_to_string(&svg_path).expect("the SVG was written");
+    assert!(svg.contains("<path") && !svg.contains("<image"));
+    let tree = telligram::export::parse_svg(&svg).expect("the SVG parses");
+    assert!(tree.root().has_children(), "the SVG draws nothing");
+
+    let png_path = dir.path().join("out.png");
+    h.state_mut().set_dialog(Box::new(FixedDialog(png_path.clone())));
+    h.get_by_label("Export PNG").click();
+    h.step();
+    let img = image::open(&png_path).expect("the PNG was written").to_luma8();
+    assert_eq!(img.dimensions(), (256, 256));
+    assert!(img.pixels().any(|p| p[0] < 100), "the PNG is blank");
+
+    // An unwritable path is an error in the banner, not a crash.
+    let bad = dir.path().join("missing-dir").join("x.svg");
+    h.state_mut().set_dialog(Box::new(FixedDialog(bad)));
+    h.get_by_label("Export SVG").click();
+    h.step();
+    let banner = h.state().banner_text().unwrap_or_default().to_owned();
+    assert!(banner.contains("cannot write"), "{banner}");
+}

@@ -5,6 +5,7 @@ use telligram::layout;
 use super::TelligramApp;
 use crate::canvas::CanvasEvent;
 use crate::editor::{self, EditorAction};
+use crate::realize::{RealizeJob, RealizeRequest, Realized};
 use crate::state::{Document, LayoutDoc};
 use crate::toolbar::{Banner, ToolbarAction};
 use crate::worker::{Command, Event, RunRequest};
@@ -67,9 +68,97 @@ impl TelligramApp {
         }
     }
 
+    /// Starts Stage 2 on the newest Stage 1 state (live or saved).
+    pub(super) fn realize(&mut self, ctx: &egui::Context) {
+        if self.realizing.is_some() {
+            return;
+        }
+        let state = self
+            .live
+            .latest
+            .as_ref()
+            .map(|p| p.state.clone())
+            .or_else(|| self.doc.stage1.clone());
+        let Some(state) = state else {
+            self.banner = Some(Banner::error(
+                "run Stage 1 first: there is nothing to realise yet",
+            ));
+            return;
+        };
+        let req = RealizeRequest {
+            text: self.doc.text.clone(),
+            prompt: self.doc.prompt.trim().to_owned(),
+            params: self.doc.params.clone(),
+            seed: self.doc.seed,
+            overrides: self.doc.overrides.clone(),
+            state,
+        };
+        let ctx = ctx.clone();
+        match RealizeJob::spawn(req, move || ctx.request_repaint()) {
+            Ok(job) => {
+                self.realizing = Some(job);
+                self.banner = Some(Banner::info("Realizing (Stage 2)…"));
+            }
+            Err(e) => self.banner = Some(Banner::error(format!("cannot start Stage 2: {e}"))),
+        }
+    }
+
+    /// Takes Stage 2's result when it is there. Never blocks.
+    pub(super) fn poll_realize(&mut self) {
+        let Some(job) = &mut self.realizing else { return };
+        let Some(result) = job.poll() else { return };
+        self.realizing = None;
+        match result {
+            Ok(c) => {
+                let warnings: Vec<String> = c
+                    .output
+                    .letters
+                    .iter()
+                    .flat_map(|l| l.warnings.iter().map(move |w| format!("'{}': {w}", l.ch)))
+                    .collect();
+                self.banner = Some(if warnings.is_empty() {
+                    Banner::info(format!("Realized in {:.0} ms", c.stage2_ms))
+                } else {
+                    Banner::info(format!("Realized with warnings: {}", warnings.join("; ")))
+                });
+                let title = format!("{} — {}", self.doc.text.replace('\n', " "), self.doc.prompt);
+                self.realized = Some(Realized::new(c, self.doc.params.clone(), title));
+                self.show_calligram = true;
+            }
+            Err(e) => self.banner = Some(Banner::error(format!("Stage 2 failed: {e}"))),
+        }
+    }
+
+    /// Exports the realised calligram through the dialog; errors go to the banner.
+    pub(super) fn export(&mut self, svg: bool) {
+        let Some(r) = &self.realized else {
+            self.banner = Some(Banner::error("Realize first: there is no calligram to export"));
+            return;
+        };
+        let (title, name, ext) = if svg {
+            ("Export SVG", "calligram.svg", "svg")
+        } else {
+            ("Export PNG", "calligram.png", "png")
+        };
+        let Some(path) = self.dialog.save_path(title, name, ext) else {
+            return;
+        };
+        let written = if svg {
+            r.write_svg(&path)
+        } else {
+            r.write_png(&path)
+        };
+        self.banner = Some(match written {
+            Ok(()) => Banner::info(format!("Exported {}", path.display())),
+            Err(e) => Banner::error(e),
+        });
+    }
+
     /// Forgets the run's result: back to the layout editor.
     pub(super) fn clear_result(&mut self) {
         self.live.clear();
+        self.realized = None;
+        self.show_calligram = false;
         self.doc.stage1 = None;
         self.saved_scene = None;
     }
@@ -113,6 +202,10 @@ impl TelligramApp {
             }
             ToolbarAction::Undo | ToolbarAction::Redo => {}
             ToolbarAction::Start => self.start(ctx),
+            ToolbarAction::Realize => self.realize(ctx),
+            ToolbarAction::ExportSvg => self.export(true),
+            ToolbarAction::ExportPng => self.export(false),
+            ToolbarAction::ShowCalligram(show) => self.show_calligram = show,
             ToolbarAction::Pause => {
                 self.live.send(Command::Pause);
             }

@@ -23,6 +23,7 @@ use crate::export::{NoDialog, RfdDialog, SaveDialog};
 use crate::history::History;
 use crate::live::Live;
 use crate::plot;
+use crate::realize::{RealizeJob, Realized};
 use crate::scene::Scene;
 use crate::state::{AppData, Document, LayoutDoc};
 use crate::toolbar::{self, Banner, StatusInfo, ToolbarAction, ToolbarInfo};
@@ -107,6 +108,10 @@ pub struct TelligramApp {
     saved_scene: Option<(telligram::stage1::State, Scene)>,
     /// The first progress of a run syncs the params in force back to the document.
     sync_params: bool,
+    /// Stage 2 in progress, and its last result.
+    realizing: Option<RealizeJob>,
+    realized: Option<Realized>,
+    show_calligram: bool,
 }
 
 impl TelligramApp {
@@ -152,6 +157,9 @@ impl TelligramApp {
             preview: None,
             saved_scene: None,
             sync_params: false,
+            realizing: None,
+            realized: None,
+            show_calligram: false,
         };
         if let Some(p) = config.open {
             app.open_project(&p);
@@ -203,6 +211,16 @@ impl TelligramApp {
         self.dialog = d;
     }
 
+    /// Whether Stage 2 is running.
+    pub fn is_realizing(&self) -> bool {
+        self.realizing.is_some()
+    }
+
+    /// The realised calligram, once Stage 2 has run.
+    pub fn calligram(&self) -> Option<&telligram::realize::Calligram> {
+        self.realized.as_ref().map(|r| &r.calligram)
+    }
+
     /// Runs a toolbar action as if its button was clicked.
     pub fn toolbar_action(&mut self, ctx: &egui::Context, a: ToolbarAction) {
         self.apply_toolbar(ctx, a);
@@ -214,6 +232,7 @@ impl TelligramApp {
     pub fn ui_root(&mut self, ui: &mut Ui) {
         let ctx = ui.ctx().clone();
         self.poll_worker(&ctx);
+        self.poll_realize();
         let mut tool_actions = self.shortcuts(ui);
         let mut editor_actions = Vec::new();
         let mut canvas_events = Vec::new();
@@ -272,7 +291,10 @@ impl TelligramApp {
             if canvas::view_toggles_ui(ui, &mut self.data.view) {
                 self.save_app_data();
             }
-            canvas_events = self.canvas_panel(ui);
+            match &mut self.realized {
+                Some(r) if self.show_calligram => crate::realize::calligram_ui(ui, r),
+                _ => canvas_events = self.canvas_panel(ui),
+            }
         });
 
         for a in editor_actions {
@@ -338,6 +360,8 @@ impl TelligramApp {
             active: self.live.is_active(),
             has_result: self.live.latest.is_some() || self.doc.stage1.is_some(),
             recent: &self.data.recent,
+            realizing: self.realizing.is_some(),
+            realized: self.realized.as_ref().map(|_| self.show_calligram),
         }
     }
 

@@ -1,0 +1,144 @@
+//! Realize (Stage 2) off the UI thread, and the realised calligram as the UI
+//! keeps it: plain data plus a texture, exported through [`crate::export::SaveDialog`].
+//!
+//! Stage 2 needs a `Stage1` (tensors), so a short-lived thread named
+//! `stage2-realize` rebuilds one from the document and the Stage 1 state (plain
+//! data), realises it with the embedded scorer and sends the [`Calligram`]
+//! back. The Stage 1 worker keeps running meanwhile.
+
+use std::path::Path;
+use std::sync::mpsc::{self, Receiver, TryRecvError};
+use std::time::Instant;
+
+use telligram::layout::Pose;
+use telligram::params::Params;
+use telligram::pipeline::Pipeline;
+use telligram::realize::Calligram;
+use telligram::scorer::Scorer;
+use telligram::stage1::State;
+
+/// The thread's name.
+pub const THREAD_NAME: &str = "stage2-realize";
+/// Side of the preview texture, pixels.
+const PREVIEW_PX: usize = 768;
+
+/// What Stage 2 realises.
+#[derive(Clone, Debug)]
+pub struct RealizeRequest {
+    pub text: String,
+    pub prompt: String,
+    pub params: Params,
+    pub seed: u64,
+    pub overrides: Vec<Option<Pose>>,
+    pub state: State,
+}
+
+/// A running Stage 2.
+pub struct RealizeJob {
+    rx: Receiver<Result<Calligram, String>>,
+    pub started: Instant,
+}
+
+impl RealizeJob {
+    /// Starts Stage 2; `repaint` wakes the UI when it is done.
+    pub fn spawn(req: RealizeRequest, repaint: impl Fn() + Send + 'static) -> std::io::Result<Self> {
+        let (tx, rx) = mpsc::channel();
+        std::thread::Builder::new()
+            .name(THREAD_NAME.into())
+            .spawn(move || {
+                let _ = tx.send(run(&req));
+                repaint();
+            })?;
+        Ok(RealizeJob {
+            rx,
+            started: Instant::now(),
+        })
+    }
+
+    /// The result once it is there. Never blocks.
+    pub fn poll(&mut self) -> Option<Result<Calligram, String>> {
+        match self.rx.try_recv() {
+            Ok(r) => Some(r),
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => Some(Err("Stage 2 ended without a result".into())),
+        }
+    }
+}
+
+fn run(req: &RealizeRequest) -> Result<Calligram, String> {
+    let mut run = Pipeline::with_overrides(
+        &req.text,
+        &req.prompt,
+        req.params.clone(),
+        req.seed,
+        req.overrides.clone(),
+    )
+    .map_err(|e| e.to_string())?;
+    run.stage1
+        .load_state(req.state.clone())
+        .map_err(|e| e.to_string())?;
+    let scorer = Scorer::embedded().map_err(|e| e.to_string())?;
+    telligram::realize::realize(&mut run.stage1, &scorer).map_err(|e| e.to_string())
+}
+
+/// A realised calligram in the UI.
+pub struct Realized {
+    pub calligram: Calligram,
+    pub params: Params,
+    pub title: String,
+    texture: Option<egui::TextureHandle>,
+}
+
+impl Realized {
+    pub fn new(calligram: Calligram, params: Params, title: String) -> Self {
+        Realized {
+            calligram,
+            params,
+            title,
+            texture: None,
+        }
+    }
+
+    /// The calligram as a texture (made once).
+    pub fn texture(&mut self, ctx: &egui::Context) -> Option<&egui::TextureHandle> {
+        if self.texture.is_none() {
+            let pm = telligram::export::render_png(&self.calligram, &self.params.export, PREVIEW_PX).ok()?;
+            let img = egui::ColorImage::from_rgba_premultiplied([PREVIEW_PX, PREVIEW_PX], pm.data());
+            self.texture = Some(ctx.load_texture("calligram", img, egui::TextureOptions::LINEAR));
+        }
+        self.texture.as_ref()
+    }
+
+    /// Writes `calligram.svg` content to `path`.
+    pub fn write_svg(&self, path: &Path) -> Result<(), String> {
+        let svg = telligram::export::svg(&self.calligram, &self.params.export, &self.title);
+        std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    }
+
+    /// Writes the PNG (the params' PNG size) to `path`.
+    pub fn write_png(&self, path: &Path) -> Result<(), String> {
+        let pm =
+            telligram::export::render_png(&self.calligram, &self.params.export, self.params.export.png_size)
+                .map_err(|e| e.to_string())?;
+        pm.save_png(path)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    }
+}
+
+/// Draws the calligram into the available square.
+pub fn calligram_ui(ui: &mut egui::Ui, realized: &mut Realized) {
+    let side = ui.available_width().min(ui.available_height()).max(64.0);
+    let ctx = ui.ctx().clone();
+    ui.vertical_centered(|ui| match realized.texture(&ctx) {
+        Some(t) => {
+            ui.add(
+                egui::Image::new(t)
+                    .fit_to_exact_size(egui::vec2(side, side))
+                    .alt_text("realised calligram"),
+            );
+        }
+        None => {
+            ui.label("The calligram could not be drawn.");
+        }
+    });
+}
