@@ -42,14 +42,8 @@ pub fn ensure_writable(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Runs Stage 1 to its end (calling `progress` after each iteration), then
-/// Stage 2 unless `stage1_only`, writing every file of DESIGN.md §5 into `dir`.
-pub fn run(
-    spec: &JobSpec,
-    dir: &Path,
-    scorer: &dyn Readability,
-    progress: &mut dyn FnMut(&Stage1),
-) -> Result<Report> {
+/// Builds the run, checks `dir` can be written, and measures the initial IoU.
+fn prepare(spec: &JobSpec, dir: &Path) -> Result<(Pipeline, f64)> {
     let mut run = Pipeline::with_overrides(
         &spec.text,
         &spec.prompt,
@@ -58,9 +52,20 @@ pub fn run(
         spec.overrides.clone(),
     )?;
     ensure_writable(dir)?;
-    let res = spec.params.stage1.resolution;
-    let initial = run.stage1.occupancy_at(0, res)?;
-    let iou_initial = run.best_iou(&initial);
+    let initial = run.stage1.occupancy_at(0, spec.params.stage1.resolution)?;
+    let iou = run.best_iou(&initial);
+    Ok((run, iou))
+}
+
+/// Runs Stage 1 to its end (calling `progress` after each iteration), then
+/// Stage 2 unless `stage1_only`, writing every file of DESIGN.md §5 into `dir`.
+pub fn run(
+    spec: &JobSpec,
+    dir: &Path,
+    scorer: &dyn Readability,
+    progress: &mut dyn FnMut(&Stage1),
+) -> Result<Report> {
+    let (mut run, iou_initial) = prepare(spec, dir)?;
     let start = Instant::now();
     while !run.stage1.is_done() {
         run.stage1.step()?;
@@ -83,17 +88,7 @@ pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) 
         overrides: project.overrides.clone(),
         stage1_only: false,
     };
-    let mut run = Pipeline::with_overrides(
-        &spec.text,
-        &spec.prompt,
-        spec.params.clone(),
-        spec.seed,
-        spec.overrides.clone(),
-    )?;
-    ensure_writable(dir)?;
-    let res = spec.params.stage1.resolution;
-    let initial = run.stage1.occupancy_at(0, res)?;
-    let iou_initial = run.best_iou(&initial);
+    let (mut run, iou_initial) = prepare(&spec, dir)?;
     run.stage1.load_state(state)?;
     finish(&mut run, &spec, dir, scorer, iou_initial, 0.0)
 }
@@ -185,6 +180,11 @@ fn finish(
     }
     let mut project = Project::new(&spec.text, &spec.prompt, spec.seed, params.clone());
     project.overrides = spec.overrides.clone();
+    project.pins = run.stage1.state().particles[0]
+        .letters
+        .iter()
+        .map(|l| l.pinned)
+        .collect();
     project.state = Some(run.stage1.state().clone());
     project.save(&dir.join("project.json"))?;
     // The report is written last: its presence marks a finished job (batch resumes on it).

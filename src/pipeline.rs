@@ -51,9 +51,8 @@ impl Pipeline {
             text: text.to_owned(),
             params,
             seed,
-            overrides: Vec::new(),
+            overrides,
         };
-        let spec = RunSpec { overrides, ..spec };
         let stage1 = Stage1::new(spec, Box::new(prior), prompt, Device::Cpu)?;
         Ok(Pipeline {
             source,

@@ -27,6 +27,9 @@ pub struct Project {
     /// Per-letter initial poses set by hand (reading order), where set.
     #[serde(default)]
     pub overrides: Vec<Option<Pose>>,
+    /// Pinned letters (reading order), also before Stage 1 has run.
+    #[serde(default)]
+    pub pins: Vec<bool>,
     /// The Stage 1 state, once it has run.
     #[serde(default)]
     pub state: Option<State>,
@@ -41,6 +44,7 @@ impl Project {
             seed,
             params,
             overrides: Vec::new(),
+            pins: Vec::new(),
             state: None,
         }
     }

@@ -167,6 +167,9 @@ struct RegionMaps<'a> {
 }
 
 /// Steps 5–6: radius selection per letter, rescue of erased letters, paths.
+/// Pieces of a glyph smaller than this fraction of its largest piece are dropped.
+const ISLAND_FRACTION: f64 = 0.06;
+
 fn realise_glyphs(
     input: &Stage2Input,
     work: Vec<Work>,
@@ -235,6 +238,8 @@ fn realise_glyphs(
     }
     fallback::apply(&mut letters, rescues, w, ctx.h);
     for out in &mut letters {
+        // Slivers cut off by the band read as noise, not as part of the letter.
+        out.glyph.drop_islands(ISLAND_FRACTION);
         let g = &out.glyph;
         let polygons = contour::trace(
             &g.ink,

@@ -150,6 +150,57 @@ pub struct BoxMask {
 }
 
 impl BoxMask {
+    /// Removes 4-connected pieces smaller than `fraction` of the largest one
+    /// (the largest always stays, so a glyph is never emptied).
+    pub fn drop_islands(&mut self, fraction: f64) {
+        let (w, h) = (self.width, self.height);
+        let mut label = vec![u32::MAX; w * h];
+        let mut sizes: Vec<usize> = Vec::new();
+        let mut stack = Vec::new();
+        for start in 0..w * h {
+            if !self.ink[start] || label[start] != u32::MAX {
+                continue;
+            }
+            let id = sizes.len() as u32;
+            let mut n = 0;
+            label[start] = id;
+            stack.push(start);
+            while let Some(i) = stack.pop() {
+                n += 1;
+                let (x, y) = (i % w, i / w);
+                let mut visit = |j: usize| {
+                    if self.ink[j] && label[j] == u32::MAX {
+                        label[j] = id;
+                        stack.push(j);
+                    }
+                };
+                if x > 0 {
+                    visit(i - 1);
+                }
+                if x + 1 < w {
+                    visit(i + 1);
+                }
+                if y > 0 {
+                    visit(i - w);
+                }
+                if y + 1 < h {
+                    visit(i + w);
+                }
+            }
+            sizes.push(n);
+        }
+        let largest = sizes.iter().copied().max().unwrap_or(0);
+        let keep: Vec<bool> = sizes
+            .iter()
+            .map(|&n| n == largest || n as f64 >= fraction * largest as f64)
+            .collect();
+        for (ink, l) in self.ink.iter_mut().zip(&label) {
+            if *ink && !keep[*l as usize] {
+                *ink = false;
+            }
+        }
+    }
+
     /// An all-false mask over `rect`.
     pub fn empty_over(rect: PixRect) -> Self {
         BoxMask {
@@ -315,6 +366,34 @@ mod tests {
         assert_eq!(count(Pt::new(1.0, 1.0), Pt::new(3.0, 3.0), 2.0, 0, 0), 0);
         let m = skeleton_mask(&[Pt::new(500.0, 500.0)], &[[0, 0]], 3.0, PixRect::full(10, 10));
         assert!(m.rect().is_empty() && m.ink.is_empty() && m.row_extents().is_empty());
+    }
+
+    #[test]
+    fn small_islands_are_dropped_and_the_largest_kept() {
+        let mut m = BoxMask {
+            x0: 0,
+            y0: 0,
+            width: 10,
+            height: 4,
+            ink: vec![false; 40],
+        };
+        for y in 0..4 {
+            for x in 0..5 {
+                m.ink[y * 10 + x] = true;
+            }
+        }
+        m.ink[9] = true; // a one-pixel island
+        m.drop_islands(0.1);
+        assert_eq!(m.area(), 20);
+        let mut tiny = BoxMask {
+            x0: 0,
+            y0: 0,
+            width: 3,
+            height: 1,
+            ink: vec![true, false, true],
+        };
+        tiny.drop_islands(0.9);
+        assert_eq!(tiny.area(), 2, "equal pieces are all kept");
     }
 
     #[test]

@@ -45,17 +45,24 @@ impl Document {
     pub fn to_project(&self) -> Project {
         let mut p = Project::new(&self.text, &self.prompt, self.seed, self.params.clone());
         p.overrides = trim_overrides(&self.overrides);
+        p.pins = self.pins.clone();
         p.state = self.stage1.clone();
         p
     }
 
     pub fn from_project(p: Project) -> Self {
-        let pins = p
-            .state
-            .as_ref()
-            .and_then(|s| s.particles.first())
-            .map(|part| part.letters.iter().map(|l| l.pinned).collect())
-            .unwrap_or_default();
+        let from_state = || {
+            p.state
+                .as_ref()
+                .and_then(|s| s.particles.first())
+                .map(|part| part.letters.iter().map(|l| l.pinned).collect())
+                .unwrap_or_default()
+        };
+        let pins = if p.pins.is_empty() {
+            from_state()
+        } else {
+            p.pins.clone()
+        };
         Document {
             text: p.text,
             prompt: p.prompt,
