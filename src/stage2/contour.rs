@@ -153,7 +153,7 @@ fn follow(
 }
 
 /// 4-connected component index per pixel (`u32::MAX` for background).
-fn label_components(mask: &[bool], width: usize, height: usize) -> Vec<u32> {
+pub(crate) fn label_components(mask: &[bool], width: usize, height: usize) -> Vec<u32> {
     let mut comp = vec![u32::MAX; mask.len()];
     let mut next = 0u32;
     let mut stack = Vec::new();

@@ -153,41 +153,16 @@ impl BoxMask {
     /// Removes 4-connected pieces smaller than `fraction` of the largest one
     /// (the largest always stays, so a glyph is never emptied).
     pub fn drop_islands(&mut self, fraction: f64) {
-        let (w, h) = (self.width, self.height);
-        let mut label = vec![u32::MAX; w * h];
-        let mut sizes: Vec<usize> = Vec::new();
-        let mut stack = Vec::new();
-        for start in 0..w * h {
-            if !self.ink[start] || label[start] != u32::MAX {
-                continue;
-            }
-            let id = sizes.len() as u32;
-            let mut n = 0;
-            label[start] = id;
-            stack.push(start);
-            while let Some(i) = stack.pop() {
-                n += 1;
-                let (x, y) = (i % w, i / w);
-                let mut visit = |j: usize| {
-                    if self.ink[j] && label[j] == u32::MAX {
-                        label[j] = id;
-                        stack.push(j);
-                    }
-                };
-                if x > 0 {
-                    visit(i - 1);
-                }
-                if x + 1 < w {
-                    visit(i + 1);
-                }
-                if y > 0 {
-                    visit(i - w);
-                }
-                if y + 1 < h {
-                    visit(i + w);
-                }
-            }
-            sizes.push(n);
+        let label = super::contour::label_components(&self.ink, self.width, self.height);
+        let count = label
+            .iter()
+            .filter(|l| **l != u32::MAX)
+            .map(|l| *l as usize + 1)
+            .max()
+            .unwrap_or(0);
+        let mut sizes = vec![0usize; count];
+        for l in label.iter().filter(|l| **l != u32::MAX) {
+            sizes[*l as usize] += 1;
         }
         let largest = sizes.iter().copied().max().unwrap_or(0);
         let keep: Vec<bool> = sizes
