@@ -282,15 +282,7 @@ impl Stage1 {
             softness: (self.spec.params.stage1.softness * res as f64
                 / self.spec.params.stage1.resolution as f64) as f32,
         };
-        let letters: Vec<render_fused::LetterGeom> = geo
-            .iter()
-            .zip(&self.letters)
-            .map(|(p, l)| render_fused::LetterGeom {
-                points: p,
-                edges: &l.edges,
-            })
-            .collect();
-        render_fused::render(&canvas, &letters).alpha
+        render_fused::render(&canvas, &letter_geoms(&geo, &self.letters)).alpha
     }
 
     fn pixel_geometry(&self, j: usize, res: usize) -> Vec<Vec<[f32; 2]>> {
@@ -321,26 +313,19 @@ impl Stage1 {
         let geo: Vec<Vec<Vec<[f32; 2]>>> = (0..n_particles).map(|j| self.pixel_geometry(j, res)).collect();
         let mut alpha_leaves = Vec::new();
         let mut joint_leaves: Vec<Vec<Tensor>> = Vec::new();
+        let canvas = render_fused::Canvas {
+            width: res,
+            height: res,
+            radius: radius as f32,
+            softness: p.softness as f32,
+        };
         if self.fused.len() < n_particles {
             self.fused.resize_with(n_particles, Default::default);
         }
         for (j, g) in geo.iter().enumerate() {
             match p.renderer {
                 RendererKind::Fused => {
-                    let canvas = render_fused::Canvas {
-                        width: res,
-                        height: res,
-                        radius: radius as f32,
-                        softness: p.softness as f32,
-                    };
-                    let letters: Vec<render_fused::LetterGeom> = g
-                        .iter()
-                        .zip(&self.letters)
-                        .map(|(pts, l)| render_fused::LetterGeom {
-                            points: pts,
-                            edges: &l.edges,
-                        })
-                        .collect();
+                    let letters = letter_geoms(g, &self.letters);
                     render_fused::render_into(&canvas, &letters, &mut self.fused[j]);
                     let t = Tensor::from_slice(&self.fused[j].alpha)
                         .reshape([k as i64, res as i64, res as i64])
@@ -432,20 +417,7 @@ impl Stage1 {
             match p.renderer {
                 RendererKind::Fused => {
                     let g_alpha = to_vec(&alpha_leaves[j].grad());
-                    let canvas = render_fused::Canvas {
-                        width: res,
-                        height: res,
-                        radius: radius as f32,
-                        softness: p.softness as f32,
-                    };
-                    let letters: Vec<render_fused::LetterGeom> = geo[j]
-                        .iter()
-                        .zip(&self.letters)
-                        .map(|(pts, l)| render_fused::LetterGeom {
-                            points: pts,
-                            edges: &l.edges,
-                        })
-                        .collect();
+                    let letters = letter_geoms(&geo[j], &self.letters);
                     grads.push(render_fused::backward(
                         &canvas,
                         &letters,
@@ -673,6 +645,20 @@ fn single_threaded_torch() {
 
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
+}
+
+/// The fused renderer's view of the letters: pixel joints with their edges.
+fn letter_geoms<'a>(
+    geo: &'a [Vec<[f32; 2]>],
+    letters: &'a [LetterStatic],
+) -> Vec<render_fused::LetterGeom<'a>> {
+    geo.iter()
+        .zip(letters)
+        .map(|(points, l)| render_fused::LetterGeom {
+            points,
+            edges: &l.edges,
+        })
+        .collect()
 }
 
 fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) -> Vec<LetterStatic> {
