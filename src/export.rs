@@ -10,7 +10,9 @@ use resvg::tiny_skia::{self, FillRule, Paint, PathBuilder, Pixmap, Transform};
 use crate::error::{Error, Result};
 use crate::params::{parse_color, ExportParams, MAX_OUTPUT_SIZE};
 use crate::realize::Calligram;
+use crate::scorer::crop::ink_square;
 use crate::stage2::contour::{trace, Polygon};
+use crate::stage2::raster::PixRect;
 
 /// Distinct letter colours for `color_per_letter`.
 const PALETTE: [[u8; 3]; 10] = [
@@ -138,23 +140,36 @@ pub fn render_png(c: &Calligram, export: &ExportParams, size: usize) -> Result<P
     Ok(pm)
 }
 
-/// One crop per letter, dark on white, with a small margin.
+/// One crop per letter, dark on white: the glyph upright as it stands in the
+/// calligram, cropped to its ink and centred in a square with the margin of
+/// the scorer's crop ([`ink_square`]) — what a reader and any OCR see, and
+/// exactly what the readability scorer judges.
 pub fn letter_crops(c: &Calligram) -> Vec<(String, image::GrayImage)> {
-    let pad = (c.size / 128).max(4);
     c.output
         .letters
         .iter()
         .enumerate()
         .map(|(k, l)| {
             let g = &l.glyph;
-            let (w, h) = (g.width + 2 * pad, g.height + 2 * pad);
-            let mut img = image::GrayImage::from_pixel(w.max(1) as u32, h.max(1) as u32, image::Luma([255]));
+            let mut bounds = PixRect::default();
             for (x, y) in g.pixels() {
-                img.put_pixel(
-                    (x - g.x0 + pad) as u32,
-                    (y - g.y0 + pad) as u32,
-                    image::Luma([17]),
-                );
+                bounds.include(x, y);
+            }
+            let (centre, side) = ink_square(
+                bounds.x0 as f64,
+                bounds.y0 as f64,
+                bounds.x1 as f64,
+                bounds.y1 as f64,
+            );
+            let side = (side.ceil() as usize).max(8);
+            let x0 = centre[0] - side as f64 / 2.0;
+            let y0 = centre[1] - side as f64 / 2.0;
+            let mut img = image::GrayImage::from_pixel(side as u32, side as u32, image::Luma([255]));
+            for (x, y) in g.pixels() {
+                let (px, py) = ((x as f64 - x0).floor(), (y as f64 - y0).floor());
+                if px >= 0.0 && py >= 0.0 && (px as usize) < side && (py as usize) < side {
+                    img.put_pixel(px as u32, py as u32, image::Luma([17]));
+                }
             }
             (format!("{k:03}_{}.png", char_slug(l.ch)), img)
         })

@@ -135,6 +135,23 @@ pub struct Stage1Params {
     pub t_max: f64,
     /// Diffusion time at the last iteration.
     pub t_min: f64,
+    /// λ_read: weight of the readability term, the scorer's −log P(letter) on
+    /// each letter's image-frame crop (upright, cropped to its ink), pulled back
+    /// to the joints; 0 turns it off (readability is still measured and shown).
+    pub lambda_read: f64,
+    /// The readability term is evaluated every this many iterations; its last
+    /// gradients are reused in between.
+    pub read_every: usize,
+    /// Soft limit on a letter's rotation, degrees.
+    pub max_rotation: f64,
+    /// Soft limit on a letter's aspect ratio against its template (≥ 1; one-bar
+    /// letters such as I and l are exempt).
+    pub max_aspect: f64,
+    /// Soft limit on a letter's shear (horizontal shift per unit of height).
+    pub max_shear: f64,
+    /// Share of the excess beyond a limit taken back each iteration, in [0, 1];
+    /// 0 turns the limits off.
+    pub limit_stiffness: f64,
 }
 
 impl Default for Stage1Params {
@@ -165,6 +182,12 @@ impl Default for Stage1Params {
             normaliser_decay: 0.9,
             t_max: 0.98,
             t_min: 0.4,
+            lambda_read: 1.0,
+            read_every: 4,
+            max_rotation: 20.0,
+            max_aspect: 2.0,
+            max_shear: 0.3,
+            limit_stiffness: 0.2,
         }
     }
 }
@@ -388,6 +411,12 @@ impl Params {
         in_range("stage1.normaliser_decay", s.normaliser_decay, 0.0, 0.9999)?;
         in_range("stage1.t_max", s.t_max, 0.01, 0.999)?;
         in_range("stage1.t_min", s.t_min, 0.001, s.t_max)?;
+        in_range("stage1.lambda_read", s.lambda_read, 0.0, 1000.0)?;
+        count("stage1.read_every", s.read_every, 1, 1000)?;
+        in_range("stage1.max_rotation", s.max_rotation, 0.0, 180.0)?;
+        in_range("stage1.max_aspect", s.max_aspect, 1.0, 100.0)?;
+        in_range("stage1.max_shear", s.max_shear, 0.0, 10.0)?;
+        in_range("stage1.limit_stiffness", s.limit_stiffness, 0.0, 1.0)?;
 
         let p = &self.prior;
         positive("prior.temperature", p.temperature)?;

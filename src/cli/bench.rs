@@ -90,25 +90,33 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             r / f
         );
     }
-    println!("whole Stage 1 iterations:");
+    println!("whole Stage 1 iterations (\"+read\": with the readability term, the default):");
     println!(
-        "{:<28} {:>8} {:>10} {:>10} {:>10} {:>10}",
-        "word", "renderer", "ms/iter", "render", "loss", "backward"
+        "{:<28} {:>12} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "word", "renderer", "ms/iter", "render", "loss", "backward", "read"
     );
     for (word, letters) in WORDS {
         let mut per = Vec::new();
-        for renderer in [RendererKind::Fused, RendererKind::Reference] {
+        for (renderer, read) in [
+            (RendererKind::Fused, true),
+            (RendererKind::Fused, false),
+            (RendererKind::Reference, true),
+        ] {
             if args.fused_only && renderer == RendererKind::Reference {
                 continue;
             }
             let mut params = Params::default();
             params.stage1.renderer = renderer;
             params.stage1.steps = 1_000_000;
+            if !read {
+                params.stage1.lambda_read = 0.0;
+                params.stage1.read_every = 1000;
+            }
             let mut run = Pipeline::new(word, "camel", params, 1)?;
             for _ in 0..3 {
                 run.stage1.step()?;
             }
-            let (mut r, mut l, mut b) = (0.0, 0.0, 0.0);
+            let (mut r, mut l, mut b, mut rd) = (0.0, 0.0, 0.0, 0.0);
             let start = Instant::now();
             for _ in 0..args.iterations {
                 run.stage1.step()?;
@@ -116,18 +124,22 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
                 r += t.render_ms;
                 l += t.loss_ms;
                 b += t.backward_ms;
+                rd += t.read_ms;
             }
             let n = args.iterations.max(1) as f64;
             let ms = start.elapsed().as_secs_f64() * 1e3 / n;
-            per.push(ms);
+            if read {
+                per.push(ms);
+            }
             println!(
-                "{:<28} {:>8} {:>10.2} {:>10.2} {:>10.2} {:>10.2}",
+                "{:<28} {:>12} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>10.2}",
                 format!("{} ({letters} letters)", word.replace('\n', "/")),
-                format!("{renderer:?}").to_lowercase(),
+                format!("{renderer:?}{}", if read { "+read" } else { "" }).to_lowercase(),
                 ms,
                 r / n,
                 l / n,
-                b / n
+                b / n,
+                rd / n
             );
         }
         if per.len() == 2 {

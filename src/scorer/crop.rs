@@ -1,58 +1,75 @@
-//! Sampling a glyph mask into the scorer's input: a `CROP_PX`×`CROP_PX` grey
-//! image of the square of side `CROP_SIDE` font units centred at
-//! (advance / 2, `CROP_CENTRE_Y`) in the letter's font frame.
+//! Sampling a glyph mask into the scorer's input the way a reader sees the
+//! glyph: upright in the image frame, cropped to its ink, centred in a square
+//! of side `(1 + 2 · INK_MARGIN) · max(ink width, ink height)`, sampled to
+//! `CROP_PX`×`CROP_PX` grey values.
 //!
-//! Each crop pixel is the fraction of its n×n sub-samples (n from 2 to 8,
-//! chosen from how many mask pixels one crop pixel covers) whose font-unit
-//! position, mapped through `frame.to_pixels`, lands on ink. Pixel (x, y) of the
-//! output image covers [x, x + 1) × [y, y + 1). Positions outside the mask
-//! rectangle, and a mask whose `ink` is shorter than `width * height`, read as
-//! paper; a degenerate or non-finite frame gives an empty crop.
+//! No pose is undone: rotation, stretch and shear stay visible to the scorer,
+//! exactly as they are in `letters/NNN_C.png` (which uses the same square, see
+//! [`ink_square`]). Each crop pixel is the fraction of its n×n sub-samples
+//! (n from 2 to 8, from how many mask pixels one crop pixel covers) that land
+//! on ink. Pixel (x, y) of the output image covers [x, x + 1) × [y, y + 1).
+//! A mask without ink, or whose `ink` is shorter than `width * height`, reads
+//! as paper where data is missing.
 
-use crate::readability::{FontFrame, MaskRect, CROP_CENTRE_Y, CROP_PX, CROP_SIDE};
+use crate::readability::{MaskRect, CROP_PX};
 
-/// Font units per crop pixel.
-pub const UNITS_PER_CROP_PX: f64 = CROP_SIDE as f64 / CROP_PX as f64;
+/// Paper kept on each side of the ink, as a fraction of the ink's longer side.
+pub const INK_MARGIN: f64 = 0.12;
 
-/// Font-unit position of the crop square's top-left corner for a glyph of
-/// `advance` font units.
-pub fn crop_origin(advance: f32) -> [f64; 2] {
-    let half = CROP_SIDE as f64 / 2.0;
-    [advance as f64 / 2.0 - half, CROP_CENTRE_Y as f64 - half]
+/// The ink's bounding box in image pixels, `[x0, y0, x1, y1)`, if there is ink.
+pub fn ink_bounds(mask: &MaskRect<'_>) -> Option<[usize; 4]> {
+    let (w, h) = (mask.width, mask.height);
+    let mut b: Option<[usize; 4]> = None;
+    for y in 0..h {
+        for x in 0..w {
+            if mask.ink.get(y * w + x).copied().unwrap_or(false) {
+                let e = b.get_or_insert([x, y, x + 1, y + 1]);
+                e[0] = e[0].min(x);
+                e[1] = e[1].min(y);
+                e[2] = e[2].max(x + 1);
+                e[3] = e[3].max(y + 1);
+            }
+        }
+    }
+    b.map(|[x0, y0, x1, y1]| [x0 + mask.x0, y0 + mask.y0, x1 + mask.x0, y1 + mask.y0])
 }
 
-/// The 32×32 (`CROP_PX`²) crop of `mask` in the font frame `frame`, row-major,
-/// values in [0, 1] (1 = ink).
-pub fn crop_from_mask(mask: &MaskRect<'_>, frame: &FontFrame) -> Vec<f32> {
+/// The crop square for ink spanning `[x0, x1) × [y0, y1)` (any unit):
+/// its centre and side.
+pub fn ink_square(x0: f64, y0: f64, x1: f64, y1: f64) -> ([f64; 2], f64) {
+    let side = (x1 - x0).max(y1 - y0).max(1e-9) * (1.0 + 2.0 * INK_MARGIN);
+    ([(x0 + x1) / 2.0, (y0 + y1) / 2.0], side)
+}
+
+/// The `CROP_PX`² crop of `mask` in the image frame, row-major, values in
+/// [0, 1] (1 = ink); all paper when the mask has no ink.
+pub fn crop_ink(mask: &MaskRect<'_>) -> Vec<f32> {
     let mut out = vec![0.0f32; CROP_PX * CROP_PX];
-    let [a, b, c, d, e, f] = frame.to_pixels;
-    if !frame.to_pixels.iter().all(|v| v.is_finite()) || !frame.advance.is_finite() {
+    let Some([bx0, by0, bx1, by1]) = ink_bounds(mask) else {
         return out;
-    }
-    let (w, h) = (mask.width, mask.height);
-    if w == 0 || h == 0 || mask.ink.is_empty() {
-        return out;
-    }
-    // Output pixels covered by one crop pixel along each axis (geometric mean).
-    let px_per_crop_px = (a * d - b * c).abs().sqrt() * UNITS_PER_CROP_PX;
-    let n = (px_per_crop_px.ceil() as usize).clamp(2, 8);
+    };
+    let (centre, side) = ink_square(bx0 as f64, by0 as f64, bx1 as f64, by1 as f64);
+    let step = side / CROP_PX as f64;
+    let n = (step.ceil() as usize).clamp(2, 8);
     let inv_n = 1.0 / n as f64;
     let weight = 1.0 / (n * n) as f32;
-    let [ox, oy] = crop_origin(frame.advance);
-    let (x0, y0) = (mask.x0 as f64, mask.y0 as f64);
+    let ox = centre[0] - side / 2.0 - mask.x0 as f64;
+    let oy = centre[1] - side / 2.0 - mask.y0 as f64;
+    let (w, h) = (mask.width as f64, mask.height as f64);
     for (j, row) in out.chunks_mut(CROP_PX).enumerate() {
         for (i, px) in row.iter_mut().enumerate() {
             let mut hits = 0u32;
             for sj in 0..n {
-                let v = oy + (j as f64 + (sj as f64 + 0.5) * inv_n) * UNITS_PER_CROP_PX;
+                let my = (oy + (j as f64 + (sj as f64 + 0.5) * inv_n) * step).floor();
+                if my < 0.0 || my >= h {
+                    continue;
+                }
                 for si in 0..n {
-                    let u = ox + (i as f64 + (si as f64 + 0.5) * inv_n) * UNITS_PER_CROP_PX;
-                    let mx = (a * u + c * v + e - x0).floor();
-                    let my = (b * u + d * v + f - y0).floor();
-                    if mx < 0.0 || my < 0.0 || mx >= w as f64 || my >= h as f64 {
+                    let mx = (ox + (i as f64 + (si as f64 + 0.5) * inv_n) * step).floor();
+                    if mx < 0.0 || mx >= w {
                         continue;
                     }
-                    let idx = my as usize * w + mx as usize;
+                    let idx = my as usize * mask.width + mx as usize;
                     if mask.ink.get(idx).copied().unwrap_or(false) {
                         hits += 1;
                     }
@@ -68,96 +85,76 @@ pub fn crop_from_mask(mask: &MaskRect<'_>, frame: &FontFrame) -> Vec<f32> {
 mod tests {
     use super::*;
 
-    fn frame(scale: f64, advance: f32) -> FontFrame {
-        FontFrame {
-            to_pixels: [scale, 0.0, 0.0, scale, 10.0, 20.0],
-            advance,
+    fn rect(w: usize, h: usize, ink: &[bool]) -> MaskRect<'_> {
+        MaskRect {
+            x0: 0,
+            y0: 0,
+            width: w,
+            height: h,
+            ink,
         }
     }
 
     #[test]
     fn empty_and_degenerate_masks_do_not_panic() {
         let ink: Vec<bool> = Vec::new();
-        let m = MaskRect {
-            x0: 0,
-            y0: 0,
-            width: 0,
-            height: 0,
-            ink: &ink,
-        };
-        assert!(crop_from_mask(&m, &frame(4.0, 20.0)).iter().all(|&v| v == 0.0));
-        // Claimed size larger than the data, huge offsets, NaN frame.
+        assert!(crop_ink(&rect(0, 0, &ink)).iter().all(|&v| v == 0.0));
+        // Claimed size larger than the data, huge offsets.
         let ink = vec![true; 10];
         let m = MaskRect {
-            x0: usize::MAX / 2,
+            x0: usize::MAX / 4,
             y0: 3,
             width: 100,
             height: 100,
             ink: &ink,
         };
-        assert_eq!(crop_from_mask(&m, &frame(4.0, 20.0)).len(), CROP_PX * CROP_PX);
-        let m = MaskRect {
-            x0: 0,
-            y0: 0,
-            width: 100,
-            height: 100,
-            ink: &ink,
-        };
-        let _ = crop_from_mask(&m, &frame(4.0, 20.0));
-        let nan = FontFrame {
-            to_pixels: [f64::NAN; 6],
-            advance: 10.0,
-        };
-        assert!(crop_from_mask(&m, &nan).iter().all(|&v| v == 0.0));
-        let zero = FontFrame {
-            to_pixels: [0.0; 6],
-            advance: 10.0,
-        };
-        let _ = crop_from_mask(&m, &zero);
+        assert_eq!(crop_ink(&m).len(), CROP_PX * CROP_PX);
+        assert!(crop_ink(&rect(100, 100, &ink)).iter().any(|&v| v > 0.0));
     }
 
     #[test]
-    fn full_mask_fills_crop_and_geometry_is_right() {
-        // Mask = font-unit rectangle x in [0, 20], y in [1, 22] at 4 px/unit.
-        let s = 4.0;
-        let (w, h) = (200, 200);
-        let mut ink = vec![false; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let u = (x as f64 + 0.5 - 10.0) / s;
-                let v = (y as f64 + 0.5 - 20.0) / s;
-                ink[y * w + x] = (0.0..20.0).contains(&u) && (1.0..22.0).contains(&v);
+    fn ink_is_centred_and_scaled_to_the_square() {
+        // A 20×60 bar anywhere in a 200×200 image fills the crop's middle
+        // column band: height 60 / (60 · 1.24) of the crop.
+        for (ox, oy) in [(10usize, 20usize), (150, 130)] {
+            let (w, h) = (200, 200);
+            let mut ink = vec![false; w * h];
+            for y in oy..oy + 60 {
+                for x in ox..ox + 20 {
+                    ink[y * w + x] = true;
+                }
+            }
+            let crop = crop_ink(&rect(w, h, &ink));
+            let total: f32 = crop.iter().sum();
+            let s = CROP_PX as f64 / (60.0 * (1.0 + 2.0 * INK_MARGIN));
+            let expected = 20.0 * 60.0 * s * s;
+            assert!((total as f64 - expected).abs() < 6.0, "{total} vs {expected}");
+            let c = CROP_PX / 2;
+            assert!(crop[c * CROP_PX + c] > 0.99);
+            assert_eq!(crop[c * CROP_PX + 1], 0.0, "left of the bar is paper");
+            assert_eq!(crop[CROP_PX + c], 0.0, "the margin above is paper");
+        }
+    }
+
+    #[test]
+    fn a_rotated_glyph_gives_a_different_crop() {
+        // An L and the same L turned a quarter: the crop shows the turn.
+        let (w, h) = (64, 64);
+        let mut l = vec![false; w * h];
+        for y in 10..50 {
+            for x in 10..16 {
+                l[y * w + x] = true;
             }
         }
-        let m = MaskRect {
-            x0: 0,
-            y0: 0,
-            width: w,
-            height: h,
-            ink: &ink,
-        };
-        let crop = crop_from_mask(&m, &frame(s, 20.0));
-        let total: f32 = crop.iter().sum();
-        let expected = (20.0 * 21.0) / (UNITS_PER_CROP_PX * UNITS_PER_CROP_PX);
-        assert!((total as f64 - expected).abs() < 8.0, "{total} vs {expected}");
-        // Centre pixel is ink, corners are paper.
-        assert!(crop[16 * CROP_PX + 16] > 0.99);
-        assert_eq!(crop[0], 0.0);
-        // The same glyph seen through a MaskRect that starts at (5, 15), still
-        // holding all the ink, gives the same crop.
-        let sub: Vec<bool> = (15..h)
-            .flat_map(|y| (5..w).map(move |x| (x, y)))
-            .map(|(x, y)| ink[y * w + x])
-            .collect();
-        let m2 = MaskRect {
-            x0: 5,
-            y0: 15,
-            width: w - 5,
-            height: h - 15,
-            ink: &sub,
-        };
-        let crop2 = crop_from_mask(&m2, &frame(s, 20.0));
-        let diff: f32 = crop.iter().zip(&crop2).map(|(a, b)| (a - b).abs()).sum();
-        assert!(diff < 1e-3, "{diff}");
+        for y in 44..50 {
+            for x in 10..40 {
+                l[y * w + x] = true;
+            }
+        }
+        let turned: Vec<bool> = (0..w * h).map(|i| l[(i % w) * w + (w - 1 - i / w)]).collect();
+        let a = crop_ink(&rect(w, h, &l));
+        let b = crop_ink(&rect(w, h, &turned));
+        let diff: f32 = a.iter().zip(&b).map(|(p, q)| (p - q).abs()).sum();
+        assert!(diff > 100.0, "{diff}");
     }
 }

@@ -9,15 +9,24 @@
 //!   `p_skeleton`, capsule radius uniform in `radius`) or from a uniformly drawn
 //!   training font (dilated or eroded by `delta` font units half the time,
 //!   coverage threshold in 0.3–0.7);
-//! * distorted by a random [`Warp`] unless it is one of the `p_clean` clean ones;
-//! * drawn on a canvas of log-uniform size in `canvas` pixels per crop square
-//!   (≈ 1.3–4.3 px per font unit) with a random sub-pixel offset, then cropped.
+//! * distorted by a random [`Warp`] unless it is one of the `p_clean` clean ones
+//!   (rotation ±25°, shear ±0.35, anisotropic scale up to about 2.8:1, elastic
+//!   bending: what calligram letters show and still read);
+//! * with probability `p_hard` instead a hard negative of that glyph, labelled
+//!   "not a character": turned sideways or stretched past 4:1, counters
+//!   closed, inflated into a blob, or broken ([`hard_negative`]);
+//! * drawn on a canvas of log-uniform size in `canvas` pixels around its
+//!   distorted ink with a random sub-pixel offset, then cropped in the image
+//!   frame (upright, to its ink, in a square: [`crop_ink`](super::crop::crop_ink)).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::glyphs::{Glyph, GlyphSet, Pt, Shape};
-use super::render::{draw_strokes, fill_lines, render_crop, AugmentRanges, Canvas, Style, Warp};
+use super::render::{
+    draw_strokes, fill_holes, fill_lines, morph, render_crop, render_mask, warped_bounds, AugmentRanges,
+    Canvas, Style, Warp,
+};
 use super::{CROP_LEN, NUM_CLASSES, REJECT};
 use crate::readability::{BASELINE, CAP_TOP, DESCENDER};
 
@@ -32,13 +41,15 @@ pub struct GlyphBank {
 #[derive(Clone, Debug)]
 pub struct DataConfig {
     pub p_reject: f32,
+    /// Hard negatives made from real glyphs ([`hard_negative`]), labelled "not a character".
+    pub p_hard: f32,
     pub p_skeleton: f32,
     pub p_clean: f32,
     /// Skeleton capsule radius range, font units.
     pub radius: (f32, f32),
     /// Outline dilation (> 0) / erosion (< 0) range, font units.
     pub delta: (f32, f32),
-    /// Canvas size range in pixels over the 37-unit crop square.
+    /// Canvas size range in pixels over the (distorted) glyph's ink square.
     pub canvas: (f32, f32),
     pub ranges: AugmentRanges,
 }
@@ -47,11 +58,12 @@ impl Default for DataConfig {
     fn default() -> Self {
         DataConfig {
             p_reject: 0.05,
+            p_hard: 0.15,
             p_skeleton: 0.35,
             p_clean: 0.15,
             radius: (0.8, 5.0),
             delta: (-0.7, 1.5),
-            canvas: (48.0, 160.0),
+            canvas: (32.0, 128.0),
             ranges: AugmentRanges::default(),
         }
     }
@@ -85,19 +97,60 @@ pub fn rng_for(seed: u64, stream: u64, index: u64) -> ChaCha8Rng {
     rng
 }
 
-fn random_canvas<R: Rng>(rng: &mut R, advance: f32, cfg: &DataConfig) -> Canvas {
+/// Characters whose shape is one bar (their width says nothing).
+const THIN: &str = "Il1ij!";
+/// Characters that still read (as themselves) turned sideways.
+const TURN_SAFE: &str = "0oOxXlI18HNZzsS";
+
+fn random_size<R: Rng>(rng: &mut R, cfg: &DataConfig) -> usize {
     let (lo, hi) = (cfg.canvas.0.max(8.0).ln(), cfg.canvas.1.max(8.0).ln());
-    let size = rng.gen_range(lo..=hi.max(lo)).exp().round() as usize;
-    Canvas::new(size, advance, [rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0)])
+    rng.gen_range(lo..=hi.max(lo)).exp().round() as usize
 }
 
-/// One augmented crop of `glyph`.
-pub fn augmented_crop<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Vec<f32> {
-    let canvas = random_canvas(rng, glyph.advance, cfg);
+/// How a sample is drawn before cropping.
+enum Kind {
+    /// Readable: within the distortions calligram letters show.
+    Readable,
+    /// Turned sideways (55–125°) or stretched past 4:1: no longer reads.
+    Extreme,
+}
+
+/// The random style of one sample.
+fn random_style<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig, kind: Kind) -> Style {
     let radius = rng.gen_range(cfg.radius.0..=cfg.radius.1);
     let mut style = Style::clean(radius);
-    if rng.gen::<f32>() >= cfg.p_clean {
-        style.warp = Warp::random(rng, glyph.advance, &cfg.ranges);
+    let clean = matches!(kind, Kind::Readable) && rng.gen::<f32>() < cfg.p_clean;
+    if !clean {
+        let mut ranges = cfg.ranges.clone();
+        if let Kind::Extreme = kind {
+            ranges.rotate_deg = 0.0;
+        }
+        style.warp = Warp::random(rng, glyph.advance, &ranges);
+        if let Kind::Extreme = kind {
+            let thin = THIN.contains(glyph.ch);
+            if TURN_SAFE.contains(glyph.ch) || rng.gen::<bool>() {
+                // Stretched past 4:1 (a bar may only be widened).
+                let f = rng.gen_range(4.0f32..7.0);
+                let (fx, fy) = if thin || rng.gen::<bool>() {
+                    (f.sqrt(), 1.0 / f.sqrt())
+                } else {
+                    (1.0 / f.sqrt(), f.sqrt())
+                };
+                let a = style.warp.a;
+                style.warp.a = [a[0] * fx, a[1] * fy, a[2] * fx, a[3] * fy];
+            } else {
+                let th =
+                    rng.gen_range(55.0f32..125.0).to_radians() * if rng.gen::<bool>() { 1.0 } else { -1.0 };
+                let (s, c) = th.sin_cos();
+                let a = style.warp.a;
+                style.warp.a = [
+                    c * a[0] - s * a[2],
+                    c * a[1] - s * a[3],
+                    s * a[0] + c * a[2],
+                    s * a[1] + c * a[3],
+                ];
+            }
+        }
         if matches!(glyph.shape, Shape::Filled(_)) {
             style.threshold = rng.gen_range(0.3..0.7);
             if rng.gen::<bool>() {
@@ -105,7 +158,81 @@ pub fn augmented_crop<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> V
             }
         }
     }
-    render_crop(glyph, &style, &canvas)
+    style
+}
+
+/// `glyph` drawn with `style` on a canvas around its warped box, `size` px.
+fn draw<R: Rng>(rng: &mut R, glyph: &Glyph, style: &Style, size: usize) -> (Vec<bool>, Canvas) {
+    let pad = match glyph.shape {
+        Shape::Strokes(_) => style.radius,
+        Shape::Filled(_) => style.delta.max(0.0),
+    };
+    let (lo, hi) = warped_bounds(glyph, &style.warp, pad + 0.5);
+    let canvas = Canvas::around(lo, hi, size, [rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0)]);
+    (render_mask(glyph, style, &canvas), canvas)
+}
+
+/// One augmented, readable crop of `glyph`.
+pub fn augmented_crop<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Vec<f32> {
+    let style = random_style(rng, glyph, cfg, Kind::Readable);
+    let size = random_size(rng, cfg);
+    let (ink, canvas) = draw(rng, glyph, &style, size);
+    canvas.crop(&ink)
+}
+
+/// A hard negative made from a real glyph: turned sideways or over-stretched,
+/// counters closed, inflated into a blob, or with a stroke broken away.
+/// `None` when the glyph cannot give the drawn kind (no counter to close).
+pub fn hard_negative<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Option<Vec<f32>> {
+    let which = rng.gen_range(0..10);
+    let kind = if which < 4 { Kind::Extreme } else { Kind::Readable };
+    let style = random_style(rng, glyph, cfg, kind);
+    let size = random_size(rng, cfg);
+    let (mut ink, canvas) = draw(rng, glyph, &style, size);
+    let n = canvas.size;
+    let area = |m: &[bool]| m.iter().filter(|&&b| b).count();
+    match which {
+        0..=3 => {}
+        4..=6 => {
+            // Closed counters: the glyph with its holes filled.
+            let filled = fill_holes(&ink, n);
+            if (area(&filled) as f64) < 1.15 * area(&ink) as f64 {
+                return None;
+            }
+            ink = filled;
+        }
+        7 | 8 => {
+            // A blob: inflated until strokes merge, holes filled.
+            if THIN.contains(glyph.ch) {
+                return None;
+            }
+            let grow = rng.gen_range(3.5f32..7.0) * canvas.scale as f32;
+            ink = fill_holes(&morph(&ink, n, grow), n);
+        }
+        _ => {
+            // Broken: a third or more of the ink cut away by discs.
+            let before = area(&ink);
+            let pts: Vec<usize> = (0..ink.len()).filter(|&i| ink[i]).collect();
+            if pts.is_empty() {
+                return None;
+            }
+            let r = rng.gen_range(0.2f32..0.32) * n as f32;
+            for _ in 0..2 {
+                let c = pts[rng.gen_range(0..pts.len())];
+                let (cx, cy) = ((c % n) as f32, (c / n) as f32);
+                for (i, v) in ink.iter_mut().enumerate() {
+                    let (dx, dy) = ((i % n) as f32 - cx, (i / n) as f32 - cy);
+                    if dx * dx + dy * dy <= r * r {
+                        *v = false;
+                    }
+                }
+            }
+            if area(&ink) * 3 > before * 2 {
+                return None;
+            }
+        }
+    }
+    Some(canvas.crop(&ink))
 }
 
 fn ellipse(c: Pt, r: Pt, rot: f32) -> Vec<[Pt; 2]> {
@@ -123,7 +250,11 @@ fn ellipse(c: Pt, r: Pt, rot: f32) -> Vec<[Pt; 2]> {
 /// One "not a character" crop.
 pub fn reject_crop<R: Rng>(rng: &mut R, cfg: &DataConfig) -> Vec<f32> {
     let advance = rng.gen_range(10.0f32..26.0);
-    let canvas = random_canvas(rng, advance, cfg);
+    let canvas = Canvas::new(
+        random_size(rng, cfg),
+        advance,
+        [rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0)],
+    );
     let n = canvas.size;
     let id = Warp::identity();
     let centre = [advance / 2.0, (CAP_TOP + BASELINE) / 2.0];
@@ -192,7 +323,7 @@ pub fn reject_crop<R: Rng>(rng: &mut R, cfg: &DataConfig) -> Vec<f32> {
             ink = fill_lines(&lines, &id, &canvas, 0.5);
         }
     }
-    canvas.crop(&ink, advance)
+    canvas.crop(&ink)
 }
 
 /// Training batch `index` of stream `seed`: `size` samples.
@@ -214,6 +345,12 @@ pub fn batch(bank: &GlyphBank, cfg: &DataConfig, seed: u64, index: u64, size: us
         };
         match set.glyphs.get(class) {
             Some(g) => {
+                if rng.gen::<f32>() < cfg.p_hard {
+                    if let Some(crop) = hard_negative(&mut rng, g, cfg) {
+                        out.push(crop, REJECT);
+                        continue;
+                    }
+                }
                 let crop = augmented_crop(&mut rng, g, cfg);
                 out.push(crop, class);
             }

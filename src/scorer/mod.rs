@@ -3,8 +3,8 @@
 //!
 //! * [`Scorer`] loads trained weights (file or embedded bytes) and scores crops;
 //!   it implements [`Readability`].
-//! * [`crop_from_mask`] turns a Stage 2 mask plus the letter's [`FontFrame`]
-//!   into the scorer's 32×32 input.
+//! * [`crop_ink`] turns a glyph mask into the scorer's 32×32 input as a reader
+//!   sees the glyph: upright in the image frame, cropped to its ink, in a square.
 //! * [`train()`] trains the weights from glyphs rendered on the fly from open
 //!   fonts and the project's skeleton font (`telligram train-scorer`).
 //!
@@ -26,7 +26,7 @@ use std::path::Path;
 
 use tch::{nn, Device, Kind, Tensor};
 
-pub use crop::crop_from_mask;
+pub use crop::crop_ink;
 pub use train::{train, TrainConfig, TrainReport};
 
 pub use crate::readability::{FontFrame, MaskRect, Readability, CROP_PX};
@@ -111,7 +111,7 @@ impl Scorer {
     pub fn from_bytes(bytes: &[u8]) -> Result<Scorer, ScorerError> {
         let st =
             safetensors::SafeTensors::deserialize(bytes).map_err(|e| ScorerError::Weights(e.to_string()))?;
-        let scorer = Scorer::untrained();
+        let mut scorer = Scorer::untrained();
         tch::no_grad(|| -> Result<(), ScorerError> {
             for (name, mut var) in scorer._vs.variables() {
                 let view = st
@@ -130,6 +130,8 @@ impl Scorer {
             }
             Ok(())
         })?;
+        // Trained weights are only read: gradients flow to the crops alone.
+        scorer._vs.freeze();
         Ok(scorer)
     }
 
@@ -219,6 +221,66 @@ impl Scorer {
             })
             .collect())
     }
+
+    /// P(`chars[k]` | crop `k`) as [`readable_prob`] counts it, and, when
+    /// `with_grad`, d(Σ_k −log P_k)/d crop (`N * CROP_LEN`, row-major) for the
+    /// readability term of Stage 1. Characters outside [`CLASSES`] get
+    /// probability 1 and no gradient.
+    pub fn readability_and_grad(
+        &self,
+        crops: &[f32],
+        chars: &[char],
+        with_grad: bool,
+    ) -> Result<(Vec<f32>, Option<Vec<f32>>), ScorerError> {
+        let n = chars.len();
+        if crops.len() != n * CROP_LEN {
+            return Err(ScorerError::Input(format!(
+                "{} floats for {n} crops of {CROP_LEN}",
+                crops.len()
+            )));
+        }
+        if n == 0 {
+            return Ok((Vec::new(), with_grad.then(Vec::new)));
+        }
+        let mut accept = vec![0.0f32; n * NUM_OUTPUTS];
+        let mut known = vec![0.0f32; n];
+        for (k, &ch) in chars.iter().enumerate() {
+            let classes = readable_classes(ch);
+            known[k] = if classes.is_empty() { 0.0 } else { 1.0 };
+            for c in classes {
+                accept[k * NUM_OUTPUTS + c] = 1.0;
+            }
+        }
+        let side = CROP_PX as i64;
+        let xs = Tensor::f_from_slice(crops)?.f_reshape([n as i64, 1, side, side])?;
+        let xs = if with_grad { xs.set_requires_grad(true) } else { xs };
+        let accept = Tensor::f_from_slice(&accept)?.f_reshape([n as i64, NUM_OUTPUTS as i64])?;
+        let known_t = Tensor::f_from_slice(&known)?;
+        let forward = || -> Result<Tensor, ScorerError> {
+            let logp = self.net.f_forward(&xs, false)?.f_log_softmax(-1, Kind::Float)?;
+            // −∞ (numerically) where a class does not count as reading the letter.
+            let masked = logp.f_add(&((&accept - 1.0) * 1e4))?;
+            Ok(masked.f_logsumexp([1], false)?)
+        };
+        let log_p = if with_grad {
+            forward()?
+        } else {
+            tch::no_grad(forward)?
+        };
+        let p: Vec<f32> = Vec::<f32>::try_from(log_p.f_exp()?.f_detach()?)?;
+        let p: Vec<f32> = p
+            .iter()
+            .zip(&known)
+            .map(|(&v, &k)| if k > 0.0 { v.clamp(0.0, 1.0) } else { 1.0 })
+            .collect();
+        if !with_grad {
+            return Ok((p, None));
+        }
+        let loss = -(log_p * known_t).f_sum(Kind::Float)?;
+        loss.f_backward()?;
+        let g = Vec::<f32>::try_from(xs.grad().f_flatten(0, -1)?)?;
+        Ok((p, Some(g)))
+    }
 }
 
 fn top1(row: &[f32]) -> (char, f32) {
@@ -237,40 +299,68 @@ fn top1(row: &[f32]) -> (char, f32) {
 /// the other by any classifier.
 pub const SKELETON_TWINS: &[(char, char)] = &[('I', 'l')];
 
-/// P(`ch`) from a softmax row for readability: the probability of `ch` plus
-/// that of its [`SKELETON_TWINS`] partner; 1.0 outside [`CLASSES`].
-pub fn readable_prob(row: &[f32], ch: char) -> f32 {
-    let Some(k) = class_index(ch) else { return 1.0 };
-    let twin = SKELETON_TWINS
-        .iter()
-        .find_map(|&(a, b)| {
-            if a == ch {
-                Some(b)
-            } else if b == ch {
-                Some(a)
-            } else {
-                None
+/// The classes that count as reading `ch`: the character itself, its other
+/// case (crops are judged in the image frame, where `o` and `O`, `s` and `S`
+/// ... differ only in size, which a crop no longer shows, and readers and
+/// OCR are judged case-insensitively) and its [`SKELETON_TWINS`] partner.
+/// Empty outside [`CLASSES`].
+pub fn readable_classes(ch: char) -> Vec<usize> {
+    let Some(k) = class_index(ch) else {
+        return Vec::new();
+    };
+    let mut out = vec![k];
+    let other = if ch.is_ascii_lowercase() {
+        ch.to_ascii_uppercase()
+    } else {
+        ch.to_ascii_lowercase()
+    };
+    let twin = SKELETON_TWINS.iter().find_map(|&(a, b)| {
+        if a == ch {
+            Some(b)
+        } else if b == ch {
+            Some(a)
+        } else {
+            None
+        }
+    });
+    for c in [Some(other), twin].into_iter().flatten() {
+        if let Some(i) = class_index(c) {
+            if !out.contains(&i) {
+                out.push(i);
             }
-        })
-        .and_then(class_index);
-    let p = row.get(k).copied().unwrap_or(0.0) + twin.and_then(|t| row.get(t).copied()).unwrap_or(0.0);
-    p.min(1.0)
+        }
+    }
+    out
+}
+
+/// P(`ch`) from a softmax row for readability: the summed probability of
+/// [`readable_classes`]; 1.0 outside [`CLASSES`].
+pub fn readable_prob(row: &[f32], ch: char) -> f32 {
+    let classes = readable_classes(ch);
+    if classes.is_empty() {
+        return 1.0;
+    }
+    classes
+        .iter()
+        .map(|&i| row.get(i).copied().unwrap_or(0.0))
+        .sum::<f32>()
+        .min(1.0)
 }
 
 impl Readability for Scorer {
-    /// Crops every candidate through `frame` and scores them in one forward pass.
-    /// The score is [`readable_prob`]: P(`ch` | crop), with `I` and `l` counted
-    /// together (see [`SKELETON_TWINS`]). A character outside [`CLASSES`]
+    /// Crops every candidate in the image frame ([`crop_ink`]; `frame` is not
+    /// used: a reader sees the glyph as it stands, not in its font frame) and
+    /// scores them in one forward pass. The score is [`readable_prob`]. A character outside [`CLASSES`]
     /// (space, punctuation, ...) gets 1.0 for every candidate; if the network
     /// fails (it should not) every candidate gets 0.
-    fn probabilities(&self, candidates: &[MaskRect<'_>], frame: &FontFrame, ch: char) -> Vec<f32> {
+    fn probabilities(&self, candidates: &[MaskRect<'_>], _frame: &FontFrame, ch: char) -> Vec<f32> {
         if class_index(ch).is_none() {
             return vec![1.0; candidates.len()];
         }
         if candidates.is_empty() {
             return Vec::new();
         }
-        let crops: Vec<f32> = candidates.iter().flat_map(|m| crop_from_mask(m, frame)).collect();
+        let crops: Vec<f32> = candidates.iter().flat_map(crop_ink).collect();
         match self.softmax(&crops) {
             Ok(p) => p.chunks(NUM_OUTPUTS).map(|row| readable_prob(row, ch)).collect(),
             Err(_) => vec![0.0; candidates.len()],
@@ -331,6 +421,9 @@ mod tests {
 
     #[test]
     fn heldout_font_clean_top1_at_least_95_percent() {
+        // Top-1 as a reader of lone upright glyphs counts it: either case
+        // (in the image frame `o` and `O` differ only in size, which a crop
+        // cropped to its ink no longer shows).
         let scorer = trained();
         let fonts =
             load_fonts(Path::new(DEFAULT_FONT_DIR), HELDOUT_FONTS).expect("Noto fonts (fonts-noto-core)");
@@ -339,7 +432,7 @@ mod tests {
         for set in &fonts {
             for g in &set.glyphs {
                 let canvas = Canvas::new(128, g.advance, [0.0, 0.0]);
-                crops.extend(canvas.crop(&render_mask(g, &Style::clean(0.0), &canvas), g.advance));
+                crops.extend(canvas.crop(&render_mask(g, &Style::clean(0.0), &canvas)));
                 want.push(g.ch);
             }
         }
@@ -347,7 +440,7 @@ mod tests {
         let wrong: Vec<(char, char)> = want
             .iter()
             .zip(&got)
-            .filter(|(w, g)| **w != g.0)
+            .filter(|(w, g)| !class_index(g.0).is_some_and(|k| readable_classes(**w).contains(&k)))
             .map(|(w, g)| (*w, g.0))
             .collect();
         let acc = 1.0 - wrong.len() as f64 / want.len() as f64;
@@ -367,7 +460,7 @@ mod tests {
         let s = 5.0;
         let canvas = Canvas::new(185, g.advance, [0.0, 0.0]);
         let ink = render_mask(g, &Style::clean(1.5), &canvas);
-        let [ox, oy] = crop::crop_origin(g.advance);
+        let [ox, oy] = [0.0f64; 2]; // the frame is not used by image-frame crops
         let (x0, y0) = (60usize, 70usize);
         let frame = FontFrame {
             to_pixels: [s, 0.0, 0.0, s, 60.0 - ox * s, 70.0 - oy * s],
@@ -398,7 +491,7 @@ mod tests {
         let l = &skel.glyphs[class_index('l').unwrap_or(0)];
         let canvas = Canvas::new(185, l.advance, [0.0, 0.0]);
         let ink = render_mask(l, &Style::clean(1.5), &canvas);
-        let [ox, oy] = crop::crop_origin(l.advance);
+        let [ox, oy] = [0.0f64; 2];
         let frame = FontFrame {
             to_pixels: [s, 0.0, 0.0, s, 60.0 - ox * s, 70.0 - oy * s],
             advance: l.advance,

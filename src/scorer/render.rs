@@ -5,16 +5,23 @@
 //! centre, plus a smooth elastic displacement), drawn into a binary mask
 //! covering its crop square at some resolution (outlines: coverage thresholded;
 //! skeletons: capsules of a radius), thickened or thinned by an exact Euclidean
-//! dilation/erosion, and finally sampled with [`crop_from_mask`] through the
-//! same kind of [`FontFrame`] Stage 2 uses, so training crops and Stage 2 crops
-//! go through one code path.
+//! dilation/erosion, and finally sampled with [`crop_ink`] — upright, cropped
+//! to its ink, in a square — the crop Stage 2's glyphs and Stage 1's letters
+//! are judged by, so training crops and product crops go through one code path.
 
 use ab_glyph_rasterizer::{point, Rasterizer};
 use rand::Rng;
 
-use super::crop::{crop_from_mask, crop_origin};
+use super::crop::{crop_ink, ink_square};
 use super::glyphs::{Glyph, Pt, Shape};
-use crate::readability::{FontFrame, MaskRect, BASELINE, CAP_TOP, CROP_SIDE};
+use crate::readability::{MaskRect, BASELINE, CAP_TOP, CROP_CENTRE_Y, CROP_SIDE};
+
+/// Font-unit position of the em-box square's top-left corner for a glyph of
+/// `advance` font units (the square [`Canvas::new`] covers).
+fn crop_origin(advance: f32) -> [f64; 2] {
+    let half = CROP_SIDE as f64 / 2.0;
+    [advance as f64 / 2.0 - half, CROP_CENTRE_Y as f64 - half]
+}
 
 /// A geometric distortion in font units: `p -> c + A (p - c) + t + elastic(p)`.
 #[derive(Clone, Debug)]
@@ -44,12 +51,12 @@ pub struct AugmentRanges {
 impl Default for AugmentRanges {
     fn default() -> Self {
         AugmentRanges {
-            rotate_deg: 15.0,
-            shear: 0.25,
-            scale_x: (0.8, 1.2),
-            scale_y: (0.9, 1.1),
+            rotate_deg: 25.0,
+            shear: 0.35,
+            scale_x: (0.6, 1.5),
+            scale_y: (0.65, 1.7),
             translate: 1.5,
-            elastic: 0.6,
+            elastic: 1.2,
         }
     }
 }
@@ -142,22 +149,6 @@ impl Canvas {
         }
     }
 
-    /// The frame mapping font units to this canvas' pixels.
-    pub fn frame(&self, advance: f32) -> FontFrame {
-        let s = self.scale;
-        FontFrame {
-            to_pixels: [
-                s,
-                0.0,
-                0.0,
-                s,
-                -self.origin[0] * s + self.offset[0],
-                -self.origin[1] * s + self.offset[1],
-            ],
-            advance,
-        }
-    }
-
     fn to_px(&self, p: Pt) -> [f32; 2] {
         [
             ((p[0] as f64 - self.origin[0]) * self.scale + self.offset[0]) as f32,
@@ -165,17 +156,87 @@ impl Canvas {
         ]
     }
 
-    /// Samples `ink` (this canvas' mask) into a crop for a glyph of `advance`.
-    pub fn crop(&self, ink: &[bool], advance: f32) -> Vec<f32> {
-        let m = MaskRect {
+    /// Samples `ink` (this canvas' mask) into the scorer's image-frame crop.
+    pub fn crop(&self, ink: &[bool]) -> Vec<f32> {
+        crop_ink(&MaskRect {
             x0: 0,
             y0: 0,
             width: self.size,
             height: self.size,
             ink,
-        };
-        crop_from_mask(&m, &self.frame(advance))
+        })
     }
+}
+impl Canvas {
+    /// A canvas of `size` pixels over the ink square of the font-unit box
+    /// `[lo, hi]` with some room to spare, so a strongly distorted glyph is
+    /// drawn whole at a useful resolution.
+    pub fn around(lo: Pt, hi: Pt, size: usize, offset: [f64; 2]) -> Canvas {
+        let (c, side) = ink_square(lo[0] as f64, lo[1] as f64, hi[0] as f64, hi[1] as f64);
+        let side = side * 1.1;
+        Canvas {
+            size: size.max(1),
+            scale: size.max(1) as f64 / side,
+            origin: [c[0] - side / 2.0, c[1] - side / 2.0],
+            offset,
+        }
+    }
+}
+
+/// The font-unit bounding box of `glyph` after `warp`, grown by `pad`.
+pub fn warped_bounds(glyph: &Glyph, warp: &Warp, pad: f32) -> (Pt, Pt) {
+    let mut lo = [f32::INFINITY; 2];
+    let mut hi = [f32::NEG_INFINITY; 2];
+    let mut add = |p: Pt| {
+        let q = warp.apply(p);
+        for a in 0..2 {
+            lo[a] = lo[a].min(q[a]);
+            hi[a] = hi[a].max(q[a]);
+        }
+    };
+    match &glyph.shape {
+        Shape::Filled(lines) => lines.iter().for_each(|l| {
+            add(l[0]);
+            add(l[1]);
+        }),
+        Shape::Strokes(strokes) => strokes.iter().flatten().for_each(|&p| add(p)),
+    }
+    if !lo[0].is_finite() {
+        return ([0.0, 0.0], [glyph.advance.max(1.0), BASELINE]);
+    }
+    // Elastic waves move points between the sampled ones by up to their amplitude.
+    let wave: f32 = warp.waves.iter().map(|w| w.2[0].abs().max(w.2[1].abs())).sum();
+    let pad = pad + wave;
+    ([lo[0] - pad, lo[1] - pad], [hi[0] + pad, hi[1] + pad])
+}
+
+/// Fills the holes of a square mask (paper not reachable from the border).
+pub fn fill_holes(mask: &[bool], n: usize) -> Vec<bool> {
+    let mut outside = vec![false; mask.len()];
+    let mut stack: Vec<usize> = (0..n)
+        .flat_map(|i| [i, (n - 1) * n + i, i * n, i * n + n - 1])
+        .filter(|&i| i < mask.len() && !mask[i])
+        .collect();
+    while let Some(p) = stack.pop() {
+        if outside[p] || mask[p] {
+            continue;
+        }
+        outside[p] = true;
+        let (x, y) = (p % n, p / n);
+        if x > 0 {
+            stack.push(p - 1);
+        }
+        if x + 1 < n {
+            stack.push(p + 1);
+        }
+        if y > 0 {
+            stack.push(p - n);
+        }
+        if y + 1 < n {
+            stack.push(p + n);
+        }
+    }
+    outside.iter().map(|&o| !o).collect()
 }
 
 /// Fills closed contours (line segments, font units) after `warp`, thresholding
@@ -384,7 +445,7 @@ pub fn render_mask(glyph: &Glyph, style: &Style, canvas: &Canvas) -> Vec<bool> {
 
 /// `glyph` drawn with `style` on `canvas`, as a crop.
 pub fn render_crop(glyph: &Glyph, style: &Style, canvas: &Canvas) -> Vec<f32> {
-    canvas.crop(&render_mask(glyph, style, canvas), glyph.advance)
+    canvas.crop(&render_mask(glyph, style, canvas))
 }
 
 #[cfg(test)]

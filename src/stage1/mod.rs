@@ -4,9 +4,11 @@
 //! shape terms, and updated under one of three rules (direct, smoothed, or the
 //! hierarchical affine-then-skeleton projection).
 
+pub mod legibility;
 pub mod losses;
 pub mod morphology;
 pub mod optimizer;
+pub mod pose_limits;
 pub mod projection;
 pub mod render_fused;
 pub mod render_ref;

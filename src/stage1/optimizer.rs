@@ -9,8 +9,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tch::{Device, Kind, Tensor};
 
+use super::legibility::{self, LetterView};
 use super::losses::particle_terms;
 use super::morphology::to_vec;
+use super::pose_limits::{self, PoseLimits};
 use super::projection::{affine_displacement, project_affine, Smoother};
 use super::render_fused;
 use super::render_ref;
@@ -24,6 +26,7 @@ use crate::params::{Params, RendererKind, UpdateRule};
 use crate::prior::schedule::{alpha_bar, annealed_t};
 use crate::prior::vsd::vsd_gradient;
 use crate::prior::{Condition, ScorePrior};
+use crate::scorer::Scorer;
 
 /// The fixed part of a letter: its template skeleton and smoothers.
 pub struct LetterStatic {
@@ -34,6 +37,8 @@ pub struct LetterStatic {
     /// The glyph's local centre (font units) and advance.
     pub centre: Point,
     pub advance: f64,
+    /// One bar (I, l, 1, ...): its width says nothing, so no aspect limit.
+    pub thin: bool,
     skel: Smoother,
     smooth: Smoother,
 }
@@ -59,7 +64,18 @@ pub struct Stage1 {
     device: Device,
     band: Tensor,
     fused: Vec<render_fused::Render>,
+    read: ReadTerm,
     last: Option<StepOutput>,
+}
+
+/// The readability term's scorer and its last evaluation.
+struct ReadTerm {
+    scorer: Scorer,
+    renders: Vec<render_fused::Render>,
+    /// Per particle, per letter: d(−log P)/d joint, semantic pixels.
+    grads: Vec<Vec<Vec<[f32; 2]>>>,
+    /// Per particle, per letter: P(letter | crop).
+    readability: Vec<Vec<f32>>,
 }
 
 /// Plain results of the last iteration, kept for snapshots.
@@ -71,6 +87,16 @@ struct StepOutput {
     occupancy: Vec<Vec<f32>>,
     x0: Vec<Vec<f32>>,
     areas: Vec<Vec<f64>>,
+}
+
+/// A reader's limits from the params.
+fn limits_of(p: &crate::params::Stage1Params) -> PoseLimits {
+    PoseLimits {
+        max_rotation_deg: p.max_rotation,
+        max_aspect: p.max_aspect,
+        max_shear: p.max_shear,
+        stiffness: p.limit_stiffness,
+    }
 }
 
 impl Stage1 {
@@ -111,6 +137,13 @@ impl Stage1 {
             device,
             band,
             fused: Vec::new(),
+            read: ReadTerm {
+                scorer: Scorer::embedded()
+                    .map_err(|e| Error::Other(format!("the readability scorer: {e}")))?,
+                renders: Vec::new(),
+                grads: Vec::new(),
+                readability: Vec::new(),
+            },
             last: None,
         })
     }
@@ -200,6 +233,14 @@ impl Stage1 {
             return Err(Error::Other(format!("there is no particle {j}")));
         }
         self.state.particles.swap(0, j);
+        for v in [&mut self.read.grads] {
+            if j < v.len() {
+                v.swap(0, j);
+            }
+        }
+        if j < self.read.readability.len() {
+            self.read.readability.swap(0, j);
+        }
         // The last iteration's outputs follow their particle.
         if let Some(last) = &mut self.last {
             for v in [&mut last.occupancy, &mut last.x0] {
@@ -236,6 +277,8 @@ impl Stage1 {
             }
         }
         self.last = None;
+        self.read.grads.clear();
+        self.read.readability.clear();
         Ok(())
     }
 
@@ -257,6 +300,8 @@ impl Stage1 {
         self.state = state;
         self.spec.params.stage1.particles = self.state.particles.len();
         self.last = None;
+        self.read.grads.clear();
+        self.read.readability.clear();
         Ok(())
     }
 
@@ -441,6 +486,31 @@ impl Stage1 {
             }
         }
         timings.backward_ms = ms(t_back);
+
+        // Readability: every `read_every` iterations, reused in between.
+        let t_read = Instant::now();
+        if it % p.read_every.max(1) == 0 || self.read.grads.len() != n_particles {
+            self.judge_letters(&geo, radius, it, p.lambda_read > 0.0)?;
+        }
+        if p.lambda_read > 0.0 {
+            let w = p.lambda_read as f32;
+            for (gj, rj) in grads.iter_mut().zip(&self.read.grads) {
+                for (g, r) in gj.iter_mut().zip(rj) {
+                    for (a, b) in g.iter_mut().zip(r) {
+                        a[0] += w * b[0];
+                        a[1] += w * b[1];
+                    }
+                }
+            }
+        }
+        losses.read = self
+            .read
+            .readability
+            .iter()
+            .flatten()
+            .map(|&v| -f64::from(v.max(1e-6)).ln())
+            .sum();
+        timings.read_ms = ms(t_read);
         if grads
             .iter()
             .flatten()
@@ -568,6 +638,51 @@ impl Stage1 {
             q[0] += l.x;
             q[1] += l.y;
         }
+        pose_limits::apply(
+            &limits_of(p),
+            &mut letter.pose,
+            &mut letter.joints,
+            &st.template,
+            st.thin,
+        );
+    }
+
+    /// Scores every letter of every particle in the image frame (and, with
+    /// `with_grad`, keeps the readability gradients for the next iterations).
+    fn judge_letters(
+        &mut self,
+        geo: &[Vec<Vec<[f32; 2]>>],
+        radius: f64,
+        it: usize,
+        with_grad: bool,
+    ) -> Result<()> {
+        let mut grads = Vec::with_capacity(geo.len());
+        let mut readability = Vec::with_capacity(geo.len());
+        for (j, g) in geo.iter().enumerate() {
+            let views: Vec<LetterView<'_>> = g
+                .iter()
+                .zip(&self.letters)
+                .map(|(points, l)| LetterView {
+                    ch: l.ch,
+                    points,
+                    edges: &l.edges,
+                })
+                .collect();
+            let seed = self.state.seed ^ (it as u64).wrapping_mul(0x2545_F491_4F6C_DD1D) ^ j as u64;
+            let judged = legibility::judge(
+                &self.read.scorer,
+                &views,
+                radius,
+                Some(seed),
+                with_grad,
+                &mut self.read.renders,
+            )?;
+            grads.push(judged.grads);
+            readability.push(judged.readability);
+        }
+        self.read.grads = grads;
+        self.read.readability = readability;
+        Ok(())
     }
 
     /// A plain-data snapshot of the run (latest iteration's results).
@@ -599,6 +714,7 @@ impl Stage1 {
                                 .and_then(|a| a.get(k))
                                 .map(|a| (a / l.area0.max(1e-12)) as f32)
                                 .unwrap_or(1.0),
+                            readability: self.read.readability.get(j).and_then(|r| r.get(k)).copied(),
                         })
                         .collect(),
                     occupancy: last.occupancy.get(j).cloned().unwrap_or_default(),
@@ -671,10 +787,21 @@ fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) -> Vec<Lett
             edges: g.edges.clone(),
             centre: g.centre(),
             advance: g.advance,
+            thin: is_thin(&g.joints),
             skel: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_skel),
             smooth: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_smooth),
         })
         .collect()
+}
+
+/// Whether a template is one bar: more than three times taller than wide.
+fn is_thin(joints: &[Point]) -> bool {
+    let (mut lo, mut hi) = (Point::new(f64::MAX, f64::MAX), Point::new(f64::MIN, f64::MIN));
+    for p in joints {
+        lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
+        hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
+    }
+    hi.y - lo.y > 3.0 * (hi.x - lo.x).max(1e-9)
 }
 
 fn initial_state(lay: &Layout, letters: &[LetterStatic], params: &Params, seed: u64) -> State {

@@ -49,6 +49,10 @@ pub struct Losses {
     pub overlap: f64,
     pub single: f64,
     pub area: f64,
+    /// Σ −log P(letter | crop) of the readability scorer (its last evaluation;
+    /// reported whether or not `lambda_read` weighs it in).
+    #[serde(default)]
+    pub read: f64,
 }
 
 /// Milliseconds spent in each part of one iteration.
@@ -58,6 +62,9 @@ pub struct Timings {
     pub loss_ms: f64,
     pub backward_ms: f64,
     pub update_ms: f64,
+    /// The readability term (0 on iterations that reuse its last gradients).
+    #[serde(default)]
+    pub read_ms: f64,
     pub total_ms: f64,
 }
 
@@ -73,6 +80,10 @@ pub struct LetterSnapshot {
     pub area_share: f32,
     /// This letter's rendered area over its area at the first iteration.
     pub area_kept: f32,
+    /// P(letter | its image-frame crop) by the readability scorer at its last
+    /// evaluation (`stage1.read_every`); `None` before the first iteration.
+    #[serde(default)]
+    pub readability: Option<f32>,
 }
 
 /// One particle as the UI draws it.

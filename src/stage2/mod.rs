@@ -71,7 +71,7 @@ mod pipeline;
 pub use config::{Stage2Config, Stage2Error, MAX_SIDE};
 pub use contour::Polygon;
 pub use pipeline::realize;
-pub use radius::CandidateScore;
+pub use radius::{CandidateScore, MIN_COUNTER_FRACTION};
 pub use raster::BoxMask;
 
 use crate::readability::FontFrame;

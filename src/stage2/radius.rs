@@ -5,6 +5,10 @@
 //!
 //! The scorer sees each candidate as it would be drawn (band removed), since
 //! that is what must read; coverage is |G_k(r)| / |M_k| as in the paper.
+//!
+//! A candidate that closes a counter the thinnest candidate still has (the
+//! eye of `e`, the bowl of `a`, the holes of `B`) is never chosen, whatever
+//! the scorer says: a glyph keeps its template's holes.
 
 use crate::readability::{FontFrame, MaskRect, Readability};
 
@@ -21,7 +25,13 @@ pub struct CandidateScore {
     pub coverage: f32,
     /// readability_weight · readability + coverage_weight · coverage.
     pub score: f32,
+    /// Open counters of the candidate (see [`BoxMask::counters`]).
+    pub counters: usize,
 }
+
+/// A hole counts as an open counter when it covers at least this share of
+/// the glyph's box.
+pub const MIN_COUNTER_FRACTION: f64 = 0.01;
 
 /// Letter k's region M_k as the selection reads it.
 pub struct Region<'a> {
@@ -110,6 +120,9 @@ pub fn select(region: &Region<'_>, radii: &[f64], q: &Query<'_>) -> Selection {
     }
     // Coverage counts in proportion to how readable a candidate is next to the
     // letter's most readable one: filling the region never buys an unreadable blob.
+    let counters: Vec<usize> = masks.iter().map(|m| m.counters(MIN_COUNTER_FRACTION)).collect();
+    // The thinnest drawn candidate shows the counters the template keeps here.
+    let keep = asked.first().map_or(0, |&i| counters[i]);
     let best_read = readability.iter().copied().fold(0.0, f64::max).max(1e-6);
     let candidates: Vec<CandidateScore> = (0..masks.len())
         .map(|i| {
@@ -120,14 +133,14 @@ pub fn select(region: &Region<'_>, radii: &[f64], q: &Query<'_>) -> Selection {
                 readability: readability[i] as f32,
                 coverage: coverage[i] as f32,
                 score: score as f32,
+                counters: counters[i],
             }
         })
         .collect();
-    let mut chosen = 0;
+    let mut chosen = asked.first().copied().unwrap_or(0);
     for (i, c) in candidates.iter().enumerate() {
-        // Empty candidates never win over a drawn one.
-        let better = c.score > candidates[chosen].score || masks[chosen].area() == 0;
-        if masks[i].area() > 0 && better {
+        // Empty candidates and candidates with closed counters never win.
+        if masks[i].area() > 0 && c.counters >= keep && c.score > candidates[chosen].score {
             chosen = i;
         }
     }

@@ -176,6 +176,39 @@ impl BoxMask {
         }
     }
 
+    /// Counters: 4-connected pieces of paper inside the rectangle that do not
+    /// reach its edge, each at least `min_fraction` of the rectangle's area
+    /// (and 4 px) — the holes of `e`, `a`, `o`, `B`, `8`. A hole smaller than
+    /// that reads as a blot, not an open counter.
+    pub fn counters(&self, min_fraction: f64) -> usize {
+        let (w, h) = (self.width, self.height);
+        if w < 3 || h < 3 || self.ink.len() != w * h {
+            return 0;
+        }
+        let paper: Vec<bool> = self.ink.iter().map(|&b| !b).collect();
+        let label = super::contour::label_components(&paper, w, h);
+        let count = label
+            .iter()
+            .filter(|l| **l != u32::MAX)
+            .map(|l| *l as usize + 1)
+            .max()
+            .unwrap_or(0);
+        let mut size = vec![0usize; count];
+        let mut edge = vec![false; count];
+        for (i, &l) in label.iter().enumerate() {
+            if l == u32::MAX {
+                continue;
+            }
+            size[l as usize] += 1;
+            let (x, y) = (i % w, i / w);
+            if x == 0 || y == 0 || x + 1 == w || y + 1 == h {
+                edge[l as usize] = true;
+            }
+        }
+        let min = (min_fraction * (w * h) as f64).max(4.0);
+        (0..count).filter(|&c| !edge[c] && size[c] as f64 >= min).count()
+    }
+
     /// An all-false mask over `rect`.
     pub fn empty_over(rect: PixRect) -> Self {
         BoxMask {

@@ -93,15 +93,14 @@ fn undeformed_layouts_come_out_readable() {
                 height: g.height,
                 ink: &g.ink,
             };
-            let crop = telligram::scorer::crop::crop_from_mask(&rect, &l.fitted_frame);
+            let crop = telligram::scorer::crop::crop_ink(&rect);
             let (best, _) = scorer.classify(&crop).unwrap()[0];
             total += 1;
-            // In the skeleton font 'l' and 'I' are the same vertical bar: no
-            // reader can tell them apart alone, so either reading counts.
-            let twins = telligram::scorer::SKELETON_TWINS
-                .iter()
-                .any(|&(a, b)| (best, l.ch) == (a, b) || (best, l.ch) == (b, a));
-            if best == l.ch || twins {
+            // Judged as a reader judges a lone glyph: either case, and 'l' and
+            // 'I' (the same vertical bar in the skeleton font) count alike.
+            let twins = telligram::scorer::class_index(best)
+                .is_some_and(|k| telligram::scorer::readable_classes(l.ch).contains(&k));
+            if twins {
                 correct += 1;
             } else {
                 misses.push(format!("{}->{}", l.ch, best));
@@ -114,6 +113,68 @@ fn undeformed_layouts_come_out_readable() {
         acc >= 0.95,
         "only {correct} of {total} letters read correctly: {misses:?}"
     );
+}
+
+#[test]
+fn stage2_keeps_every_counter_of_the_template() {
+    // Counters each skeleton letter has (Hershey Simplex); Stage 2 must not
+    // close one, whatever radius the scorer would like.
+    let holes = [
+        ('a', 1),
+        ('e', 1),
+        ('o', 1),
+        ('b', 1),
+        ('d', 1),
+        ('p', 1),
+        ('q', 1),
+        ('g', 1),
+        ('8', 2),
+        ('B', 2),
+        ('O', 1),
+        ('D', 1),
+        ('R', 1),
+        ('A', 1),
+    ];
+    let mut checked = 0;
+    for (text, prompt, steps) in [
+        ("aeobdpqg", "fish", 0),
+        ("8BODRA", "heart", 0),
+        ("aeobdpqg", "fish", 60),
+    ] {
+        let (_, c) = realized(text, prompt, steps, 1024);
+        for l in &c.output.letters {
+            let Some(&(_, want)) = holes.iter().find(|(ch, _)| *ch == l.ch) else {
+                continue;
+            };
+            let got = l.glyph.counters(telligram::stage2::MIN_COUNTER_FRACTION);
+            if steps == 0 {
+                assert!(
+                    got >= want,
+                    "{text}: '{}' has {got} open counters, its template {want} (radius {})",
+                    l.ch,
+                    l.radius
+                );
+            }
+            // Whatever Stage 1 did, the chosen radius never has fewer counters than the thinnest candidate.
+            let thinnest = l
+                .candidates
+                .iter()
+                .find(|c| c.readability > 0.0 || c.coverage > 0.0)
+                .map_or(0, |c| c.counters);
+            let chosen = l
+                .candidates
+                .iter()
+                .find(|c| c.radius == l.radius)
+                .map_or(0, |c| c.counters);
+            assert!(
+                chosen >= thinnest,
+                "{text}: '{}' chose a radius that closes a counter",
+                l.ch
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 20, "only {checked} letters checked");
 }
 
 fn iou(a: &[bool], b: &[bool]) -> f64 {

@@ -89,6 +89,9 @@ pub fn paint_scene(
             }
         }
     }
+    if view.letters {
+        readability_labels(&painter, rect, scene);
+    }
     for l in scene.letters.iter().filter(|l| l.pinned) {
         pin_marker(
             &painter,
@@ -102,6 +105,31 @@ pub fn paint_scene(
         Stroke::new(1.0, Color32::from_gray(160)),
         StrokeKind::Inside,
     );
+}
+
+/// Each letter's live readability, above its ink, coloured as in the
+/// letters list: the designer sees which letter is about to stop reading.
+fn readability_labels(painter: &Painter, rect: Rect, scene: &Scene) {
+    for l in &scene.letters {
+        let Some(r) = l.readability else { continue };
+        let (mut x, mut top) = (0.0f32, f32::MAX);
+        for p in &l.joints {
+            x += p[0];
+            top = top.min(p[1]);
+        }
+        if l.joints.is_empty() {
+            continue;
+        }
+        x /= l.joints.len() as f32;
+        let at = to_screen(rect, [x, top - scene.radius * 1.5]);
+        painter.text(
+            at,
+            egui::Align2::CENTER_BOTTOM,
+            format!("{:.0}%", r * 100.0),
+            egui::FontId::proportional(11.0),
+            crate::editor::readability_color(r),
+        );
+    }
 }
 
 fn chain_points(rect: Rect, l: &SceneLetter, chain: &[u32]) -> Vec<Pos2> {

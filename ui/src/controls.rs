@@ -324,6 +324,48 @@ fn stage1_rows(r: &mut Rows<'_>, p: &mut Params, running: bool) {
         Widget::Slider,
     );
     r.f64(
+        "lambda_read",
+        "Weight of the readability term: the scorer's −log P(letter) on each letter's upright crop, pulled back to its joints (0: off; readability is still shown).",
+        &mut s.lambda_read,
+        0.0..=1_000.0,
+        Widget::Drag(0.1),
+    );
+    r.usize(
+        "read_every",
+        "The readability term runs every this many iterations; its last gradients are reused in between.",
+        &mut s.read_every,
+        1..=1000,
+        false,
+    );
+    r.f64(
+        "max_rotation",
+        "Soft limit on a letter's rotation, degrees.",
+        &mut s.max_rotation,
+        0.0..=180.0,
+        Widget::Slider,
+    );
+    r.f64(
+        "max_aspect",
+        "Soft limit on a letter's aspect ratio against its template (one-bar letters are exempt).",
+        &mut s.max_aspect,
+        1.0..=100.0,
+        Widget::Log,
+    );
+    r.f64(
+        "max_shear",
+        "Soft limit on a letter's shear (horizontal shift per unit of height).",
+        &mut s.max_shear,
+        0.0..=10.0,
+        Widget::Slider,
+    );
+    r.f64(
+        "limit_stiffness",
+        "Share of the excess beyond a limit taken back each iteration (0: limits off).",
+        &mut s.limit_stiffness,
+        0.0..=1.0,
+        Widget::Slider,
+    );
+    r.f64(
         "step_size",
         "Step length, canvas units per iteration, after the per-letter normaliser.",
         &mut s.step_size,

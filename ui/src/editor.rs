@@ -119,8 +119,9 @@ pub enum EditorAction {
 
 /// Facts about the current layout the editor shows.
 pub struct EditorInfo<'a> {
-    /// The letters in reading order with their pins (from the live run when there is one).
-    pub letters: &'a [(char, bool)],
+    /// The letters in reading order with their pins and, while a run shows
+    /// it, their readability (from the live run when there is one).
+    pub letters: &'a [(char, bool, Option<f32>)],
     pub selected: Option<usize>,
     /// A run is active: text and prompt are locked.
     pub locked: bool,
@@ -298,12 +299,12 @@ fn letters_ui(ui: &mut Ui, info: &EditorInfo<'_>, actions: &mut Vec<EditorAction
         ui.weak("No letters yet.");
         return;
     }
-    ui.weak("Click to select; pinned letters do not move.");
+    ui.weak("Click to select; pinned letters do not move. The percentage is how well the letter reads now (the readability scorer).");
     egui::Grid::new("letters")
-        .num_columns(2)
+        .num_columns(3)
         .striped(true)
         .show(ui, |ui| {
-            for (i, (ch, pinned)) in info.letters.iter().enumerate() {
+            for (i, (ch, pinned, readability)) in info.letters.iter().enumerate() {
                 let text = RichText::new(format!("{:>2}  {ch}", i + 1)).monospace();
                 if ui.selectable_label(info.selected == Some(i), text).clicked() {
                     actions.push(EditorAction::Select(i));
@@ -312,9 +313,34 @@ fn letters_ui(ui: &mut Ui, info: &EditorInfo<'_>, actions: &mut Vec<EditorAction
                 if ui.checkbox(&mut p, format!("Pin {ch} ({})", i + 1)).changed() {
                     actions.push(EditorAction::SetPinned { letter: i, pinned: p });
                 }
+                match readability {
+                    Some(r) => {
+                        ui.colored_label(readability_color(*r), format!("{:.0}%", r * 100.0))
+                            .on_hover_text(format!(
+                                "Letter {} ({ch}) reads at {:.0}% to the readability scorer",
+                                i + 1,
+                                r * 100.0
+                            ));
+                    }
+                    None => {
+                        ui.weak("–");
+                    }
+                }
                 ui.end_row();
             }
         });
+}
+
+/// Green when a letter reads well, amber when it is slipping, red when it no
+/// longer reads.
+pub fn readability_color(r: f32) -> egui::Color32 {
+    if r >= 0.8 {
+        egui::Color32::from_rgb(30, 140, 60)
+    } else if r >= 0.5 {
+        egui::Color32::from_rgb(200, 130, 0)
+    } else {
+        egui::Color32::from_rgb(200, 40, 40)
+    }
 }
 
 /// Letters per line (what reading-order indices each line owns).

@@ -21,6 +21,8 @@ pub struct SceneLetter {
     /// The letter's ink box in its own frame, relative to the glyph centre
     /// (font units: min x, min y, max x, max y), for the editor's handles.
     pub local_box: [f64; 4],
+    /// P(letter | its crop) by the readability scorer, while a run shows it.
+    pub readability: Option<f32>,
 }
 
 /// Letters and their common stroke radius.
@@ -52,6 +54,7 @@ impl Scene {
                     chains: chains(g.joints.len(), &g.edges),
                     pinned: pins.get(i).copied().unwrap_or(false),
                     local_box: local_box(&g.joints, g.centre()),
+                    readability: None,
                 })
             })
             .collect();
@@ -79,6 +82,7 @@ impl Scene {
                     chains: chains(l.joints.len(), edges),
                     pinned: l.pinned,
                     local_box: [0.0; 4],
+                    readability: l.readability,
                 }
             })
             .collect();
@@ -117,6 +121,7 @@ impl Scene {
                     chains: chains(g.joints.len(), &g.edges),
                     pinned: l.pinned,
                     local_box: local_box(&g.joints, g.centre()),
+                    readability: None,
                 })
             })
             .collect();

@@ -136,8 +136,8 @@ impl TelligramApp {
         }
     }
 
-    /// The letters and pins the editor lists: from the run if there is one.
-    pub(super) fn letter_list(&self) -> Vec<(char, bool)> {
+    /// The letters, pins and live readability the editor lists: from the run if there is one.
+    pub(super) fn letter_list(&self) -> Vec<(char, bool, Option<f32>)> {
         let scene = self
             .live
             .scenes
@@ -147,7 +147,11 @@ impl TelligramApp {
                 _ => None,
             });
         match scene {
-            Some(s) => s.letters.iter().map(|l| (l.ch, l.pinned)).collect(),
+            Some(s) => s
+                .letters
+                .iter()
+                .map(|l| (l.ch, l.pinned, l.readability))
+                .collect(),
             None => Vec::new(),
         }
     }

@@ -1,0 +1,272 @@
+#!/usr/bin/python3
+"""Quality benchmark: readability and figure of calligrams over a public set.
+
+Runs `telligram batch` on every (word, prompt) of tests/quality/set.json for
+each seed, then measures
+
+* per-letter readability by an independent OCR, Tesseract (Debian
+  `tesseract-ocr`, `--psm 10` on the single-character crops of
+  `letters/NNN_C.png`, each scaled to a 40 px square with a 10 px white
+  border, compared case-insensitively),
+* per-letter readability by the product's own scorer (report.json),
+* the figure: IoU of the Stage 1 occupancy with the prompt's silhouette,
+* the max region ratio and the time per word,
+
+and writes `letters.csv` (one row per letter), `words.csv`, `summary.json`,
+`summary.md` and `contact_sheet.png` into the output folder.
+
+Tesseract is only used here, to measure: the product itself never calls it.
+
+    scripts/eval.py --out eval-out                       # the full set, seeds 0 1 2
+    scripts/eval.py --out eval-out --short --seeds 0     # the test suite's short version
+    scripts/eval.py --out sweep/a --param stage1.lambda_read=2 --param stage1.max_rotation=20
+"""
+
+import argparse
+import csv
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def parse_value(text):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def params_overlay(pairs):
+    """`section.key=value` pairs to a nested dict (values parsed as JSON when they parse)."""
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or "." not in key:
+            sys.exit(f"--param wants section.key=value, got {pair!r}")
+        section, field = key.split(".", 1)
+        out.setdefault(section, {})[field] = parse_value(value)
+    return out
+
+
+def folder_for(text, prompt, seed):
+    safe = "".join(c if c.isalnum() else "_" for c in text)
+    return f"{safe}-{prompt.replace(' ', '_')}-s{seed}"
+
+
+def run_batch(binary, jobs, out, workers):
+    out.mkdir(parents=True, exist_ok=True)
+    jobs_file = out / "jobs.jsonl"
+    with jobs_file.open("w") as f:
+        for job in jobs:
+            f.write(json.dumps(job) + "\n")
+    procs = []
+    for i in range(workers):
+        log = (out / f"batch-{i}.log").open("w")
+        procs.append(
+            subprocess.Popen(
+                [str(binary), "batch", str(jobs_file), "--out-dir", str(out), "--shard", f"{i}/{workers}"],
+                stdout=log,
+                stderr=subprocess.STDOUT,
+            )
+        )
+    failed = [p for p in procs if p.wait() != 0]
+    if failed:
+        print(f"warning: {len(failed)} batch shard(s) reported failures; see {out}/batch-*.log", file=sys.stderr)
+
+
+# Tesseract's recogniser is trained on text lines of a few tens of pixels; on a
+# lone glyph hundreds of pixels tall, --psm 10 misses clean letters. Every crop
+# is therefore shown to it the same way: its square scaled to this many pixels,
+# with a white border of OCR_BORDER pixels.
+OCR_SIDE = 40
+OCR_BORDER = 10
+
+
+def tesseract_one(args):
+    src, dst = args
+    from PIL import Image, ImageOps
+
+    img = Image.open(src).convert("L")
+    img = ImageOps.expand(img.resize((OCR_SIDE, OCR_SIDE), Image.LANCZOS), border=OCR_BORDER, fill=255)
+    img.save(dst)
+    run = subprocess.run(["tesseract", dst, "stdout", "--psm", "10", "-l", "eng"], capture_output=True, text=True)
+    return "".join(run.stdout.split())
+
+
+def tesseract_read(paths, workdir, workers):
+    """Tesseract's single-character reading of each image, one process per image."""
+    if not paths:
+        return []
+    if shutil.which("tesseract") is None:
+        sys.exit("tesseract is not installed (Debian: apt-get install tesseract-ocr)")
+    from multiprocessing import Pool
+
+    workdir.mkdir(parents=True, exist_ok=True)
+    jobs = [(p, str(workdir / f"{i:05d}.png")) for i, p in enumerate(paths)]
+    with Pool(max(1, workers)) as pool:
+        return pool.map(tesseract_one, jobs)
+
+
+def letter_ok(want, read):
+    """Case-insensitive: the reading is the letter, in one case or both
+    (Tesseract answers "Cc" or "xX" for letters whose cases look alike)."""
+    return len(read) > 0 and set(read.lower()) == {want.lower()}
+
+
+def contact_sheet(rows, out, cell=220):
+    try:
+        from PIL import Image, ImageDraw
+    except ImportError:
+        print("warning: no Pillow (Debian python3-pil); contact sheet skipped", file=sys.stderr)
+        return
+    cols = 8
+    n = len(rows)
+    sheet = Image.new("RGB", (cols * cell, ((n + cols - 1) // cols) * (cell + 30)), "white")
+    draw = ImageDraw.Draw(sheet)
+    for i, r in enumerate(rows):
+        x, y = (i % cols) * cell, (i // cols) * (cell + 30)
+        png = Path(r["dir"]) / "calligram.png"
+        if png.exists():
+            img = Image.open(png).convert("RGB")
+            img.thumbnail((cell - 8, cell - 8))
+            sheet.paste(img, (x + 4, y + 4))
+        label = f"{r['text'].replace(chr(10), '/')} s{r['seed']}  ocr {r['ocr_read']}/{r['letters']}  iou {r['iou']:.2f}"
+        draw.text((x + 4, y + cell), label, fill="black")
+    sheet.save(out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", required=True, type=Path)
+    ap.add_argument("--set", default=ROOT / "tests/quality/set.json", type=Path)
+    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument("--short", action="store_true", help="only the set's short list")
+    ap.add_argument("--param", action="append", default=[], help="section.key=value, repeatable")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--binary", default=ROOT / "target/release/telligram", type=Path)
+    ap.add_argument("--measure-only", action="store_true", help="reuse finished runs in --out")
+    args = ap.parse_args()
+
+    spec = json.loads(args.set.read_text())
+    entries = spec["entries"]
+    if args.short:
+        keep = set(spec["short"])
+        entries = [e for e in entries if e["text"] in keep]
+    seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
+    overlay = params_overlay(args.param)
+    jobs = []
+    for e in entries:
+        for s in seeds:
+            job = {"text": e["text"], "prompt": e["prompt"], "seed": s, "name": folder_for(e["text"], e["prompt"], s)}
+            if overlay:
+                job["params"] = overlay
+            jobs.append(job)
+
+    start = time.time()
+    if not args.measure_only:
+        if not args.binary.exists():
+            sys.exit(f"{args.binary} does not exist: build first (scripts/setup.sh)")
+        run_batch(args.binary, jobs, args.out, args.workers)
+    wall = time.time() - start
+
+    letter_rows, word_rows, crops = [], [], []
+    for job in jobs:
+        d = args.out / job["name"]
+        rep_path = d / "report.json"
+        if not rep_path.exists():
+            print(f"warning: {d} has no report.json (the job failed)", file=sys.stderr)
+            continue
+        rep = json.loads(rep_path.read_text())
+        files = sorted((d / "letters").glob("*.png"))
+        for f, letter in zip(files, rep["letters"]):
+            crops.append(str(f))
+            letter_rows.append(
+                {
+                    "dir": str(d),
+                    "text": job["text"],
+                    "seed": job["seed"],
+                    "index": letter["index"],
+                    "ch": letter["ch"],
+                    "scorer": letter["readability"],
+                    "file": str(f),
+                }
+            )
+        word_rows.append(
+            {
+                "dir": str(d),
+                "text": job["text"],
+                "prompt": job["prompt"],
+                "seed": job["seed"],
+                "iou": rep["iou_final"],
+                "iou_initial": rep["iou_initial"],
+                "max_region_ratio": rep["max_region_ratio"],
+                "seconds": (rep["timings"]["stage1_ms"] + rep["timings"]["stage2_ms"]) / 1e3,
+                "ms_per_iteration": rep["timings"]["ms_per_iteration"],
+            }
+        )
+    reads = tesseract_read(crops, args.out / "ocr-input", args.workers)
+    for row, read in zip(letter_rows, reads):
+        row["tesseract"] = read
+        row["ocr_ok"] = letter_ok(row["ch"], read)
+        row["scorer_ok"] = row["scorer"] >= 0.5
+    for w in word_rows:
+        mine = [r for r in letter_rows if r["dir"] == w["dir"]]
+        w["letters"] = len(mine)
+        w["ocr_read"] = sum(r["ocr_ok"] for r in mine)
+        w["scorer_mean"] = statistics.fmean([r["scorer"] for r in mine]) if mine else 0.0
+
+    n = len(letter_rows)
+    agree = sum(r["ocr_ok"] == r["scorer_ok"] for r in letter_rows)
+    says = [r for r in letter_rows if r["scorer_ok"]]
+    summary = {
+        "words": len(word_rows),
+        "runs_failed": len(jobs) - len(word_rows),
+        "letters": n,
+        "tesseract_accuracy": sum(r["ocr_ok"] for r in letter_rows) / max(n, 1),
+        "scorer_mean": statistics.fmean([r["scorer"] for r in letter_rows]) if n else 0.0,
+        "scorer_readable_fraction": len(says) / max(n, 1),
+        "scorer_tesseract_agreement": agree / max(n, 1),
+        "precision_scorer_readable": sum(r["ocr_ok"] for r in says) / max(len(says), 1),
+        "iou_median": statistics.median([w["iou"] for w in word_rows]) if word_rows else 0.0,
+        "iou_mean": statistics.fmean([w["iou"] for w in word_rows]) if word_rows else 0.0,
+        "max_region_ratio_mean": statistics.fmean([w["max_region_ratio"] for w in word_rows]) if word_rows else 0.0,
+        "seconds_per_word_mean": statistics.fmean([w["seconds"] for w in word_rows]) if word_rows else 0.0,
+        "ms_per_iteration_mean": statistics.fmean([w["ms_per_iteration"] for w in word_rows]) if word_rows else 0.0,
+        "wall_seconds": wall,
+        "params": overlay,
+        "seeds": seeds,
+    }
+    with (args.out / "letters.csv").open("w", newline="") as f:
+        cols = ["text", "seed", "index", "ch", "tesseract", "ocr_ok", "scorer", "scorer_ok", "file"]
+        wr = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
+        wr.writeheader()
+        wr.writerows(letter_rows)
+    with (args.out / "words.csv").open("w", newline="") as f:
+        cols = ["text", "prompt", "seed", "letters", "ocr_read", "scorer_mean", "iou_initial", "iou", "max_region_ratio", "seconds"]
+        wr = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
+        wr.writeheader()
+        wr.writerows(word_rows)
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    lines = [
+        "| word | prompt | seed | Tesseract | scorer (mean) | IoU | max region | s |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for w in word_rows:
+        lines.append(
+            f"| {w['text'].replace(chr(10), '/')} | {w['prompt']} | {w['seed']} | {w['ocr_read']}/{w['letters']} "
+            f"| {w['scorer_mean']:.2f} | {w['iou']:.2f} | {w['max_region_ratio']:.2f} | {w['seconds']:.1f} |"
+        )
+    (args.out / "summary.md").write_text("\n".join(lines) + "\n")
+    contact_sheet(word_rows, args.out / "contact_sheet.png")
+    print(json.dumps({k: v for k, v in summary.items() if k != "params"}, indent=2))
+
+
+if __name__ == "__main__":
+    main()
