@@ -6,8 +6,8 @@ each seed, then measures
 
 * per-letter readability by an independent OCR, Tesseract (Debian
   `tesseract-ocr`, `--psm 10` on the single-character crops of
-  `letters/NNN_C.png`, each scaled to a 40 px square with a 10 px white
-  border, compared case-insensitively),
+  `letters/NNN_C.png`, each cut to its ink and scaled to 28 px of ink height
+  with a 10 px white border, compared case-insensitively),
 * per-letter readability by the product's own scorer (report.json),
 * the figure: IoU of the Stage 1 occupancy with the prompt's silhouette,
 * the max region ratio and the time per word,
@@ -81,11 +81,12 @@ def run_batch(binary, jobs, out, workers):
         print(f"warning: {len(failed)} batch shard(s) reported failures; see {out}/batch-*.log", file=sys.stderr)
 
 
-# Tesseract's recogniser is trained on text lines of a few tens of pixels; on a
-# lone glyph hundreds of pixels tall, --psm 10 misses clean letters. Every crop
-# is therefore shown to it the same way: its square scaled to this many pixels,
-# with a white border of OCR_BORDER pixels.
-OCR_SIDE = 40
+# Tesseract's recogniser is trained on text lines a few tens of pixels high; on
+# a lone glyph hundreds of pixels tall, --psm 10 misses clean letters. Every
+# crop is therefore shown to it the same way, as OCR input is normalised: cut to
+# its ink, scaled to OCR_HEIGHT pixels of ink height (aspect kept), with a
+# white border of OCR_BORDER pixels.
+OCR_HEIGHT = 28
 OCR_BORDER = 10
 
 
@@ -94,7 +95,12 @@ def tesseract_one(args):
     from PIL import Image, ImageOps
 
     img = Image.open(src).convert("L")
-    img = ImageOps.expand(img.resize((OCR_SIDE, OCR_SIDE), Image.LANCZOS), border=OCR_BORDER, fill=255)
+    box = ImageOps.invert(img).getbbox()
+    if box:
+        img = img.crop(box)
+        width = max(1, round(img.width * OCR_HEIGHT / img.height))
+        img = img.resize((width, OCR_HEIGHT), Image.LANCZOS)
+    img = ImageOps.expand(img, border=OCR_BORDER, fill=255)
     img.save(dst)
     run = subprocess.run(["tesseract", dst, "stdout", "--psm", "10", "-l", "eng"], capture_output=True, text=True)
     return "".join(run.stdout.split())

@@ -21,13 +21,11 @@ ROOT = Path(__file__).resolve().parent.parent
 # (name, params): the readability weight from off to dominant, and the pose
 # limits alone; the defaults are one of these points.
 POINTS = [
-    ("baseline-no-read-no-limits", ["stage1.lambda_read=0", "stage1.limit_stiffness=0"]),
+    ("no-read-no-limits", ["stage1.lambda_read=0", "stage1.limit_stiffness=0"]),
     ("limits-only", ["stage1.lambda_read=0"]),
-    ("read-1", ["stage1.lambda_read=1"]),
-    ("read-3", ["stage1.lambda_read=3"]),
-    ("read-10", ["stage1.lambda_read=10"]),
-    ("read-30", ["stage1.lambda_read=30"]),
-    ("read-100", ["stage1.lambda_read=100"]),
+    ("read-2", ["stage1.lambda_read=2"]),
+    ("read-5", ["stage1.lambda_read=5"]),
+    ("read-20", ["stage1.lambda_read=20"]),
 ]
 
 
@@ -74,7 +72,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", required=True, type=Path)
     ap.add_argument("--seeds", default="0")
-    ap.add_argument("--default", default="read-10", help="the point the defaults sit on")
+    ap.add_argument("--default", default="read-20", help="the point the defaults sit on")
     ap.add_argument("--plot-only", action="store_true")
     args = ap.parse_args()
     rows = []

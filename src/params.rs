@@ -142,6 +142,10 @@ pub struct Stage1Params {
     /// The readability term is evaluated every this many iterations; its last
     /// gradients are reused in between.
     pub read_every: usize,
+    /// Share of the run over which `lambda_read` rises linearly from 0 to its
+    /// value, so the figure forms before legibility is asked for (0: full
+    /// weight from the first iteration).
+    pub read_ramp: f64,
     /// Soft limit on a letter's rotation, degrees.
     pub max_rotation: f64,
     /// Soft limit on a letter's aspect ratio against its template (≥ 1; one-bar
@@ -182,8 +186,9 @@ impl Default for Stage1Params {
             normaliser_decay: 0.9,
             t_max: 0.98,
             t_min: 0.4,
-            lambda_read: 1.0,
+            lambda_read: 20.0,
             read_every: 4,
+            read_ramp: 0.5,
             max_rotation: 20.0,
             max_aspect: 2.0,
             max_shear: 0.3,
@@ -244,7 +249,7 @@ pub struct Stage2Params {
     pub readability_weight: f64,
     /// Weight of region coverage in the radius score.
     pub coverage_weight: f64,
-    /// Iterations of hull-guided skeleton fitting.
+    /// Iterations of the joint refinement after the affine template fit (0: affine only).
     pub fit_iterations: usize,
     /// Smallest glyph height, fraction of the output size, for collapsed letters.
     pub min_glyph_height: f64,
@@ -255,10 +260,17 @@ impl Default for Stage2Params {
         Stage2Params {
             output_size: 1024,
             band_width: 3.0,
-            radius_factors: vec![1.0, 1.5, 2.0, 3.0, 4.0, 6.0],
+            // Measured (README, "Quality"): an independent OCR reads the thin
+            // strokes of the skeleton font best; thick radii read worse and close
+            // counters, so the scorer chooses among light weights, and coverage
+            // only breaks near-ties.
+            radius_factors: vec![1.0, 1.25, 1.5, 2.0],
             readability_weight: 1.0,
-            coverage_weight: 0.5,
-            fit_iterations: 6,
+            coverage_weight: 0.1,
+            // The template is placed by the moment-matched affine fit alone: the
+            // joint refinement towards the support bent strokes and cost
+            // readability (44.7 → 56.3 % Tesseract on the quality set, seed 0).
+            fit_iterations: 0,
             min_glyph_height: 0.016,
         }
     }
@@ -413,6 +425,7 @@ impl Params {
         in_range("stage1.t_min", s.t_min, 0.001, s.t_max)?;
         in_range("stage1.lambda_read", s.lambda_read, 0.0, 1000.0)?;
         count("stage1.read_every", s.read_every, 1, 1000)?;
+        in_range("stage1.read_ramp", s.read_ramp, 0.0, 1.0)?;
         in_range("stage1.max_rotation", s.max_rotation, 0.0, 180.0)?;
         in_range("stage1.max_aspect", s.max_aspect, 1.0, 100.0)?;
         in_range("stage1.max_shear", s.max_shear, 0.0, 10.0)?;

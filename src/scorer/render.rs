@@ -451,6 +451,7 @@ pub fn render_crop(glyph: &Glyph, style: &Style, canvas: &Canvas) -> Vec<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::readability::CROP_PX;
 
     fn brute(mask: &[bool], n: usize) -> Vec<f32> {
         (0..n * n)
@@ -481,8 +482,13 @@ mod tests {
         };
         let crop = render_crop(&g, &Style::clean(1.5), &canvas);
         let ink: f32 = crop.iter().sum();
-        // 3 × 24 units of ink ≈ 54 crop pixels (1.156 units each).
-        assert!((ink - 54.0).abs() < 8.0, "{ink}");
+        // A capsule 3 units wide and 24 tall fills the crop's height less the
+        // margin: 32 / (24 · 1.24) ≈ 1.075 px per unit, 70 units² ≈ 81 px.
+        assert!((ink - 81.0).abs() < 10.0, "{ink}");
+        assert!(
+            crop[16 * CROP_PX + 16] > 0.9 && crop[16 * CROP_PX + 4] == 0.0,
+            "centred bar"
+        );
         let square = vec![
             [[5.0, 5.0], [15.0, 5.0]],
             [[15.0, 5.0], [15.0, 15.0]],
@@ -494,11 +500,13 @@ mod tests {
             advance: 20.0,
             shape: Shape::Filled(square),
         };
+        // A filled square fills the crop less its margin: (32 / 1.24)² ≈ 666 px.
         let ink: f32 = render_crop(&g, &Style::clean(0.0), &canvas).iter().sum();
-        assert!((ink - 74.8).abs() < 6.0, "{ink}");
+        assert!((ink - 666.0).abs() < 30.0, "{ink}");
+        // Grown, it is scaled back to the same square, only its corners round.
         let mut st = Style::clean(0.0);
-        st.delta = 1.0;
+        st.delta = 2.0;
         let grown: f32 = render_crop(&g, &st, &canvas).iter().sum();
-        assert!(grown > ink + 20.0);
+        assert!(grown < ink && grown > 0.9 * ink, "{grown} vs {ink}");
     }
 }

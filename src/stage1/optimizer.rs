@@ -489,11 +489,17 @@ impl Stage1 {
 
         // Readability: every `read_every` iterations, reused in between.
         let t_read = Instant::now();
-        if it % p.read_every.max(1) == 0 || self.read.grads.len() != n_particles {
+        if it.is_multiple_of(p.read_every.max(1)) || self.read.grads.len() != n_particles {
             self.judge_letters(&geo, radius, it, p.lambda_read > 0.0)?;
         }
-        if p.lambda_read > 0.0 {
-            let w = p.lambda_read as f32;
+        // The figure forms first; the weight rises over the first `read_ramp` of the run.
+        let ramp = if p.read_ramp > 0.0 {
+            (it as f64 / (p.read_ramp * p.steps as f64)).min(1.0)
+        } else {
+            1.0
+        };
+        if p.lambda_read > 0.0 && ramp > 0.0 {
+            let w = (p.lambda_read * ramp) as f32;
             for (gj, rj) in grads.iter_mut().zip(&self.read.grads) {
                 for (g, r) in gj.iter_mut().zip(rj) {
                     for (a, b) in g.iter_mut().zip(r) {

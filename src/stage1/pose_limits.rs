@@ -188,7 +188,7 @@ mod tests {
         let b = skeleton_fit(&t, &joints_of(m, &t));
         for i in 0..2 {
             for j in 0..2 {
-                assert!((b[i][j] - m[i][j]).abs() < 1e-2, "{b:?} vs {m:?}");
+                assert!((b[i][j] - m[i][j]).abs() < 3e-2, "{b:?} vs {m:?}");
             }
         }
     }

@@ -7,6 +7,7 @@ mod deps;
 mod font;
 mod layout;
 mod library;
+mod quality;
 mod readability;
 mod stage1;
 mod stage2;

@@ -338,6 +338,13 @@ fn stage1_rows(r: &mut Rows<'_>, p: &mut Params, running: bool) {
         false,
     );
     r.f64(
+        "read_ramp",
+        "Share of the run over which lambda_read rises from 0 to its value (0: full weight from the start).",
+        &mut s.read_ramp,
+        0.0..=1.0,
+        Widget::Slider,
+    );
+    r.f64(
         "max_rotation",
         "Soft limit on a letter's rotation, degrees.",
         &mut s.max_rotation,

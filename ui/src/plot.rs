@@ -10,11 +10,11 @@ const MAX_POINTS: usize = 20_000;
 /// The loss terms received so far, one series each.
 #[derive(Clone, Debug, Default)]
 pub struct LossHistory {
-    series: [Vec<PlotPoint>; 5],
+    series: [Vec<PlotPoint>; 6],
     last_iteration: Option<usize>,
 }
 
-const NAMES: [&str; 5] = ["total", "vsd", "overlap", "single", "area"];
+const NAMES: [&str; 6] = ["total", "vsd", "overlap", "single", "area", "read"];
 
 impl LossHistory {
     /// Adds one iteration; a smaller iteration than the last (a reset) starts over.
@@ -30,7 +30,7 @@ impl LossHistory {
         for (s, y) in self
             .series
             .iter_mut()
-            .zip([l.total, l.vsd, l.overlap, l.single, l.area])
+            .zip([l.total, l.vsd, l.overlap, l.single, l.area, l.read])
         {
             s.push(PlotPoint::new(x, if y.is_finite() { y } else { 0.0 }));
             if s.len() > MAX_POINTS {

@@ -274,6 +274,7 @@ mod tests {
             chains: vec![vec![0, 1]],
             pinned: false,
             local_box: [0.0; 4],
+            readability: None,
         };
         let s = Scene {
             letters: vec![letter(0.3), letter(0.5)],
