@@ -262,11 +262,12 @@ impl Default for Stage2Params {
             band_width: 3.0,
             // Measured (README, "Quality"): an independent OCR reads the thin
             // strokes of the skeleton font best; thick radii read worse and close
-            // counters, so the scorer chooses among light weights, and coverage
-            // only breaks near-ties.
-            radius_factors: vec![1.0, 1.25, 1.5, 2.0],
+            // counters. The scorer chooses between two light weights by
+            // readability alone (52.1 % → 55.3 % Tesseract against
+            // [1, 1.25, 1.5, 2] with coverage 0.1, 3 seeds, same figure).
+            radius_factors: vec![1.0, 1.25],
             readability_weight: 1.0,
-            coverage_weight: 0.1,
+            coverage_weight: 0.0,
             // The template is placed by the moment-matched affine fit alone: the
             // joint refinement towards the support bent strokes and cost
             // readability (44.7 → 56.3 % Tesseract on the quality set, seed 0).

@@ -2,8 +2,11 @@
 //!
 //! Stage 2 proposes candidate glyphs for a letter (binary masks at output
 //! resolution) and asks a [`Readability`] how well each reads as the intended
-//! character. Crops are taken in the letter's own font frame (its "em box"), so
-//! that size cues such as x-height versus cap height survive: `o` and `O` differ.
+//! character. The embedded scorer judges each mask as a reader sees it, in the
+//! image frame (upright, cropped to its ink, centred in a square; see
+//! `scorer::crop`); the letter's [`FontFrame`] is passed along for scorers
+//! that want the glyph's own frame. The em-box metrics below are the skeleton
+//! font's, used where glyphs are drawn in their font frame (training data).
 
 /// Font-unit metrics of the skeleton font's em box (Hershey Simplex, y down).
 pub const CAP_TOP: f32 = 1.0;

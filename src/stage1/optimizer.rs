@@ -233,10 +233,8 @@ impl Stage1 {
             return Err(Error::Other(format!("there is no particle {j}")));
         }
         self.state.particles.swap(0, j);
-        for v in [&mut self.read.grads] {
-            if j < v.len() {
-                v.swap(0, j);
-            }
+        if j < self.read.grads.len() {
+            self.read.grads.swap(0, j);
         }
         if j < self.read.readability.len() {
             self.read.readability.swap(0, j);
