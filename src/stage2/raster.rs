@@ -149,21 +149,26 @@ pub struct BoxMask {
     pub ink: Vec<bool>,
 }
 
+/// Pixels per component of a labelling from `label_components`
+/// (`u32::MAX` = not in any component).
+fn component_sizes(label: &[u32]) -> Vec<usize> {
+    let mut sizes = Vec::new();
+    for &l in label.iter().filter(|l| **l != u32::MAX) {
+        let l = l as usize;
+        if l >= sizes.len() {
+            sizes.resize(l + 1, 0);
+        }
+        sizes[l] += 1;
+    }
+    sizes
+}
+
 impl BoxMask {
     /// Removes 4-connected pieces smaller than `fraction` of the largest one
     /// (the largest always stays, so a glyph is never emptied).
     pub fn drop_islands(&mut self, fraction: f64) {
         let label = super::contour::label_components(&self.ink, self.width, self.height);
-        let count = label
-            .iter()
-            .filter(|l| **l != u32::MAX)
-            .map(|l| *l as usize + 1)
-            .max()
-            .unwrap_or(0);
-        let mut sizes = vec![0usize; count];
-        for l in label.iter().filter(|l| **l != u32::MAX) {
-            sizes[*l as usize] += 1;
-        }
+        let sizes = component_sizes(&label);
         let largest = sizes.iter().copied().max().unwrap_or(0);
         let keep: Vec<bool> = sizes
             .iter()
@@ -187,19 +192,13 @@ impl BoxMask {
         }
         let paper: Vec<bool> = self.ink.iter().map(|&b| !b).collect();
         let label = super::contour::label_components(&paper, w, h);
-        let count = label
-            .iter()
-            .filter(|l| **l != u32::MAX)
-            .map(|l| *l as usize + 1)
-            .max()
-            .unwrap_or(0);
-        let mut size = vec![0usize; count];
+        let size = component_sizes(&label);
+        let count = size.len();
         let mut edge = vec![false; count];
         for (i, &l) in label.iter().enumerate() {
             if l == u32::MAX {
                 continue;
             }
-            size[l as usize] += 1;
             let (x, y) = (i % w, i / w);
             if x == 0 || y == 0 || x + 1 == w || y + 1 == h {
                 edge[l as usize] = true;
@@ -327,6 +326,34 @@ pub fn stamp_segment(grid: &mut [u32], clip_w: usize, clip_h: usize, seg: (Pt, P
 mod tests {
     use super::*;
     use crate::stage2::geom::tests::assert_approx;
+
+    #[test]
+    fn counters_count_holes_that_are_big_enough() {
+        // A 20×30 box: rings around (10, 8) and (10, 22) make an "8".
+        let mask = |holes: &[(f64, f64, f64)]| {
+            let (w, h) = (20usize, 30usize);
+            let mut m = BoxMask::empty_over(PixRect::full(w, h));
+            for y in 0..h {
+                for x in 0..w {
+                    let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+                    let in_ring = [(10.0, 8.0), (10.0, 22.0)]
+                        .iter()
+                        .any(|(cx, cy)| ((px - cx).powi(2) + (py - cy).powi(2)).sqrt() < 7.5);
+                    let in_hole = holes
+                        .iter()
+                        .any(|(cx, cy, r)| ((px - cx).powi(2) + (py - cy).powi(2)).sqrt() < *r);
+                    m.ink[y * w + x] = in_ring && !in_hole;
+                }
+            }
+            m
+        };
+        assert_eq!(mask(&[]).counters(0.01), 0, "a filled blob has no counter");
+        assert_eq!(mask(&[(10.0, 8.0, 4.0)]).counters(0.01), 1);
+        assert_eq!(mask(&[(10.0, 8.0, 4.0), (10.0, 22.0, 4.0)]).counters(0.01), 2);
+        // A pinhole is a blot, not an open counter.
+        assert_eq!(mask(&[(10.0, 8.0, 4.0), (10.0, 22.0, 0.8)]).counters(0.01), 1);
+        assert_eq!(BoxMask::default().counters(0.01), 0);
+    }
 
     fn count(a: Pt, b: Pt, r: f64, w: usize, h: usize) -> usize {
         let mut n = 0;
