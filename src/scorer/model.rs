@@ -1,5 +1,5 @@
-//! The character classifier: a small CNN over 32×32 crops taken in the letter's
-//! font frame (see [`crate::readability`]).
+//! The character classifier: a small CNN over 32×32 image-frame crops (the
+//! glyph upright, cropped to its ink, in a square; see [`super::crop`]).
 //!
 //! Layout (input `[N, 1, 32, 32]`, ink = 1, paper = 0):
 //!

@@ -97,40 +97,45 @@ pub struct Judgement {
     pub grads: Vec<Vec<[f32; 2]>>,
 }
 
-/// The crops of `letters` (`[K, 32, 32]`) with the frames used.
-pub fn render_crops(
+/// One letter's crop: its square and its joints in crop pixels.
+struct Placed {
+    frame: CropFrame,
+    points: Vec<[f32; 2]>,
+}
+
+/// Renders every letter into its (jittered) crop: the crops (`[K, 32, 32]`)
+/// and where each letter was placed, for the backward pass.
+fn render_crops(
     letters: &[LetterView<'_>],
     radius: f64,
-    rng: Option<&mut ChaCha8Rng>,
+    mut rng: Option<ChaCha8Rng>,
     renders: &mut Vec<Render>,
-) -> (Vec<f32>, Vec<CropFrame>) {
-    let mut rng = rng;
+) -> (Vec<f32>, Vec<Placed>) {
     renders.resize_with(letters.len(), Default::default);
     let mut crops = Vec::with_capacity(letters.len() * CROP_PX * CROP_PX);
-    let mut frames = Vec::with_capacity(letters.len());
+    let mut placed = Vec::with_capacity(letters.len());
     for (l, render) in letters.iter().zip(renders.iter_mut()) {
         let mut frame = CropFrame::of_letter(l.points, radius).unwrap_or(CropFrame {
             origin: [0.0, 0.0],
             scale: 1.0,
         });
-        if let Some(r) = rng.as_deref_mut() {
+        if let Some(r) = rng.as_mut() {
             frame = frame.jittered(
                 r.gen_range(-JITTER..JITTER),
                 r.gen_range(-JITTER..JITTER) / 2.0,
                 r.gen_range(-JITTER..JITTER) / 2.0,
             );
         }
-        let pts: Vec<[f32; 2]> = l.points.iter().map(|&p| frame.to_crop(p)).collect();
-        let canvas = crop_canvas(radius, frame);
+        let points: Vec<[f32; 2]> = l.points.iter().map(|&p| frame.to_crop(p)).collect();
         let geom = [LetterGeom {
-            points: &pts,
+            points: &points,
             edges: l.edges,
         }];
-        render_fused::render_into(&canvas, &geom, render);
+        render_fused::render_into(&crop_canvas(radius, frame), &geom, render);
         crops.extend_from_slice(&render.alpha);
-        frames.push(frame);
+        placed.push(Placed { frame, points });
     }
-    (crops, frames)
+    (crops, placed)
 }
 
 fn crop_canvas(radius: f64, frame: CropFrame) -> Canvas {
@@ -155,22 +160,20 @@ pub fn judge(
     if letters.is_empty() {
         return Ok(Judgement::default());
     }
-    let mut rng = seed.map(ChaCha8Rng::seed_from_u64);
-    let (crops, frames) = render_crops(letters, radius, rng.as_mut(), renders);
+    let (crops, placed) = render_crops(letters, radius, seed.map(ChaCha8Rng::seed_from_u64), renders);
     let chars: Vec<char> = letters.iter().map(|l| l.ch).collect();
     let (readability, grad_crops) = scorer
         .readability_and_grad(&crops, &chars, with_grad)
         .map_err(|e| Error::Other(format!("readability term: {e}")))?;
     let mut grads = Vec::with_capacity(letters.len());
-    for (k, l) in letters.iter().enumerate() {
+    for (k, (l, p)) in letters.iter().zip(&placed).enumerate() {
         let Some(g) = grad_crops.as_ref() else {
             grads.push(vec![[0.0; 2]; l.points.len()]);
             continue;
         };
-        let frame = frames[k];
-        let pts: Vec<[f32; 2]> = l.points.iter().map(|&p| frame.to_crop(p)).collect();
+        let frame = p.frame;
         let geom = [LetterGeom {
-            points: &pts,
+            points: &p.points,
             edges: l.edges,
         }];
         let n = CROP_PX * CROP_PX;
