@@ -71,13 +71,14 @@ pub enum UpdateRule {
     Hierarchical,
 }
 
-/// Which renderer Stage 1 uses.
+/// Which path computes Stage 1's render, morphology and losses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum RendererKind {
-    /// Fused Rust renderer with analytic gradients and local support (CPU).
+    /// The CPU hot path: the fused Rust renderer and objective with analytic
+    /// gradients (only the prior's query runs on libtorch).
     Fused,
-    /// Plain libtorch tensor ops with autograd (any device; the reference).
+    /// Plain libtorch tensor ops with autograd for all of it (any device; the reference).
     Reference,
 }
 

@@ -90,10 +90,33 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             r / f
         );
     }
+    println!("each part of an iteration alone, fused against the libtorch reference (ms per call):");
+    for (word, letters) in WORDS {
+        let mut run = Pipeline::new(word, "camel", Params::default(), 1)?;
+        for _ in 0..3 {
+            run.stage1.step()?;
+        }
+        println!("  {} ({letters} letters)", word.replace('\n', "/"));
+        for t in run
+            .stage1
+            .profile_parts(args.iterations.max(1) * 3, !args.fused_only)?
+        {
+            match t.reference_ms {
+                Some(r) => println!(
+                    "    {:<52} fused {:>7.3}   reference {:>8.3}   ({:.0}x)",
+                    t.part,
+                    t.fused_ms,
+                    r,
+                    r / t.fused_ms
+                ),
+                None => println!("    {:<52} {:>13.3}", t.part, t.fused_ms),
+            }
+        }
+    }
     println!("whole Stage 1 iterations (\"+read\": with the readability term, the default):");
     println!(
-        "{:<28} {:>12} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "word", "renderer", "ms/iter", "render", "loss", "backward", "read"
+        "{:<36} {:>11} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "word", "path", "ms/iter", "render", "morph", "prior", "loss", "backward", "read", "update"
     );
     for (word, letters) in WORDS {
         let mut per = Vec::new();
@@ -116,30 +139,35 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             for _ in 0..3 {
                 run.stage1.step()?;
             }
-            let (mut r, mut l, mut b, mut rd) = (0.0, 0.0, 0.0, 0.0);
+            let mut sum = [0.0f64; 7];
             let start = Instant::now();
             for _ in 0..args.iterations {
                 run.stage1.step()?;
                 let t = run.stage1.snapshot().timings;
-                r += t.render_ms;
-                l += t.loss_ms;
-                b += t.backward_ms;
-                rd += t.read_ms;
+                for (s, v) in sum.iter_mut().zip([
+                    t.render_ms,
+                    t.morphology_ms,
+                    t.prior_ms,
+                    t.loss_ms,
+                    t.backward_ms,
+                    t.read_ms,
+                    t.update_ms,
+                ]) {
+                    *s += v;
+                }
             }
             let n = args.iterations.max(1) as f64;
             let ms = start.elapsed().as_secs_f64() * 1e3 / n;
             if read {
                 per.push(ms);
             }
+            let parts: Vec<String> = sum.iter().map(|v| format!("{:>8.2}", v / n)).collect();
             println!(
-                "{:<28} {:>12} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>10.2}",
+                "{:<36} {:>11} {:>8.2} {}",
                 format!("{} ({letters} letters)", word.replace('\n', "/")),
                 format!("{renderer:?}{}", if read { "+read" } else { "" }).to_lowercase(),
                 ms,
-                r / n,
-                l / n,
-                b / n,
-                rd / n
+                parts.join(" ")
             );
         }
         if per.len() == 2 {

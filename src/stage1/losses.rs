@@ -22,6 +22,26 @@ pub struct ParticleTerms {
 /// Computes the occupancy and shape terms from per-letter masks `[K, H, W]`;
 /// `area0` holds each letter's reference area (empty: the areas themselves).
 pub fn particle_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params, area0: &[f64]) -> ParticleTerms {
+    let m = morphology_terms(alpha_k, band, p);
+    let (overlap, single, area, areas) = shape_terms(alpha_k, &m, p, area0);
+    ParticleTerms {
+        occupancy: m.occupancy,
+        overlap,
+        single,
+        area,
+        areas,
+    }
+}
+
+/// The union, its border-safe close and the filled occupancy.
+pub struct Morphology {
+    pub alpha: Tensor,
+    pub safe: Tensor,
+    pub occupancy: Tensor,
+}
+
+/// The morphology half of [`particle_terms`].
+pub fn morphology_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params) -> Morphology {
     let size = alpha_k.size();
     let (h, w) = (size[1], size[2]);
     let alpha = union(alpha_k);
@@ -33,12 +53,27 @@ pub fn particle_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params, area0: 
     )
     .view([h, w]);
     let occupancy = morphology::fill_holes(&safe);
+    Morphology {
+        alpha,
+        safe,
+        occupancy,
+    }
+}
+
+/// The shape-term half of [`particle_terms`]: overlap, single component, area
+/// (and each letter's area, detached).
+pub fn shape_terms(
+    alpha_k: &Tensor,
+    m: &Morphology,
+    p: &Stage1Params,
+    area0: &[f64],
+) -> (Tensor, Tensor, Tensor, Vec<f64>) {
     let overlap = (alpha_k.sum_dim_intlist([0i64].as_slice(), false, Kind::Float) - 1.0)
         .relu()
         .mean(Kind::Float);
     // c(x) is measured on the closed mask, where weak pseudo-connections count.
-    let c = morphology::connectivity(&safe);
-    let single = (&alpha * (-c + 1.0)).mean(Kind::Float);
+    let c = morphology::connectivity(&m.safe);
+    let single = (&m.alpha * (-c + 1.0)).mean(Kind::Float);
     let per_letter = alpha_k.mean_dim([1i64, 2].as_slice(), false, Kind::Float); // [K]
     let areas = morphology::to_vec(&per_letter)
         .into_iter()
@@ -61,11 +96,5 @@ pub fn particle_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params, area0: 
         .relu()
         .square()
         .mean(Kind::Float);
-    ParticleTerms {
-        occupancy,
-        overlap,
-        single,
-        area,
-        areas,
-    }
+    (overlap, single, area, areas)
 }

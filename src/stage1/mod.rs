@@ -7,9 +7,11 @@
 pub mod legibility;
 pub mod losses;
 pub mod morphology;
+pub mod objective;
 pub mod optimizer;
 pub mod pose_limits;
 pub mod projection;
+pub mod read_term;
 pub mod render_fused;
 pub mod render_ref;
 pub mod state;

@@ -36,6 +36,13 @@ pub fn soft_close(x: &Tensor, r: usize, tau: f64) -> Tensor {
 
 /// The border band B `[H, W]` (1 within `width` pixels of the image edge).
 pub fn border_band(h: usize, w: usize, width: usize, device: tch::Device) -> Tensor {
+    Tensor::from_slice(&border_band_values(h, w, width))
+        .reshape([h as i64, w as i64])
+        .to_device(device)
+}
+
+/// [`border_band`] as row-major values.
+pub fn border_band_values(h: usize, w: usize, width: usize) -> Vec<f32> {
     let mut v = vec![0f32; h * w];
     for y in 0..h {
         for x in 0..w {
@@ -45,9 +52,7 @@ pub fn border_band(h: usize, w: usize, width: usize, device: tch::Device) -> Ten
             }
         }
     }
-    Tensor::from_slice(&v)
-        .reshape([h as i64, w as i64])
-        .to_device(device)
+    v
 }
 
 /// Border-safe close: the close everywhere except in the band, where the input stays.
@@ -66,75 +71,108 @@ pub fn border_safe_close(x: &Tensor, band: &Tensor, r: usize, tau: f64) -> Tenso
 /// passes over the image whatever the shape.
 pub fn reconstruct(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32>, Vec<Option<u32>>) {
     let n = h * w;
-    let mut m: Vec<f32> = marker.iter().zip(mask).map(|(a, b)| a.min(*b)).collect();
-    let mut src: Vec<Option<u32>> = (0..n).map(|i| (m[i] > 0.0).then_some(i as u32)).collect();
-    let neighbour = |i: usize, dx: isize, dy: isize| -> Option<usize> {
-        let (x, y) = ((i % w) as isize + dx, (i / w) as isize + dy);
-        (x >= 0 && y >= 0 && x < w as isize && y < h as isize).then(|| y as usize * w + x as usize)
-    };
-    // Pixel i takes the best of neighbour values `best` (from `best_src`).
-    let raise =
-        |m: &mut [f32], src: &mut [Option<u32>], i: usize, best: f32, best_src: Option<u32>| -> bool {
-            let v = best.min(mask[i]);
-            if v > m[i] {
-                m[i] = v;
-                src[i] = if mask[i] <= best { Some(i as u32) } else { best_src };
-                true
-            } else if src[i].is_none() && best > 0.0 && mask[i] <= best {
-                // The marker reaches this pixel but its mask is 0: the value is
-                // mask[i] itself, so the gradient belongs to it.
-                src[i] = Some(i as u32);
-                false
-            } else {
-                false
+    if n == 0 || mask.len() < n || marker.len() < n {
+        return (vec![0.0; n], vec![None; n]);
+    }
+    // Work on the image framed by one pixel of mask 0: a frame pixel never
+    // rises above 0, so it never passes a value on, and no neighbour needs a
+    // bounds check. Indices below are into the framed image.
+    let pw = w + 2;
+    let framed = pw * (h + 2);
+    let mut fmask = vec![0f32; framed];
+    let mut m = vec![0f32; framed];
+    let mut src = vec![NONE; framed];
+    for y in 0..h {
+        let row = (y + 1) * pw + 1;
+        for x in 0..w {
+            let (i, f) = (y * w + x, row + x);
+            fmask[f] = mask[i];
+            m[f] = marker[i].min(mask[i]);
+            if m[f] > 0.0 {
+                src[f] = f as u32;
             }
-        };
+        }
+    }
+    // Pixel i takes the best of neighbour values `best` (from `best_src`).
+    let raise = |m: &mut [f32], src: &mut [u32], i: usize, best: f32, best_src: u32| -> bool {
+        let v = best.min(fmask[i]);
+        if v > m[i] {
+            m[i] = v;
+            src[i] = if fmask[i] <= best { i as u32 } else { best_src };
+            true
+        } else if src[i] == NONE && best > 0.0 && fmask[i] <= best {
+            // The marker reaches this pixel but its mask is 0: the value is
+            // mask[i] itself, so the gradient belongs to it.
+            src[i] = i as u32;
+            false
+        } else {
+            false
+        }
+    };
+    // Neighbours already visited by the forward raster scan, in the order
+    // they are tried (mirrored for the backward scan).
+    let offsets: [isize; 4] = [-1, -(pw as isize) - 1, -(pw as isize), -(pw as isize) + 1];
     let mut queue = std::collections::VecDeque::new();
     for fwd in [true, false] {
         for step in 0..n {
-            let i = if fwd { step } else { n - 1 - step };
-            let (mut best, mut best_src) = (0.0f32, None);
-            for (dx, dy) in NEIGHBOURS {
-                let (dx, dy) = if fwd { (dx, dy) } else { (-dx, -dy) };
-                if let Some(j) = neighbour(i, dx, dy) {
-                    if m[j] > best {
-                        best = m[j];
-                        best_src = src[j];
-                    }
+            let (y, x) = if fwd {
+                (step / w, step % w)
+            } else {
+                ((n - 1 - step) / w, (n - 1 - step) % w)
+            };
+            let i = (y + 1) * pw + x + 1;
+            let (mut best, mut best_src) = (0.0f32, NONE);
+            for o in offsets {
+                let j = if fwd { i as isize + o } else { i as isize - o } as usize;
+                if m[j] > best {
+                    best = m[j];
+                    best_src = src[j];
                 }
             }
             raise(&mut m, &mut src, i, best, best_src);
             if !fwd {
                 // Seed the queue where a backward neighbour can still rise from i.
-                let can_spread = NEIGHBOURS
-                    .iter()
-                    .any(|(dx, dy)| neighbour(i, -dx, -dy).is_some_and(|j| m[j] < m[i] && m[j] < mask[j]));
+                let can_spread = offsets.iter().any(|&o| {
+                    let j = (i as isize - o) as usize;
+                    m[j] < m[i] && m[j] < fmask[j]
+                });
                 if can_spread {
                     queue.push_back(i);
                 }
             }
         }
     }
+    let ring: [isize; 8] = {
+        let p = pw as isize;
+        [-p - 1, -p, -p + 1, -1, 1, p - 1, p, p + 1]
+    };
     while let Some(i) = queue.pop_front() {
-        for dy in -1..=1 {
-            for dx in -1..=1 {
-                if (dx, dy) == (0, 0) {
-                    continue;
-                }
-                if let Some(j) = neighbour(i, dx, dy) {
-                    let (v, vs) = (m[i], src[i]);
-                    if raise(&mut m, &mut src, j, v, vs) {
-                        queue.push_back(j);
-                    }
-                }
+        for o in ring {
+            let j = (i as isize + o) as usize;
+            let (v, vs) = (m[i], src[i]);
+            if raise(&mut m, &mut src, j, v, vs) {
+                queue.push_back(j);
             }
         }
     }
-    (m, src)
+    let unframe = |f: u32| -> Option<u32> {
+        (f != NONE).then(|| {
+            let (y, x) = (f as usize / pw - 1, f as usize % pw - 1);
+            (y * w + x) as u32
+        })
+    };
+    let mut values = Vec::with_capacity(n);
+    let mut sources = Vec::with_capacity(n);
+    for y in 0..h {
+        let row = (y + 1) * pw + 1;
+        values.extend_from_slice(&m[row..row + w]);
+        sources.extend(src[row..row + w].iter().map(|&s| unframe(s)));
+    }
+    (values, sources)
 }
 
-// Neighbours already visited by a forward raster scan (mirrored for the backward one).
-const NEIGHBOURS: [(isize, isize); 4] = [(-1, 0), (-1, -1), (0, -1), (1, -1)];
+/// No source (the marker never arrived).
+const NONE: u32 = u32::MAX;
 
 /// A value gathered through reconstruction sources: `input[src]` where a source
 /// exists, `fallback` elsewhere, differentiable in `input` (`[H, W]`).
@@ -159,8 +197,17 @@ fn gather_sources(input: &Tensor, src: &[Option<u32>], fallback: f64) -> Tensor 
 pub fn fill_holes(alpha_safe: &Tensor) -> Tensor {
     let size = alpha_safe.size();
     let (h, w) = (size[0] as usize, size[1] as usize);
-    let a: Vec<f32> = to_vec(alpha_safe);
-    let beta: Vec<f32> = a.iter().map(|v| 1.0 - v).collect();
+    let mut src = Vec::new();
+    fill_sources(&to_vec(alpha_safe), h, w, &mut src);
+    let src: Vec<Option<u32>> = src.iter().map(|&s| (s != u32::MAX).then_some(s)).collect();
+    // 1 − m* = 1 − β[src] = α_safe[src]; unreached pixels are holes: 1.
+    gather_sources(alpha_safe, &src, 1.0)
+}
+
+/// The hole fill of `alpha_safe` (`H × W`) as sources: per pixel, the pixel
+/// whose value the filled image holds there, or `u32::MAX` for a hole (value 1).
+pub fn fill_sources(alpha_safe: &[f32], h: usize, w: usize, out: &mut Vec<u32>) {
+    let beta: Vec<f32> = alpha_safe.iter().map(|v| 1.0 - v).collect();
     let mut marker = vec![0f32; h * w];
     for y in 0..h {
         for x in 0..w {
@@ -170,8 +217,8 @@ pub fn fill_holes(alpha_safe: &Tensor) -> Tensor {
         }
     }
     let (_, src) = reconstruct(&beta, &marker, h, w);
-    // 1 − m* = 1 − β[src] = α_safe[src]; unreached pixels are holes: 1.
-    gather_sources(alpha_safe, &src, 1.0)
+    out.clear();
+    out.extend(src.iter().map(|s| s.unwrap_or(u32::MAX)));
 }
 
 /// Soft connectivity c(x) of the main component of `alpha` (`[H, W]`, detached):
@@ -181,17 +228,21 @@ pub fn fill_holes(alpha_safe: &Tensor) -> Tensor {
 pub fn connectivity(alpha: &Tensor) -> Tensor {
     let size = alpha.size();
     let (h, w) = (size[0] as usize, size[1] as usize);
-    let a = to_vec(alpha);
-    let seed = largest_component(&a, h, w, 0.5);
+    let c = connectivity_values(&to_vec(alpha), h, w);
+    Tensor::from_slice(&c)
+        .reshape([h as i64, w as i64])
+        .to_device(alpha.device())
+}
+
+/// [`connectivity`] of an `H × W` image in plain values.
+pub fn connectivity_values(a: &[f32], h: usize, w: usize) -> Vec<f32> {
+    let seed = largest_component(a, h, w, 0.5);
     let marker: Vec<f32> = a
         .iter()
         .zip(&seed)
         .map(|(v, s)| if *s { *v } else { 0.0 })
         .collect();
-    let (c, _) = reconstruct(&a, &marker, h, w);
-    Tensor::from_slice(&c)
-        .reshape([h as i64, w as i64])
-        .to_device(alpha.device())
+    reconstruct(a, &marker, h, w).0
 }
 
 /// The largest 8-connected component of `v > thr`.
@@ -250,6 +301,69 @@ mod tests {
     fn img(h: usize, w: usize, f: impl Fn(usize, usize) -> f32) -> Tensor {
         let v: Vec<f32> = (0..h * w).map(|i| f(i % w, i / w)).collect();
         Tensor::from_slice(&v).reshape([h as i64, w as i64])
+    }
+
+    /// Reconstruction by its definition: m ← min(max over the 3×3 box of m,
+    /// mask) until nothing changes.
+    fn reconstruct_by_iteration(mask: &[f32], marker: &[f32], h: usize, w: usize) -> Vec<f32> {
+        let mut m: Vec<f32> = marker.iter().zip(mask).map(|(a, b)| a.min(*b)).collect();
+        loop {
+            let mut next = m.clone();
+            for y in 0..h {
+                for x in 0..w {
+                    let mut best = m[y * w + x];
+                    for yy in y.saturating_sub(1)..(y + 2).min(h) {
+                        for xx in x.saturating_sub(1)..(x + 2).min(w) {
+                            best = best.max(m[yy * w + xx]);
+                        }
+                    }
+                    next[y * w + x] = best.min(mask[y * w + x]);
+                }
+            }
+            if next == m {
+                return m;
+            }
+            m = next;
+        }
+    }
+
+    #[test]
+    fn reconstruction_matches_its_definition_and_names_true_sources() {
+        let (h, w) = (23, 31);
+        let mut state = 12345u64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 40) as f32) / (1u64 << 24) as f32
+        };
+        for round in 0..6 {
+            // Plateaus (quantised values) make ties, which the sources must survive.
+            let mask: Vec<f32> = (0..h * w).map(|_| (rnd() * 5.0).floor() / 4.0).collect();
+            let marker: Vec<f32> = (0..h * w)
+                .map(|i| if i % (7 + round) == 0 { rnd() } else { 0.0 })
+                .collect();
+            let (values, sources) = reconstruct(&mask, &marker, h, w);
+            assert_eq!(
+                values,
+                reconstruct_by_iteration(&mask, &marker, h, w),
+                "round {round}"
+            );
+            for (i, (v, s)) in values.iter().zip(&sources).enumerate() {
+                match s {
+                    Some(s) => {
+                        let s = *s as usize;
+                        assert!(
+                            *v == mask[s] || *v == marker[s].min(mask[s]),
+                            "pixel {i} holds {v}, its source {s} has mask {} and marker {}",
+                            mask[s],
+                            marker[s]
+                        );
+                    }
+                    None => assert_eq!(*v, 0.0, "pixel {i} has a value but no source"),
+                }
+            }
+        }
     }
 
     #[test]

@@ -9,11 +9,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tch::{Device, Kind, Tensor};
 
-use super::legibility::{self, LetterView};
 use super::losses::particle_terms;
 use super::morphology::to_vec;
+use super::objective::ParticleObjective;
 use super::pose_limits::{self, PoseLimits};
 use super::projection::{affine_displacement, project_affine, Smoother};
+use super::read_term::{ReadInputs, ReadTerm};
 use super::render_fused;
 use super::render_ref;
 use super::state::{
@@ -27,6 +28,9 @@ use crate::prior::schedule::{alpha_bar, annealed_t};
 use crate::prior::vsd::vsd_gradient;
 use crate::prior::{Condition, ScorePrior};
 use crate::scorer::Scorer;
+
+mod profile;
+pub use profile::PartTiming;
 
 /// The fixed part of a letter: its template skeleton and smoothers.
 pub struct LetterStatic {
@@ -62,20 +66,25 @@ pub struct Stage1 {
     cond: Condition,
     state: State,
     device: Device,
+    /// The border band, as a tensor (reference path) and as values (fused path).
     band: Tensor,
+    band_px: Vec<f32>,
     fused: Vec<render_fused::Render>,
+    objective: Vec<ParticleObjective>,
+    /// Threads the fused renderer may use (1 or 2; the result is the same).
+    threads: usize,
     read: ReadTerm,
     last: Option<StepOutput>,
 }
 
-/// The readability term's scorer and its last evaluation.
-struct ReadTerm {
-    scorer: Scorer,
-    renders: Vec<render_fused::Render>,
-    /// Per particle, per letter: d(−log P)/d joint, semantic pixels.
+/// What one evaluation of the objective gives, whichever path computed it.
+struct Evaluated {
+    /// Per particle, per letter, dL/d joint in semantic pixels.
     grads: Vec<Vec<Vec<[f32; 2]>>>,
-    /// Per particle, per letter: P(letter | crop).
-    readability: Vec<Vec<f32>>,
+    losses: Losses,
+    occupancy: Vec<Vec<f32>>,
+    x0: Vec<Vec<f32>>,
+    areas: Vec<Vec<f64>>,
 }
 
 /// Plain results of the last iteration, kept for snapshots.
@@ -123,6 +132,7 @@ impl Stage1 {
         let letters = build_letters(&font, &lay, &spec.params);
         let state = initial_state(&lay, &letters, &spec.params, spec.seed);
         let band = super::morphology::border_band(res, res, spec.params.stage1.border_band, device);
+        let band_px = super::morphology::border_band_values(res, res, spec.params.stage1.border_band);
         let cond = Condition {
             prompt: prompt.to_owned(),
             guidance_scale: spec.params.prior.guidance_scale,
@@ -136,16 +146,21 @@ impl Stage1 {
             state,
             device,
             band,
+            band_px,
             fused: Vec::new(),
-            read: ReadTerm {
-                scorer: Scorer::embedded()
-                    .map_err(|e| Error::Other(format!("the readability scorer: {e}")))?,
-                renders: Vec::new(),
-                grads: Vec::new(),
-                readability: Vec::new(),
-            },
+            objective: Vec::new(),
+            threads: default_threads(),
+            read: ReadTerm::new(
+                Scorer::embedded().map_err(|e| Error::Other(format!("the readability scorer: {e}")))?,
+            ),
             last: None,
         })
+    }
+
+    /// Lets the fused renderer use up to `threads` threads (1 or 2; more
+    /// counts as 2). The optimisation is the same bit for bit either way.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.clamp(1, 2);
     }
 
     pub fn params(&self) -> &Params {
@@ -191,6 +206,7 @@ impl Stage1 {
         if params.stage1.border_band != self.spec.params.stage1.border_band {
             let res = params.stage1.resolution;
             self.band = super::morphology::border_band(res, res, params.stage1.border_band, self.device);
+            self.band_px = super::morphology::border_band_values(res, res, params.stage1.border_band);
         }
         if params.stage1.lambda_skel != self.spec.params.stage1.lambda_skel
             || params.stage1.lambda_smooth != self.spec.params.stage1.lambda_smooth
@@ -233,12 +249,8 @@ impl Stage1 {
             return Err(Error::Other(format!("there is no particle {j}")));
         }
         self.state.particles.swap(0, j);
-        if j < self.read.grads.len() {
-            self.read.grads.swap(0, j);
-        }
-        if j < self.read.readability.len() {
-            self.read.readability.swap(0, j);
-        }
+        let particles = self.state.particles.len();
+        self.read.swap_particles(j, particles)?;
         // The last iteration's outputs follow their particle.
         if let Some(last) = &mut self.last {
             for v in [&mut last.occupancy, &mut last.x0] {
@@ -275,8 +287,7 @@ impl Stage1 {
             }
         }
         self.last = None;
-        self.read.grads.clear();
-        self.read.readability.clear();
+        self.read.discard();
         Ok(())
     }
 
@@ -298,8 +309,7 @@ impl Stage1 {
         self.state = state;
         self.spec.params.stage1.particles = self.state.particles.len();
         self.last = None;
-        self.read.grads.clear();
-        self.read.readability.clear();
+        self.read.discard();
         Ok(())
     }
 
@@ -318,14 +328,7 @@ impl Stage1 {
     /// Renders particle `j`'s per-letter masks at `res` (no grad), `[K, res, res]`.
     pub fn render_letters(&mut self, j: usize, res: usize) -> Vec<f32> {
         let geo = self.pixel_geometry(j, res);
-        let canvas = render_fused::Canvas {
-            width: res,
-            height: res,
-            radius: (self.stroke_radius() * res as f64) as f32,
-            softness: (self.spec.params.stage1.softness * res as f64
-                / self.spec.params.stage1.resolution as f64) as f32,
-        };
-        render_fused::render(&canvas, &letter_geoms(&geo, &self.letters)).alpha
+        render_fused::render(&self.canvas(res), &letter_geoms(&geo, &self.letters)).alpha
     }
 
     fn pixel_geometry(&self, j: usize, res: usize) -> Vec<Vec<[f32; 2]>> {
@@ -349,94 +352,19 @@ impl Stage1 {
         let ab = alpha_bar(t);
         let radius = self.stroke_radius() * res as f64;
         let n_particles = self.state.particles.len();
-        let k = self.letters.len();
         let mut timings = Timings::default();
-
-        // Render every particle, keeping what backward needs.
         let geo: Vec<Vec<Vec<[f32; 2]>>> = (0..n_particles).map(|j| self.pixel_geometry(j, res)).collect();
-        let mut alpha_leaves = Vec::new();
-        let mut joint_leaves: Vec<Vec<Tensor>> = Vec::new();
-        let canvas = render_fused::Canvas {
-            width: res,
-            height: res,
-            radius: radius as f32,
-            softness: p.softness as f32,
-        };
-        if self.fused.len() < n_particles {
-            self.fused.resize_with(n_particles, Default::default);
-        }
-        for (j, g) in geo.iter().enumerate() {
-            match p.renderer {
-                RendererKind::Fused => {
-                    let letters = letter_geoms(g, &self.letters);
-                    render_fused::render_into(&canvas, &letters, &mut self.fused[j]);
-                    let t = Tensor::from_slice(&self.fused[j].alpha)
-                        .reshape([k as i64, res as i64, res as i64])
-                        .to_device(self.device)
-                        .set_requires_grad(true);
-                    alpha_leaves.push(t);
-                }
-                RendererKind::Reference => {
-                    let leaves: Vec<Tensor> = g
-                        .iter()
-                        .map(|pts| {
-                            let flat: Vec<f32> = pts.iter().flatten().copied().collect();
-                            Tensor::from_slice(&flat)
-                                .reshape([-1, 2])
-                                .to_device(self.device)
-                                .set_requires_grad(true)
-                        })
-                        .collect();
-                    let edges: Vec<Vec<[u32; 2]>> = self.letters.iter().map(|l| l.edges.clone()).collect();
-                    alpha_leaves.push(render_ref::render(&leaves, &edges, res, res, radius, p.softness));
-                    joint_leaves.push(leaves);
-                }
-            }
-        }
-        timings.render_ms = ms(start);
-
-        // Objective.
-        let t_loss = Instant::now();
-        let terms: Vec<_> = alpha_leaves
-            .iter()
-            .zip(&self.state.particles)
-            .map(|(a, part)| {
-                let area0: Vec<f64> = part.letters.iter().map(|l| l.area0).collect();
-                particle_terms(a, &self.band, &p, &area0)
-            })
-            .collect();
-        let occ = Tensor::stack(
-            &terms
-                .iter()
-                .map(|t| t.occupancy.shallow_clone())
-                .collect::<Vec<_>>(),
-            0,
-        )
-        .unsqueeze(1); // [N,1,H,W]
-        let x = &occ * 2.0 - 1.0;
         let eps = noise(self.state.seed, it, n_particles, res).to_device(self.device);
-        let distilled = vsd_gradient(
-            self.prior.as_ref(),
-            &self.cond,
-            &x,
-            &eps,
-            ab,
-            self.spec.params.prior.temperature,
-        )?;
-        let npx = (res * res) as f64;
-        let vsd = (&distilled.grad * &x).sum(Kind::Float) / npx;
-        let mut total = &vsd * p.w_sem;
-        let mut losses = Losses::default();
-        for t in &terms {
-            total =
-                total + &t.overlap * p.lambda_overlap + &t.single * p.lambda_single + &t.area * p.lambda_area;
-            losses.overlap += t.overlap.double_value(&[]);
-            losses.single += t.single.double_value(&[]);
-            losses.area += t.area.double_value(&[]);
-        }
-        losses.vsd = vsd.double_value(&[]);
-        losses.total = total.double_value(&[]);
-        timings.loss_ms = ms(t_loss);
+        let Evaluated {
+            mut grads,
+            mut losses,
+            occupancy,
+            x0,
+            areas,
+        } = match p.renderer {
+            RendererKind::Fused => self.evaluate_fused(&geo, &eps, ab, &mut timings)?,
+            RendererKind::Reference => self.evaluate_reference(&geo, &eps, ab, &mut timings)?,
+        };
         if !losses.total.is_finite() {
             return Err(Error::NonFinite {
                 iteration: it,
@@ -444,51 +372,30 @@ impl Stage1 {
             });
         }
         // The first finite iteration fixes each letter's reference area.
-        for (part, t) in self.state.particles.iter_mut().zip(&terms) {
-            for (l, a) in part.letters.iter_mut().zip(&t.areas) {
+        for (part, a) in self.state.particles.iter_mut().zip(&areas) {
+            for (l, a) in part.letters.iter_mut().zip(a) {
                 if l.area0 <= 0.0 {
                     l.area0 = *a;
                 }
             }
         }
 
-        // Gradients w.r.t. every joint, in pixels.
-        let t_back = Instant::now();
-        total.backward();
-        let mut grads: Vec<Vec<Vec<[f32; 2]>>> = Vec::with_capacity(n_particles);
-        for j in 0..n_particles {
-            match p.renderer {
-                RendererKind::Fused => {
-                    let g_alpha = to_vec(&alpha_leaves[j].grad());
-                    let letters = letter_geoms(&geo[j], &self.letters);
-                    grads.push(render_fused::backward(
-                        &canvas,
-                        &letters,
-                        &self.fused[j],
-                        &g_alpha,
-                    ));
-                }
-                RendererKind::Reference => {
-                    grads.push(
-                        joint_leaves[j]
-                            .iter()
-                            .map(|leaf| {
-                                let g = to_vec(&leaf.grad());
-                                g.chunks(2)
-                                    .map(|c| [c[0], c.get(1).copied().unwrap_or(0.0)])
-                                    .collect()
-                            })
-                            .collect(),
-                    );
-                }
-            }
-        }
-        timings.backward_ms = ms(t_back);
-
         // Readability: every `read_every` iterations, reused in between.
         let t_read = Instant::now();
-        if it.is_multiple_of(p.read_every.max(1)) || self.read.grads.len() != n_particles {
-            self.judge_letters(&geo, radius, it, p.lambda_read > 0.0)?;
+        let every = p.read_every.max(1);
+        // An evaluation started now is collected at the next multiple of
+        // `read_every`; none is started that no iteration would collect.
+        let collected = (it / every + 1) * every < p.steps;
+        if it.is_multiple_of(every) {
+            self.read.collect(n_particles)?;
+            if collected {
+                let inputs = self.read_inputs(geo.clone(), radius, it, p.lambda_read > 0.0);
+                self.read.launch(inputs, self.threads)?;
+            }
+        } else if collected && !self.read.is_pending() && self.read.grads.len() != n_particles {
+            // Particles were added or dropped: evaluate the new set for the next collection.
+            let inputs = self.read_inputs(geo.clone(), radius, it, p.lambda_read > 0.0);
+            self.read.launch(inputs, self.threads)?;
         }
         // The figure forms first; the weight rises over the first `read_ramp` of the run.
         let ramp = if p.read_ramp > 0.0 {
@@ -560,13 +467,244 @@ impl Stage1 {
             t,
             losses,
             timings,
+            occupancy,
+            x0,
+            areas,
+        });
+        Ok(())
+    }
+
+    /// The fused CPU path: the fused renderer, the fused objective
+    /// ([`super::objective`]) and the prior's gradient handed to it as pixels.
+    fn evaluate_fused(
+        &mut self,
+        geo: &[Vec<Vec<[f32; 2]>>],
+        eps: &Tensor,
+        alpha_bar: f64,
+        timings: &mut Timings,
+    ) -> Result<Evaluated> {
+        let p = self.spec.params.stage1.clone();
+        let res = p.resolution;
+        let n = res * res;
+        let npx = n as f64;
+        let n_particles = geo.len();
+        let canvas = self.canvas(res);
+        if self.fused.len() < n_particles {
+            self.fused.resize_with(n_particles, Default::default);
+        }
+        if self.objective.len() < n_particles {
+            self.objective.resize_with(n_particles, Default::default);
+        }
+        let t_render = Instant::now();
+        for (j, g) in geo.iter().enumerate() {
+            render_fused::render_into_threads(
+                &canvas,
+                &letter_geoms(g, &self.letters),
+                &mut self.fused[j],
+                self.threads,
+            );
+        }
+        timings.render_ms = ms(t_render);
+
+        let t_morph = Instant::now();
+        for j in 0..n_particles {
+            self.objective[j].morphology(&self.fused[j].alpha, (res, res), &self.band_px, &p);
+        }
+        timings.morphology_ms = ms(t_morph);
+
+        let t_prior = Instant::now();
+        let occ: Vec<f32> = self.objective[..n_particles]
+            .iter()
+            .flat_map(|o| o.occupancy.iter().map(|v| 2.0 * v - 1.0))
+            .collect();
+        let x = Tensor::from_slice(&occ)
+            .reshape([n_particles as i64, 1, res as i64, res as i64])
+            .to_device(self.device);
+        let distilled = vsd_gradient(
+            self.prior.as_ref(),
+            &self.cond,
+            &x,
+            eps,
+            alpha_bar,
+            self.spec.params.prior.temperature,
+        )?;
+        let g_prior = to_vec(&distilled.grad);
+        let x0 = (0..n_particles)
+            .map(|j| to_vec(&((distilled.x0_prior.get(j as i64) + 1.0) * 0.5)))
+            .collect();
+        timings.prior_ms = ms(t_prior);
+
+        let t_loss = Instant::now();
+        let mut losses = Losses::default();
+        let vsd = g_prior
+            .iter()
+            .zip(&occ)
+            .map(|(g, x)| f64::from(g * x))
+            .sum::<f64>()
+            / npx;
+        let mut total = vsd * p.w_sem;
+        for j in 0..n_particles {
+            let area0: Vec<f64> = self.state.particles[j].letters.iter().map(|l| l.area0).collect();
+            let o = &mut self.objective[j];
+            o.shape_terms(&self.fused[j].alpha, &p, &area0);
+            losses.overlap += o.overlap;
+            losses.single += o.single;
+            losses.area += o.area;
+            total += o.weighted_shape(&p);
+        }
+        losses.vsd = vsd;
+        losses.total = total;
+        timings.loss_ms = ms(t_loss);
+
+        let t_back = Instant::now();
+        let w = (2.0 * p.w_sem / npx) as f32;
+        let mut grads = Vec::with_capacity(n_particles);
+        let mut g_alpha = Vec::new();
+        for (j, g) in geo.iter().enumerate() {
+            let g_occ: Vec<f32> = g_prior[j * n..(j + 1) * n].iter().map(|v| v * w).collect();
+            self.objective[j].backward(&self.fused[j].alpha, &self.band_px, &g_occ, &p, &mut g_alpha);
+            let mut out = Vec::new();
+            render_fused::backward_into_threads(
+                &canvas,
+                &letter_geoms(g, &self.letters),
+                &self.fused[j],
+                &g_alpha,
+                &mut out,
+                self.threads,
+            );
+            grads.push(out);
+        }
+        timings.backward_ms = ms(t_back);
+        Ok(Evaluated {
+            grads,
+            losses,
+            occupancy: self.objective[..n_particles]
+                .iter()
+                .map(|o| o.occupancy.clone())
+                .collect(),
+            x0,
+            areas: self.objective[..n_particles]
+                .iter()
+                .map(|o| o.areas.clone())
+                .collect(),
+        })
+    }
+
+    /// The reference path: libtorch ops with autograd for the renderer, the
+    /// morphology and the losses (any device).
+    fn evaluate_reference(
+        &mut self,
+        geo: &[Vec<Vec<[f32; 2]>>],
+        eps: &Tensor,
+        alpha_bar: f64,
+        timings: &mut Timings,
+    ) -> Result<Evaluated> {
+        let p = self.spec.params.stage1.clone();
+        let res = p.resolution;
+        let radius = self.stroke_radius() * res as f64;
+        let t_render = Instant::now();
+        let edges: Vec<Vec<[u32; 2]>> = self.letters.iter().map(|l| l.edges.clone()).collect();
+        let mut alphas = Vec::new();
+        let mut joint_leaves: Vec<Vec<Tensor>> = Vec::new();
+        for g in geo {
+            let leaves: Vec<Tensor> = g
+                .iter()
+                .map(|pts| {
+                    let flat: Vec<f32> = pts.iter().flatten().copied().collect();
+                    Tensor::from_slice(&flat)
+                        .reshape([-1, 2])
+                        .to_device(self.device)
+                        .set_requires_grad(true)
+                })
+                .collect();
+            alphas.push(render_ref::render(&leaves, &edges, res, res, radius, p.softness));
+            joint_leaves.push(leaves);
+        }
+        timings.render_ms = ms(t_render);
+
+        let t_loss = Instant::now();
+        let terms: Vec<_> = alphas
+            .iter()
+            .zip(&self.state.particles)
+            .map(|(a, part)| {
+                let area0: Vec<f64> = part.letters.iter().map(|l| l.area0).collect();
+                particle_terms(a, &self.band, &p, &area0)
+            })
+            .collect();
+        timings.morphology_ms = ms(t_loss);
+        let t_prior = Instant::now();
+        let occ = Tensor::stack(
+            &terms
+                .iter()
+                .map(|t| t.occupancy.shallow_clone())
+                .collect::<Vec<_>>(),
+            0,
+        )
+        .unsqueeze(1); // [N,1,H,W]
+        let x = &occ * 2.0 - 1.0;
+        let distilled = vsd_gradient(
+            self.prior.as_ref(),
+            &self.cond,
+            &x,
+            eps,
+            alpha_bar,
+            self.spec.params.prior.temperature,
+        )?;
+        timings.prior_ms = ms(t_prior);
+        let t_loss = Instant::now();
+        let npx = (res * res) as f64;
+        let vsd = (&distilled.grad * &x).sum(Kind::Float) / npx;
+        let mut total = &vsd * p.w_sem;
+        let mut losses = Losses::default();
+        for t in &terms {
+            total =
+                total + &t.overlap * p.lambda_overlap + &t.single * p.lambda_single + &t.area * p.lambda_area;
+            losses.overlap += t.overlap.double_value(&[]);
+            losses.single += t.single.double_value(&[]);
+            losses.area += t.area.double_value(&[]);
+        }
+        losses.vsd = vsd.double_value(&[]);
+        losses.total = total.double_value(&[]);
+        timings.loss_ms = ms(t_loss);
+
+        let t_back = Instant::now();
+        total.backward();
+        let grads = joint_leaves
+            .iter()
+            .map(|leaves| {
+                leaves
+                    .iter()
+                    .map(|leaf| {
+                        let g = to_vec(&leaf.grad());
+                        g.chunks(2)
+                            .map(|c| [c[0], c.get(1).copied().unwrap_or(0.0)])
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        timings.backward_ms = ms(t_back);
+        let n_particles = geo.len();
+        Ok(Evaluated {
+            grads,
+            losses,
             occupancy: (0..n_particles).map(|j| to_vec(&occ.get(j as i64))).collect(),
             x0: (0..n_particles)
                 .map(|j| to_vec(&((distilled.x0_prior.get(j as i64) + 1.0) * 0.5)))
                 .collect(),
-            areas: terms.iter().map(|t| t.areas.clone()).collect(),
-        });
-        Ok(())
+            areas: terms.into_iter().map(|t| t.areas).collect(),
+        })
+    }
+
+    /// The fused renderer's canvas at `res` pixels (radius and softness scaled).
+    fn canvas(&self, res: usize) -> render_fused::Canvas {
+        render_fused::Canvas {
+            width: res,
+            height: res,
+            radius: (self.stroke_radius() * res as f64) as f32,
+            softness: (self.spec.params.stage1.softness * res as f64
+                / self.spec.params.stage1.resolution as f64) as f32,
+        }
     }
 
     /// Applies one letter's force under the selected update rule.
@@ -651,42 +789,26 @@ impl Stage1 {
         );
     }
 
-    /// Scores every letter of every particle in the image frame (and, with
-    /// `with_grad`, keeps the readability gradients for the next iterations).
-    fn judge_letters(
-        &mut self,
-        geo: &[Vec<Vec<[f32; 2]>>],
+    /// What the readability term's next evaluation needs: every particle's
+    /// geometry at iteration `it` and the crop jitter's seeds.
+    fn read_inputs(
+        &self,
+        geo: Vec<Vec<Vec<[f32; 2]>>>,
         radius: f64,
         it: usize,
         with_grad: bool,
-    ) -> Result<()> {
-        let mut grads = Vec::with_capacity(geo.len());
-        let mut readability = Vec::with_capacity(geo.len());
-        for (j, g) in geo.iter().enumerate() {
-            let views: Vec<LetterView<'_>> = g
-                .iter()
-                .zip(&self.letters)
-                .map(|(points, l)| LetterView {
-                    ch: l.ch,
-                    points,
-                    edges: &l.edges,
-                })
-                .collect();
-            let seed = self.state.seed ^ (it as u64).wrapping_mul(0x2545_F491_4F6C_DD1D) ^ j as u64;
-            let judged = legibility::judge(
-                &self.read.scorer,
-                &views,
-                radius,
-                Some(seed),
-                with_grad,
-                &mut self.read.renders,
-            )?;
-            grads.push(judged.grads);
-            readability.push(judged.readability);
+    ) -> ReadInputs {
+        let seeds = (0..geo.len())
+            .map(|j| self.state.seed ^ (it as u64).wrapping_mul(0x2545_F491_4F6C_DD1D) ^ j as u64)
+            .collect();
+        ReadInputs {
+            geo,
+            chars: self.letters.iter().map(|l| l.ch).collect(),
+            edges: self.letters.iter().map(|l| l.edges.clone()).collect(),
+            radius,
+            seeds,
+            with_grad,
         }
-        self.read.grads = grads;
-        self.read.readability = readability;
-        Ok(())
     }
 
     /// A plain-data snapshot of the run (latest iteration's results).
@@ -743,16 +865,25 @@ impl Stage1 {
     /// the same capsules and morphology, radii and softness scaled with `res`.
     pub fn occupancy_at(&mut self, j: usize, res: usize) -> Result<Vec<f32>> {
         let alpha = self.render_letters(j, res);
-        let k = self.letters.len() as i64;
-        let a = Tensor::from_slice(&alpha).reshape([k, res as i64, res as i64]);
         let scale = res as f64 / self.spec.params.stage1.resolution as f64;
         let mut p = self.spec.params.stage1.clone();
         p.close_radius = (p.close_radius as f64 * scale).round() as usize;
         p.border_band = (p.border_band as f64 * scale).round() as usize;
-        let band = super::morphology::border_band(res, res, p.border_band, Device::Cpu);
-        let terms = tch::no_grad(|| particle_terms(&a, &band, &p, &[]));
-        Ok(to_vec(&terms.occupancy))
+        let band = super::morphology::border_band_values(res, res, p.border_band);
+        let mut objective = ParticleObjective::default();
+        objective.morphology(&alpha, (res, res), &band, &p);
+        Ok(objective.occupancy)
     }
+}
+
+/// Two render threads where the machine has two cores or more, else one;
+/// `TELLIGRAM_THREADS=1` keeps Stage 1 on its own thread.
+fn default_threads() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let asked = std::env::var("TELLIGRAM_THREADS")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok());
+    asked.unwrap_or(cores).clamp(1, 2)
 }
 
 /// Stage 1's tensors are small (96² images): libtorch's intra-op threads cost

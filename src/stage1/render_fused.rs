@@ -302,7 +302,7 @@ fn capsules<'a>(
 /// keeps the result a normal float (NaN maps to e^-80). Inlined so the pixel
 /// loops vectorise, which `f32::exp` (a libm call) prevents.
 #[inline(always)]
-fn fast_exp(x: f32) -> f32 {
+pub(super) fn fast_exp(x: f32) -> f32 {
     // 1.5·2^23: adding it rounds to an integer held in the low mantissa bits.
     const ROUND: f32 = 12_582_912.0;
     // Selects, not f32::max/min: one maxps/minps each, and NaN becomes -80.
@@ -359,6 +359,13 @@ pub fn render(canvas: &Canvas, letters: &[LetterGeom]) -> Render {
 /// Forward pass reusing `out`'s allocations: fills `out.alpha` (`K × H × W`)
 /// and the transmittance kept for [`backward_into`].
 pub fn render_into(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render) {
+    render_into_threads(canvas, letters, out, 1);
+}
+
+/// [`render_into`] with the letters split between up to `threads` (1 or 2)
+/// threads by their pixel work; the result is the same bit for bit, since
+/// every letter is drawn by one thread into its own buffer.
+pub fn render_into_threads(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render, threads: usize) {
     let hw = canvas.pixels();
     let total = letters.len().saturating_mul(hw);
     out.dims = (canvas.width, canvas.height, letters.len());
@@ -369,10 +376,19 @@ pub fn render_into(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render) {
     out.transmittance.clear();
     out.transmittance.resize(total, 1.0);
     if let (Some(kernel), true) = (Kernel::new(canvas), hw > 0) {
-        let dens = out.transmittance.chunks_exact_mut(hw);
-        for (letter, dens) in letters.iter().zip(dens) {
-            forward_letter(canvas, &kernel, letter, dens, &out.col_centres);
-        }
+        let xs = &out.col_centres;
+        let forward_all = |letters: &[LetterGeom], dens: &mut [f32]| {
+            for (letter, dens) in letters.iter().zip(dens.chunks_exact_mut(hw)) {
+                forward_letter(canvas, &kernel, letter, dens, xs);
+            }
+        };
+        let m = split_point(canvas, &kernel, letters, threads);
+        let (first, second) = out.transmittance.split_at_mut(m * hw);
+        in_parallel(
+            m < letters.len(),
+            || forward_all(&letters[m..], second),
+            || forward_all(&letters[..m], first),
+        );
     }
     for tr in out.transmittance.iter_mut() {
         let t = 1.0 / *tr;
@@ -448,6 +464,19 @@ pub fn backward_into(
     grad_alpha: &[f32],
     out: &mut Vec<Vec<[f32; 2]>>,
 ) {
+    backward_into_threads(canvas, letters, fwd, grad_alpha, out, 1);
+}
+
+/// [`backward_into`] split between up to `threads` (1 or 2) threads like
+/// [`render_into_threads`]; the same result bit for bit.
+pub fn backward_into_threads(
+    canvas: &Canvas,
+    letters: &[LetterGeom],
+    fwd: &Render,
+    grad_alpha: &[f32],
+    out: &mut Vec<Vec<[f32; 2]>>,
+    threads: usize,
+) {
     out.resize_with(letters.len(), Vec::new);
     for (grads, letter) in out.iter_mut().zip(letters) {
         grads.clear();
@@ -462,18 +491,88 @@ pub fn backward_into(
     let Some(kernel) = Kernel::new(canvas).filter(|_| consistent && hw > 0) else {
         return;
     };
-    let mut sums = ColumnSums::new(canvas.width);
-    let per_letter = grad_alpha
-        .chunks_exact(hw)
-        .zip(fwd.transmittance.chunks_exact(hw));
-    for ((letter, grads), (grad, trans)) in letters.iter().zip(out.iter_mut()).zip(per_letter) {
-        let pixels = LetterPixels {
-            grad,
-            trans,
-            xs: &fwd.col_centres,
-        };
-        backward_letter(canvas, &kernel, letter, &pixels, &mut sums, grads);
+    let backward_all = |letters: &[LetterGeom], out: &mut [Vec<[f32; 2]>], grad: &[f32], trans: &[f32]| {
+        let mut sums = ColumnSums::new(canvas.width);
+        let per_letter = grad.chunks_exact(hw).zip(trans.chunks_exact(hw));
+        for ((letter, grads), (grad, trans)) in letters.iter().zip(out.iter_mut()).zip(per_letter) {
+            let pixels = LetterPixels {
+                grad,
+                trans,
+                xs: &fwd.col_centres,
+            };
+            backward_letter(canvas, &kernel, letter, &pixels, &mut sums, grads);
+        }
+    };
+    let m = split_point(canvas, &kernel, letters, threads);
+    let (out_a, out_b) = out.split_at_mut(m);
+    let (grad_a, grad_b) = grad_alpha.split_at(m * hw);
+    let (trans_a, trans_b) = fwd.transmittance.split_at(m * hw);
+    in_parallel(
+        m < letters.len(),
+        || backward_all(&letters[m..], out_b, grad_b, trans_b),
+        || backward_all(&letters[..m], out_a, grad_a, trans_a),
+    );
+}
+
+const MIN_LETTERS_TO_SPLIT: usize = 8;
+
+/// Where to split `letters` between two threads: the first index whose
+/// preceding letters hold half the estimated pixel work (capsule support
+/// areas); `letters.len()` (all on the calling thread) with one thread.
+fn split_point(canvas: &Canvas, kernel: &Kernel, letters: &[LetterGeom], threads: usize) -> usize {
+    // Below this many letters a second thread costs more to start than it
+    // saves (measured: 5 letters 1.9 → 2.5 ms per iteration, 10 letters 2.7 → 2.4).
+    if threads < 2 || letters.len() < MIN_LETTERS_TO_SPLIT {
+        return letters.len();
     }
+    let work: Vec<f32> = letters
+        .iter()
+        .map(|l| {
+            capsules(canvas, kernel, l)
+                .map(|(_, _, c)| (c.len + 2.0 * c.reach) * 2.0 * c.reach)
+                .sum()
+        })
+        .collect();
+    let total: f32 = work.iter().sum();
+    let mut acc = 0.0;
+    for (i, w) in work.iter().enumerate() {
+        if acc + w / 2.0 >= total / 2.0 {
+            return i.max(1);
+        }
+        acc += w;
+    }
+    letters.len()
+}
+
+/// Runs `spare` on a second (named, scoped) thread and `here` on this one
+/// (both here unless `two`),
+/// and returns when both are done. If no thread can be started, `spare` runs
+/// here as well: never skipped.
+fn in_parallel(two: bool, spare: impl FnOnce() + Send, here: impl FnOnce()) {
+    if !two {
+        here();
+        spare();
+        return;
+    }
+    let job = std::sync::Mutex::new(Some(spare));
+    let run_job = || {
+        let f = job.lock().ok().and_then(|mut g| g.take());
+        if let Some(f) = f {
+            f();
+        }
+    };
+    std::thread::scope(|s| {
+        let worker = std::thread::Builder::new()
+            .name("telligram-render".into())
+            .spawn_scoped(s, run_job);
+        here();
+        match worker {
+            Ok(h) => {
+                let _ = h.join();
+            }
+            Err(_) => run_job(),
+        }
+    });
 }
 
 /// One letter's inputs to the backward pass (`dL/dα`, `T`, column centres).

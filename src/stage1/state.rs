@@ -59,6 +59,13 @@ pub struct Losses {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timings {
     pub render_ms: f64,
+    /// Union, close, hole fill (the reference path: with the shape terms).
+    #[serde(default)]
+    pub morphology_ms: f64,
+    /// The prior's query and the score-distillation gradient.
+    #[serde(default)]
+    pub prior_ms: f64,
+    /// The shape terms and the total.
     pub loss_ms: f64,
     pub backward_ms: f64,
     pub update_ms: f64,

@@ -7,6 +7,7 @@ mod deps;
 mod font;
 mod layout;
 mod library;
+mod objective;
 mod quality;
 mod readability;
 mod stage1;

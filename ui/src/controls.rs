@@ -273,7 +273,7 @@ fn stage1_rows(r: &mut Rows<'_>, p: &mut Params, running: bool) {
     );
     let label =
         r.ui.label("renderer")
-            .on_hover_text("Fused: the fast CPU path. Reference: libtorch ops with autograd.");
+            .on_hover_text("Fused: the fast CPU path (renderer, morphology and losses in Rust). Reference: libtorch ops with autograd for all of it.");
     let before = s.renderer;
     egui::ComboBox::from_id_salt("renderer")
         .selected_text(match s.renderer {
