@@ -113,17 +113,21 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             }
         }
     }
-    println!("whole Stage 1 iterations (\"+read\": with the readability term, the default):");
+    println!(
+        "whole Stage 1 iterations (\"+read\": with the readability term, the default; \"x4\": 4 particles):"
+    );
     println!(
         "{:<36} {:>11} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
         "word", "path", "ms/iter", "render", "morph", "prior", "loss", "backward", "read", "update"
     );
     for (word, letters) in WORDS {
         let mut per = Vec::new();
-        for (renderer, read) in [
-            (RendererKind::Fused, true),
-            (RendererKind::Fused, false),
-            (RendererKind::Reference, true),
+        for (renderer, read, particles) in [
+            (RendererKind::Fused, true, 1),
+            (RendererKind::Fused, false, 1),
+            (RendererKind::Fused, true, 4),
+            (RendererKind::Fused, false, 4),
+            (RendererKind::Reference, true, 1),
         ] {
             if args.fused_only && renderer == RendererKind::Reference {
                 continue;
@@ -131,6 +135,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             let mut params = Params::default();
             params.stage1.renderer = renderer;
             params.stage1.steps = 1_000_000;
+            params.stage1.particles = particles;
             if !read {
                 params.stage1.lambda_read = 0.0;
                 params.stage1.read_every = 1000;
@@ -158,14 +163,23 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             }
             let n = args.iterations.max(1) as f64;
             let ms = start.elapsed().as_secs_f64() * 1e3 / n;
-            if read {
+            if read && particles == 1 {
                 per.push(ms);
             }
             let parts: Vec<String> = sum.iter().map(|v| format!("{:>8.2}", v / n)).collect();
             println!(
                 "{:<36} {:>11} {:>8.2} {}",
                 format!("{} ({letters} letters)", word.replace('\n', "/")),
-                format!("{renderer:?}{}", if read { "+read" } else { "" }).to_lowercase(),
+                format!(
+                    "{renderer:?}{}{}",
+                    if read { "+read" } else { "" },
+                    if particles > 1 {
+                        format!(" x{particles}")
+                    } else {
+                        String::new()
+                    }
+                )
+                .to_lowercase(),
                 ms,
                 parts.join(" ")
             );
