@@ -15,6 +15,7 @@ pub mod read_term;
 pub mod render_fused;
 pub mod render_ref;
 pub mod state;
+mod threads;
 
 pub use optimizer::{LetterStatic, RunSpec, Stage1};
 pub use state::{Losses, Snapshot, State, Timings};

@@ -20,6 +20,7 @@ use super::render_ref;
 use super::state::{
     LetterSnapshot, LetterState, Losses, ParticleSnapshot, ParticleState, Snapshot, State, Timings,
 };
+use super::threads::for_each_split;
 use crate::error::{Error, Result};
 use crate::font::SkeletonFont;
 use crate::layout::{self, Layout, Pose};
@@ -495,21 +496,22 @@ impl Stage1 {
         if self.objective.len() < n_particles {
             self.objective.resize_with(n_particles, Default::default);
         }
+        // Particles split between the two threads when there are several;
+        // a single particle splits its letters instead.
+        let by_particle = self.threads >= 2 && n_particles >= 2;
+        let inner = if by_particle { 1 } else { self.threads };
+        let letters = &self.letters;
         let t_render = Instant::now();
-        for (j, g) in geo.iter().enumerate() {
-            render_fused::render_into_threads(
-                &canvas,
-                &letter_geoms(g, &self.letters),
-                &mut self.fused[j],
-                self.threads,
-            );
-        }
+        for_each_split(&mut self.fused[..n_particles], by_particle, |j, out| {
+            render_fused::render_into_threads(&canvas, &letter_geoms(&geo[j], letters), out, inner);
+        });
         timings.render_ms = ms(t_render);
 
         let t_morph = Instant::now();
-        for j in 0..n_particles {
-            self.objective[j].morphology(&self.fused[j].alpha, (res, res), &self.band_px, &p);
-        }
+        let (fused, band) = (&self.fused, &self.band_px);
+        for_each_split(&mut self.objective[..n_particles], by_particle, |j, o| {
+            o.morphology(&fused[j].alpha, (res, res), band, &p);
+        });
         timings.morphology_ms = ms(t_morph);
 
         let t_prior = Instant::now();
@@ -543,10 +545,14 @@ impl Stage1 {
             .sum::<f64>()
             / npx;
         let mut total = vsd * p.w_sem;
-        for j in 0..n_particles {
-            let area0: Vec<f64> = self.state.particles[j].letters.iter().map(|l| l.area0).collect();
-            let o = &mut self.objective[j];
-            o.shape_terms(&self.fused[j].alpha, &p, &area0);
+        let area0: Vec<Vec<f64>> = self.state.particles[..n_particles]
+            .iter()
+            .map(|part| part.letters.iter().map(|l| l.area0).collect())
+            .collect();
+        for_each_split(&mut self.objective[..n_particles], by_particle, |j, o| {
+            o.shape_terms(&fused[j].alpha, &p, &area0[j]);
+        });
+        for o in &self.objective[..n_particles] {
             losses.overlap += o.overlap;
             losses.single += o.single;
             losses.area += o.area;
@@ -558,22 +564,25 @@ impl Stage1 {
 
         let t_back = Instant::now();
         let w = (2.0 * p.w_sem / npx) as f32;
-        let mut grads = Vec::with_capacity(n_particles);
-        let mut g_alpha = Vec::new();
-        for (j, g) in geo.iter().enumerate() {
+        let mut grads: Vec<Vec<Vec<[f32; 2]>>> = vec![Vec::new(); n_particles];
+        let mut work: Vec<(&mut ParticleObjective, &mut Vec<Vec<[f32; 2]>>)> = self.objective[..n_particles]
+            .iter_mut()
+            .zip(grads.iter_mut())
+            .collect();
+        for_each_split(&mut work, by_particle, |j, (o, out)| {
             let g_occ: Vec<f32> = g_prior[j * n..(j + 1) * n].iter().map(|v| v * w).collect();
-            self.objective[j].backward(&self.fused[j].alpha, &self.band_px, &g_occ, &p, &mut g_alpha);
-            let mut out = Vec::new();
+            let mut g_alpha = Vec::new();
+            o.backward(&fused[j].alpha, band, &g_occ, &p, &mut g_alpha);
             render_fused::backward_into_threads(
                 &canvas,
-                &letter_geoms(g, &self.letters),
-                &self.fused[j],
+                &letter_geoms(&geo[j], letters),
+                &fused[j],
                 &g_alpha,
-                &mut out,
-                self.threads,
+                out,
+                inner,
             );
-            grads.push(out);
-        }
+        });
+        drop(work);
         timings.backward_ms = ms(t_back);
         Ok(Evaluated {
             grads,

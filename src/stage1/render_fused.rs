@@ -49,6 +49,8 @@
 //! are treated as absent (zero gradient), never indexed out of bounds.
 //! Needs Rust 1.88+ (`slice::as_chunks`).
 
+use super::threads::in_parallel;
+
 /// A capsule only affects pixels with `z_e > -CUTOFF` (softplus(-14) ≈ 8.3e-7).
 pub const CUTOFF: f32 = 14.0;
 
@@ -542,37 +544,6 @@ fn split_point(canvas: &Canvas, kernel: &Kernel, letters: &[LetterGeom], threads
         acc += w;
     }
     letters.len()
-}
-
-/// Runs `spare` on a second (named, scoped) thread and `here` on this one
-/// (both here unless `two`),
-/// and returns when both are done. If no thread can be started, `spare` runs
-/// here as well: never skipped.
-fn in_parallel(two: bool, spare: impl FnOnce() + Send, here: impl FnOnce()) {
-    if !two {
-        here();
-        spare();
-        return;
-    }
-    let job = std::sync::Mutex::new(Some(spare));
-    let run_job = || {
-        let f = job.lock().ok().and_then(|mut g| g.take());
-        if let Some(f) = f {
-            f();
-        }
-    };
-    std::thread::scope(|s| {
-        let worker = std::thread::Builder::new()
-            .name("telligram-render".into())
-            .spawn_scoped(s, run_job);
-        here();
-        match worker {
-            Ok(h) => {
-                let _ = h.join();
-            }
-            Err(_) => run_job(),
-        }
-    });
 }
 
 /// One letter's inputs to the backward pass (`dL/dα`, `T`, column centres).

@@ -284,16 +284,22 @@ fn one_thread_or_two_give_the_same_run() {
     let mut params = Params::default();
     params.stage1.steps = 40;
     params.stage1.read_ramp = 0.0;
-    let mut states = Vec::new();
-    for threads in [1, 2] {
-        let mut run = Pipeline::new("CALLIGRAMS", "camel", params.clone(), 4).unwrap();
-        run.stage1.set_threads(threads);
-        for _ in 0..13 {
-            run.stage1.step().unwrap();
+    for particles in [1, 3] {
+        params.stage1.particles = particles;
+        let mut states = Vec::new();
+        for threads in [1, 2] {
+            let mut run = Pipeline::new("CALLIGRAMS", "camel", params.clone(), 4).unwrap();
+            run.stage1.set_threads(threads);
+            for _ in 0..13 {
+                run.stage1.step().unwrap();
+            }
+            states.push(serde_json::to_string(run.stage1.state()).unwrap());
         }
-        states.push(serde_json::to_string(run.stage1.state()).unwrap());
+        assert!(
+            states[0] == states[1],
+            "{particles} particle(s): the runs differ with one and two threads"
+        );
     }
-    assert!(states[0] == states[1], "the runs differ with one and two threads");
 }
 
 /// One end-to-end run: (initial IoU, final IoU, the smallest fraction of its
