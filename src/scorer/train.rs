@@ -253,16 +253,20 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, ScorerError> {
     for w in 0..threads {
         let (tx, bank, data) = (tx.clone(), Arc::clone(&bank), config.data.clone());
         let (seed, steps, bs) = (config.seed, config.steps, config.batch_size);
-        workers.push(std::thread::spawn(move || {
-            for i in (w..steps).step_by(threads) {
-                if tx
-                    .send((i, dataset::batch(&bank, &data, seed, i as u64, bs)))
-                    .is_err()
-                {
-                    return;
+        let worker = std::thread::Builder::new()
+            .name(format!("telligram-train-data-{w}"))
+            .spawn(move || {
+                for i in (w..steps).step_by(threads) {
+                    if tx
+                        .send((i, dataset::batch(&bank, &data, seed, i as u64, bs)))
+                        .is_err()
+                    {
+                        return;
+                    }
                 }
-            }
-        }));
+            })
+            .map_err(|e| ScorerError::Io(format!("starting a data thread: {e}")))?;
+        workers.push(worker);
     }
     drop(tx);
 

@@ -30,8 +30,10 @@
 //! valid subgradient). Both passes recompute the geometry instead of storing
 //! it per pixel-edge, visit only each row's exact support interval, and use a
 //! branch-free polynomial `exp` so the inner loops vectorise (AVX2 picked at
-//! run time). Single-threaded: on the 2-core target, spawning a second thread
-//! did not pay for itself; callers can still split letters across `Render`s.
+//! run time). `render_into_threads` / `backward_into_threads` split the
+//! letters between two threads from 8 letters on (fewer do not repay the
+//! thread on the 2-core target); each letter is still drawn by one thread
+//! into its own buffer, so the result does not depend on the split.
 //!
 //! Accuracy vs the dense f64 model: |Δα| < 1e-5 (the dropped tails beyond the
 //! cutoff dominate; ~7e-6 worst seen in the tests).

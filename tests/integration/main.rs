@@ -2,6 +2,9 @@
 //! it, the font, layout and library contracts, the engine's dependency rule,
 //! and Stage 1 end to end.
 
+// Test code: a failed unwrap is a failed test (the workspace lints deny it elsewhere).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod cli;
 mod deps;
 mod font;
