@@ -303,8 +303,8 @@ impl Default for ExportParams {
     }
 }
 
-/// The largest output image side accepted, pixels.
-pub const MAX_OUTPUT_SIZE: usize = 8192;
+/// The largest output image side accepted, pixels (Stage 2's own limit).
+pub const MAX_OUTPUT_SIZE: usize = crate::stage2::MAX_SIDE;
 /// The largest semantic resolution accepted, pixels.
 pub const MAX_RESOLUTION: usize = 512;
 

@@ -9,8 +9,8 @@
 //! which case they are drawn over their neighbours and say so.
 
 use super::geom::{bounds, Affine, Pt};
-use super::pipeline::Work;
 use super::raster::{skeleton_mask, BoxMask, PixRect};
+use super::work::Work;
 use super::LetterOutput;
 
 /// Thresholds of the rescue, in output pixels.

@@ -67,6 +67,7 @@ pub(crate) mod regions;
 pub(crate) mod voronoi;
 
 mod pipeline;
+mod work;
 
 pub use config::{Stage2Config, Stage2Error, MAX_SIDE};
 pub use contour::Polygon;

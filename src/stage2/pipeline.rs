@@ -11,20 +11,8 @@ use super::radius::{self, Query, Region};
 use super::raster::{skeleton_mask, BoxMask, PixRect};
 use super::regions::{assign_regions, Segment};
 use super::voronoi::protection_band;
+use super::work::Work;
 use super::{contour, fallback, LetterInput, LetterOutput, Stage2Input, Stage2Output};
-
-/// A letter between the steps.
-pub(super) struct Work {
-    pub(super) segs: Vec<[usize; 2]>,
-    pub(super) template: Vec<Pt>,
-    pub(super) joints: Vec<Pt>,
-    /// Fitted frame (fit ∘ input frame) and the input frame itself.
-    pub(super) frame: Affine,
-    pub(super) template_frame: Affine,
-    pub(super) hull: Vec<Pt>,
-    pub(super) stroke: f64,
-    pub(super) warnings: Vec<String>,
-}
 
 /// Per-call constants, in output pixels.
 struct Ctx<'a> {
