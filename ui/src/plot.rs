@@ -1,7 +1,7 @@
 //! The loss plot: every term against the iteration (egui_plot).
 
-use egui::Ui;
-use egui_plot::{Legend, Line, Plot, PlotPoint};
+use egui::{Color32, RichText, Ui};
+use egui_plot::{Line, Plot, PlotPoint};
 use telligram::stage1::Losses;
 
 /// Most points kept per series; beyond it every other point is dropped.
@@ -15,6 +15,16 @@ pub struct LossHistory {
 }
 
 const NAMES: [&str; 6] = ["total", "vsd", "overlap", "single", "area", "read"];
+
+/// One colour per series, shared by the curves and the legend above them.
+const COLORS: [Color32; 6] = [
+    Color32::from_rgb(230, 120, 100),
+    Color32::from_rgb(110, 160, 230),
+    Color32::from_rgb(200, 200, 90),
+    Color32::from_rgb(200, 110, 200),
+    Color32::from_rgb(90, 200, 180),
+    Color32::from_rgb(240, 170, 60),
+];
 
 impl LossHistory {
     /// Adds one iteration; a smaller iteration than the last (a reset) starts over.
@@ -61,14 +71,23 @@ pub fn loss_plot_ui(ui: &mut Ui, history: &LossHistory) {
         ui.weak("Losses appear here once Stage 1 runs.");
         return;
     }
+    // The legend sits above the plot, never over the curves.
+    ui.horizontal_wrapped(|ui| {
+        for ((name, color), s) in NAMES.iter().zip(COLORS).zip(&history.series) {
+            let last = s.last().map_or(0.0, |p| p.y);
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(14.0, 4.0), egui::Sense::hover());
+            ui.painter().rect_filled(rect, 1.0, color);
+            ui.label(RichText::new(format!("{name} {last:.3}")).small());
+            ui.add_space(6.0);
+        }
+    });
     Plot::new("losses")
-        .height(ui.available_height().max(100.0))
-        .legend(Legend::default().position(egui_plot::Corner::LeftTop))
+        .height(ui.available_height().max(80.0))
         .allow_scroll(false)
         .x_axis_label("iteration")
         .show(ui, |plot| {
-            for (name, s) in NAMES.iter().zip(&history.series) {
-                plot.line(Line::new(*name, s.as_slice()));
+            for ((name, color), s) in NAMES.iter().zip(COLORS).zip(&history.series) {
+                plot.line(Line::new(*name, s.as_slice()).color(color));
             }
         });
 }
