@@ -1,5 +1,6 @@
-//! `telligram bench`: ms per Stage 1 iteration for 5-, 10- and 20-letter words
-//! with each renderer, and a whole run.
+//! `telligram bench`: each part of a Stage 1 iteration alone (fused against the
+//! libtorch reference), whole iterations of 5-, 10- and 20-letter words with
+//! one and four particles, a whole run, and Stage 2.
 
 use std::time::Instant;
 
@@ -20,76 +21,7 @@ pub struct BenchArgs {
 
 const WORDS: [(&str, usize); 3] = [("camel", 5), ("CALLIGRAMS", 10), ("PACIFIC\nGRAPHICS\nCAMEL", 20)];
 
-/// Times the renderers alone (forward + backward) on one layout: (fused ms, reference ms).
-fn renderer_times(run: &Pipeline, iterations: usize, with_reference: bool) -> (f64, f64) {
-    use telligram::stage1::{render_fused, render_ref};
-    let res = run.stage1.params().stage1.resolution;
-    let softness = run.stage1.params().stage1.softness;
-    let radius = run.stage1.stroke_radius() * res as f64;
-    let letters = run.stage1.letters();
-    let pts: Vec<Vec<[f32; 2]>> = (0..letters.len())
-        .map(|k| {
-            run.stage1
-                .canvas_joints(0, k)
-                .iter()
-                .map(|p| [(p.x * res as f64) as f32, (p.y * res as f64) as f32])
-                .collect()
-        })
-        .collect();
-    let edges: Vec<Vec<[u32; 2]>> = letters.iter().map(|l| l.edges.clone()).collect();
-    let canvas = render_fused::Canvas {
-        width: res,
-        height: res,
-        radius: radius as f32,
-        softness: softness as f32,
-    };
-    let geo: Vec<render_fused::LetterGeom> = pts
-        .iter()
-        .zip(&edges)
-        .map(|(p, e)| render_fused::LetterGeom { points: p, edges: e })
-        .collect();
-    let grad = vec![1.0f32; letters.len() * res * res];
-    let mut fwd = render_fused::Render::default();
-    let mut out = Vec::new();
-    let start = Instant::now();
-    for _ in 0..iterations {
-        render_fused::render_into(&canvas, &geo, &mut fwd);
-        render_fused::backward_into(&canvas, &geo, &fwd, &grad, &mut out);
-    }
-    let fused = start.elapsed().as_secs_f64() * 1e3 / iterations as f64;
-    if !with_reference {
-        return (fused, f64::NAN);
-    }
-    let reps = iterations.clamp(1, 5);
-    let start = Instant::now();
-    for _ in 0..reps {
-        let leaves: Vec<tch::Tensor> = pts
-            .iter()
-            .map(|p| {
-                tch::Tensor::from_slice(&p.iter().flatten().copied().collect::<Vec<f32>>())
-                    .reshape([-1, 2])
-                    .set_requires_grad(true)
-            })
-            .collect();
-        let a = render_ref::render(&leaves, &edges, res, res, radius, softness);
-        a.sum(tch::Kind::Float).backward();
-    }
-    (fused, start.elapsed().as_secs_f64() * 1e3 / reps as f64)
-}
-
 pub fn bench(args: &BenchArgs) -> Result<()> {
-    println!("renderers alone, forward + backward at 96x96:");
-    for (word, letters) in WORDS {
-        let run = Pipeline::new(word, "camel", Params::default(), 1)?;
-        let (f, r) = renderer_times(&run, args.iterations.max(1) * 3, !args.fused_only);
-        println!(
-            "  {:<28} fused {:>7.3} ms   reference {:>8.2} ms   ({:.0}x)",
-            format!("{} ({letters} letters)", word.replace('\n', "/")),
-            f,
-            r,
-            r / f
-        );
-    }
     println!("each part of an iteration alone, fused against the libtorch reference (ms per call):");
     for (word, letters) in WORDS {
         let mut run = Pipeline::new(word, "camel", Params::default(), 1)?;

@@ -70,9 +70,16 @@ pub fn border_safe_close(x: &Tensor, band: &Tensor, r: usize, tau: f64) -> Tenso
 /// FIFO queue finishes what the scans could not reach, so the cost stays a few
 /// passes over the image whatever the shape.
 pub fn reconstruct(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32>, Vec<Option<u32>>) {
+    let (values, sources) = reconstruct_raw(mask, marker, h, w);
+    let sources = sources.into_iter().map(|s| (s != NONE).then_some(s)).collect();
+    (values, sources)
+}
+
+/// [`reconstruct`] with [`NONE`] for "no source".
+fn reconstruct_raw(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32>, Vec<u32>) {
     let n = h * w;
     if n == 0 || mask.len() < n || marker.len() < n {
-        return (vec![0.0; n], vec![None; n]);
+        return (vec![0.0; n], vec![NONE; n]);
     }
     // Work on the image framed by one pixel of mask 0: a frame pixel never
     // rises above 0, so it never passes a value on, and no neighbour needs a
@@ -155,11 +162,12 @@ pub fn reconstruct(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32
             }
         }
     }
-    let unframe = |f: u32| -> Option<u32> {
-        (f != NONE).then(|| {
-            let (y, x) = (f as usize / pw - 1, f as usize % pw - 1);
-            (y * w + x) as u32
-        })
+    let unframe = |f: u32| -> u32 {
+        if f == NONE {
+            return NONE;
+        }
+        let (y, x) = (f as usize / pw - 1, f as usize % pw - 1);
+        (y * w + x) as u32
     };
     let mut values = Vec::with_capacity(n);
     let mut sources = Vec::with_capacity(n);
@@ -171,8 +179,8 @@ pub fn reconstruct(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32
     (values, sources)
 }
 
-/// No source (the marker never arrived).
-const NONE: u32 = u32::MAX;
+/// No source (the marker never arrived); the value [`fill_sources`] reports for a hole.
+pub const NONE: u32 = u32::MAX;
 
 /// A value gathered through reconstruction sources: `input[src]` where a source
 /// exists, `fallback` elsewhere, differentiable in `input` (`[H, W]`).
@@ -199,13 +207,13 @@ pub fn fill_holes(alpha_safe: &Tensor) -> Tensor {
     let (h, w) = (size[0] as usize, size[1] as usize);
     let mut src = Vec::new();
     fill_sources(&to_vec(alpha_safe), h, w, &mut src);
-    let src: Vec<Option<u32>> = src.iter().map(|&s| (s != u32::MAX).then_some(s)).collect();
+    let src: Vec<Option<u32>> = src.iter().map(|&s| (s != NONE).then_some(s)).collect();
     // 1 − m* = 1 − β[src] = α_safe[src]; unreached pixels are holes: 1.
     gather_sources(alpha_safe, &src, 1.0)
 }
 
 /// The hole fill of `alpha_safe` (`H × W`) as sources: per pixel, the pixel
-/// whose value the filled image holds there, or `u32::MAX` for a hole (value 1).
+/// whose value the filled image holds there, or [`NONE`] for a hole (value 1).
 pub fn fill_sources(alpha_safe: &[f32], h: usize, w: usize, out: &mut Vec<u32>) {
     let beta: Vec<f32> = alpha_safe.iter().map(|v| 1.0 - v).collect();
     let mut marker = vec![0f32; h * w];
@@ -216,9 +224,8 @@ pub fn fill_sources(alpha_safe: &[f32], h: usize, w: usize, out: &mut Vec<u32>) 
             }
         }
     }
-    let (_, src) = reconstruct(&beta, &marker, h, w);
-    out.clear();
-    out.extend(src.iter().map(|s| s.unwrap_or(u32::MAX)));
+    let (_, src) = reconstruct_raw(&beta, &marker, h, w);
+    *out = src;
 }
 
 /// Soft connectivity c(x) of the main component of `alpha` (`[H, W]`, detached):
@@ -242,7 +249,7 @@ pub fn connectivity_values(a: &[f32], h: usize, w: usize) -> Vec<f32> {
         .zip(&seed)
         .map(|(v, s)| if *s { *v } else { 0.0 })
         .collect();
-    reconstruct(a, &marker, h, w).0
+    reconstruct_raw(a, &marker, h, w).0
 }
 
 /// The largest 8-connected component of `v > thr`.

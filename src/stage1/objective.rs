@@ -23,7 +23,7 @@
 //! `tests/integration/objective.rs` checks values and gradients against the
 //! reference on random and real layouts.
 
-use super::morphology::{connectivity_values, fill_sources};
+use super::morphology::{connectivity_values, fill_sources, NONE};
 use super::render_fused::fast_exp;
 use crate::params::Stage1Params;
 
@@ -44,9 +44,11 @@ pub struct ParticleObjective {
     dilate: Dilation,
     erode: Dilation,
     safe: Vec<f32>,
-    /// Per pixel, the pixel of `safe` its occupancy holds (`u32::MAX`: a hole, 1).
+    /// Per pixel, the pixel of `safe` its occupancy holds ([`NONE`]: a hole, 1).
     sources: Vec<u32>,
     connectivity: Vec<f32>,
+    /// Σ_k a_k per pixel (the overlap term's input).
+    coverage: Vec<f32>,
     /// Per letter, d L_area / d mean(a_k) without the weight.
     area_grad: Vec<f64>,
     scratch: Vec<f32>,
@@ -270,13 +272,15 @@ impl ParticleObjective {
         );
         fill_sources(&self.safe, h, w, &mut self.sources);
         self.occupancy.clear();
-        self.occupancy.extend(self.sources.iter().map(|&s| {
-            if s == u32::MAX {
-                1.0
-            } else {
-                self.safe[s as usize]
-            }
-        }));
+        self.occupancy.extend(self.sources.iter().map(
+            |&s| {
+                if s == NONE {
+                    1.0
+                } else {
+                    self.safe[s as usize]
+                }
+            },
+        ));
     }
 
     /// Overlap, single-component and area terms (after [`Self::morphology`]).
@@ -284,7 +288,7 @@ impl ParticleObjective {
         let (h, w, k) = self.dims;
         let n = h * w;
         let npx = n.max(1) as f64;
-        let sum = &mut self.scratch;
+        let sum = &mut self.coverage;
         sum.clear();
         sum.resize(n, 0.0);
         for a in alpha_k.chunks_exact(n.max(1)).take(k) {
@@ -343,13 +347,14 @@ impl ParticleObjective {
         let npx = n.max(1) as f32;
         g_alpha_k.clear();
         g_alpha_k.resize(k * n, 0.0);
-        if n == 0 || alpha_k.len() != k * n || g_occ.len() != n || band.len() != n {
+        if n == 0 || alpha_k.len() != k * n || g_occ.len() != n || band.len() != n || self.coverage.len() != n
+        {
             return;
         }
         // Through the fill: each pixel's gradient goes to its source.
         let mut g_safe = vec![0.0f32; n];
         for (&s, &g) in self.sources.iter().zip(g_occ) {
-            if s != u32::MAX {
+            if s != NONE {
                 g_safe[s as usize] += g;
             }
         }
@@ -394,15 +399,11 @@ impl ParticleObjective {
             }
         }
         // Overlap: relu'(Σ_k a_k − 1), the same for every letter.
-        let over: Vec<f32> = {
-            let mut sum = vec![0.0f32; n];
-            for a in alpha_k.chunks_exact(n) {
-                for (s, &v) in sum.iter_mut().zip(a) {
-                    *s += v;
-                }
-            }
-            sum.iter().map(|&s| if s > 1.0 { wo } else { 0.0 }).collect()
-        };
+        let over: Vec<f32> = self
+            .coverage
+            .iter()
+            .map(|&s| if s > 1.0 { wo } else { 0.0 })
+            .collect();
         running.fill(1.0);
         for kk in (0..k).rev() {
             let g = &mut g_alpha_k[kk * n..(kk + 1) * n];

@@ -26,7 +26,7 @@ use crate::font::SkeletonFont;
 use crate::layout::{self, Layout, Pose};
 use crate::params::{Params, RendererKind, UpdateRule};
 use crate::prior::schedule::{alpha_bar, annealed_t};
-use crate::prior::vsd::vsd_gradient;
+use crate::prior::vsd::{vsd_gradient, Distilled};
 use crate::prior::{Condition, ScorePrior};
 use crate::scorer::Scorer;
 
@@ -522,18 +522,9 @@ impl Stage1 {
         let x = Tensor::from_slice(&occ)
             .reshape([n_particles as i64, 1, res as i64, res as i64])
             .to_device(self.device);
-        let distilled = vsd_gradient(
-            self.prior.as_ref(),
-            &self.cond,
-            &x,
-            eps,
-            alpha_bar,
-            self.spec.params.prior.temperature,
-        )?;
+        let distilled = self.distil(&x, eps, alpha_bar)?;
         let g_prior = to_vec(&distilled.grad);
-        let x0 = (0..n_particles)
-            .map(|j| to_vec(&((distilled.x0_prior.get(j as i64) + 1.0) * 0.5)))
-            .collect();
+        let x0 = x0_images(&distilled, n_particles);
         timings.prior_ms = ms(t_prior);
 
         let t_loss = Instant::now();
@@ -616,16 +607,7 @@ impl Stage1 {
         let mut alphas = Vec::new();
         let mut joint_leaves: Vec<Vec<Tensor>> = Vec::new();
         for g in geo {
-            let leaves: Vec<Tensor> = g
-                .iter()
-                .map(|pts| {
-                    let flat: Vec<f32> = pts.iter().flatten().copied().collect();
-                    Tensor::from_slice(&flat)
-                        .reshape([-1, 2])
-                        .to_device(self.device)
-                        .set_requires_grad(true)
-                })
-                .collect();
+            let leaves = render_ref::joint_leaves(g, self.device);
             alphas.push(render_ref::render(&leaves, &edges, res, res, radius, p.softness));
             joint_leaves.push(leaves);
         }
@@ -651,14 +633,7 @@ impl Stage1 {
         )
         .unsqueeze(1); // [N,1,H,W]
         let x = &occ * 2.0 - 1.0;
-        let distilled = vsd_gradient(
-            self.prior.as_ref(),
-            &self.cond,
-            &x,
-            eps,
-            alpha_bar,
-            self.spec.params.prior.temperature,
-        )?;
+        let distilled = self.distil(&x, eps, alpha_bar)?;
         timings.prior_ms = ms(t_prior);
         let t_loss = Instant::now();
         let npx = (res * res) as f64;
@@ -698,11 +673,22 @@ impl Stage1 {
             grads,
             losses,
             occupancy: (0..n_particles).map(|j| to_vec(&occ.get(j as i64))).collect(),
-            x0: (0..n_particles)
-                .map(|j| to_vec(&((distilled.x0_prior.get(j as i64) + 1.0) * 0.5)))
-                .collect(),
+            x0: x0_images(&distilled, n_particles),
             areas: terms.into_iter().map(|t| t.areas).collect(),
         })
+    }
+
+    /// The prior's score-distillation gradient for the particles' clean images
+    /// `x` (diffusion space, `[N, 1, H, W]`) at noise `eps` and level `alpha_bar`.
+    fn distil(&self, x: &Tensor, eps: &Tensor, alpha_bar: f64) -> Result<Distilled> {
+        vsd_gradient(
+            self.prior.as_ref(),
+            &self.cond,
+            x,
+            eps,
+            alpha_bar,
+            self.spec.params.prior.temperature,
+        )
     }
 
     /// The fused renderer's canvas at `res` pixels (radius and softness scaled).
@@ -905,6 +891,13 @@ fn single_threaded_torch() {
 
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
+}
+
+/// The prior's x0 estimate of each of `n` particles as a [0, 1] image.
+fn x0_images(distilled: &Distilled, n: usize) -> Vec<Vec<f32>> {
+    (0..n)
+        .map(|j| to_vec(&((distilled.x0_prior.get(j as i64) + 1.0) * 0.5)))
+        .collect()
 }
 
 /// The fused renderer's view of the letters: pixel joints with their edges.

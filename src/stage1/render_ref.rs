@@ -18,6 +18,21 @@ pub fn pixel_grid(h: usize, w: usize, device: Device) -> Tensor {
     Tensor::stack(&[gx, gy], 2).reshape([(h * w) as i64, 2])
 }
 
+/// Each letter's joints (pixel coordinates) as a `[n_k, 2]` leaf tensor on
+/// `device` that autograd differentiates against.
+pub fn joint_leaves(letters: &[Vec<[f32; 2]>], device: Device) -> Vec<Tensor> {
+    letters
+        .iter()
+        .map(|pts| {
+            let flat: Vec<f32> = pts.iter().flatten().copied().collect();
+            Tensor::from_slice(&flat)
+                .reshape([-1, 2])
+                .to_device(device)
+                .set_requires_grad(true)
+        })
+        .collect()
+}
+
 /// The per-letter masks `[K, h, w]` for joints (`[n_k, 2]` pixel coordinates,
 /// possibly requiring grad) and edges per letter. Out-of-range edges are skipped.
 pub fn render(

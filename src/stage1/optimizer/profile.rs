@@ -8,7 +8,6 @@ use tch::{Kind, Tensor};
 use super::{letter_geoms, to_vec, ParticleObjective, Stage1};
 use crate::error::Result;
 use crate::prior::schedule::{alpha_bar, annealed_t};
-use crate::prior::vsd::vsd_gradient;
 use crate::stage1::losses::{morphology_terms, shape_terms};
 use crate::stage1::{render_fused, render_ref};
 
@@ -58,13 +57,7 @@ impl Stage1 {
         });
         let reference = reference_render.then(|| {
             per_call(reps_ref.div_ceil(4), || {
-                let leaves: Vec<Tensor> = geo
-                    .iter()
-                    .map(|pts| {
-                        let flat: Vec<f32> = pts.iter().flatten().copied().collect();
-                        Tensor::from_slice(&flat).reshape([-1, 2]).set_requires_grad(true)
-                    })
-                    .collect();
+                let leaves = render_ref::joint_leaves(&geo, tch::Device::Cpu);
                 render_ref::render(&leaves, &edges, res, res, radius, p.softness)
                     .sum(Kind::Float)
                     .backward();
@@ -129,13 +122,10 @@ impl Stage1 {
         let occ: Vec<f32> = o.occupancy.iter().map(|v| 2.0 * v - 1.0).collect();
         let x = Tensor::from_slice(&occ).reshape([1, 1, res as i64, res as i64]);
         let eps = super::noise(self.state.seed, it, 1, res);
-        let temperature = self.spec.params.prior.temperature;
         let mut failed = None;
-        let prior = per_call(reps, || {
-            match vsd_gradient(self.prior.as_ref(), &self.cond, &x, &eps, ab, temperature) {
-                Ok(d) => drop(to_vec(&d.grad)),
-                Err(e) => failed = Some(e),
-            }
+        let prior = per_call(reps, || match self.distil(&x, &eps, ab) {
+            Ok(d) => drop(to_vec(&d.grad)),
+            Err(e) => failed = Some(e),
         });
         if let Some(e) = failed {
             return Err(e);
