@@ -1,11 +1,18 @@
 //! The canvas: the letters (thick skeletons), their skeleton lines, the
 //! occupancy and the prior's x0 estimate as textures; in the editor, letters
 //! are dragged to move them, shift-dragged (or by the corner handle) to scale,
-//! ctrl/alt-dragged (or by the round handle) to rotate.
+//! ctrl/alt-dragged (or by the round handle) to rotate. The paper zooms and
+//! pans (`zoom.rs`); everything here draws and picks in the zoomed paper rect.
+
+mod zoom;
 
 pub use crate::textures::{CanvasTextures, Layers};
+pub use zoom::ZoomPan;
 
-use egui::{Color32, CursorIcon, Painter, Pos2, Rect, Response, Sense, Shape, Stroke, StrokeKind, Ui, Vec2};
+use egui::{
+    Color32, CursorIcon, Painter, PointerButton, Pos2, Rect, Response, Sense, Shape, Stroke, StrokeKind, Ui,
+    Vec2,
+};
 use telligram::layout::Pose;
 
 use crate::scene::{Scene, SceneLetter};
@@ -51,7 +58,9 @@ fn to_canvas(rect: Rect, p: Pos2) -> [f32; 2] {
     [v.x, v.y]
 }
 
-/// Paints a scene into `rect` (square). Drawing cannot fail.
+/// Paints a scene into `rect` (square: the paper, zoomed or not), clipped to
+/// `painter`'s clip rect, so a zoomed paper stays inside its panel. Drawing
+/// cannot fail.
 pub fn paint_scene(
     painter: &Painter,
     rect: Rect,
@@ -181,15 +190,41 @@ struct Drag {
     press: [f32; 2],
 }
 
-/// The canvas's own interaction state.
+/// The canvas's own interaction state, and its zoom and pan (per window,
+/// not saved in the project).
 #[derive(Default)]
 pub struct CanvasState {
     drag: Option<Drag>,
+    nav: zoom::Navigation,
 }
 
 impl CanvasState {
+    /// A letter is being moved, scaled or rotated.
     pub fn is_dragging(&self) -> bool {
         self.drag.is_some()
+    }
+
+    /// The paper is being panned (middle button, or primary with Space held).
+    pub fn is_panning(&self) -> bool {
+        self.nav.is_panning()
+    }
+
+    /// Where the paper sits in the canvas panel.
+    pub fn view(&self) -> ZoomPan {
+        self.nav.view
+    }
+
+    /// Back to 1×, centred.
+    pub fn fit(&mut self) {
+        self.nav.view = ZoomPan::FIT;
+    }
+
+    /// True once for each Space+primary-drag pan: set when such a pan starts,
+    /// cleared by this call. A Space press that panned is not a shortcut, so
+    /// ask on Space's release (before acting on it), and call it then even
+    /// when the shortcut does not apply, so an old pan is not reported later.
+    pub fn take_space_pan(&mut self) -> bool {
+        std::mem::take(&mut self.nav.space_panned)
     }
 }
 
@@ -225,7 +260,9 @@ pub struct CanvasInput<'a> {
 pub fn canvas_ui(ui: &mut Ui, st: &mut CanvasState, input: &CanvasInput<'_>) -> Vec<CanvasEvent> {
     let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
     response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "Canvas"));
-    let rect = square_in(response.rect);
+    // Navigate first, so this frame draws and picks with this frame's view.
+    st.nav.update(ui, &response);
+    let rect = st.nav.view.paper(response.rect);
     paint_scene(
         &painter,
         rect,
@@ -245,8 +282,9 @@ pub fn canvas_ui(ui: &mut Ui, st: &mut CanvasState, input: &CanvasInput<'_>) -> 
         h.paint(&painter);
     }
     if let Some(text) = input.overlay {
+        // In the middle of the panel, wherever the paper is.
         painter.text(
-            rect.center(),
+            square_in(response.rect).center(),
             egui::Align2::CENTER_CENTER,
             text,
             egui::FontId::proportional(15.0),
@@ -267,19 +305,23 @@ fn interact(
     handles: Option<&(usize, Handles)>,
     events: &mut Vec<CanvasEvent>,
 ) {
+    // Slack in screen points: the same reach at any zoom.
     let slack = PICK_SLACK / rect.width();
     let hit = |p: Pos2| input.scene.hit(to_canvas(rect, p), slack);
-    if let Some(p) = response.hover_pos() {
+    // With the hand (Space held, or a pan under way) nothing is picked; a
+    // letter drag already under way goes on.
+    let hand = st.nav.is_hand();
+    if let (Some(p), false) = (response.hover_pos(), hand) {
         let over_handle = handles.is_some_and(|(_, h)| h.at(p).is_some());
         if over_handle || (input.editable && hit(p).is_some()) {
             ui.ctx().set_cursor_icon(CursorIcon::Grab);
         }
     }
-    if response.clicked() {
+    if response.clicked() && !hand {
         let target = response.interact_pointer_pos().and_then(hit);
         events.push(CanvasEvent::Select(target));
     }
-    if response.double_clicked() {
+    if response.double_clicked() && !hand {
         if let Some(i) = response.interact_pointer_pos().and_then(hit) {
             events.push(CanvasEvent::TogglePin(i));
         }
@@ -287,7 +329,7 @@ fn interact(
     if !input.editable {
         return;
     }
-    if response.drag_started() {
+    if response.drag_started_by(PointerButton::Primary) && !hand {
         let press = ui
             .input(|i| i.pointer.press_origin())
             .or(response.interact_pointer_pos());
@@ -429,14 +471,22 @@ impl Handles {
     }
 }
 
-/// The row of view toggles above the canvas.
-pub fn view_toggles_ui(ui: &mut Ui, view: &mut View) -> bool {
+/// The row of view toggles above the canvas; at its right end, the canvas's
+/// Fit button and zoom percentage when `zoom` is given (not while the canvas
+/// shows something else, such as the realised calligram). Returns whether a
+/// toggle changed.
+pub fn view_toggles_ui(ui: &mut Ui, view: &mut View, zoom: Option<&mut CanvasState>) -> bool {
     let mut changed = false;
     ui.horizontal(|ui| {
         changed |= ui.checkbox(&mut view.letters, "Letters").changed();
         changed |= ui.checkbox(&mut view.skeleton, "Skeleton").changed();
         changed |= ui.checkbox(&mut view.occupancy, "Occupancy").changed();
         changed |= ui.checkbox(&mut view.x0, "Prior x0").changed();
+        if let Some(st) = zoom {
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                zoom::zoom_controls_ui(ui, &mut st.nav);
+            });
+        }
     });
     changed
 }

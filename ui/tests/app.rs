@@ -11,6 +11,10 @@ use telligram::params::Params;
 use telligram_ui::worker::RunStatus;
 use telligram_ui::{AppConfig, Document, FixedDialog, TelligramApp};
 
+// In `app/` so cargo does not build it as a test binary of its own.
+#[path = "app/canvas_zoom.rs"]
+mod canvas_zoom;
+
 /// Settings that make a Stage 1 iteration take a few milliseconds.
 fn fast_params(steps: usize) -> Params {
     let mut p = Params::default();

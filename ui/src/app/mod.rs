@@ -221,6 +221,11 @@ impl TelligramApp {
         self.realized.as_ref().map(|r| &r.calligram)
     }
 
+    /// Where the canvas's paper sits: its zoom and pan.
+    pub fn canvas_view(&self) -> canvas::ZoomPan {
+        self.canvas.view()
+    }
+
     /// Runs a toolbar action as if its button was clicked.
     pub fn toolbar_action(&mut self, ctx: &egui::Context, a: ToolbarAction) {
         self.apply_toolbar(ctx, a);
@@ -288,7 +293,9 @@ impl TelligramApp {
                 });
             });
         egui::CentralPanel::default().show(ui, |ui| {
-            if canvas::view_toggles_ui(ui, &mut self.data.view) {
+            let shows_calligram = self.show_calligram && self.realized.is_some();
+            let zoom = (!shows_calligram).then_some(&mut self.canvas);
+            if canvas::view_toggles_ui(ui, &mut self.data.view, zoom) {
                 self.save_app_data();
             }
             match &mut self.realized {
