@@ -219,6 +219,10 @@ pub struct PriorParams {
     pub margin: f64,
     /// Classifier-free guidance scale (neural priors only).
     pub guidance_scale: f64,
+    /// Library silhouettes switched off (ids `set:name`, as `telligram prompts`
+    /// lists them): the prior leaves them out and takes the next ones. Ids
+    /// that are not among the prompt's silhouettes are ignored.
+    pub exclude: Vec<String>,
 }
 
 impl Default for PriorParams {
@@ -232,6 +236,7 @@ impl Default for PriorParams {
             max_silhouettes: 6,
             margin: 0.08,
             guidance_scale: 7.5,
+            exclude: Vec::new(),
         }
     }
 }
@@ -290,6 +295,9 @@ pub struct ExportParams {
     pub transparent: bool,
     /// PNG size, pixels on the long side.
     pub png_size: usize,
+    /// The app's exports also write one PNG crop per letter (into a
+    /// `NAME_letters` folder beside the file); the CLI always writes them.
+    pub letter_crops: bool,
 }
 
 impl Default for ExportParams {
@@ -299,6 +307,7 @@ impl Default for ExportParams {
             color_per_letter: false,
             transparent: false,
             png_size: 1024,
+            letter_crops: false,
         }
     }
 }
@@ -441,6 +450,9 @@ impl Params {
         count("prior.max_silhouettes", p.max_silhouettes, 1, 256)?;
         in_range("prior.margin", p.margin, 0.0, 0.4)?;
         non_negative("prior.guidance_scale", p.guidance_scale)?;
+        if p.exclude.iter().any(|id| id.trim().is_empty()) {
+            return Err(Error::param("prior.exclude", "has an empty silhouette id"));
+        }
 
         let t = &self.stage2;
         count("stage2.output_size", t.output_size, 64, MAX_OUTPUT_SIZE)?;

@@ -42,11 +42,7 @@ impl Pipeline {
             return Err(Error::EmptyPrompt);
         }
         let source = SilhouetteSource::from_prompt(lib, prompt)?;
-        let (res, pp) = (params.stage1.resolution, &params.prior);
-        let augs = augmentations(pp.augmentations, pp.max_shift, pp.max_scale, pp.flip, seed);
-        let masks = source.rasterise_augmented(lib, res, pp.margin, pp.max_silhouettes, &augs)?;
-        let silhouettes = source.rasterise(lib, res, pp.margin, pp.max_silhouettes)?;
-        let prior = SilhouettePrior::new(&source.label(), &masks, pp.temperature, Device::Cpu)?;
+        let (prior, silhouettes) = build_prior(lib, &source, &params, seed)?;
         let spec = RunSpec {
             text: text.to_owned(),
             params,
@@ -70,6 +66,37 @@ impl Pipeline {
         };
         self.silhouettes.iter().map(|s| s.iou(&m)).fold(0.0, f64::max)
     }
+}
+
+/// The closed-form prior for `source` under `params` (its switched-off
+/// silhouettes left out, augmented with `seed`), and the base silhouettes it
+/// pulls towards at the semantic resolution (for IoU and thumbnails).
+pub fn build_prior(
+    lib: &Library,
+    source: &SilhouetteSource,
+    params: &Params,
+    seed: u64,
+) -> Result<(SilhouettePrior, Vec<Mask>)> {
+    let (res, pp) = (params.stage1.resolution, &params.prior);
+    let source = source.excluding(lib, &pp.exclude)?;
+    let augs = augmentations(pp.augmentations, pp.max_shift, pp.max_scale, pp.flip, seed);
+    let masks = source.rasterise_augmented(lib, res, pp.margin, pp.max_silhouettes, &augs)?;
+    let silhouettes = source.rasterise(lib, res, pp.margin, pp.max_silhouettes)?;
+    let prior = SilhouettePrior::new(&source.label(), &masks, pp.temperature, Device::Cpu)?;
+    Ok((prior, silhouettes))
+}
+
+/// Whether going from `a` to `b` changes the prior [`build_prior`] makes.
+pub fn prior_changed(a: &Params, b: &Params) -> bool {
+    let (p, q) = (&a.prior, &b.prior);
+    p.temperature != q.temperature
+        || p.augmentations != q.augmentations
+        || p.max_shift != q.max_shift
+        || p.max_scale != q.max_scale
+        || p.flip != q.flip
+        || p.max_silhouettes != q.max_silhouettes
+        || p.margin != q.margin
+        || p.exclude != q.exclude
 }
 
 /// Writes a [0, 1] mask as a PNG, dark ink on white.

@@ -39,6 +39,13 @@ pub struct Record {
     pub body: String,
 }
 
+impl Record {
+    /// The id that names this icon in `prior.exclude`: `set:name`.
+    pub fn id(&self) -> String {
+        format!("{}:{}", self.set, self.name)
+    }
+}
+
 #[derive(Deserialize)]
 struct LibraryFile {
     records: Vec<Record>,

@@ -102,6 +102,34 @@ impl SilhouetteSource {
         Ok(SilhouetteSource::Library(lib.resolve(prompt)?))
     }
 
+    /// The same source without the library entries whose [`Record::id`] is in
+    /// `exclude`. Switching off every entry is an error; a file is never
+    /// excluded.
+    pub fn excluding(&self, lib: &Library, exclude: &[String]) -> Result<Self> {
+        let SilhouetteSource::Library(m) = self else {
+            return Ok(self.clone());
+        };
+        let entries: Vec<usize> = m
+            .entries
+            .iter()
+            .copied()
+            .filter(|&i| lib.records().get(i).is_some_and(|r| !exclude.contains(&r.id())))
+            .collect();
+        if entries.is_empty() {
+            return Err(Error::param(
+                "prior.exclude",
+                format!(
+                    "switches off every silhouette of '{}'; keep at least one",
+                    m.prompt
+                ),
+            ));
+        }
+        Ok(SilhouetteSource::Library(PromptMatch {
+            prompt: m.prompt.clone(),
+            entries,
+        }))
+    }
+
     /// A short label for reports.
     pub fn label(&self) -> String {
         match self {

@@ -230,6 +230,20 @@ impl Stage1 {
         Ok(())
     }
 
+    /// Swaps the prior mid-run (e.g. the designer switched a target
+    /// silhouette off): the state, the letters and the schedule carry on.
+    pub fn set_prior(&mut self, prior: Box<dyn ScorePrior>) -> Result<()> {
+        let res = self.spec.params.stage1.resolution;
+        if prior.resolution() != res {
+            return Err(Error::Other(format!(
+                "the prior works at {}px but stage1.resolution is {res}",
+                prior.resolution()
+            )));
+        }
+        self.prior = prior;
+        Ok(())
+    }
+
     /// Pins or unpins letter `index` (reading order) in every particle.
     pub fn set_pinned(&mut self, index: usize, pinned: bool) -> Result<()> {
         if index >= self.letters.len() {

@@ -113,3 +113,53 @@ fn user_silhouette_files_stand_in_for_prompts() {
         .unwrap_err();
     assert!(e.to_string().contains("broken.svg"), "{e}");
 }
+
+#[test]
+fn switched_off_silhouettes_leave_the_prior() {
+    let lib = Library::embedded().unwrap();
+    let prompt = ["dog", "horse", "bird", "fish", "tree", "elephant", "cat"]
+        .into_iter()
+        .find(|p| lib.resolve(p).is_ok_and(|m| m.entries.len() >= 3))
+        .expect("a prompt with three silhouettes");
+    let source = SilhouetteSource::from_prompt(lib, prompt).unwrap();
+    let SilhouetteSource::Library(m) = &source else {
+        panic!("{prompt} is a library prompt")
+    };
+    let ids: Vec<String> = m.entries.iter().map(|&i| lib.records()[i].id()).collect();
+
+    // One off: the rest keep their order; ids of other prompts change nothing.
+    let off = vec![ids[0].clone(), "game-icons:not-a-cat".to_owned()];
+    let SilhouetteSource::Library(rest) = source.excluding(lib, &off).unwrap() else {
+        panic!("still a library source")
+    };
+    assert_eq!(rest.entries, m.entries[1..].to_vec());
+
+    // The prior pulls towards what is left: its first base silhouette is entry 1.
+    let mut params = telligram::params::Params::default();
+    params.stage1.resolution = 48;
+    params.prior.max_silhouettes = 2;
+    params.prior.exclude = off;
+    let (_, masks) = telligram::pipeline::build_prior(lib, &source, &params, 0).unwrap();
+    let second = SilhouetteSource::Library(telligram::library::PromptMatch {
+        prompt: prompt.into(),
+        entries: vec![m.entries[1]],
+    })
+    .rasterise(lib, 48, params.prior.margin, 1)
+    .unwrap();
+    assert_eq!(masks.len(), 2);
+    assert_eq!(masks[0], second[0]);
+
+    // All off is a clear error naming the setting; a file is never excluded.
+    match source.excluding(lib, &ids) {
+        Err(Error::InvalidParam { field, reason }) => {
+            assert_eq!(field, "prior.exclude");
+            assert!(reason.contains("keep at least one"), "{reason}");
+        }
+        other => panic!("expected an invalid-param error, got {other:?}"),
+    }
+    let file = SilhouetteSource::File("blob.svg".into());
+    assert_eq!(file.excluding(lib, &ids).unwrap(), file);
+
+    params.prior.exclude = vec![" ".into()];
+    assert!(params.validate().is_err(), "an empty id passes validation");
+}
