@@ -19,12 +19,13 @@ say() { printf '[setup] %s\n' "$*" >&2; }
 
 # --- 1. Debian packages --------------------------------------------------------
 # build: g++ (libtorch's C++ wrapper), pkg-config; libtorch venv: python3-venv;
-# app and its screenshot: X/Wayland client libraries, lavapipe Vulkan, Xvfb;
+# app and its screenshot: X/Wayland client libraries, lavapipe Vulkan, Xvfb, and
+# xdotool for the real-window test;
 # readability scorer training: open fonts; the quality benchmark (scripts/eval.py):
 # Tesseract, the independent OCR it measures with, and Pillow for its contact sheet.
 PACKAGES=(ca-certificates g++ pkg-config python3 python3-venv python3-pip
   libxkbcommon-x11-0 libxkbcommon0 libwayland-client0 libx11-6 libxcursor1 libxi6 libxrandr2
-  libvulkan1 mesa-vulkan-drivers xvfb xauth
+  libvulkan1 mesa-vulkan-drivers xvfb xauth xdotool
   fonts-dejavu-core fonts-liberation fonts-freefont-ttf fonts-noto-core fonts-urw-base35
   tesseract-ocr tesseract-ocr-eng python3-pil)
 missing=()

@@ -536,8 +536,24 @@ fn stage2_section(ui: &mut Ui, p: &mut Params, factors: &mut String, error: &mut
 }
 
 fn export_section(ui: &mut Ui, p: &mut Params, color: &mut String) -> bool {
-    section(ui, "Export", false, |r| {
-        let e = &mut p.export;
+    section(ui, "Export", false, |r| export_rows(r, &mut p.export, color))
+}
+
+/// The export settings on their own (the toolbar's "Export options"): the
+/// same rows as the panel's Export section, editing the same params.
+pub fn export_options_ui(ui: &mut Ui, st: &mut ControlsState) -> bool {
+    Grid::new("export-options")
+        .num_columns(2)
+        .show(ui, |ui| {
+            let mut r = Rows { changed: false, ui };
+            export_rows(&mut r, &mut st.edit.export, &mut st.color);
+            r.changed
+        })
+        .inner
+}
+
+fn export_rows(r: &mut Rows<'_>, e: &mut telligram::params::ExportParams, color: &mut String) {
+    {
         let label = r.ui.label("color").on_hover_text("Ink colour as #rrggbb.");
         r.ui.horizontal(|ui| {
             if ui.text_edit_singleline(color).labelled_by(label.id).changed() {
@@ -574,7 +590,12 @@ fn export_section(ui: &mut Ui, p: &mut Params, color: &mut String) -> bool {
             16..=MAX_OUTPUT_SIZE,
             true,
         );
-    })
+        r.bool(
+            "letter_crops",
+            "Exports also write one PNG crop per letter, into a NAME_letters folder beside the file.",
+            &mut e.letter_crops,
+        );
+    }
 }
 
 /// The seed row. Returns `Some(true)` when a running Stage 1 should restart

@@ -1,43 +1,65 @@
-//! File dialogs behind a trait, so the app can be driven headless in tests.
-//!
-//! Open/Save project use it now; Realize (Stage 2) and SVG/PNG export build on
-//! the same trait: they ask [`SaveDialog::save_path`] for a path and write there.
+//! How the app asks for a file: the desktop portal when one answers, else the
+//! in-app dialog ([`crate::file_dialog`]), decided per call — behind a trait,
+//! so tests can answer directly or drive the in-app dialog.
 
 use std::path::PathBuf;
 
-/// Asks the user for a path. Returns `None` when the user cancels.
-pub trait SaveDialog {
-    /// A path to write, e.g. `save_path("Save project", "project.json", "json")`.
-    fn save_path(&self, title: &str, default_name: &str, ext: &str) -> Option<PathBuf>;
-    /// An existing file to read, restricted to the given extensions (no dots).
-    fn open_path(&self, title: &str, exts: &[&str]) -> Option<PathBuf>;
+use crate::file_dialog::{DialogKind, FileRequest};
+use crate::portal::portal_available;
+
+/// What a [`SaveDialog`] answers for one request.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Answer {
+    /// The user chose this path.
+    Path(PathBuf),
+    Cancelled,
+    /// No native dialog can answer: the app shows its own.
+    InApp,
 }
 
-/// Native dialogs through `rfd` (the XDG desktop portal on Linux).
+/// Asks the user for a path to write or a file to read.
+pub trait SaveDialog {
+    fn choose(&self, req: &FileRequest) -> Answer;
+}
+
+/// The desktop's dialog through `rfd` (the XDG desktop portal on Linux) when
+/// [`portal_available`] says one answers; otherwise the in-app dialog.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RfdDialog;
 
 impl SaveDialog for RfdDialog {
-    fn save_path(&self, title: &str, default_name: &str, ext: &str) -> Option<PathBuf> {
-        let path = rfd::FileDialog::new()
-            .set_title(title)
-            .set_file_name(default_name)
-            .add_filter(ext.to_uppercase(), &[ext])
-            .save_file()?;
-        // Portals may drop the extension the user did not type.
-        Some(if path.extension().is_none() {
-            path.with_extension(ext)
-        } else {
-            path
-        })
-    }
-
-    fn open_path(&self, title: &str, exts: &[&str]) -> Option<PathBuf> {
-        let mut dialog = rfd::FileDialog::new().set_title(title);
-        if !exts.is_empty() {
-            dialog = dialog.add_filter(exts.join(", ").to_uppercase(), exts);
+    fn choose(&self, req: &FileRequest) -> Answer {
+        if !portal_available() {
+            return Answer::InApp;
         }
-        dialog.pick_file()
+        let mut dialog = rfd::FileDialog::new().set_title(&req.title);
+        if let Some(d) = &req.start_dir {
+            dialog = dialog.set_directory(d);
+        }
+        if !req.exts.is_empty() {
+            dialog = dialog.add_filter(req.exts.join(", ").to_uppercase(), &req.exts);
+        }
+        let picked = match req.kind {
+            DialogKind::Save => dialog.set_file_name(&req.default_name).save_file().map(|p| {
+                // Portals may drop the extension the user did not type.
+                match (p.extension(), req.exts.first()) {
+                    (None, Some(ext)) => p.with_extension(ext),
+                    _ => p,
+                }
+            }),
+            DialogKind::Open => dialog.pick_file(),
+        };
+        picked.map_or(Answer::Cancelled, Answer::Path)
+    }
+}
+
+/// Always the in-app dialog (tests, and `TELLIGRAM_FILE_DIALOG=builtin`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct InAppDialog;
+
+impl SaveDialog for InAppDialog {
+    fn choose(&self, _req: &FileRequest) -> Answer {
+        Answer::InApp
     }
 }
 
@@ -46,12 +68,8 @@ impl SaveDialog for RfdDialog {
 pub struct FixedDialog(pub PathBuf);
 
 impl SaveDialog for FixedDialog {
-    fn save_path(&self, _title: &str, _default_name: &str, _ext: &str) -> Option<PathBuf> {
-        Some(self.0.clone())
-    }
-
-    fn open_path(&self, _title: &str, _exts: &[&str]) -> Option<PathBuf> {
-        Some(self.0.clone())
+    fn choose(&self, _req: &FileRequest) -> Answer {
+        Answer::Path(self.0.clone())
     }
 }
 
@@ -60,11 +78,7 @@ impl SaveDialog for FixedDialog {
 pub struct NoDialog;
 
 impl SaveDialog for NoDialog {
-    fn save_path(&self, _title: &str, _default_name: &str, _ext: &str) -> Option<PathBuf> {
-        None
-    }
-
-    fn open_path(&self, _title: &str, _exts: &[&str]) -> Option<PathBuf> {
-        None
+    fn choose(&self, _req: &FileRequest) -> Answer {
+        Answer::Cancelled
     }
 }

@@ -7,8 +7,9 @@
 //! module each ([`toolbar`], [`editor`], [`canvas`], [`controls`],
 //! [`variants`], [`plot`]); [`scene`] and [`textures`] turn snapshots into
 //! drawable data once per arrival. The saved state ([`state`], [`history`],
-//! [`autosave`]) is apart from the live state ([`live`]). File dialogs sit
-//! behind [`export::SaveDialog`], which Stage 2's Realize/Export build on.
+//! [`autosave`]) is apart from the live state ([`live`]). Files are asked for
+//! through [`export::SaveDialog`]: the desktop portal when one answers, else
+//! the app's own [`file_dialog`]. [`targets`] shows the prompt's silhouettes.
 //!
 //! ```no_run
 //! use telligram_ui::{AppConfig, TelligramApp};
@@ -23,17 +24,20 @@ pub mod capture;
 pub mod controls;
 pub mod editor;
 pub mod export;
+pub mod file_dialog;
 pub mod history;
 pub mod live;
 pub mod plot;
+pub mod portal;
 pub mod realize;
 pub mod scene;
 pub mod state;
+pub mod targets;
 pub mod textures;
 pub mod toolbar;
 pub mod variants;
 pub mod worker;
 
 pub use app::{AppConfig, TelligramApp};
-pub use export::{FixedDialog, RfdDialog, SaveDialog};
+pub use export::{Answer, FixedDialog, InAppDialog, NoDialog, RfdDialog, SaveDialog};
 pub use state::Document;

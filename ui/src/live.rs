@@ -86,9 +86,11 @@ impl Live {
                 _ => {}
             }
         }
-        if !connected || self.status == Some(RunStatus::Stopped) {
+        // A finished run lets its worker go: nothing runs, Stop has nothing to
+        // stop, and Start continues from the final state (e.g. with more steps).
+        if !connected || matches!(self.status, Some(RunStatus::Stopped | RunStatus::Finished)) {
             self.retire();
-            if self.status != Some(RunStatus::Stopped) {
+            if !connected && self.status != Some(RunStatus::Finished) {
                 self.status = Some(RunStatus::Stopped);
             }
         }

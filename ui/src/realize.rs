@@ -11,7 +11,7 @@ use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::time::Instant;
 
 use telligram::layout::Pose;
-use telligram::params::Params;
+use telligram::params::{ExportParams, Params};
 use telligram::pipeline::Pipeline;
 use telligram::realize::Calligram;
 use telligram::scorer::Scorer;
@@ -84,52 +84,77 @@ fn run(req: &RealizeRequest) -> Result<Calligram, String> {
 /// A realised calligram in the UI.
 pub struct Realized {
     pub calligram: Calligram,
-    pub params: Params,
     pub title: String,
-    texture: Option<egui::TextureHandle>,
+    /// The preview and the export settings it was drawn with.
+    texture: Option<(egui::TextureHandle, ExportParams)>,
 }
 
 impl Realized {
-    pub fn new(calligram: Calligram, params: Params, title: String) -> Self {
+    pub fn new(calligram: Calligram, title: String) -> Self {
         Realized {
             calligram,
-            params,
             title,
             texture: None,
         }
     }
 
-    /// The calligram as a texture (made once).
-    pub fn texture(&mut self, ctx: &egui::Context) -> Option<&egui::TextureHandle> {
-        if self.texture.is_none() {
-            let pm = telligram::export::render_png(&self.calligram, &self.params.export, PREVIEW_PX).ok()?;
+    /// The calligram as a texture, drawn again when the export settings change.
+    pub fn texture(&mut self, ctx: &egui::Context, export: &ExportParams) -> Option<&egui::TextureHandle> {
+        if self.texture.as_ref().is_none_or(|(_, e)| e != export) {
+            let pm = telligram::export::render_png(&self.calligram, export, PREVIEW_PX).ok()?;
             let img = egui::ColorImage::from_rgba_premultiplied([PREVIEW_PX, PREVIEW_PX], pm.data());
-            self.texture = Some(ctx.load_texture("calligram", img, egui::TextureOptions::LINEAR));
+            let t = ctx.load_texture("calligram", img, egui::TextureOptions::LINEAR);
+            self.texture = Some((t, export.clone()));
         }
-        self.texture.as_ref()
+        self.texture.as_ref().map(|(t, _)| t)
     }
 
-    /// Writes `calligram.svg` content to `path`.
-    pub fn write_svg(&self, path: &Path) -> Result<(), String> {
-        let svg = telligram::export::svg(&self.calligram, &self.params.export, &self.title);
-        std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    /// Writes the SVG to `path` (and the letter crops when `export` asks);
+    /// returns what was written.
+    pub fn write_svg(&self, path: &Path, export: &ExportParams) -> Result<String, String> {
+        let svg = telligram::export::svg(&self.calligram, export, &self.title);
+        std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        self.write_crops(path, export)
     }
 
-    /// Writes the PNG (the params' PNG size) to `path`.
-    pub fn write_png(&self, path: &Path) -> Result<(), String> {
-        let pm =
-            telligram::export::render_png(&self.calligram, &self.params.export, self.params.export.png_size)
-                .map_err(|e| e.to_string())?;
+    /// Writes the PNG (`export.png_size`) to `path`, and the letter crops when asked.
+    pub fn write_png(&self, path: &Path, export: &ExportParams) -> Result<String, String> {
+        let pm = telligram::export::render_png(&self.calligram, export, export.png_size)
+            .map_err(|e| e.to_string())?;
         pm.save_png(path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        self.write_crops(path, export)
+    }
+
+    fn write_crops(&self, path: &Path, export: &ExportParams) -> Result<String, String> {
+        let mut what = path.display().to_string();
+        if export.letter_crops {
+            let dir = letters_dir(path);
+            std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+            for (name, img) in telligram::export::letter_crops(&self.calligram) {
+                let p = dir.join(name);
+                img.save(&p)
+                    .map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+            }
+            what.push_str(&format!(" and the letter crops in {}", dir.display()));
+        }
+        Ok(what)
     }
 }
 
+/// Where an export's letter crops go: `NAME_letters/` beside `NAME.svg`.
+pub fn letters_dir(path: &Path) -> std::path::PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or_else(|| "calligram".to_owned(), |s| s.to_string_lossy().into_owned());
+    path.with_file_name(format!("{stem}_letters"))
+}
+
 /// Draws the calligram into the available square.
-pub fn calligram_ui(ui: &mut egui::Ui, realized: &mut Realized) {
+pub fn calligram_ui(ui: &mut egui::Ui, realized: &mut Realized, export: &ExportParams) {
     let side = ui.available_width().min(ui.available_height()).max(64.0);
     let ctx = ui.ctx().clone();
-    ui.vertical_centered(|ui| match realized.texture(&ctx) {
+    ui.vertical_centered(|ui| match realized.texture(&ctx, export) {
         Some(t) => {
             ui.add(
                 egui::Image::new(t)

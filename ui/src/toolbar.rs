@@ -8,7 +8,7 @@
 
 use std::path::PathBuf;
 
-use egui::{Color32, RichText, Ui};
+use egui::{Color32, Grid, RichText, Ui};
 
 use crate::worker::RunStatus;
 
@@ -33,10 +33,30 @@ pub enum ToolbarAction {
     ExportPng,
     /// Switch the canvas between the Stage 1 view and the realised calligram.
     ShowCalligram(bool),
+    /// Space: start, pause or resume, whichever the run allows.
+    StartPause,
 }
 
+/// The keyboard shortcuts, as the Help menu lists them.
+pub const SHORTCUTS: [(&str, &str); 14] = [
+    ("Space", "Start / pause / resume Stage 1"),
+    ("Ctrl+R", "Realize (Stage 2)"),
+    ("Ctrl+S", "Save the project"),
+    ("Ctrl+Shift+S", "Save the project as"),
+    ("Ctrl+O", "Open a project"),
+    ("Ctrl+E", "Export SVG"),
+    ("Ctrl+Shift+E", "Export PNG"),
+    ("Ctrl+Z", "Undo a layout edit"),
+    ("Ctrl+Shift+Z / Ctrl+Y", "Redo"),
+    ("Mouse wheel", "Zoom the canvas about the pointer"),
+    ("Middle drag, Space+drag", "Pan the canvas"),
+    ("Drag, Shift+drag, Ctrl+drag", "Move, scale, rotate a letter"),
+    ("Right-click a letter", "Pin / unpin it"),
+    ("Drop a file", "SVG/PNG: the silhouette; .json: open the project"),
+];
+
 /// What the toolbar needs to know to enable its buttons.
-pub struct ToolbarInfo<'a> {
+pub struct ToolbarInfo {
     pub can_undo: bool,
     pub can_redo: bool,
     pub status: Option<RunStatus>,
@@ -44,14 +64,19 @@ pub struct ToolbarInfo<'a> {
     pub active: bool,
     /// A run's result (live or saved) is shown.
     pub has_result: bool,
-    pub recent: &'a [PathBuf],
+    pub recent: Vec<PathBuf>,
     /// Stage 2 is running.
     pub realizing: bool,
     /// A realised calligram exists, and whether the canvas shows it.
     pub realized: Option<bool>,
 }
 
-pub fn toolbar_ui(ui: &mut Ui, info: &ToolbarInfo<'_>) -> Vec<ToolbarAction> {
+/// The toolbar; `export_options` draws the export settings in their menu.
+pub fn toolbar_ui(
+    ui: &mut Ui,
+    info: &ToolbarInfo,
+    export_options: &mut dyn FnMut(&mut Ui),
+) -> Vec<ToolbarAction> {
     let mut out = Vec::new();
     let mut picked = None;
     let mut toggled = None;
@@ -75,7 +100,7 @@ pub fn toolbar_ui(ui: &mut Ui, info: &ToolbarInfo<'_>) -> Vec<ToolbarAction> {
         );
         ui.add_enabled_ui(!info.recent.is_empty(), |ui| {
             ui.menu_button("Recent", |ui| {
-                for p in info.recent {
+                for p in &info.recent {
                     if ui.button(p.display().to_string()).clicked() {
                         picked = Some(p.clone());
                         ui.close();
@@ -88,7 +113,7 @@ pub fn toolbar_ui(ui: &mut Ui, info: &ToolbarInfo<'_>) -> Vec<ToolbarAction> {
             ui,
             true,
             "Save as",
-            "Save the project under a new name",
+            "Save the project under a new name (Ctrl+Shift+S)",
             ToolbarAction::SaveAs,
         );
         ui.separator();
@@ -113,21 +138,21 @@ pub fn toolbar_ui(ui: &mut Ui, info: &ToolbarInfo<'_>) -> Vec<ToolbarAction> {
             ui,
             !info.active,
             "Start",
-            "Run Stage 1 (continues a stopped or saved run)",
+            "Run Stage 1 (continues a stopped or saved run) (Space)",
             ToolbarAction::Start,
         );
         button(
             ui,
             s == Some(RunStatus::Running),
             "Pause",
-            "Pause after the current iteration",
+            "Pause after the current iteration (Space)",
             ToolbarAction::Pause,
         );
         button(
             ui,
             s == Some(RunStatus::Paused),
             "Resume",
-            "Continue the run",
+            "Continue the run (Space)",
             ToolbarAction::Resume,
         );
         button(
@@ -149,29 +174,54 @@ pub fn toolbar_ui(ui: &mut Ui, info: &ToolbarInfo<'_>) -> Vec<ToolbarAction> {
             ui,
             info.has_result && !info.realizing,
             if info.realizing { "Realizing…" } else { "Realize" },
-            "Stage 2: turn the current occupancy into readable glyphs",
+            "Stage 2: turn the current occupancy into readable glyphs (Ctrl+R)",
             ToolbarAction::Realize,
         );
         button(
             ui,
             info.realized.is_some(),
             "Export SVG",
-            "Save the realised calligram as vector paths",
+            "Save the realised calligram as vector paths (Ctrl+E)",
             ToolbarAction::ExportSvg,
         );
         button(
             ui,
             info.realized.is_some(),
             "Export PNG",
-            "Save the realised calligram as a PNG",
+            "Save the realised calligram as a PNG (Ctrl+Shift+E)",
             ToolbarAction::ExportPng,
         );
+        // Stays open while the designer ticks several options.
+        egui::containers::menu::MenuButton::new("Export options")
+            .config(
+                egui::containers::menu::MenuConfig::new()
+                    .close_behavior(egui::PopupCloseBehavior::CloseOnClickOutside),
+            )
+            .ui(ui, |ui| {
+                ui.set_min_width(260.0);
+                ui.label("Saved with the project; used by Export SVG / PNG and the preview.");
+                export_options(ui);
+            });
         if let Some(shown) = info.realized {
             let mut show = shown;
             if ui.checkbox(&mut show, "Show calligram").changed() {
                 toggled = Some(show);
             }
         }
+        ui.separator();
+        ui.menu_button("Help", |ui| {
+            ui.strong("Keyboard and mouse");
+            Grid::new("shortcuts")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    for (keys, what) in SHORTCUTS {
+                        ui.monospace(keys);
+                        ui.label(what);
+                        ui.end_row();
+                    }
+                });
+        });
     });
     if let Some(p) = picked {
         out.push(ToolbarAction::OpenRecent(p));

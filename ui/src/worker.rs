@@ -15,8 +15,9 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use telligram::layout::Pose;
+use telligram::library::{Library, SilhouetteSource};
 use telligram::params::Params;
-use telligram::pipeline::Pipeline;
+use telligram::pipeline::{self, Pipeline};
 use telligram::stage1::{Losses, Snapshot, Stage1, State};
 
 /// The thread's name (shows up in debuggers and `top -H`).
@@ -305,7 +306,7 @@ fn progress(s1: &Stage1, losses: Vec<(usize, Losses)>) -> Event {
 /// Sets the run up, then steps it until stopped or disconnected.
 fn run(req: RunRequest, commands: &Receiver<Command>, out: &mut Outbox) {
     out.push(Event::Status(RunStatus::Preparing));
-    let mut s1 = match prepare(&req) {
+    let (mut s1, source) = match prepare(&req) {
         Ok(s) => s,
         Err(e) => {
             out.push(Event::Failed(e));
@@ -349,7 +350,7 @@ fn run(req: RunRequest, commands: &Receiver<Command>, out: &mut Outbox) {
             }
         };
         if let Some(cmd) = cmd {
-            if !apply(cmd, &mut s1, &mut mode, out) {
+            if !apply(cmd, &mut s1, &source, &mut mode, out) {
                 return;
             }
             continue;
@@ -375,7 +376,7 @@ fn run(req: RunRequest, commands: &Receiver<Command>, out: &mut Outbox) {
     }
 }
 
-fn prepare(req: &RunRequest) -> Result<Stage1, String> {
+fn prepare(req: &RunRequest) -> Result<(Stage1, SilhouetteSource), String> {
     let pipeline = Pipeline::with_overrides(
         &req.text,
         &req.prompt,
@@ -397,11 +398,30 @@ fn prepare(req: &RunRequest) -> Result<Stage1, String> {
             s1.set_pinned(i, true).map_err(|e| e.to_string())?;
         }
     }
-    Ok(s1)
+    Ok((s1, pipeline.source))
+}
+
+/// New params mid-run; a change of the prior's settings (e.g. a target
+/// silhouette switched off) rebuilds the prior first, so a refused one leaves
+/// the run as it was.
+fn set_params(s1: &mut Stage1, source: &SilhouetteSource, p: Params) -> telligram::Result<()> {
+    p.validate()?;
+    if pipeline::prior_changed(s1.params(), &p) {
+        let lib = Library::embedded()?;
+        let (prior, _) = pipeline::build_prior(lib, source, &p, s1.state().seed)?;
+        s1.set_prior(Box::new(prior))?;
+    }
+    s1.set_params(p)
 }
 
 /// Applies one command; false when the worker should end.
-fn apply(cmd: Command, s1: &mut Stage1, mode: &mut Mode, out: &mut Outbox) -> bool {
+fn apply(
+    cmd: Command,
+    s1: &mut Stage1,
+    source: &SilhouetteSource,
+    mode: &mut Mode,
+    out: &mut Outbox,
+) -> bool {
     let before = *mode;
     match cmd {
         Command::Pause => {
@@ -430,7 +450,7 @@ fn apply(cmd: Command, s1: &mut Stage1, mode: &mut Mode, out: &mut Outbox) -> bo
             }
             Err(e) => out.push(Event::Error(e.to_string())),
         },
-        Command::SetParams(p) => match s1.set_params(*p) {
+        Command::SetParams(p) => match set_params(s1, source, *p) {
             Ok(()) => {
                 if *mode == Mode::Finished && !s1.is_done() {
                     *mode = Mode::Paused;

@@ -1,63 +1,22 @@
 //! The app driven through its widgets, as a user would: egui_kittest finds
 //! widgets by label, types, clicks; the worker runs real (small, fast) Stage 1s.
 
-use std::path::Path;
-use std::time::{Duration, Instant};
+mod common;
+
+use std::time::Duration;
 
 use egui::accesskit::Role;
 use egui_kittest::kittest::{NodeT as _, Queryable};
 use egui_kittest::Harness;
 use telligram::params::Params;
 use telligram_ui::worker::RunStatus;
-use telligram_ui::{AppConfig, Document, FixedDialog, TelligramApp};
+use telligram_ui::{Document, FixedDialog, TelligramApp};
 
 // In `app/` so cargo does not build it as a test binary of its own.
 #[path = "app/canvas_zoom.rs"]
 mod canvas_zoom;
 
-/// Settings that make a Stage 1 iteration take a few milliseconds.
-fn fast_params(steps: usize) -> Params {
-    let mut p = Params::default();
-    p.stage1.steps = steps;
-    p.stage1.resolution = 48;
-    p.stage1.close_radius = 2;
-    p.stage1.border_band = 2;
-    p.prior.augmentations = 2;
-    p.prior.max_silhouettes = 2;
-    p
-}
-
-fn config(dir: &Path, doc: Document) -> AppConfig {
-    let mut c = AppConfig::new(dir).with_document(doc);
-    c.show_timings = false;
-    c
-}
-
-fn harness(app: TelligramApp) -> Harness<'static, TelligramApp> {
-    Harness::builder()
-        .with_size([1280.0, 820.0])
-        .build_ui_state(|ui, app: &mut TelligramApp| app.ui_root(ui), app)
-}
-
-/// Steps frames until `cond` holds; the worker runs meanwhile.
-fn wait_for(h: &mut Harness<'_, TelligramApp>, what: &str, secs: u64, cond: impl Fn(&TelligramApp) -> bool) {
-    let start = Instant::now();
-    while !cond(h.state()) {
-        assert!(
-            start.elapsed() < Duration::from_secs(secs),
-            "timed out waiting for {what}; banner: {:?}, status: {:?}",
-            h.state().banner_text(),
-            h.state().status()
-        );
-        h.step();
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    h.step();
-}
-
-fn iteration(app: &TelligramApp) -> usize {
-    app.latest_snapshot().map_or(0, |s| s.iteration)
-}
+pub use common::*;
 
 /// The iteration as the status bar shows it.
 fn shown_iteration(h: &Harness<'_, TelligramApp>) -> usize {
@@ -73,19 +32,6 @@ fn shown_iteration(h: &Harness<'_, TelligramApp>) -> usize {
         .next()
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("cannot read the iteration from {label:?}"))
-}
-
-fn type_into(h: &mut Harness<'_, TelligramApp>, label: &str, text: &str) {
-    h.get_by_label(label).focus();
-    h.step();
-    h.get_by_label(label).type_text(text);
-    h.step();
-}
-
-fn start_run(h: &mut Harness<'_, TelligramApp>) {
-    h.get_by_label("Start").click();
-    h.step();
-    wait_for(h, "the run to start", 60, |a| iteration(a) >= 2);
 }
 
 #[test]

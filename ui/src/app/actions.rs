@@ -2,12 +2,15 @@
 
 use telligram::layout;
 
-use super::TelligramApp;
+use super::{FilePurpose, TelligramApp};
 use crate::canvas::CanvasEvent;
 use crate::editor::{self, EditorAction};
+use crate::export::Answer;
+use crate::file_dialog::{DialogKind, DialogOutcome, FileDialog, FileRequest};
 use crate::realize::{RealizeJob, RealizeRequest, Realized};
 use crate::state::{Document, LayoutDoc};
 use crate::toolbar::{Banner, ToolbarAction};
+use crate::worker::RunStatus;
 use crate::worker::{Command, Event, RunRequest};
 
 impl TelligramApp {
@@ -122,36 +125,178 @@ impl TelligramApp {
                     Banner::info(format!("Realized with warnings: {}", warnings.join("; ")))
                 });
                 let title = format!("{} — {}", self.doc.text.replace('\n', " "), self.doc.prompt);
-                self.realized = Some(Realized::new(c, self.doc.params.clone(), title));
+                self.realized = Some(Realized::new(c, title));
                 self.show_calligram = true;
             }
             Err(e) => self.banner = Some(Banner::error(format!("Stage 2 failed: {e}"))),
         }
     }
 
-    /// Exports the realised calligram through the dialog; errors go to the banner.
+    /// Asks for a file to export the realised calligram to.
     pub(super) fn export(&mut self, svg: bool) {
-        let Some(r) = &self.realized else {
+        if self.realized.is_none() {
             self.banner = Some(Banner::error("Realize first: there is no calligram to export"));
             return;
-        };
-        let (title, name, ext) = if svg {
-            ("Export SVG", "calligram.svg", "svg")
+        }
+        let (title, ext, purpose) = if svg {
+            ("Export SVG", "svg", FilePurpose::ExportSvg)
         } else {
-            ("Export PNG", "calligram.png", "png")
+            ("Export PNG", "png", FilePurpose::ExportPng)
         };
-        let Some(path) = self.dialog.save_path(title, name, ext) else {
-            return;
-        };
+        let name = format!("{}.{ext}", self.text_stem());
+        self.ask_file(purpose, DialogKind::Save, title, &name, &[ext]);
+    }
+
+    /// Writes the realised calligram to `path` with the export settings in force.
+    pub(super) fn write_export(&mut self, path: &std::path::Path, svg: bool) {
+        let Some(r) = &self.realized else { return };
+        let export = &self.doc.params.export;
         let written = if svg {
-            r.write_svg(&path)
+            r.write_svg(path, export)
         } else {
-            r.write_png(&path)
+            r.write_png(path, export)
         };
         self.banner = Some(match written {
-            Ok(()) => Banner::info(format!("Exported {}", path.display())),
+            Ok(what) => Banner::info(format!("Exported {what}")),
             Err(e) => Banner::error(e),
         });
+    }
+
+    /// A file name for exports: the text's first word (`camel.svg` for CAMEL).
+    pub(super) fn text_stem(&self) -> String {
+        let word: String = self
+            .doc
+            .text
+            .split_whitespace()
+            .next()
+            .unwrap_or("")
+            .chars()
+            .filter(|c| c.is_alphanumeric() || *c == '-' || *c == '_')
+            .flat_map(char::to_lowercase)
+            .collect();
+        if word.is_empty() {
+            "calligram".to_owned()
+        } else {
+            word
+        }
+    }
+
+    /// Asks for a file: the dialog answers now, or the in-app dialog opens and
+    /// answers in a later frame ([`Self::file_dialog_ui`]).
+    pub(super) fn ask_file(
+        &mut self,
+        purpose: FilePurpose,
+        kind: DialogKind,
+        title: &str,
+        name: &str,
+        exts: &[&str],
+    ) {
+        if self.file_dialog.is_some() {
+            return;
+        }
+        let req = FileRequest {
+            kind,
+            title: title.to_owned(),
+            default_name: name.to_owned(),
+            exts: exts.iter().map(|e| (*e).to_owned()).collect(),
+            start_dir: self.last_dir.clone().or_else(|| {
+                self.project_path
+                    .as_ref()
+                    .and_then(|p| p.parent())
+                    .map(|d| d.to_owned())
+            }),
+        };
+        match self.dialog.choose(&req) {
+            Answer::Path(p) => self.file_chosen(purpose, p),
+            Answer::Cancelled => {}
+            Answer::InApp => {
+                eprintln!(
+                    "telligram-ui: file dialog: {} (no desktop portal answered)",
+                    req.title
+                );
+                self.file_dialog = Some((FileDialog::new(req), purpose));
+            }
+        }
+    }
+
+    /// Draws the in-app file dialog, if one is open, and acts on its answer.
+    pub(super) fn file_dialog_ui(&mut self, ctx: &egui::Context) {
+        let Some((dialog, purpose)) = &mut self.file_dialog else {
+            return;
+        };
+        let purpose = *purpose;
+        if let Some(outcome) = dialog.show(ctx) {
+            self.file_dialog = None;
+            // The dialog's field had the keyboard: give it back to the
+            // shortcuts now, not a frame later.
+            if let Some(id) = ctx.memory(|m| m.focused()) {
+                ctx.memory_mut(|m| m.surrender_focus(id));
+            }
+            if let DialogOutcome::Picked(p) = outcome {
+                self.file_chosen(purpose, p);
+            }
+            ctx.request_repaint();
+        }
+    }
+
+    /// Does what the file was asked for.
+    pub(super) fn file_chosen(&mut self, purpose: FilePurpose, path: std::path::PathBuf) {
+        if let Some(dir) = path.parent().filter(|d| d.is_dir()) {
+            self.last_dir = Some(dir.to_owned());
+        }
+        match purpose {
+            FilePurpose::OpenProject => self.open_project(&path),
+            FilePurpose::SaveProject => self.save_project(&path),
+            FilePurpose::ExportSvg => self.write_export(&path, true),
+            FilePurpose::ExportPng => self.write_export(&path, false),
+            FilePurpose::Silhouette => self.use_silhouette_file(&path),
+        }
+    }
+
+    /// Makes a user's SVG/PNG the prompt (from the File button or a drop).
+    pub(super) fn use_silhouette_file(&mut self, path: &std::path::Path) {
+        if self.live.is_active() {
+            self.banner = Some(Banner::error(
+                "Stop the run to change the silhouette (the prompt is locked while Stage 1 runs)",
+            ));
+            return;
+        }
+        self.doc.prompt = path.display().to_string();
+        self.apply_editor(EditorAction::PromptChanged);
+        self.banner = Some(Banner::info(format!("Silhouette from {}", path.display())));
+    }
+
+    /// Files dropped on the window: a project opens, an SVG/PNG becomes the silhouette.
+    pub(super) fn dropped_files(&mut self, files: &[egui::DroppedFileHandle]) {
+        let Some(path) = files.first().map(|f| f.path().to_owned()) else {
+            return;
+        };
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .unwrap_or_default();
+        match ext.as_str() {
+            "svg" | "png" => self.use_silhouette_file(&path),
+            "json" => self.open_project(&path),
+            _ => {
+                self.banner = Some(Banner::error(format!(
+                    "{} is not a silhouette (SVG or PNG) or a project (.json)",
+                    path.display()
+                )))
+            }
+        }
+    }
+
+    /// Space: start, pause or resume, whichever the run allows.
+    pub(super) fn toggle_run(&mut self, ctx: &egui::Context) {
+        let a = match self.live.status {
+            _ if !self.live.is_active() => ToolbarAction::Start,
+            Some(RunStatus::Running) => ToolbarAction::Pause,
+            Some(RunStatus::Paused) => ToolbarAction::Resume,
+            _ => return,
+        };
+        self.apply_toolbar(ctx, a);
     }
 
     /// Forgets the run's result: back to the layout editor.
@@ -175,11 +320,13 @@ impl TelligramApp {
                 };
                 self.after_load(None);
             }
-            ToolbarAction::Open => {
-                if let Some(p) = self.dialog.open_path("Open project", &["json"]) {
-                    self.open_project(&p);
-                }
-            }
+            ToolbarAction::Open => self.ask_file(
+                FilePurpose::OpenProject,
+                DialogKind::Open,
+                "Open project",
+                "",
+                &["json"],
+            ),
             ToolbarAction::OpenRecent(p) => self.open_project(&p),
             ToolbarAction::Save => match self.project_path.clone() {
                 Some(p) => self.save_project(&p),
@@ -206,6 +353,7 @@ impl TelligramApp {
             ToolbarAction::ExportSvg => self.export(true),
             ToolbarAction::ExportPng => self.export(false),
             ToolbarAction::ShowCalligram(show) => self.show_calligram = show,
+            ToolbarAction::StartPause => self.toggle_run(ctx),
             ToolbarAction::Pause => {
                 self.live.send(Command::Pause);
             }
@@ -246,11 +394,13 @@ impl TelligramApp {
                     self.clear_result();
                 }
             }
-            EditorAction::ChooseSilhouetteFile => {
-                if let Some(p) = self.dialog.open_path("Choose a silhouette", &["svg", "png"]) {
-                    self.doc.prompt = p.display().to_string();
-                }
-            }
+            EditorAction::ChooseSilhouetteFile => self.ask_file(
+                FilePurpose::Silhouette,
+                DialogKind::Open,
+                "Choose a silhouette",
+                "",
+                &["svg", "png"],
+            ),
             EditorAction::MoveLine { line, up } => {
                 let moved = self
                     .fonts

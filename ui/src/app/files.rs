@@ -6,7 +6,8 @@ use std::time::{Instant, SystemTime};
 use anyhow::Context as _;
 use telligram::project::Project;
 
-use super::TelligramApp;
+use super::{FilePurpose, TelligramApp};
+use crate::file_dialog::DialogKind;
 use crate::state::{unix_ms, Document};
 use crate::toolbar::Banner;
 
@@ -45,9 +46,13 @@ impl TelligramApp {
             .as_ref()
             .and_then(|p| p.file_name())
             .map_or_else(|| "project.json".to_owned(), |n| n.to_string_lossy().into_owned());
-        if let Some(p) = self.dialog.save_path("Save project", &default, "json") {
-            self.save_project(&p);
-        }
+        self.ask_file(
+            FilePurpose::SaveProject,
+            DialogKind::Save,
+            "Save project",
+            &default,
+            &["json"],
+        );
     }
 
     pub(super) fn save_project(&mut self, path: &Path) {

@@ -19,13 +19,15 @@ use crate::autosave::{self, Autosave, Recovery};
 use crate::canvas::{self, CanvasState};
 use crate::controls::{self, ControlsState};
 use crate::editor::{self, EditorInfo, EditorState};
-use crate::export::{NoDialog, RfdDialog, SaveDialog};
+use crate::export::{InAppDialog, NoDialog, RfdDialog, SaveDialog};
+use crate::file_dialog::FileDialog;
 use crate::history::History;
 use crate::live::Live;
 use crate::plot;
 use crate::realize::{RealizeJob, Realized};
 use crate::scene::Scene;
 use crate::state::{AppData, Document, LayoutDoc};
+use crate::targets::{self, TargetsState};
 use crate::toolbar::{self, Banner, StatusInfo, ToolbarAction, ToolbarInfo};
 use crate::variants;
 use crate::worker::{Command, RunStatus};
@@ -61,10 +63,16 @@ impl AppConfig {
         }
     }
 
-    /// The desktop app: native dialogs, the default data dir, a starter word.
+    /// The desktop app: native dialogs (the in-app one where no portal
+    /// answers, or always with `TELLIGRAM_FILE_DIALOG=builtin`), the default
+    /// data dir, a starter word.
     pub fn desktop() -> Self {
+        let dialog: Box<dyn SaveDialog> = match std::env::var("TELLIGRAM_FILE_DIALOG").as_deref() {
+            Ok("builtin") => Box::new(InAppDialog),
+            _ => Box::new(RfdDialog),
+        };
         AppConfig {
-            dialog: Box::new(RfdDialog),
+            dialog,
             document: Document::new("CAMEL", "camel", 0, Default::default()),
             ..AppConfig::new(autosave::default_data_dir())
         }
@@ -79,6 +87,16 @@ impl AppConfig {
         self.document = d;
         self
     }
+}
+
+/// What a file asked for is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FilePurpose {
+    OpenProject,
+    SaveProject,
+    ExportSvg,
+    ExportPng,
+    Silhouette,
 }
 
 /// The Telligram desktop app.
@@ -112,6 +130,15 @@ pub struct TelligramApp {
     realizing: Option<RealizeJob>,
     realized: Option<Realized>,
     show_calligram: bool,
+    /// The in-app file dialog while it is open, and what it is for.
+    file_dialog: Option<(FileDialog, FilePurpose)>,
+    /// The folder of the last file chosen (where the next dialog starts).
+    last_dir: Option<PathBuf>,
+    targets: TargetsState,
+    /// A Space press waits for its release: a pan on the canvas in between is not a start/pause.
+    space_armed: bool,
+    /// The banner text last written to stderr.
+    logged_banner: Option<String>,
 }
 
 impl TelligramApp {
@@ -160,6 +187,11 @@ impl TelligramApp {
             realizing: None,
             realized: None,
             show_calligram: false,
+            file_dialog: None,
+            last_dir: None,
+            targets: TargetsState::default(),
+            space_armed: false,
+            logged_banner: None,
         };
         if let Some(p) = config.open {
             app.open_project(&p);
@@ -226,6 +258,16 @@ impl TelligramApp {
         self.canvas.view()
     }
 
+    /// The in-app file dialog's request, while it is open.
+    pub fn open_file_dialog(&self) -> Option<(&crate::file_dialog::FileRequest, FilePurpose)> {
+        self.file_dialog.as_ref().map(|(d, p)| (d.request(), *p))
+    }
+
+    /// The ids of the target silhouettes shown for the prompt.
+    pub fn target_ids(&self) -> Vec<String> {
+        self.targets.ids()
+    }
+
     /// Runs a toolbar action as if its button was clicked.
     pub fn toolbar_action(&mut self, ctx: &egui::Context, a: ToolbarAction) {
         self.apply_toolbar(ctx, a);
@@ -244,9 +286,15 @@ impl TelligramApp {
         let mut picked = None;
         let mut params_changed = false;
         let mut seed_action = None;
+        let mut exclude = None;
 
         egui::Panel::top("toolbar").show(ui, |ui| {
-            tool_actions.extend(toolbar::toolbar_ui(ui, &self.toolbar_info()));
+            let info = self.toolbar_info();
+            let controls = &mut self.controls;
+            let mut export_options = |ui: &mut Ui| {
+                params_changed |= controls::export_options_ui(ui, controls);
+            };
+            tool_actions.extend(toolbar::toolbar_ui(ui, &info, &mut export_options));
             self.banners_ui(ui);
         });
         egui::Panel::bottom("status").show(ui, |ui| toolbar::status_ui(ui, &self.status_info()));
@@ -281,6 +329,9 @@ impl TelligramApp {
                         layout_error: layout_error.as_deref(),
                     };
                     editor_actions = editor::editor_ui(ui, &mut self.editor, &mut self.doc, &info);
+                    ui.add_space(6.0);
+                    exclude =
+                        targets::targets_ui(ui, &mut self.targets, &self.doc.prompt, &self.doc.params.prior);
                 });
             });
         egui::Panel::right("params")
@@ -289,7 +340,7 @@ impl TelligramApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     seed_action = controls::seed_ui(ui, &mut self.doc.seed, self.live.is_active());
-                    params_changed = controls::params_ui(ui, &mut self.controls, self.live.is_active());
+                    params_changed |= controls::params_ui(ui, &mut self.controls, self.live.is_active());
                 });
             });
         egui::CentralPanel::default().show(ui, |ui| {
@@ -299,7 +350,9 @@ impl TelligramApp {
                 self.save_app_data();
             }
             match &mut self.realized {
-                Some(r) if self.show_calligram => crate::realize::calligram_ui(ui, r),
+                Some(r) if self.show_calligram => {
+                    crate::realize::calligram_ui(ui, r, &self.doc.params.export)
+                }
                 _ => canvas_events = self.canvas_panel(ui),
             }
         });
@@ -309,6 +362,10 @@ impl TelligramApp {
         }
         for e in canvas_events {
             self.apply_canvas(e);
+        }
+        if let Some(v) = exclude {
+            self.controls.edit.prior.exclude = v;
+            params_changed = true;
         }
         if params_changed {
             self.apply_params();
@@ -322,12 +379,61 @@ impl TelligramApp {
         for a in tool_actions {
             self.apply_toolbar(&ctx, a);
         }
+        let dropped = ui.input(|i| i.raw.dropped_files.clone());
+        if !dropped.is_empty() {
+            self.dropped_files(&dropped);
+        }
+        drop_hint_ui(&ctx);
+        self.file_dialog_ui(&ctx);
         self.autosave_tick();
+        self.log_banner();
+    }
+
+    /// Each new banner also goes to stderr: a log of what the app told the
+    /// user (and what scripted runs, like the real-window test, wait on).
+    fn log_banner(&mut self) {
+        let text = self.banner.as_ref().map(|b| b.text.as_str());
+        if text != self.logged_banner.as_deref() {
+            if let Some(t) = text {
+                eprintln!("telligram-ui: {t}");
+            }
+            self.logged_banner = text.map(str::to_owned);
+        }
     }
 
     fn shortcuts(&mut self, ui: &Ui) -> Vec<ToolbarAction> {
-        if ui.ctx().egui_wants_keyboard_input() {
+        if self.file_dialog.is_some() || ui.ctx().egui_wants_keyboard_input() {
+            self.space_armed = false;
             return Vec::new();
+        }
+        let (space_down, space_up) = ui.input(|i| {
+            let mut down = false;
+            let mut up = false;
+            for e in &i.events {
+                if let egui::Event::Key {
+                    key: Key::Space,
+                    pressed,
+                    repeat: false,
+                    modifiers,
+                    ..
+                } = e
+                {
+                    if *pressed && modifiers.is_none() {
+                        down = true;
+                    } else if !*pressed {
+                        up = true;
+                    }
+                }
+            }
+            (down, up)
+        });
+        let mut out = Vec::new();
+        if space_down {
+            self.canvas.take_space_pan();
+            self.space_armed = true;
+        }
+        if space_up && std::mem::take(&mut self.space_armed) && !self.canvas.take_space_pan() {
+            out.push(ToolbarAction::StartPause);
         }
         let shift_cmd = Modifiers::COMMAND | Modifiers::SHIFT;
         let table = [
@@ -340,6 +446,7 @@ impl TelligramApp {
                 KeyboardShortcut::new(Modifiers::COMMAND, Key::Z),
                 ToolbarAction::Undo,
             ),
+            (KeyboardShortcut::new(shift_cmd, Key::S), ToolbarAction::SaveAs),
             (
                 KeyboardShortcut::new(Modifiers::COMMAND, Key::S),
                 ToolbarAction::Save,
@@ -348,25 +455,40 @@ impl TelligramApp {
                 KeyboardShortcut::new(Modifiers::COMMAND, Key::O),
                 ToolbarAction::Open,
             ),
+            (
+                KeyboardShortcut::new(Modifiers::COMMAND, Key::R),
+                ToolbarAction::Realize,
+            ),
+            (KeyboardShortcut::new(shift_cmd, Key::E), ToolbarAction::ExportPng),
+            (
+                KeyboardShortcut::new(Modifiers::COMMAND, Key::E),
+                ToolbarAction::ExportSvg,
+            ),
         ];
-        ui.input_mut(|i| {
+        let info = self.toolbar_info();
+        let allowed = |a: &ToolbarAction| match a {
+            ToolbarAction::Realize => info.has_result && !info.realizing,
+            ToolbarAction::ExportSvg | ToolbarAction::ExportPng => info.realized.is_some(),
+            _ => true,
+        };
+        let picked: Option<ToolbarAction> = ui.input_mut(|i| {
             table
                 .into_iter()
-                .filter(|(k, _)| i.consume_shortcut(k))
+                .find(|(k, _)| i.consume_shortcut(k))
                 .map(|(_, a)| a)
-                .take(1)
-                .collect()
-        })
+        });
+        out.extend(picked.filter(allowed));
+        out
     }
 
-    fn toolbar_info(&self) -> ToolbarInfo<'_> {
+    fn toolbar_info(&self) -> ToolbarInfo {
         ToolbarInfo {
             can_undo: self.history.can_undo(),
             can_redo: self.history.can_redo(),
             status: self.live.status,
             active: self.live.is_active(),
             has_result: self.live.latest.is_some() || self.doc.stage1.is_some(),
-            recent: &self.data.recent,
+            recent: self.data.recent.clone(),
             realizing: self.realizing.is_some(),
             realized: self.realized.as_ref().map(|_| self.show_calligram),
         }
@@ -426,4 +548,25 @@ impl eframe::App for TelligramApp {
     fn on_exit(&mut self) {
         self.flush_autosave();
     }
+}
+
+/// While files are dragged over the window: what dropping them does.
+fn drop_hint_ui(ctx: &egui::Context) {
+    let hovering = ctx.input(|i| !i.raw.hovered_files.is_empty());
+    if !hovering {
+        return;
+    }
+    let screen = ctx.content_rect();
+    let painter = ctx.layer_painter(egui::LayerId::new(
+        egui::Order::Foreground,
+        egui::Id::unique("drop-hint"),
+    ));
+    painter.rect_filled(screen, 0.0, egui::Color32::from_black_alpha(150));
+    painter.text(
+        screen.center(),
+        egui::Align2::CENTER_CENTER,
+        "Drop an SVG or PNG to use it as the silhouette, or a project .json to open it",
+        egui::FontId::proportional(20.0),
+        egui::Color32::WHITE,
+    );
 }
