@@ -3,7 +3,6 @@
 use std::path::{Path, PathBuf};
 use std::time::{Instant, SystemTime};
 
-use anyhow::Context as _;
 use telligram::project::Project;
 
 use super::{FilePurpose, TelligramApp};
@@ -15,7 +14,7 @@ impl TelligramApp {
     // ---- files ----
 
     pub(super) fn open_project(&mut self, path: &Path) {
-        match Project::load(path).with_context(|| format!("cannot open {}", path.display())) {
+        match Project::load(path) {
             Ok(p) => {
                 self.live.clear();
                 self.doc = Document::from_project(p);
@@ -24,7 +23,7 @@ impl TelligramApp {
                 self.save_app_data();
                 self.banner = Some(Banner::info(format!("Opened {}", path.display())));
             }
-            Err(e) => self.banner = Some(Banner::error(format!("{e:#}"))),
+            Err(e) => self.banner = Some(Banner::error(file_error("open", path, e))),
         }
     }
 
@@ -56,12 +55,7 @@ impl TelligramApp {
     }
 
     pub(super) fn save_project(&mut self, path: &Path) {
-        let res = self
-            .doc
-            .to_project()
-            .save(path)
-            .with_context(|| format!("cannot save {}", path.display()));
-        match res {
+        match self.doc.to_project().save(path) {
             Ok(()) => {
                 self.project_path = Some(path.to_owned());
                 self.saved_doc = self.doc.clone();
@@ -72,7 +66,7 @@ impl TelligramApp {
                 self.save_app_data();
                 self.banner = Some(Banner::info(format!("Saved {}", path.display())));
             }
-            Err(e) => self.banner = Some(Banner::error(format!("{e:#}"))),
+            Err(e) => self.banner = Some(Banner::error(file_error("save", path, e))),
         }
     }
 
@@ -115,5 +109,15 @@ impl TelligramApp {
             self.autosaved_doc = self.doc.clone();
             let _ = self.autosave.write(&self.doc.to_project(), Instant::now());
         }
+    }
+}
+
+/// "cannot open PATH: reason", saying the path once (the engine's messages
+/// for files already start with it).
+fn file_error(verb: &str, path: &Path, e: telligram::Error) -> String {
+    match e {
+        telligram::Error::Io { source, .. } => format!("cannot {verb} {}: {source}", path.display()),
+        telligram::Error::Project(m) => format!("cannot {verb} {m}"),
+        other => format!("cannot {verb} {}: {other}", path.display()),
     }
 }
