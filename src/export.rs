@@ -1,9 +1,11 @@
-//! Writing a realised calligram: `calligram.svg` (vector paths, no raster),
-//! `calligram.png` (the same paths filled with tiny-skia), and one crop per
-//! letter in `letters/NNN_C.png`.
+//! Every file a job writes: `calligram.svg` (vector paths, no raster),
+//! `calligram.png` (the same paths filled with tiny-skia), one crop per letter
+//! in `letters/NNN_C.png`, mask PNGs (`occupancy.png`) and JSON (reports).
 
 use std::fmt::Write as _;
 use std::path::Path;
+
+use serde::Serialize;
 
 use resvg::tiny_skia::{self, FillRule, Paint, PathBuilder, Pixmap, Transform};
 
@@ -199,4 +201,22 @@ pub fn write_all(c: &Calligram, export: &ExportParams, title: &str, dir: &Path) 
 pub fn parse_svg(svg: &str) -> Result<resvg::usvg::Tree> {
     resvg::usvg::Tree::from_str(svg, &resvg::usvg::Options::default())
         .map_err(|e| Error::Other(format!("not a valid SVG: {e}")))
+}
+
+/// Writes a [0, 1] mask as a PNG, dark ink on white.
+pub fn write_mask_png(path: &Path, data: &[f32], width: usize, height: usize) -> Result<()> {
+    let px: Vec<u8> = data
+        .iter()
+        .map(|v| (255.0 * (1.0 - v.clamp(0.0, 1.0))).round() as u8)
+        .collect();
+    let img = image::GrayImage::from_raw(width as u32, height as u32, px)
+        .ok_or_else(|| Error::Other("mask size mismatch".into()))?;
+    img.save(path)
+        .map_err(|e| Error::Other(format!("cannot write {}: {e}", path.display())))
+}
+
+/// Writes a value as pretty JSON.
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| Error::Other(e.to_string()))?;
+    std::fs::write(path, text + "\n").map_err(|e| Error::io(path, e))
 }

@@ -7,13 +7,14 @@ use std::time::Instant;
 use crate::error::{Error, Result};
 use crate::export;
 use crate::layout::Pose;
+use crate::library::Mask;
 use crate::params::Params;
 use crate::pipeline::{self, Pipeline};
 use crate::project::Project;
 use crate::readability::Readability;
 use crate::realize;
 use crate::report::{mean_variance, Report, ReportLetter, ReportTimings};
-use crate::stage1::Stage1;
+use crate::stage1::{Arrangement, Stage1};
 
 /// What to run.
 #[derive(Clone, Debug)]
@@ -44,7 +45,7 @@ pub fn ensure_writable(dir: &Path) -> Result<()> {
 
 /// Builds the run, checks `dir` can be written, and measures the initial IoU.
 fn prepare(spec: &JobSpec, dir: &Path) -> Result<(Pipeline, f64)> {
-    let mut run = Pipeline::with_overrides(
+    let run = Pipeline::with_overrides(
         &spec.text,
         &spec.prompt,
         spec.params.clone(),
@@ -52,7 +53,7 @@ fn prepare(spec: &JobSpec, dir: &Path) -> Result<(Pipeline, f64)> {
         spec.overrides.clone(),
     )?;
     ensure_writable(dir)?;
-    let initial = run.stage1.occupancy_at(0, spec.params.stage1.resolution)?;
+    let initial = run.stage1.occupancy_at(0, spec.params.stage1.resolution);
     let iou = run.best_iou(&initial);
     Ok((run, iou))
 }
@@ -72,10 +73,20 @@ pub fn run(
         progress(&run.stage1);
     }
     let stage1_ms = start.elapsed().as_secs_f64() * 1e3;
-    finish(&mut run, spec, dir, scorer, iou_initial, stage1_ms)
+    let done = Stage1Done {
+        arrangement: run.stage1.arrangement(),
+        prior: run.stage1.prior_name(),
+        silhouettes: Some(&run.silhouettes),
+        iou_initial: Some(iou_initial),
+        stage1_ms,
+    };
+    finish(&done, spec, dir, scorer)
 }
 
-/// Realises a saved project's Stage 1 state into `dir` (Stage 1 does not run).
+/// Realises a saved project's Stage 1 state into `dir`. Stage 1 does not run
+/// and no prior is built: Stage 2 starts from the project's plain data. The
+/// IoU is measured when the prompt's silhouettes can be had (a project whose
+/// silhouette file was since deleted still realises).
 pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) -> Result<Report> {
     let state = project.state.clone().ok_or_else(|| {
         Error::Project("the project has no Stage 1 state to realise; run generate first".into())
@@ -88,56 +99,66 @@ pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) 
         overrides: project.overrides.clone(),
         stage1_only: false,
     };
-    let (mut run, iou_initial) = prepare(&spec, dir)?;
-    run.stage1.load_state(state)?;
-    finish(&mut run, &spec, dir, scorer, iou_initial, 0.0)
+    let arrangement = Arrangement::new(&spec.text, &spec.params, &spec.overrides, state)?;
+    ensure_writable(dir)?;
+    let silhouettes = pipeline::silhouettes(&spec.prompt, &spec.params).ok();
+    let done = Stage1Done {
+        arrangement,
+        prior: "none: Stage 2 from the saved Stage 1 state".into(),
+        silhouettes: silhouettes.as_deref(),
+        iou_initial: None,
+        stage1_ms: 0.0,
+    };
+    finish(&done, &spec, dir, scorer)
 }
 
-fn finish(
-    run: &mut Pipeline,
-    spec: &JobSpec,
-    dir: &Path,
-    scorer: &dyn Readability,
-    iou_initial: f64,
+/// What a job knows once Stage 1 is over.
+struct Stage1Done<'a> {
+    arrangement: Arrangement,
+    prior: String,
+    /// The prompt's base silhouettes at the semantic resolution, for IoU.
+    silhouettes: Option<&'a [Mask]>,
+    iou_initial: Option<f64>,
     stage1_ms: f64,
-) -> Result<Report> {
+}
+
+fn finish(done: &Stage1Done<'_>, spec: &JobSpec, dir: &Path, scorer: &dyn Readability) -> Result<Report> {
+    let a = &done.arrangement;
     let params = &spec.params;
     let res = params.stage1.resolution;
-    let occ = run.stage1.occupancy_at(0, res)?;
+    let iou_final = done
+        .silhouettes
+        .map(|s| pipeline::best_iou(s, &a.occupancy_at(0, res)));
     let size = params.stage2.output_size;
-    let snap = run.stage1.snapshot();
-    let shares: Vec<f64> = snap.particles[0]
-        .letters
-        .iter()
-        .map(|l| l.area_share as f64)
-        .collect();
-    let iterations = run.stage1.state().iteration;
+    let shares = a.area_shares(0);
+    let iterations = a.state().iteration;
     let mut report = Report {
         text: spec.text.clone(),
         prompt: spec.prompt.clone(),
         seed: spec.seed,
-        prior: run.stage1.prior_name(),
+        prior: done.prior.clone(),
         params: params.clone(),
         timings: ReportTimings {
-            stage1_ms,
-            ms_per_iteration: if stage1_ms > 0.0 {
-                stage1_ms / iterations.max(1) as f64
+            stage1_ms: done.stage1_ms,
+            ms_per_iteration: if done.stage1_ms > 0.0 {
+                done.stage1_ms / iterations.max(1) as f64
             } else {
                 0.0
             },
             iterations,
             stage2_ms: 0.0,
         },
-        iou_initial,
-        iou_final: run.best_iou(&occ),
-        letters: snap.particles[0]
-            .letters
+        iou_initial: done.iou_initial,
+        iou_final,
+        letters: a
+            .letters()
             .iter()
+            .zip(&shares)
             .enumerate()
-            .map(|(i, l)| ReportLetter {
+            .map(|(i, (l, share))| ReportLetter {
                 index: i,
                 ch: l.ch,
-                stage1_area_ratio: l.area_share as f64,
+                stage1_area_ratio: *share,
                 ..Default::default()
             })
             .collect(),
@@ -146,11 +167,16 @@ fn finish(
         warnings: Vec::new(),
         realized: false,
     };
-    let occ_hi = run.stage1.occupancy_at(0, size)?;
-    let binary: Vec<f32> = occ_hi.iter().map(|v| if *v > 0.5 { 1.0 } else { 0.0 }).collect();
-    pipeline::write_mask_png(&dir.join("occupancy.png"), &binary, size, size)?;
+    // One rendering at the output size: occupancy.png and Stage 2's input.
+    let input = realize::stage2_input(a, size);
+    let binary: Vec<f32> = input
+        .occupancy
+        .iter()
+        .map(|v| if *v > 0.5 { 1.0 } else { 0.0 })
+        .collect();
+    export::write_mask_png(&dir.join("occupancy.png"), &binary, size, size)?;
     if !spec.stage1_only {
-        let c = realize::realize(&mut run.stage1, scorer)?;
+        let c = realize::realize_input(&input, params, scorer)?;
         export::write_all(
             &c,
             &params.export,
@@ -180,16 +206,12 @@ fn finish(
     }
     let mut project = Project::new(&spec.text, &spec.prompt, spec.seed, params.clone());
     project.overrides = spec.overrides.clone();
-    project.pins = run.stage1.state().particles[0]
-        .letters
-        .iter()
-        .map(|l| l.pinned)
-        .collect();
-    project.state = Some(run.stage1.state().clone());
+    project.pins = a.state().particles[0].letters.iter().map(|l| l.pinned).collect();
+    project.state = Some(a.state().clone());
     project.save(&dir.join("project.json"))?;
     // The report is written last: its presence marks a finished job (batch resumes on it).
     let tmp = dir.join("report.json.tmp");
-    pipeline::write_json(&tmp, &report)?;
+    export::write_json(&tmp, &report)?;
     std::fs::rename(&tmp, dir.join("report.json")).map_err(|e| Error::io(dir.join("report.json"), e))?;
     Ok(report)
 }

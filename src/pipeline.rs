@@ -1,9 +1,7 @@
-//! The headless pipeline shared by the CLI and the app: resolve the prompt,
-//! build the prior, run Stage 1, write the results.
+//! Preparing a run, shared by the CLI's jobs and the app's worker: resolve the
+//! prompt, build the prior, set Stage 1 up. Running a job end to end is
+//! [`crate::job`]; Stage 2 starts from plain data ([`crate::realize`]).
 
-use std::path::Path;
-
-use serde::Serialize;
 use tch::Device;
 
 use crate::error::{Error, Result};
@@ -59,12 +57,7 @@ impl Pipeline {
 
     /// The best IoU of an occupancy (semantic resolution) with the prompt's silhouettes.
     pub fn best_iou(&self, occupancy: &[f32]) -> f64 {
-        let size = self.stage1.params().stage1.resolution;
-        let m = Mask {
-            size,
-            data: occupancy.to_vec(),
-        };
-        self.silhouettes.iter().map(|s| s.iou(&m)).fold(0.0, f64::max)
+        best_iou(&self.silhouettes, occupancy)
     }
 }
 
@@ -99,20 +92,24 @@ pub fn prior_changed(a: &Params, b: &Params) -> bool {
         || p.exclude != q.exclude
 }
 
-/// Writes a [0, 1] mask as a PNG, dark ink on white.
-pub fn write_mask_png(path: &Path, data: &[f32], width: usize, height: usize) -> Result<()> {
-    let px: Vec<u8> = data
-        .iter()
-        .map(|v| (255.0 * (1.0 - v.clamp(0.0, 1.0))).round() as u8)
-        .collect();
-    let img = image::GrayImage::from_raw(width as u32, height as u32, px)
-        .ok_or_else(|| Error::Other("mask size mismatch".into()))?;
-    img.save(path)
-        .map_err(|e| Error::Other(format!("cannot write {}: {e}", path.display())))
+/// The best IoU of an occupancy with any of `silhouettes` (same size).
+pub fn best_iou(silhouettes: &[Mask], occupancy: &[f32]) -> f64 {
+    let Some(size) = silhouettes.first().map(|s| s.size) else {
+        return 0.0;
+    };
+    let m = Mask {
+        size,
+        data: occupancy.to_vec(),
+    };
+    silhouettes.iter().map(|s| s.iou(&m)).fold(0.0, f64::max)
 }
 
-/// Writes a value as pretty JSON.
-pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| Error::Other(e.to_string()))?;
-    std::fs::write(path, text + "\n").map_err(|e| Error::io(path, e))
+/// The base silhouettes a prompt pulls towards under `params`, at the
+/// semantic resolution (for IoU), without building a prior.
+pub fn silhouettes(prompt: &str, params: &Params) -> Result<Vec<Mask>> {
+    let lib = Library::embedded()?;
+    let pp = &params.prior;
+    SilhouetteSource::from_prompt(lib, prompt)?
+        .excluding(lib, &pp.exclude)?
+        .rasterise(lib, params.stage1.resolution, pp.margin, pp.max_silhouettes)
 }

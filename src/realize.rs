@@ -1,5 +1,6 @@
-//! From a Stage 1 state to Stage 2's input and back: the occupancy and the
-//! letters' skeletons at output resolution, realised into glyphs.
+//! From what Stage 1 left (an [`Arrangement`]: plain data) to Stage 2's input
+//! — the occupancy and the letters' skeletons at output resolution — and the
+//! realised glyphs.
 
 use std::time::Instant;
 
@@ -9,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::readability::{FontFrame, Readability};
 use crate::stage1::optimizer::frame_coeffs;
-use crate::stage1::Stage1;
+use crate::stage1::Arrangement;
 use crate::stage2::{self, LetterInput, Stage2Config, Stage2Input, Stage2Output};
 
 /// A realised calligram: Stage 2's output plus what export needs.
@@ -34,19 +35,20 @@ pub fn stage2_config(params: &Params) -> Stage2Config {
     }
 }
 
-/// Builds Stage 2's input from particle 0 of `stage1` at `size` pixels.
-pub fn stage2_input(stage1: &mut Stage1, size: usize) -> Result<Stage2Input> {
-    let occupancy = stage1.occupancy_at(0, size)?;
+/// Stage 2's input at `size` pixels from particle 0 of an arrangement: a pure
+/// function of the letters, their state and the params (no prior, no library).
+pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
+    let occupancy = a.occupancy_at(0, size);
     let s = size as f64;
-    let radius = (stage1.stroke_radius() * s) as f32;
-    let mut letters = Vec::with_capacity(stage1.letters().len());
-    for (k, st) in stage1.letters().iter().enumerate() {
-        let l = &stage1.state().particles[0].letters[k];
+    let radius = (a.stroke_radius() * s) as f32;
+    let mut letters = Vec::with_capacity(a.letters().len());
+    for (k, st) in a.letters().iter().enumerate() {
+        let l = &a.state().particles[0].letters[k];
         let to_canvas = l.pose.to_canvas(st.centre);
         let px = |p: Point| [(p.x * s) as f32, (p.y * s) as f32];
         letters.push(LetterInput {
             ch: st.ch,
-            joints: stage1.canvas_joints(0, k).into_iter().map(px).collect(),
+            joints: a.canvas_joints(0, k).into_iter().map(px).collect(),
             template: st.template.iter().map(|p| px(to_canvas * *p)).collect(),
             edges: st.edges.clone(),
             frame: FontFrame {
@@ -58,24 +60,28 @@ pub fn stage2_input(stage1: &mut Stage1, size: usize) -> Result<Stage2Input> {
             pinned: l.pinned,
         });
     }
-    Ok(Stage2Input {
+    Stage2Input {
         width: size,
         height: size,
         occupancy,
         letters,
-    })
+    }
 }
 
-/// Runs Stage 2 on particle 0 of `stage1` at the params' output size.
-pub fn realize(stage1: &mut Stage1, scorer: &dyn Readability) -> Result<Calligram> {
+/// Runs Stage 2 on a prepared input (its occupancy is also what a job writes
+/// as `occupancy.png`, so it is rendered once).
+pub fn realize_input(input: &Stage2Input, params: &Params, scorer: &dyn Readability) -> Result<Calligram> {
     let start = Instant::now();
-    let params = stage1.params().clone();
-    let size = params.stage2.output_size;
-    let input = stage2_input(stage1, size)?;
-    let output = stage2::realize(&input, &stage2_config(&params), scorer).map_err(Error::Stage2)?;
+    let output = stage2::realize(input, &stage2_config(params), scorer).map_err(Error::Stage2)?;
     Ok(Calligram {
-        size,
+        size: input.width,
         output,
         stage2_ms: start.elapsed().as_secs_f64() * 1e3,
     })
+}
+
+/// Runs Stage 2 on particle 0 of an arrangement at the params' output size.
+pub fn realize(a: &Arrangement, scorer: &dyn Readability) -> Result<Calligram> {
+    let input = stage2_input(a, a.params().stage2.output_size);
+    realize_input(&input, a.params(), scorer)
 }

@@ -13,10 +13,11 @@ pub struct Report {
     pub prior: String,
     pub params: Params,
     pub timings: ReportTimings,
-    /// Best IoU of the Stage 1 occupancy with the prompt's library silhouettes,
-    /// before and after Stage 1 (semantic resolution).
-    pub iou_initial: f64,
-    pub iou_final: f64,
+    /// Best IoU of the Stage 1 occupancy with the prompt's silhouettes, before
+    /// and after Stage 1 (semantic resolution); `None` when the silhouettes
+    /// could not be had (e.g. a realised project whose silhouette file is gone).
+    pub iou_initial: Option<f64>,
+    pub iou_final: Option<f64>,
     pub letters: Vec<ReportLetter>,
     /// Largest letter region over the occupancy (Stage 2), or over the letters'
     /// total area when Stage 2 did not run.
@@ -56,4 +57,9 @@ pub fn mean_variance(v: &[f64]) -> (f64, f64) {
     let n = v.len().max(1) as f64;
     let mean = v.iter().sum::<f64>() / n;
     (mean, v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n)
+}
+
+/// An IoU for people: two decimals, or `n/a` when it was not measured.
+pub fn fmt_iou(v: Option<f64>) -> String {
+    v.map_or_else(|| "n/a".to_owned(), |v| format!("{v:.2}"))
 }

@@ -166,13 +166,13 @@ fn write_summary<'a>(dir: &Path, folders: impl Iterator<Item = &'a str>) -> Resu
         };
         let q = |s: &str| format!("\"{}\"", s.replace('"', "\"\"").replace('\n', "\\n"));
         out.push_str(&format!(
-            "{},{},{},{},{:.4},{:.4},{:.4},{:.6},{:.1},{:.3},{:.1},{}\n",
+            "{},{},{},{},{},{},{:.4},{:.6},{:.1},{:.3},{:.1},{}\n",
             q(f),
             q(&r.text),
             q(&r.prompt),
             r.seed,
-            r.iou_initial,
-            r.iou_final,
+            r.iou_initial.map_or_else(String::new, |v| format!("{v:.4}")),
+            r.iou_final.map_or_else(String::new, |v| format!("{v:.4}")),
             r.max_region_ratio,
             r.region_variance,
             r.timings.stage1_ms,

@@ -145,7 +145,7 @@ fn stage2_times() -> Result<()> {
         let reps = 3;
         let start = Instant::now();
         for _ in 0..reps {
-            telligram::realize::realize(&mut run.stage1, &scorer)?;
+            telligram::realize::realize(&run.stage1.arrangement(), &scorer)?;
         }
         let ms = start.elapsed().as_secs_f64() * 1e3 / reps as f64;
         println!("stage 2 at 1024 px, {word} ({} letters): {ms:.0} ms", word.len());

@@ -69,10 +69,10 @@ fn print_summary(dir: &std::path::Path, r: &telligram::report::Report, quiet: bo
         return;
     }
     eprintln!(
-        "wrote {}: IoU with the prompt's silhouette {:.2} -> {:.2}; stage 1 {:.1} ms/iteration; stage 2 {:.0} ms",
+        "wrote {}: IoU with the prompt's silhouette {} -> {}; stage 1 {:.1} ms/iteration; stage 2 {:.0} ms",
         dir.display(),
-        r.iou_initial,
-        r.iou_final,
+        telligram::report::fmt_iou(r.iou_initial),
+        telligram::report::fmt_iou(r.iou_final),
         r.timings.ms_per_iteration,
         r.timings.stage2_ms
     );

@@ -4,6 +4,7 @@
 //! shape terms, and updated under one of three rules (direct, smoothed, or the
 //! hierarchical affine-then-skeleton projection).
 
+pub mod arrangement;
 pub mod legibility;
 pub mod losses;
 pub mod morphology;
@@ -17,5 +18,6 @@ pub mod render_ref;
 pub mod state;
 mod threads;
 
+pub use arrangement::Arrangement;
 pub use optimizer::{LetterStatic, RunSpec, Stage1};
 pub use state::{Losses, Snapshot, State, Timings};

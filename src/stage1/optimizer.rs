@@ -9,6 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tch::{Device, Kind, Tensor};
 
+use super::arrangement::{self, Arrangement};
 use super::losses::particle_terms;
 use super::morphology::to_vec;
 use super::objective::ParticleObjective;
@@ -34,6 +35,7 @@ mod profile;
 pub use profile::PartTiming;
 
 /// The fixed part of a letter: its template skeleton and smoothers.
+#[derive(Clone, Debug)]
 pub struct LetterStatic {
     pub ch: char,
     /// Template joints, font units.
@@ -122,15 +124,7 @@ impl Stage1 {
                 prior.resolution()
             )));
         }
-        let font = SkeletonFont::embedded(spec.params.layout.joint_spacing)?;
-        let lay = layout::layout(
-            &spec.text,
-            &font,
-            &spec.params.layout,
-            spec.params.layout.max_letters,
-            &spec.overrides,
-        )?;
-        let letters = build_letters(&font, &lay, &spec.params);
+        let (font, lay, letters) = arrangement::lay_out(&spec.text, &spec.params, &spec.overrides)?;
         let state = initial_state(&lay, &letters, &spec.params, spec.seed);
         let band = super::morphology::border_band(res, res, spec.params.stage1.border_band, device);
         let band_px = super::morphology::border_band_values(res, res, spec.params.stage1.border_band);
@@ -308,19 +302,7 @@ impl Stage1 {
 
     /// Continues from a saved state; it must belong to this text.
     pub fn load_state(&mut self, state: State) -> Result<()> {
-        let ok = !state.particles.is_empty()
-            && state.particles.iter().all(|p| {
-                p.letters.len() == self.letters.len()
-                    && p.letters.iter().zip(&self.letters).all(|(a, b)| {
-                        a.ch == b.ch
-                            && a.joints.len() == b.template.len()
-                            && a.pose.is_finite()
-                            && a.joints.iter().all(|j| j[0].is_finite() && j[1].is_finite())
-                    })
-            });
-        if !ok {
-            return Err(Error::Project("the saved Stage 1 state does not match the text (letters or joints differ, or values are not finite)".into()));
-        }
+        arrangement::check_state(&self.letters, &state)?;
         self.state = state;
         self.spec.params.stage1.particles = self.state.particles.len();
         self.last = None;
@@ -330,31 +312,27 @@ impl Stage1 {
 
     /// The canvas joints of letter `k` of particle `j`.
     pub fn canvas_joints(&self, j: usize, k: usize) -> Vec<Point> {
-        let l = &self.state.particles[j].letters[k];
-        let m = l.pose.to_canvas(self.letters[k].centre);
-        l.joints.iter().map(|p| m * Point::new(p[0], p[1])).collect()
+        arrangement::canvas_joints(&self.letters, &self.state, j, k)
     }
 
     /// The stroke radius in canvas units (frozen for the run).
     pub fn stroke_radius(&self) -> f64 {
-        self.spec.params.layout.stroke_radius * self.state.base_scale
+        arrangement::stroke_radius(&self.spec.params, &self.state)
     }
 
     /// Renders particle `j`'s per-letter masks at `res` (no grad), `[K, res, res]`.
-    pub fn render_letters(&mut self, j: usize, res: usize) -> Vec<f32> {
-        let geo = self.pixel_geometry(j, res);
-        render_fused::render(&self.canvas(res), &letter_geoms(&geo, &self.letters)).alpha
+    pub fn render_letters(&self, j: usize, res: usize) -> Vec<f32> {
+        arrangement::render_letters(&self.spec.params, &self.letters, &self.state, j, res)
     }
 
     fn pixel_geometry(&self, j: usize, res: usize) -> Vec<Vec<[f32; 2]>> {
-        (0..self.letters.len())
-            .map(|k| {
-                self.canvas_joints(j, k)
-                    .iter()
-                    .map(|p| [(p.x * res as f64) as f32, (p.y * res as f64) as f32])
-                    .collect()
-            })
-            .collect()
+        arrangement::pixel_geometry(&self.letters, &self.state, j, res)
+    }
+
+    /// The letters and the current state, as plain data without the prior
+    /// (what Stage 2 and the exports start from).
+    pub fn arrangement(&self) -> Arrangement {
+        Arrangement::from_parts(self.spec.params.clone(), self.letters.clone(), self.state.clone())
     }
 
     /// One iteration: render, losses, gradients, update.
@@ -707,13 +685,7 @@ impl Stage1 {
 
     /// The fused renderer's canvas at `res` pixels (radius and softness scaled).
     fn canvas(&self, res: usize) -> render_fused::Canvas {
-        render_fused::Canvas {
-            width: res,
-            height: res,
-            radius: (self.stroke_radius() * res as f64) as f32,
-            softness: (self.spec.params.stage1.softness * res as f64
-                / self.spec.params.stage1.resolution as f64) as f32,
-        }
+        arrangement::canvas(&self.spec.params, &self.state, res)
     }
 
     /// Applies one letter's force under the selected update rule.
@@ -872,16 +844,8 @@ impl Stage1 {
 
     /// The filled occupancy of particle `j` at `res` pixels, without grad:
     /// the same capsules and morphology, radii and softness scaled with `res`.
-    pub fn occupancy_at(&mut self, j: usize, res: usize) -> Result<Vec<f32>> {
-        let alpha = self.render_letters(j, res);
-        let scale = res as f64 / self.spec.params.stage1.resolution as f64;
-        let mut p = self.spec.params.stage1.clone();
-        p.close_radius = (p.close_radius as f64 * scale).round() as usize;
-        p.border_band = (p.border_band as f64 * scale).round() as usize;
-        let band = super::morphology::border_band_values(res, res, p.border_band);
-        let mut objective = ParticleObjective::default();
-        objective.morphology(&alpha, (res, res), &band, &p);
-        Ok(objective.occupancy)
+    pub fn occupancy_at(&self, j: usize, res: usize) -> Vec<f32> {
+        arrangement::occupancy_at(&self.spec.params, &self.letters, &self.state, j, res)
     }
 }
 
@@ -915,7 +879,7 @@ fn x0_images(distilled: &Distilled, n: usize) -> Vec<Vec<f32>> {
 }
 
 /// The fused renderer's view of the letters: pixel joints with their edges.
-fn letter_geoms<'a>(
+pub(super) fn letter_geoms<'a>(
     geo: &'a [Vec<[f32; 2]>],
     letters: &'a [LetterStatic],
 ) -> Vec<render_fused::LetterGeom<'a>> {
@@ -928,7 +892,7 @@ fn letter_geoms<'a>(
         .collect()
 }
 
-fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) -> Vec<LetterStatic> {
+pub(super) fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) -> Vec<LetterStatic> {
     lay.letters
         .iter()
         .filter_map(|l| font.glyph(l.ch))

@@ -17,14 +17,14 @@ fn realized(text: &str, prompt: &str, steps: usize, size: usize) -> (Pipeline, C
         run.stage1.step().unwrap();
     }
     let scorer = Scorer::embedded().unwrap();
-    let c = realize::realize(&mut run.stage1, &scorer).unwrap();
+    let c = realize::realize(&run.stage1.arrangement(), &scorer).unwrap();
     (run, c)
 }
 
 #[test]
 fn regions_partition_the_occupancy_and_the_band_separates_letters() {
-    let (mut run, c) = realized("camel", "camel", 150, 512);
-    let occ = run.stage1.occupancy_at(0, 512).unwrap();
+    let (run, c) = realized("camel", "camel", 150, 512);
+    let occ = run.stage1.occupancy_at(0, 512);
     let out = &c.output;
     for (i, (&o, &l)) in occ.iter().zip(&out.labels).enumerate() {
         if o > 0.5 {
@@ -255,4 +255,61 @@ fn thick_regions_get_larger_radii_and_no_letter_is_erased() {
         c.output.letters.iter().any(|l| l.radius > smallest),
         "every letter took the thinnest radius"
     );
+}
+
+/// A saved project realises from its plain data alone: with its silhouette
+/// file deleted (nothing to build a prior from) the files match what
+/// `generate` wrote from the live run, byte for byte.
+#[test]
+fn a_saved_project_realises_without_its_silhouette() {
+    let dir = std::env::temp_dir().join(format!("telligram-realize-plain-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let shape = dir.join("blob.svg");
+    std::fs::write(
+        &shape,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><ellipse cx="5" cy="5" rx="4.5" ry="3"/></svg>"#,
+    )
+    .unwrap();
+    let mut params = Params::default();
+    params.stage1.steps = 40;
+    params.stage1.resolution = 64;
+    params.stage2.output_size = 256;
+    let spec = telligram::job::JobSpec {
+        text: "OX".into(),
+        prompt: shape.display().to_string(),
+        seed: 3,
+        params,
+        overrides: Vec::new(),
+        stage1_only: false,
+    };
+    let scorer = Scorer::embedded().unwrap();
+    let generated = dir.join("generated");
+    let first = telligram::job::run(&spec, &generated, &scorer, &mut |_| {}).unwrap();
+    assert!(first.iou_final.is_some());
+
+    std::fs::remove_file(&shape).unwrap();
+    let project = telligram::project::Project::load(&generated.join("project.json")).unwrap();
+    let again = dir.join("realized");
+    let second = telligram::job::realize_project(&project, &again, &scorer).unwrap();
+    assert!(second.realized);
+    assert_eq!(
+        second.iou_final, None,
+        "IoU without the silhouette cannot be measured"
+    );
+    let mut files: Vec<String> = ["calligram.svg", "calligram.png", "occupancy.png"]
+        .map(String::from)
+        .to_vec();
+    for e in std::fs::read_dir(generated.join("letters")).unwrap() {
+        files.push(format!("letters/{}", e.unwrap().file_name().to_string_lossy()));
+    }
+    assert_eq!(files.len(), 5, "{files:?}");
+    for f in &files {
+        assert_eq!(
+            std::fs::read(generated.join(f)).unwrap(),
+            std::fs::read(again.join(f)).unwrap(),
+            "{f} differs between generate and realize"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,9 +1,9 @@
 //! Realize (Stage 2) off the UI thread, and the realised calligram as the UI
 //! keeps it: plain data plus a texture, exported through [`crate::export::SaveDialog`].
 //!
-//! Stage 2 needs a `Stage1` (tensors), so a short-lived thread named
-//! `stage2-realize` rebuilds one from the document and the Stage 1 state (plain
-//! data), realises it with the embedded scorer and sends the [`Calligram`]
+//! A short-lived thread named `stage2-realize` lays the text out again from
+//! the document, takes the Stage 1 state (plain data: no prior, no silhouette
+//! library), realises it with the embedded scorer and sends the [`Calligram`]
 //! back. The Stage 1 worker keeps running meanwhile.
 
 use std::path::Path;
@@ -12,23 +12,21 @@ use std::time::Instant;
 
 use telligram::layout::Pose;
 use telligram::params::{ExportParams, Params};
-use telligram::pipeline::Pipeline;
 use telligram::realize::Calligram;
 use telligram::scorer::Scorer;
-use telligram::stage1::State;
+use telligram::stage1::{Arrangement, State};
 
 /// The thread's name.
 pub const THREAD_NAME: &str = "stage2-realize";
 /// Side of the preview texture, pixels.
 const PREVIEW_PX: usize = 768;
 
-/// What Stage 2 realises.
+/// What Stage 2 realises: the letters (text, params, hand-set poses) and
+/// their Stage 1 state. The prompt is not needed.
 #[derive(Clone, Debug)]
 pub struct RealizeRequest {
     pub text: String,
-    pub prompt: String,
     pub params: Params,
-    pub seed: u64,
     pub overrides: Vec<Option<Pose>>,
     pub state: State,
 }
@@ -66,19 +64,11 @@ impl RealizeJob {
 }
 
 fn run(req: &RealizeRequest) -> Result<Calligram, String> {
-    let mut run = Pipeline::with_overrides(
-        &req.text,
-        &req.prompt,
-        req.params.clone(),
-        req.seed,
-        req.overrides.clone(),
-    )
-    .map_err(|e| e.to_string())?;
-    run.stage1
-        .load_state(req.state.clone())
+    // Plain data only: no prior and no silhouette library.
+    let a = Arrangement::new(&req.text, &req.params, &req.overrides, req.state.clone())
         .map_err(|e| e.to_string())?;
     let scorer = Scorer::embedded().map_err(|e| e.to_string())?;
-    telligram::realize::realize(&mut run.stage1, &scorer).map_err(|e| e.to_string())
+    telligram::realize::realize(&a, &scorer).map_err(|e| e.to_string())
 }
 
 /// A realised calligram in the UI.

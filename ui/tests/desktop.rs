@@ -361,3 +361,29 @@ fn without_a_portal_the_in_app_dialog_confirms_cancels_and_asks_before_replacing
     assert!(!dir.path().join("project.json").exists());
     assert_eq!(h.state().project_path(), None);
 }
+
+#[test]
+fn realize_needs_no_silhouette_once_stage1_ran() {
+    let dir = tempfile::tempdir().unwrap();
+    let shape = dir.path().join("blob.svg");
+    std::fs::write(
+        &shape,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><ellipse cx="5" cy="5" rx="4.5" ry="3"/></svg>"#,
+    )
+    .unwrap();
+    let prompt = shape.display().to_string();
+    let cfg = config(
+        &dir.path().join("data"),
+        Document::new("OX", &prompt, 0, small_params(20)),
+    );
+    let mut h = harness(TelligramApp::new(cfg));
+    h.key_press(Key::Space);
+    h.step();
+    wait_for(&mut h, "the run to finish", 60, |a| {
+        a.status() == Some(RunStatus::Finished)
+    });
+    // The silhouette goes away: Stage 2 works from the saved state alone.
+    std::fs::remove_file(&shape).unwrap();
+    realize_by_shortcut(&mut h);
+    assert_eq!(h.state().calligram().map(|c| c.output.letters.len()), Some(2));
+}

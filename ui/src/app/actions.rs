@@ -90,9 +90,7 @@ impl TelligramApp {
         };
         let req = RealizeRequest {
             text: self.doc.text.clone(),
-            prompt: self.doc.prompt.trim().to_owned(),
             params: self.doc.params.clone(),
-            seed: self.doc.seed,
             overrides: self.doc.overrides.clone(),
             state,
         };

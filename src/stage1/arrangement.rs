@@ -1,0 +1,198 @@
+//! What Stage 1 leaves behind, as plain data: a run's letters and a state of
+//! them, drawn without a prior. Stage 2, the exports and the reports start
+//! from an [`Arrangement`], so realising a saved project needs the text, the
+//! params, the hand-set poses and the state — never the silhouette library.
+//!
+//! The drawing functions here are the ones [`super::Stage1`] uses too, so a
+//! live run and its saved state give the same pixels.
+
+use kurbo::Point;
+
+use super::morphology::border_band_values;
+use super::objective::ParticleObjective;
+use super::optimizer::{build_letters, letter_geoms, LetterStatic};
+use super::render_fused;
+use super::state::State;
+use crate::error::{Error, Result};
+use crate::font::SkeletonFont;
+use crate::layout::{self, Layout, Pose};
+use crate::params::Params;
+
+/// A run's letters and one state of them.
+#[derive(Clone)]
+pub struct Arrangement {
+    params: Params,
+    letters: Vec<LetterStatic>,
+    state: State,
+}
+
+impl Arrangement {
+    /// Lays `text` out as Stage 1 did (same font, params and hand-set poses)
+    /// and takes `state`, which must match it.
+    pub fn new(text: &str, params: &Params, overrides: &[Option<Pose>], state: State) -> Result<Self> {
+        params.validate()?;
+        let (_, _, letters) = lay_out(text, params, overrides)?;
+        check_state(&letters, &state)?;
+        let mut params = params.clone();
+        params.stage1.particles = state.particles.len();
+        Ok(Arrangement {
+            params,
+            letters,
+            state,
+        })
+    }
+
+    pub(super) fn from_parts(params: Params, letters: Vec<LetterStatic>, state: State) -> Self {
+        Arrangement {
+            params,
+            letters,
+            state,
+        }
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    pub fn letters(&self) -> &[LetterStatic] {
+        &self.letters
+    }
+
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The canvas joints of letter `k` of particle `j`.
+    pub fn canvas_joints(&self, j: usize, k: usize) -> Vec<Point> {
+        canvas_joints(&self.letters, &self.state, j, k)
+    }
+
+    /// The stroke radius in canvas units.
+    pub fn stroke_radius(&self) -> f64 {
+        stroke_radius(&self.params, &self.state)
+    }
+
+    /// Particle `j`'s per-letter masks at `res`, `[K, res, res]`.
+    pub fn render_letters(&self, j: usize, res: usize) -> Vec<f32> {
+        render_letters(&self.params, &self.letters, &self.state, j, res)
+    }
+
+    /// Each letter's share of the letters' total area (particle `j`, semantic
+    /// resolution).
+    pub fn area_shares(&self, j: usize) -> Vec<f64> {
+        let res = self.params.stage1.resolution;
+        let alpha = self.render_letters(j, res);
+        let areas: Vec<f64> = alpha
+            .chunks(res * res)
+            .map(|c| c.iter().map(|&v| f64::from(v)).sum())
+            .collect();
+        let total = areas.iter().sum::<f64>().max(1e-12);
+        areas.iter().map(|a| a / total).collect()
+    }
+
+    /// Particle `j`'s filled occupancy at `res`, as Stage 1's objective sees it
+    /// (the close radius and border band scaled to `res`).
+    pub fn occupancy_at(&self, j: usize, res: usize) -> Vec<f32> {
+        occupancy_at(&self.params, &self.letters, &self.state, j, res)
+    }
+}
+
+/// The font, the layout and the letters of `text` under `params`.
+pub(super) fn lay_out(
+    text: &str,
+    params: &Params,
+    overrides: &[Option<Pose>],
+) -> Result<(SkeletonFont, Layout, Vec<LetterStatic>)> {
+    let font = SkeletonFont::embedded(params.layout.joint_spacing)?;
+    let lay = layout::layout(text, &font, &params.layout, params.layout.max_letters, overrides)?;
+    let letters = build_letters(&font, &lay, params);
+    Ok((font, lay, letters))
+}
+
+/// A state fits the letters: same characters and joint counts, finite values.
+pub(super) fn check_state(letters: &[LetterStatic], state: &State) -> Result<()> {
+    let ok = !state.particles.is_empty()
+        && state.particles.iter().all(|p| {
+            p.letters.len() == letters.len()
+                && p.letters.iter().zip(letters).all(|(a, b)| {
+                    a.ch == b.ch
+                        && a.joints.len() == b.template.len()
+                        && a.pose.is_finite()
+                        && a.joints.iter().all(|j| j[0].is_finite() && j[1].is_finite())
+                })
+        });
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::Project(
+            "the saved Stage 1 state does not match the text (letters or joints differ, or values are not finite)"
+                .into(),
+        ))
+    }
+}
+
+pub(super) fn canvas_joints(letters: &[LetterStatic], state: &State, j: usize, k: usize) -> Vec<Point> {
+    let l = &state.particles[j].letters[k];
+    let m = l.pose.to_canvas(letters[k].centre);
+    l.joints.iter().map(|p| m * Point::new(p[0], p[1])).collect()
+}
+
+pub(super) fn stroke_radius(params: &Params, state: &State) -> f64 {
+    params.layout.stroke_radius * state.base_scale
+}
+
+/// The fused renderer's canvas at `res` pixels.
+pub(super) fn canvas(params: &Params, state: &State, res: usize) -> render_fused::Canvas {
+    render_fused::Canvas {
+        width: res,
+        height: res,
+        radius: (stroke_radius(params, state) * res as f64) as f32,
+        softness: (params.stage1.softness * res as f64 / params.stage1.resolution as f64) as f32,
+    }
+}
+
+/// Every letter's canvas joints of particle `j`, in pixels at `res`.
+pub(super) fn pixel_geometry(
+    letters: &[LetterStatic],
+    state: &State,
+    j: usize,
+    res: usize,
+) -> Vec<Vec<[f32; 2]>> {
+    (0..letters.len())
+        .map(|k| {
+            canvas_joints(letters, state, j, k)
+                .iter()
+                .map(|p| [(p.x * res as f64) as f32, (p.y * res as f64) as f32])
+                .collect()
+        })
+        .collect()
+}
+
+pub(super) fn render_letters(
+    params: &Params,
+    letters: &[LetterStatic],
+    state: &State,
+    j: usize,
+    res: usize,
+) -> Vec<f32> {
+    let geo = pixel_geometry(letters, state, j, res);
+    render_fused::render(&canvas(params, state, res), &letter_geoms(&geo, letters)).alpha
+}
+
+pub(super) fn occupancy_at(
+    params: &Params,
+    letters: &[LetterStatic],
+    state: &State,
+    j: usize,
+    res: usize,
+) -> Vec<f32> {
+    let alpha = render_letters(params, letters, state, j, res);
+    let scale = res as f64 / params.stage1.resolution as f64;
+    let mut p = params.stage1.clone();
+    p.close_radius = (p.close_radius as f64 * scale).round() as usize;
+    p.border_band = (p.border_band as f64 * scale).round() as usize;
+    let band = border_band_values(res, res, p.border_band);
+    let mut objective = ParticleObjective::default();
+    objective.morphology(&alpha, (res, res), &band, &p);
+    objective.occupancy
+}
