@@ -1,6 +1,6 @@
 //! Integration tests, one binary (as tiny-skia does): the CLI as a user runs
 //! it, the font, layout and library contracts, the engine's dependency rule,
-//! and Stage 1 end to end.
+//! Stage 1 end to end, and reference images of whole runs (`reference.rs`).
 
 // Test code: a failed unwrap is a failed test (the workspace lints deny it elsewhere).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -13,6 +13,7 @@ mod library;
 mod objective;
 mod quality;
 mod readability;
+mod reference;
 mod stage1;
 mod stage2;
 
