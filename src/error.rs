@@ -42,14 +42,52 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    #[error("cannot {what} the output folder {path}: {source}")]
+    OutputFolder {
+        what: &'static str,
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     #[error("{0}")]
     Other(String),
+}
+
+/// An error and its causes in one line, each message once: the engine's
+/// messages already include their cause (`path: reason`), so printing the
+/// chain as is (`{:#}`) would say the reason twice.
+pub fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut out = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let m = c.to_string();
+        if !out.contains(&m) {
+            out.push_str(": ");
+            out.push_str(&m);
+        }
+        cause = c.source();
+    }
+    out
 }
 
 /// The engine's result alias.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
+    /// A file that could not be written, with the encoder's or the system's error.
+    pub fn write(path: impl Into<PathBuf>, source: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Error::Write {
+            path: path.into(),
+            source: Box::new(source),
+        }
+    }
+
     /// Wraps an I/O error with the path it concerns.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
@@ -63,5 +101,23 @@ impl Error {
             field: field.to_owned(),
             reason: reason.into(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_line_says_each_cause_once_and_keeps_the_source() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let e = Error::io("/x/project.json", io);
+        assert_eq!(one_line(&e), "/x/project.json: no such file");
+        let source = std::error::Error::source(&e).map(ToString::to_string);
+        assert_eq!(source.as_deref(), Some("no such file"), "the I/O error is kept as the source");
+
+        let enc = std::io::Error::other("disk full");
+        let w = Error::write("/x/a.png", enc);
+        assert_eq!(one_line(&w), "cannot write /x/a.png: disk full");
     }
 }

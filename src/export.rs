@@ -185,13 +185,12 @@ pub fn write_all(c: &Calligram, export: &ExportParams, title: &str, dir: &Path) 
     let png_path = dir.join("calligram.png");
     render_png(c, export, export.png_size)?
         .save_png(&png_path)
-        .map_err(|e| Error::Other(format!("cannot write {}: {e}", png_path.display())))?;
+        .map_err(|e| Error::write(&png_path, e))?;
     let letters = dir.join("letters");
     std::fs::create_dir_all(&letters).map_err(|e| Error::io(&letters, e))?;
     for (name, img) in letter_crops(c) {
         let p = letters.join(name);
-        img.save(&p)
-            .map_err(|e| Error::Other(format!("cannot write {}: {e}", p.display())))?;
+        img.save(&p).map_err(|e| Error::write(&p, e))?;
     }
     Ok(())
 }
@@ -211,8 +210,7 @@ pub fn write_mask_png(path: &Path, data: &[f32], width: usize, height: usize) ->
         .collect();
     let img = image::GrayImage::from_raw(width as u32, height as u32, px)
         .ok_or_else(|| Error::Other("mask size mismatch".into()))?;
-    img.save(path)
-        .map_err(|e| Error::Other(format!("cannot write {}: {e}", path.display())))
+    img.save(path).map_err(|e| Error::write(path, e))
 }
 
 /// Writes a value as pretty JSON.

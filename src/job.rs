@@ -30,14 +30,16 @@ pub struct JobSpec {
 
 /// Checks early that results can be written, before minutes of work.
 pub fn ensure_writable(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| Error::Other(format!("cannot create the output folder {}: {e}", dir.display())))?;
+    std::fs::create_dir_all(dir).map_err(|source| Error::OutputFolder {
+        what: "create",
+        path: dir.to_owned(),
+        source,
+    })?;
     let probe = dir.join(".telligram-write-test");
-    std::fs::write(&probe, b"").map_err(|e| {
-        Error::Other(format!(
-            "cannot write to the output folder {}: {e}",
-            dir.display()
-        ))
+    std::fs::write(&probe, b"").map_err(|source| Error::OutputFolder {
+        what: "write to",
+        path: dir.to_owned(),
+        source,
     })?;
     let _ = std::fs::remove_file(probe);
     Ok(())

@@ -208,7 +208,8 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     // The worker answers the change with a snapshot of its last iteration
     // (still the old prior's x0); the iteration after it ran under the new one.
     wait_for(&mut h, "the worker to take the change", 30, |a| {
-        a.latest_snapshot().is_some_and(|s| s.params.prior.exclude.len() == 1)
+        a.latest_snapshot()
+            .is_some_and(|s| s.params.prior.exclude.len() == 1)
     });
     let switched_at = iteration(h.state());
     wait_for(&mut h, "a snapshot under the new prior", 30, |a| {
