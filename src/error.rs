@@ -114,7 +114,11 @@ mod tests {
         let e = Error::io("/x/project.json", io);
         assert_eq!(one_line(&e), "/x/project.json: no such file");
         let source = std::error::Error::source(&e).map(ToString::to_string);
-        assert_eq!(source.as_deref(), Some("no such file"), "the I/O error is kept as the source");
+        assert_eq!(
+            source.as_deref(),
+            Some("no such file"),
+            "the I/O error is kept as the source"
+        );
 
         let enc = std::io::Error::other("disk full");
         let w = Error::write("/x/a.png", enc);

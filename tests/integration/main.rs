@@ -5,6 +5,7 @@
 // Test code: a failed unwrap is a failed test (the workspace lints deny it elsewhere).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod architecture;
 mod cli;
 mod deps;
 mod font;
