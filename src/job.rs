@@ -1,32 +1,20 @@
-//! One headless job, as `generate`, `realize` and `batch` run it: Stage 1 from
-//! a spec (or a saved state), then Stage 2 and export, all files into one folder.
+//! One headless job end to end, as `generate`, `realize` and `batch` run it:
+//! Stage 1 from a [`Run`] (or a saved state, without a prior), then Stage 2 and
+//! export, all files into one folder.
 
 use std::path::Path;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::export;
-use crate::layout::Pose;
 use crate::library::Mask;
-use crate::params::Params;
 use crate::pipeline::{self, Pipeline};
 use crate::project::Project;
 use crate::readability::Readability;
 use crate::realize;
 use crate::report::{mean_variance, Report, ReportLetter, ReportTimings};
+use crate::run::Run;
 use crate::stage1::{Arrangement, Stage1};
-
-/// What to run.
-#[derive(Clone, Debug)]
-pub struct JobSpec {
-    pub text: String,
-    pub prompt: String,
-    pub seed: u64,
-    pub params: Params,
-    pub overrides: Vec<Option<Pose>>,
-    /// Stop after Stage 1.
-    pub stage1_only: bool,
-}
 
 /// Checks early that results can be written, before minutes of work.
 pub fn ensure_writable(dir: &Path) -> Result<()> {
@@ -46,43 +34,38 @@ pub fn ensure_writable(dir: &Path) -> Result<()> {
 }
 
 /// Builds the run, checks `dir` can be written, and measures the initial IoU.
-fn prepare(spec: &JobSpec, dir: &Path) -> Result<(Pipeline, f64)> {
-    let run = Pipeline::with_overrides(
-        &spec.text,
-        &spec.prompt,
-        spec.params.clone(),
-        spec.seed,
-        spec.overrides.clone(),
-    )?;
+fn prepare(run: &Run, dir: &Path) -> Result<(Pipeline, f64)> {
+    let p = Pipeline::from_run(run.clone())?;
     ensure_writable(dir)?;
-    let initial = run.stage1.occupancy_at(0, spec.params.stage1.resolution);
-    let iou = run.best_iou(&initial);
-    Ok((run, iou))
+    let initial = p.stage1.occupancy_at(0, run.params.stage1.resolution);
+    let iou = p.best_iou(&initial);
+    Ok((p, iou))
 }
 
 /// Runs Stage 1 to its end (calling `progress` after each iteration), then
 /// Stage 2 unless `stage1_only`, writing every file of DESIGN.md §5 into `dir`.
 pub fn run(
-    spec: &JobSpec,
+    run: &Run,
+    stage1_only: bool,
     dir: &Path,
     scorer: &dyn Readability,
     progress: &mut dyn FnMut(&Stage1),
 ) -> Result<Report> {
-    let (mut run, iou_initial) = prepare(spec, dir)?;
+    let (mut p, iou_initial) = prepare(run, dir)?;
     let start = Instant::now();
-    while !run.stage1.is_done() {
-        run.stage1.step()?;
-        progress(&run.stage1);
+    while !p.stage1.is_done() {
+        p.stage1.step()?;
+        progress(&p.stage1);
     }
     let stage1_ms = start.elapsed().as_secs_f64() * 1e3;
     let done = Stage1Done {
-        arrangement: run.stage1.arrangement(),
-        prior: run.stage1.prior_name(),
-        silhouettes: Some(&run.silhouettes),
+        arrangement: p.stage1.arrangement(),
+        prior: p.stage1.prior_name(),
+        silhouettes: Some(&p.silhouettes),
         iou_initial: Some(iou_initial),
         stage1_ms,
     };
-    finish(&done, spec, dir, scorer)
+    finish(&done, run, stage1_only, dir, scorer)
 }
 
 /// Realises a saved project's Stage 1 state into `dir`. Stage 1 does not run
@@ -93,17 +76,10 @@ pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) 
     let state = project.state.clone().ok_or_else(|| {
         Error::Project("the project has no Stage 1 state to realise; run generate first".into())
     })?;
-    let spec = JobSpec {
-        text: project.text.clone(),
-        prompt: project.prompt.clone(),
-        seed: project.seed,
-        params: project.params.clone(),
-        overrides: project.overrides.clone(),
-        stage1_only: false,
-    };
-    let arrangement = Arrangement::new(&spec.text, &spec.params, &spec.overrides, state)?;
+    let run = &project.run;
+    let arrangement = Arrangement::new(&run.text, &run.params, &run.overrides, state)?;
     ensure_writable(dir)?;
-    let silhouettes = pipeline::silhouettes(&spec.prompt, &spec.params).ok();
+    let silhouettes = pipeline::silhouettes(&run.silhouette, &run.params).ok();
     let done = Stage1Done {
         arrangement,
         prior: "none: Stage 2 from the saved Stage 1 state".into(),
@@ -111,7 +87,7 @@ pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) 
         iou_initial: None,
         stage1_ms: 0.0,
     };
-    finish(&done, &spec, dir, scorer)
+    finish(&done, run, false, dir, scorer)
 }
 
 /// What a job knows once Stage 1 is over.
@@ -124,9 +100,15 @@ struct Stage1Done<'a> {
     stage1_ms: f64,
 }
 
-fn finish(done: &Stage1Done<'_>, spec: &JobSpec, dir: &Path, scorer: &dyn Readability) -> Result<Report> {
+fn finish(
+    done: &Stage1Done<'_>,
+    run: &Run,
+    stage1_only: bool,
+    dir: &Path,
+    scorer: &dyn Readability,
+) -> Result<Report> {
     let a = &done.arrangement;
-    let params = &spec.params;
+    let params = &run.params;
     let res = params.stage1.resolution;
     let iou_final = done
         .silhouettes
@@ -135,9 +117,9 @@ fn finish(done: &Stage1Done<'_>, spec: &JobSpec, dir: &Path, scorer: &dyn Readab
     let shares = a.area_shares(0);
     let iterations = a.state().iteration;
     let mut report = Report {
-        text: spec.text.clone(),
-        prompt: spec.prompt.clone(),
-        seed: spec.seed,
+        text: run.text.clone(),
+        prompt: run.silhouette.typed(),
+        seed: run.seed,
         prior: done.prior.clone(),
         params: params.clone(),
         timings: ReportTimings {
@@ -177,14 +159,9 @@ fn finish(done: &Stage1Done<'_>, spec: &JobSpec, dir: &Path, scorer: &dyn Readab
         .map(|v| if *v > 0.5 { 1.0 } else { 0.0 })
         .collect();
     export::write_mask_png(&dir.join("occupancy.png"), &binary, size, size)?;
-    if !spec.stage1_only {
+    if !stage1_only {
         let c = realize::realize_input(&input, params, scorer)?;
-        export::write_all(
-            &c,
-            &params.export,
-            &format!("{} — {}", spec.text.replace('\n', " "), spec.prompt),
-            dir,
-        )?;
+        export::write_all(&c, &params.export, &run.title(), dir)?;
         report.realized = true;
         report.timings.stage2_ms = c.stage2_ms;
         report.max_region_ratio = c.output.max_region_ratio as f64;
@@ -206,10 +183,14 @@ fn finish(done: &Stage1Done<'_>, spec: &JobSpec, dir: &Path, scorer: &dyn Readab
             }
         }
     }
-    let mut project = Project::new(&spec.text, &spec.prompt, spec.seed, params.clone());
-    project.overrides = spec.overrides.clone();
-    project.pins = a.state().particles[0].letters.iter().map(|l| l.pinned).collect();
-    project.state = Some(a.state().clone());
+    // The pins are the state's (the letters pinned as the run ended).
+    let mut saved = run.clone();
+    saved.params = params.clone();
+    saved.pins = a.state().particles[0].letters.iter().map(|l| l.pinned).collect();
+    let project = Project {
+        run: saved,
+        state: Some(a.state().clone()),
+    };
     project.save(&dir.join("project.json"))?;
     // The report is written last: its presence marks a finished job (batch resumes on it).
     let tmp = dir.join("report.json.tmp");

@@ -27,6 +27,7 @@ pub mod project;
 pub mod readability;
 pub mod realize;
 pub mod report;
+pub mod run;
 pub mod scorer;
 pub mod stage1;
 pub mod stage2;

@@ -9,7 +9,8 @@ use crate::library::raster::augmentations;
 use crate::library::{Library, Mask, SilhouetteSource};
 use crate::params::Params;
 use crate::prior::silhouette::SilhouettePrior;
-use crate::stage1::{RunSpec, Stage1};
+use crate::run::{Run, Silhouette};
+use crate::stage1::Stage1;
 
 /// A prepared run: the source of the prompt's silhouettes and Stage 1.
 pub struct Pipeline {
@@ -20,34 +21,25 @@ pub struct Pipeline {
 }
 
 impl Pipeline {
-    /// Validates the text and prompt, builds the closed-form prior.
+    /// A run of `text` towards `prompt` (a library word or a silhouette file).
     pub fn new(text: &str, prompt: &str, params: Params, seed: u64) -> Result<Self> {
-        Self::with_overrides(text, prompt, params, seed, Vec::new())
+        Self::from_run(Run::new(text, prompt, seed, params))
     }
 
-    pub fn with_overrides(
-        text: &str,
-        prompt: &str,
-        params: Params,
-        seed: u64,
-        overrides: Vec<Option<crate::layout::Pose>>,
-    ) -> Result<Self> {
+    /// Validates the run's text and silhouette, builds the closed-form prior
+    /// and sets Stage 1 up (the run's hand-set poses and pins apply).
+    pub fn from_run(run: Run) -> Result<Self> {
+        let params = &run.params;
         params.validate()?;
         let font = crate::font::SkeletonFont::embedded(params.layout.joint_spacing)?;
-        crate::layout::validate_text(text, &font, params.layout.max_letters)?;
-        let lib = Library::embedded()?;
-        if prompt.trim().is_empty() {
+        crate::layout::validate_text(&run.text, &font, params.layout.max_letters)?;
+        if run.silhouette.is_empty() {
             return Err(Error::EmptyPrompt);
         }
-        let source = SilhouetteSource::from_prompt(lib, prompt)?;
-        let (prior, silhouettes) = build_prior(lib, &source, &params, seed)?;
-        let spec = RunSpec {
-            text: text.to_owned(),
-            params,
-            seed,
-            overrides,
-        };
-        let stage1 = Stage1::new(spec, Box::new(prior), prompt, Device::Cpu)?;
+        let lib = Library::embedded()?;
+        let source = SilhouetteSource::from_silhouette(lib, &run.silhouette)?;
+        let (prior, silhouettes) = build_prior(lib, &source, params, run.seed)?;
+        let stage1 = Stage1::new(run, Box::new(prior), Device::Cpu)?;
         Ok(Pipeline {
             source,
             silhouettes,
@@ -106,10 +98,10 @@ pub fn best_iou(silhouettes: &[Mask], occupancy: &[f32]) -> f64 {
 
 /// The base silhouettes a prompt pulls towards under `params`, at the
 /// semantic resolution (for IoU), without building a prior.
-pub fn silhouettes(prompt: &str, params: &Params) -> Result<Vec<Mask>> {
+pub fn silhouettes(silhouette: &Silhouette, params: &Params) -> Result<Vec<Mask>> {
     let lib = Library::embedded()?;
     let pp = &params.prior;
-    SilhouetteSource::from_prompt(lib, prompt)?
+    SilhouetteSource::from_silhouette(lib, silhouette)?
         .excluding(lib, &pp.exclude)?
         .rasterise(lib, params.stage1.resolution, pp.margin, pp.max_silhouettes)
 }

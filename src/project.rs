@@ -1,5 +1,10 @@
 //! The project file (`project.json`): what the CLI writes and the app opens —
-//! text, prompt, seed, params, hand-placed poses and the Stage 1 state.
+//! a [`Run`] (text, silhouette, seed, params, hand-placed poses, pins) and the
+//! Stage 1 state.
+//!
+//! Version 2 names the silhouette as `"silhouette": {"prompt": "camel"}` or
+//! `{"file": "shape.svg"}`; version 1 files (a `"prompt"` string that was a
+//! library word or a path) still open.
 
 use std::path::Path;
 
@@ -8,59 +13,100 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::layout::Pose;
 use crate::params::Params;
+use crate::run::{Run, Silhouette};
 use crate::stage1::State;
 
 /// The current project file version.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 
-/// An editable project.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// An editable project: a run and, once Stage 1 ran, its state.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Project {
-    pub version: u32,
-    pub text: String,
-    /// A library prompt, or the path of a silhouette file.
-    pub prompt: String,
-    pub seed: u64,
-    #[serde(default)]
-    pub params: Params,
-    /// Per-letter initial poses set by hand (reading order), where set.
-    #[serde(default)]
-    pub overrides: Vec<Option<Pose>>,
-    /// Pinned letters (reading order), also before Stage 1 has run.
-    #[serde(default)]
-    pub pins: Vec<bool>,
+    pub run: Run,
     /// The Stage 1 state, once it has run.
-    #[serde(default)]
     pub state: Option<State>,
 }
 
+/// The file as written (version 2) or read (1 or 2).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProjectFile {
+    version: u32,
+    text: String,
+    /// Version 1: a library prompt, or the path of a silhouette file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    prompt: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    silhouette: Option<Silhouette>,
+    seed: u64,
+    #[serde(default)]
+    params: Params,
+    #[serde(default)]
+    overrides: Vec<Option<Pose>>,
+    #[serde(default)]
+    pins: Vec<bool>,
+    #[serde(default)]
+    state: Option<State>,
+}
+
 impl Project {
-    pub fn new(text: &str, prompt: &str, seed: u64, params: Params) -> Self {
-        Project {
-            version: VERSION,
-            text: text.to_owned(),
-            prompt: prompt.to_owned(),
-            seed,
-            params,
-            overrides: Vec::new(),
-            pins: Vec::new(),
-            state: None,
-        }
+    pub fn new(run: Run) -> Self {
+        Project { run, state: None }
     }
 
     /// Parses and checks a project; the message says what is wrong.
     pub fn from_json(text: &str) -> Result<Self> {
-        let p: Project = serde_json::from_str(text)
+        let f: ProjectFile = serde_json::from_str(text)
             .map_err(|e| Error::Project(format!("not a Telligram project file: {e}")))?;
-        if p.version != VERSION {
-            return Err(Error::Project(format!(
-                "project file version {} is not supported (this build reads version {VERSION})",
-                p.version
-            )));
-        }
-        p.params.validate()?;
-        Ok(p)
+        let silhouette = match (f.version, f.silhouette, f.prompt) {
+            (1, None, Some(p)) => Silhouette::from_typed(&p),
+            (2, Some(s), None) => s,
+            (1 | 2, _, _) => {
+                return Err(Error::Project(format!(
+                    "a version {} project names its silhouette with {}",
+                    f.version,
+                    if f.version == 1 {
+                        "\"prompt\""
+                    } else {
+                        "\"silhouette\""
+                    }
+                )))
+            }
+            (v, _, _) => {
+                return Err(Error::Project(format!(
+                    "project file version {v} is not supported (this build reads versions 1 and {VERSION})"
+                )))
+            }
+        };
+        f.params.validate()?;
+        Ok(Project {
+            run: Run {
+                text: f.text,
+                silhouette,
+                seed: f.seed,
+                params: f.params,
+                overrides: f.overrides,
+                pins: f.pins,
+            },
+            state: f.state,
+        })
+    }
+
+    /// The file's text (version 2).
+    pub fn to_json(&self) -> Result<String> {
+        let r = &self.run;
+        let f = ProjectFile {
+            version: VERSION,
+            text: r.text.clone(),
+            prompt: None,
+            silhouette: Some(r.silhouette.clone()),
+            seed: r.seed,
+            params: r.params.clone(),
+            overrides: r.overrides.clone(),
+            pins: r.pins.clone(),
+            state: self.state.clone(),
+        };
+        serde_json::to_string_pretty(&f).map_err(|e| Error::Other(format!("cannot write the project: {e}")))
     }
 
     /// Reads a project file; the file is never modified.
@@ -75,7 +121,7 @@ impl Project {
     /// Writes the project atomically (a temporary file, then a rename), so a
     /// crash mid-write never leaves a half-written project behind.
     pub fn save(&self, path: &Path) -> Result<()> {
-        let text = serde_json::to_string_pretty(self).map_err(|e| Error::Other(e.to_string()))?;
+        let text = self.to_json()?;
         let tmp = path.with_extension("json.tmp");
         std::fs::write(&tmp, text + "\n").map_err(|e| Error::io(&tmp, e))?;
         std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))

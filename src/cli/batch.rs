@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use serde::Deserialize;
 
-use telligram::job::{self, JobSpec};
+use telligram::job;
 use telligram::params::Params;
 use telligram::report::Report;
+use telligram::run::{Run, Silhouette};
 
 use super::scorer;
 
@@ -123,15 +124,14 @@ pub fn batch(args: &BatchArgs) -> Result<()> {
             skipped += 1;
             continue;
         }
-        let spec = JobSpec {
+        let run = Run {
             text: j.text.clone(),
-            prompt: j.prompt.clone(),
+            silhouette: Silhouette::from_typed(&j.prompt),
             seed: j.seed,
             params: params.clone(),
-            overrides: Vec::new(),
-            stage1_only: args.stage1_only,
+            ..Run::default()
         };
-        match job::run(&spec, &dir, scorer.as_ref(), &mut |_| {}) {
+        match job::run(&run, args.stage1_only, &dir, scorer.as_ref(), &mut |_| {}) {
             Ok(_) => {
                 done += 1;
                 eprintln!("[shard {shard}/{shards}] job {i} ({folder}) done");

@@ -6,8 +6,9 @@ use std::time::Instant;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use telligram::job::{self, JobSpec};
+use telligram::job;
 use telligram::project::Project;
+use telligram::run::{Run, Silhouette};
 
 use super::{scorer, GenerateArgs};
 
@@ -27,38 +28,42 @@ pub fn stage1_bar(steps: usize, quiet: bool) -> ProgressBar {
 
 pub fn generate(args: &GenerateArgs) -> Result<()> {
     let text = args.text.replace("\\n", "\n");
-    let prompt = match (&args.prompt, &args.silhouette) {
-        (Some(p), _) => p.clone(),
-        (None, Some(f)) => f.display().to_string(),
+    let silhouette = match (&args.prompt, &args.silhouette) {
+        (Some(p), _) => Silhouette::from_typed(p),
+        (None, Some(f)) => Silhouette::File(f.clone()),
         (None, None) => anyhow::bail!("give a --prompt (for example --prompt camel) or a --silhouette file"),
     };
-    let params = args.run.params()?;
-    let spec = JobSpec {
+    let run = Run {
         text,
-        prompt,
+        silhouette,
         seed: args.run.seed,
-        params,
-        overrides: Vec::new(),
-        stage1_only: args.stage1_only,
+        params: args.run.params()?,
+        ..Run::default()
     };
     let scorer = scorer()?;
-    let bar = stage1_bar(spec.params.stage1.steps, args.quiet);
+    let bar = stage1_bar(run.params.stage1.steps, args.quiet);
     let start = Instant::now();
-    let report = job::run(&spec, &args.out_dir, scorer.as_ref(), &mut |s1| {
-        let it = s1.state().iteration;
-        if it % 5 == 0 || s1.is_done() {
-            let snap = s1.snapshot();
-            bar.set_position(it as u64);
-            bar.set_message(format!(
-                "loss {:.4} {:.0} it/s",
-                snap.losses.total,
-                it as f64 / start.elapsed().as_secs_f64().max(1e-9)
-            ));
-        }
-        if s1.is_done() {
-            bar.set_message("stage 2…");
-        }
-    })?;
+    let report = job::run(
+        &run,
+        args.stage1_only,
+        &args.out_dir,
+        scorer.as_ref(),
+        &mut |s1| {
+            let it = s1.state().iteration;
+            if it % 5 == 0 || s1.is_done() {
+                let snap = s1.snapshot();
+                bar.set_position(it as u64);
+                bar.set_message(format!(
+                    "loss {:.4} {:.0} it/s",
+                    snap.losses.total,
+                    it as f64 / start.elapsed().as_secs_f64().max(1e-9)
+                ));
+            }
+            if s1.is_done() {
+                bar.set_message("stage 2…");
+            }
+        },
+    )?;
     bar.finish_and_clear();
     print_summary(&args.out_dir, &report, args.quiet);
     Ok(())

@@ -2,13 +2,14 @@
 //! resvg, PNG through `image`; holes filled from the border; the shape's box
 //! fitted into the square canvas with a margin; optional augmentation.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use resvg::tiny_skia::{Pixmap, Transform};
 use resvg::usvg;
 
 use super::{Library, PromptMatch, Record};
 use crate::error::{Error, Result};
+use crate::run::Silhouette;
 
 /// A square soft mask in [0, 1], row-major, `size × size`.
 #[derive(Clone, Debug, PartialEq)]
@@ -91,15 +92,18 @@ pub enum SilhouetteSource {
 }
 
 impl SilhouetteSource {
-    /// A prompt that names an existing `.svg`/`.png` file is that file, else a
-    /// library prompt.
+    /// A typed prompt: a name ending in `.svg`/`.png` is that file, else a
+    /// library prompt (see [`Silhouette::from_typed`]).
     pub fn from_prompt(lib: &Library, prompt: &str) -> Result<Self> {
-        let p = Path::new(prompt.trim());
-        let ext = p.extension().and_then(|e| e.to_str()).map(str::to_lowercase);
-        if matches!(ext.as_deref(), Some("svg") | Some("png")) {
-            return Ok(SilhouetteSource::File(p.to_path_buf()));
+        Self::from_silhouette(lib, &Silhouette::from_typed(prompt))
+    }
+
+    /// A run's silhouette: the library's entries for a prompt, or the file.
+    pub fn from_silhouette(lib: &Library, s: &Silhouette) -> Result<Self> {
+        match s {
+            Silhouette::File(p) => Ok(SilhouetteSource::File(p.clone())),
+            Silhouette::Prompt(p) => Ok(SilhouetteSource::Library(lib.resolve(p)?)),
         }
-        Ok(SilhouetteSource::Library(lib.resolve(prompt)?))
     }
 
     /// The same source without the library entries whose [`Record::id`] is in

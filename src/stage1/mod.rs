@@ -19,5 +19,5 @@ pub mod state;
 mod threads;
 
 pub use arrangement::Arrangement;
-pub use optimizer::{LetterStatic, RunSpec, Stage1};
+pub use optimizer::{LetterStatic, Stage1};
 pub use state::{Losses, Snapshot, State, Timings};

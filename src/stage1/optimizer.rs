@@ -24,11 +24,12 @@ use super::state::{
 use super::threads::for_each_split;
 use crate::error::{Error, Result};
 use crate::font::SkeletonFont;
-use crate::layout::{self, Layout, Pose};
+use crate::layout::{Layout, Pose};
 use crate::params::{Params, RendererKind, UpdateRule};
 use crate::prior::schedule::{alpha_bar, annealed_t};
 use crate::prior::vsd::{vsd_gradient, Distilled};
 use crate::prior::{Condition, ScorePrior};
+use crate::run::Run;
 use crate::scorer::Scorer;
 
 mod profile;
@@ -50,19 +51,10 @@ pub struct LetterStatic {
     smooth: Smoother,
 }
 
-/// What a run starts from.
-#[derive(Clone, Debug)]
-pub struct RunSpec {
-    pub text: String,
-    pub params: Params,
-    pub seed: u64,
-    /// Per-letter initial poses (reading order) that replace the automatic layout.
-    pub overrides: Vec<Option<Pose>>,
-}
-
 /// Stage 1 of one text and prompt.
 pub struct Stage1 {
-    spec: RunSpec,
+    /// The run as given (its seed follows resets; its params, changes).
+    spec: Run,
     font: SkeletonFont,
     letters: Vec<LetterStatic>,
     prior: Box<dyn ScorePrior>,
@@ -113,8 +105,8 @@ fn limits_of(p: &crate::params::Stage1Params) -> PoseLimits {
 
 impl Stage1 {
     /// Lays out the text and sets up the run with `prior` (whose resolution
-    /// must be the params' semantic resolution).
-    pub fn new(spec: RunSpec, prior: Box<dyn ScorePrior>, prompt: &str, device: Device) -> Result<Self> {
+    /// must be the params' semantic resolution); the run's pins apply.
+    pub fn new(spec: Run, prior: Box<dyn ScorePrior>, device: Device) -> Result<Self> {
         spec.params.validate()?;
         single_threaded_torch();
         let res = spec.params.stage1.resolution;
@@ -129,10 +121,11 @@ impl Stage1 {
         let band = super::morphology::border_band(res, res, spec.params.stage1.border_band, device);
         let band_px = super::morphology::border_band_values(res, res, spec.params.stage1.border_band);
         let cond = Condition {
-            prompt: prompt.to_owned(),
+            prompt: spec.silhouette.typed(),
             guidance_scale: spec.params.prior.guidance_scale,
         };
-        Ok(Stage1 {
+        let pins = spec.pins.clone();
+        let mut s1 = Stage1 {
             spec,
             font,
             letters,
@@ -149,7 +142,13 @@ impl Stage1 {
                 Scorer::embedded().map_err(|e| Error::Other(format!("the readability scorer: {e}")))?,
             ),
             last: None,
-        })
+        };
+        for (i, pinned) in pins.iter().enumerate() {
+            if *pinned && i < s1.letters.len() {
+                s1.set_pinned(i, true)?;
+            }
+        }
+        Ok(s1)
     }
 
     /// Lets the fused renderer use up to `threads` threads (1 or 2; more
@@ -280,15 +279,10 @@ impl Stage1 {
         if let Some(s) = seed {
             self.spec.seed = s;
         }
-        self.font = SkeletonFont::embedded(self.spec.params.layout.joint_spacing)?;
-        let lay = layout::layout(
-            &self.spec.text,
-            &self.font,
-            &self.spec.params.layout,
-            self.spec.params.layout.max_letters,
-            &self.spec.overrides,
-        )?;
-        self.letters = build_letters(&self.font, &lay, &self.spec.params);
+        let (font, lay, letters) =
+            arrangement::lay_out(&self.spec.text, &self.spec.params, &self.spec.overrides)?;
+        self.font = font;
+        self.letters = letters;
         self.state = initial_state(&lay, &self.letters, &self.spec.params, self.spec.seed);
         for p in &mut self.state.particles {
             for (l, pin) in p.letters.iter_mut().zip(&pins) {

@@ -69,7 +69,7 @@ fn generate_writes_every_output_file() {
     assert!(report["max_region_ratio"].as_f64().unwrap() > 0.0);
     assert!(report["timings"]["ms_per_iteration"].as_f64().unwrap() > 0.0);
     let project = telligram::project::Project::load(&d.join("project.json")).unwrap();
-    assert_eq!(project.text, "camel");
+    assert_eq!(project.run.text, "camel");
     assert_eq!(project.state.unwrap().iteration, 3);
 }
 

@@ -12,6 +12,7 @@ mod font;
 mod layout;
 mod library;
 mod objective;
+mod project;
 mod quality;
 mod readability;
 mod reference;

@@ -373,16 +373,12 @@ impl ScorePrior for BrokenPrior {
 
 #[test]
 fn non_finite_values_stop_the_run_and_keep_the_last_state() {
-    use telligram::stage1::{RunSpec, Stage1};
+    use telligram::run::Run;
+    use telligram::stage1::Stage1;
     let mut params = Params::default();
     params.stage1.steps = 10;
-    let spec = RunSpec {
-        text: "ab".into(),
-        params,
-        seed: 0,
-        overrides: Vec::new(),
-    };
-    let mut s1 = Stage1::new(spec, Box::new(BrokenPrior), "broken", tch::Device::Cpu).unwrap();
+    let run = Run::new("ab", "broken", 0, params);
+    let mut s1 = Stage1::new(run, Box::new(BrokenPrior), tch::Device::Cpu).unwrap();
     let before = s1.state().clone();
     let err = s1.step().unwrap_err().to_string();
     assert!(err.contains("iteration 0") && err.contains("non-finite"), "{err}");

@@ -275,17 +275,16 @@ fn a_saved_project_realises_without_its_silhouette() {
     params.stage1.steps = 40;
     params.stage1.resolution = 64;
     params.stage2.output_size = 256;
-    let spec = telligram::job::JobSpec {
+    let run = telligram::run::Run {
         text: "OX".into(),
-        prompt: shape.display().to_string(),
+        silhouette: telligram::run::Silhouette::File(shape.clone()),
         seed: 3,
         params,
-        overrides: Vec::new(),
-        stage1_only: false,
+        ..Default::default()
     };
     let scorer = Scorer::embedded().unwrap();
     let generated = dir.join("generated");
-    let first = telligram::job::run(&spec, &generated, &scorer, &mut |_| {}).unwrap();
+    let first = telligram::job::run(&run, false, &generated, &scorer, &mut |_| {}).unwrap();
     assert!(first.iou_final.is_some());
 
     std::fs::remove_file(&shape).unwrap();

@@ -148,7 +148,7 @@ mod tests {
         assert!(!a.due(Instant::now()));
         a.mark_dirty();
         assert!(a.due(Instant::now()));
-        let p = Project::new("CAMEL", "camel", 1, Params::default());
+        let p = Project::new(telligram::run::Run::new("CAMEL", "camel", 1, Params::default()));
         a.write(&p, Instant::now()).unwrap();
         assert!(!a.is_dirty());
         let r = find_recovery(dir.path(), None).unwrap().unwrap();

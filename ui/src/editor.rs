@@ -8,6 +8,7 @@ use telligram::font::SkeletonFont;
 use telligram::layout::{self, Pose};
 use telligram::library::Library;
 use telligram::params::LayoutParams;
+use telligram::run::Silhouette;
 
 use crate::state::{Document, LayoutDoc};
 
@@ -89,6 +90,10 @@ pub fn is_silhouette_path(p: &str) -> bool {
 /// The editor's own state.
 #[derive(Default)]
 pub struct EditorState {
+    /// The prompt field's text and the silhouette it was last synced with
+    /// (a change from elsewhere — open, drop, File — refills the field).
+    prompt_text: String,
+    prompt_synced: Option<Silhouette>,
     prompt_cache: Option<(String, PromptStatus, Vec<String>)>,
     /// An undo step was recorded for the text edit in progress (one per focus).
     text_session: bool,
@@ -146,7 +151,7 @@ pub fn editor_ui(
         ui.weak("Stop the run to edit the text or the prompt.");
     }
     ui.add_space(6.0);
-    ui.add_enabled_ui(!info.locked, |ui| lines_ui(ui, &doc.text, &mut actions));
+    ui.add_enabled_ui(!info.locked, |ui| lines_ui(ui, &doc.run.text, &mut actions));
     ui.add_space(6.0);
     letters_ui(ui, info, &mut actions);
     actions
@@ -161,7 +166,7 @@ fn text_ui(
 ) {
     let label = ui.strong("Text");
     let before = doc.layout_doc();
-    let out = TextEdit::multiline(&mut doc.text)
+    let out = TextEdit::multiline(&mut doc.run.text)
         .hint_text("Type a word, e.g. CAMEL (Enter for a new line)")
         .desired_rows(3)
         .desired_width(f32::INFINITY)
@@ -183,16 +188,22 @@ fn text_ui(
 }
 
 fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mut Vec<EditorAction>) {
+    if st.prompt_synced.as_ref() != Some(&doc.run.silhouette) {
+        st.prompt_text = doc.run.silhouette.typed();
+        st.prompt_synced = Some(doc.run.silhouette.clone());
+    }
     let label = ui.strong("Prompt");
     ui.horizontal(|ui| {
         let r = ui
             .add(
-                TextEdit::singleline(&mut doc.prompt)
+                TextEdit::singleline(&mut st.prompt_text)
                     .hint_text("camel, elephant, violin...")
                     .desired_width(ui.available_width() - 60.0),
             )
             .labelled_by(label.id);
         if r.changed() {
+            doc.run.silhouette = Silhouette::from_typed(&st.prompt_text);
+            st.prompt_synced = Some(doc.run.silhouette.clone());
             actions.push(EditorAction::PromptChanged);
         }
         if ui
@@ -203,10 +214,10 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mu
             actions.push(EditorAction::ChooseSilhouetteFile);
         }
     });
-    let fresh = !matches!(&st.prompt_cache, Some((p, _, _)) if p == &doc.prompt);
+    let fresh = !matches!(&st.prompt_cache, Some((p, _, _)) if p == &st.prompt_text);
     if fresh {
-        let (status, completions) = PromptStatus::of(&doc.prompt);
-        st.prompt_cache = Some((doc.prompt.clone(), status, completions));
+        let (status, completions) = PromptStatus::of(&st.prompt_text);
+        st.prompt_cache = Some((st.prompt_text.clone(), status, completions));
     }
     let Some((_, status, completions)) = &st.prompt_cache else {
         return;
@@ -231,12 +242,12 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mu
             pick = chips_ui(ui, "Did you mean", suggestions);
         }
     }
-    let exact = matches!(status, PromptStatus::Matched { names, .. } if names.iter().any(|n| n.eq_ignore_ascii_case(doc.prompt.trim())));
+    let exact = matches!(status, PromptStatus::Matched { names, .. } if names.iter().any(|n| n.eq_ignore_ascii_case(st.prompt_text.trim())));
     if !exact && pick.is_none() {
         pick = chips_ui(ui, "Matches", completions);
     }
     if let Some(p) = pick {
-        doc.prompt = p;
+        doc.run.silhouette = Silhouette::Prompt(p);
         actions.push(EditorAction::PromptChanged);
     }
 }

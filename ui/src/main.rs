@@ -14,8 +14,11 @@ fn main() -> eframe::Result {
         match a.as_str() {
             "--screenshot" => shot = args.next().map(std::path::PathBuf::from),
             "--after" => after = args.next().and_then(|v| v.parse().ok()).unwrap_or(after),
-            "--text" => config.document.text = args.next().unwrap_or_default().replace("\\n", "\n"),
-            "--prompt" => config.document.prompt = args.next().unwrap_or_default(),
+            "--text" => config.document.run.text = args.next().unwrap_or_default().replace("\\n", "\n"),
+            "--prompt" => {
+                config.document.run.silhouette =
+                    telligram::run::Silhouette::from_typed(&args.next().unwrap_or_default())
+            }
             "-h" | "--help" => {
                 println!("usage: telligram-ui [PROJECT.json] | --screenshot OUT.png [--after N] [--text T] [--prompt P]");
                 return Ok(());

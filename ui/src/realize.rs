@@ -10,9 +10,9 @@ use std::path::Path;
 use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::time::Instant;
 
-use telligram::layout::Pose;
-use telligram::params::{ExportParams, Params};
+use telligram::params::ExportParams;
 use telligram::realize::Calligram;
+use telligram::run::Run;
 use telligram::scorer::Scorer;
 use telligram::stage1::{Arrangement, State};
 
@@ -21,13 +21,11 @@ pub const THREAD_NAME: &str = "stage2-realize";
 /// Side of the preview texture, pixels.
 const PREVIEW_PX: usize = 768;
 
-/// What Stage 2 realises: the letters (text, params, hand-set poses) and
-/// their Stage 1 state. The prompt is not needed.
+/// What Stage 2 realises: a run's letters (text, params, hand-set poses) and
+/// their Stage 1 state. Its silhouette is not needed.
 #[derive(Clone, Debug)]
 pub struct RealizeRequest {
-    pub text: String,
-    pub params: Params,
-    pub overrides: Vec<Option<Pose>>,
+    pub run: Run,
     pub state: State,
 }
 
@@ -65,8 +63,9 @@ impl RealizeJob {
 
 fn run(req: &RealizeRequest) -> Result<Calligram, String> {
     // Plain data only: no prior and no silhouette library.
-    let a = Arrangement::new(&req.text, &req.params, &req.overrides, req.state.clone())
-        .map_err(|e| e.to_string())?;
+    let r = &req.run;
+    let a =
+        Arrangement::new(&r.text, &r.params, &r.overrides, req.state.clone()).map_err(|e| e.to_string())?;
     let scorer = Scorer::embedded().map_err(|e| e.to_string())?;
     telligram::realize::realize(&a, &scorer).map_err(|e| e.to_string())
 }

@@ -11,21 +11,15 @@ use serde::{Deserialize, Serialize};
 use telligram::layout::Pose;
 use telligram::params::Params;
 use telligram::project::Project;
+use telligram::run::Run;
 use telligram::stage1::State;
 
-/// The project being edited.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+/// The project being edited: a run and the state of its last Stage 1.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Document {
-    pub text: String,
-    /// A library prompt, or the path of a `.svg`/`.png` silhouette.
-    pub prompt: String,
-    pub seed: u64,
-    pub params: Params,
-    /// Hand-set poses, reading order; `None` where the automatic layout applies.
-    pub overrides: Vec<Option<Pose>>,
-    /// Pins chosen before a run starts (a run's pins live in its state).
-    pub pins: Vec<bool>,
+    /// The run (its pins are the ones chosen before a run starts; a run's
+    /// pins live in its state).
+    pub run: Run,
     /// The Stage 1 state of the last run, if any (continues on Start).
     pub stage1: Option<State>,
 }
@@ -33,75 +27,62 @@ pub struct Document {
 impl Document {
     pub fn new(text: &str, prompt: &str, seed: u64, params: Params) -> Self {
         Document {
-            text: text.to_owned(),
-            prompt: prompt.to_owned(),
-            seed,
-            params,
-            ..Document::default()
+            run: Run::new(text, prompt, seed, params),
+            stage1: None,
         }
     }
 
     /// The project file for this document (the same format the CLI writes).
     pub fn to_project(&self) -> Project {
-        let mut p = Project::new(&self.text, &self.prompt, self.seed, self.params.clone());
-        p.overrides = trim_overrides(&self.overrides);
-        p.pins = self.pins.clone();
-        p.state = self.stage1.clone();
-        p
+        let mut run = self.run.clone();
+        run.overrides = trim_overrides(&run.overrides);
+        Project {
+            run,
+            state: self.stage1.clone(),
+        }
     }
 
     pub fn from_project(p: Project) -> Self {
-        let from_state = || {
-            p.state
+        let mut run = p.run;
+        if run.pins.is_empty() {
+            run.pins = p
+                .state
                 .as_ref()
                 .and_then(|s| s.particles.first())
                 .map(|part| part.letters.iter().map(|l| l.pinned).collect())
-                .unwrap_or_default()
-        };
-        let pins = if p.pins.is_empty() {
-            from_state()
-        } else {
-            p.pins.clone()
-        };
-        Document {
-            text: p.text,
-            prompt: p.prompt,
-            seed: p.seed,
-            params: p.params,
-            overrides: p.overrides,
-            pins,
-            stage1: p.state,
+                .unwrap_or_default();
         }
+        Document { run, stage1: p.state }
     }
 
     /// The layout part that undo/redo tracks.
     pub fn layout_doc(&self) -> LayoutDoc {
         LayoutDoc {
-            text: self.text.clone(),
-            overrides: self.overrides.clone(),
-            pins: self.pins.clone(),
+            text: self.run.text.clone(),
+            overrides: self.run.overrides.clone(),
+            pins: self.run.pins.clone(),
         }
     }
 
     /// Restores an undo/redo step. A changed layout invalidates the last run.
     pub fn set_layout_doc(&mut self, l: LayoutDoc) {
-        if l.text != self.text || l.overrides != self.overrides {
+        if l.text != self.run.text || l.overrides != self.run.overrides {
             self.stage1 = None;
         }
-        self.text = l.text;
-        self.overrides = l.overrides;
-        self.pins = l.pins;
+        self.run.text = l.text;
+        self.run.overrides = l.overrides;
+        self.run.pins = l.pins;
     }
 
     pub fn is_pinned(&self, i: usize) -> bool {
-        self.pins.get(i).copied().unwrap_or(false)
+        self.run.pins.get(i).copied().unwrap_or(false)
     }
 
     pub fn set_pinned(&mut self, i: usize, pinned: bool) {
-        if self.pins.len() <= i {
-            self.pins.resize(i + 1, false);
+        if self.run.pins.len() <= i {
+            self.run.pins.resize(i + 1, false);
         }
-        self.pins[i] = pinned;
+        self.run.pins[i] = pinned;
         if let Some(s) = &mut self.stage1 {
             for p in &mut s.particles {
                 if let Some(l) = p.letters.get_mut(i) {
@@ -113,10 +94,10 @@ impl Document {
 
     /// Sets letter `i`'s hand pose, growing the override list as needed.
     pub fn set_override(&mut self, i: usize, pose: Pose) {
-        if self.overrides.len() <= i {
-            self.overrides.resize(i + 1, None);
+        if self.run.overrides.len() <= i {
+            self.run.overrides.resize(i + 1, None);
         }
-        self.overrides[i] = Some(pose);
+        self.run.overrides[i] = Some(pose);
         self.stage1 = None;
     }
 }
@@ -219,10 +200,10 @@ mod tests {
         let mut d = Document::new("CA\nMEL", "camel", 3, Params::default());
         d.set_override(1, Pose::new(0.4, 0.5, 0.02, 0.02, 0.1));
         let p = d.to_project();
-        assert_eq!(p.overrides.len(), 2);
+        assert_eq!(p.run.overrides.len(), 2);
         let back = Document::from_project(p);
-        assert_eq!(back.text, d.text);
-        assert_eq!(back.overrides, d.overrides);
+        assert_eq!(back.run.text, d.run.text);
+        assert_eq!(back.run.overrides, d.run.overrides);
     }
 
     #[test]

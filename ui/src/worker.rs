@@ -14,10 +14,10 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, SyncSender, TryR
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use telligram::layout::Pose;
 use telligram::library::{Library, SilhouetteSource};
 use telligram::params::Params;
 use telligram::pipeline::{self, Pipeline};
+use telligram::run::Run;
 use telligram::stage1::{Losses, Snapshot, Stage1, State};
 
 /// The thread's name (shows up in debuggers and `top -H`).
@@ -28,13 +28,7 @@ const CHANNEL_CAPACITY: usize = 8;
 /// Everything a run starts from.
 #[derive(Clone, Debug)]
 pub struct RunRequest {
-    pub text: String,
-    pub prompt: String,
-    pub params: Params,
-    pub seed: u64,
-    pub overrides: Vec<Option<Pose>>,
-    /// Letters pinned from the start (reading order).
-    pub pins: Vec<bool>,
+    pub run: Run,
     /// A saved state to continue from instead of the initial layout.
     pub state: Option<State>,
     /// Build the run but wait for [`Command::Resume`].
@@ -377,25 +371,19 @@ fn run(req: RunRequest, commands: &Receiver<Command>, out: &mut Outbox) {
 }
 
 fn prepare(req: &RunRequest) -> Result<(Stage1, SilhouetteSource), String> {
-    let pipeline = Pipeline::with_overrides(
-        &req.text,
-        &req.prompt,
-        req.params.clone(),
-        req.seed,
-        req.overrides.clone(),
-    )
-    .map_err(|e| e.to_string())?;
+    let pipeline = Pipeline::from_run(req.run.clone()).map_err(|e| e.to_string())?;
     let mut s1 = pipeline.stage1;
     if let Some(state) = &req.state {
         s1.load_state(state.clone()).map_err(|e| e.to_string())?;
         // The saved particle count wins; the rest of the params are the request's.
-        let mut p = req.params.clone();
+        let mut p = req.run.params.clone();
         p.stage1.particles = s1.params().stage1.particles;
         s1.set_params(p).map_err(|e| e.to_string())?;
-    }
-    for (i, pinned) in req.pins.iter().enumerate() {
-        if *pinned && i < s1.letters().len() {
-            s1.set_pinned(i, true).map_err(|e| e.to_string())?;
+        // The document's pins win over the saved state's.
+        for (i, pinned) in req.run.pins.iter().enumerate() {
+            if *pinned && i < s1.letters().len() {
+                s1.set_pinned(i, true).map_err(|e| e.to_string())?;
+            }
         }
     }
     Ok((s1, pipeline.source))

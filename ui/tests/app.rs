@@ -37,15 +37,13 @@ fn shown_iteration(h: &Harness<'_, TelligramApp>) -> usize {
 #[test]
 fn typed_text_runs_and_pauses() {
     let dir = tempfile::tempdir().unwrap();
-    let doc = Document {
-        params: fast_params(100_000),
-        ..Document::default()
-    };
+    let mut doc = Document::default();
+    doc.run.params = fast_params(100_000);
     let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
     type_into(&mut h, "Text", "CAMEL");
     type_into(&mut h, "Prompt", "camel");
-    assert_eq!(h.state().document().text, "CAMEL");
-    assert_eq!(h.state().document().prompt, "camel");
+    assert_eq!(h.state().document().run.text, "CAMEL");
+    assert_eq!(h.state().document().run.silhouette.typed(), "camel");
     start_run(&mut h);
     assert_eq!(h.state().worker_thread_name(), Some("stage1-worker"));
     let first = shown_iteration(&h);
@@ -105,14 +103,14 @@ fn parameter_edit_reaches_the_worker() {
     wait_for(&mut h, "w_sem in force", 20, |a| {
         a.latest_snapshot().is_some_and(|s| s.params.stage1.w_sem == 33.0)
     });
-    assert_eq!(h.state().document().params.stage1.w_sem, 33.0);
+    assert_eq!(h.state().document().run.params.stage1.w_sem, 33.0);
     // A refused change (resolution during a run) shows the engine's message.
     h.get_by_label("resolution").set_value_accesskit(64.0);
     h.step();
     wait_for(&mut h, "the refusal", 20, |a| {
         a.banner_text().is_some_and(|b| b.contains("stage1.resolution"))
     });
-    assert_eq!(h.state().document().params.stage1.resolution, 48);
+    assert_eq!(h.state().document().run.params.stage1.resolution, 48);
 }
 
 #[test]
@@ -139,12 +137,12 @@ fn corrupt_project_shows_an_error_and_stays_untouched() {
     );
     assert_eq!(std::fs::read(&bad).unwrap(), bytes, "the file was modified");
     // Still running and usable.
-    assert_eq!(h.state().document().text, "CAMEL");
+    assert_eq!(h.state().document().run.text, "CAMEL");
     h.get_by_label("Dismiss").click();
     h.step();
     assert!(h.state().banner_text().is_none());
     type_into(&mut h, "Text", "S");
-    assert_eq!(h.state().document().text, "CAMELS");
+    assert_eq!(h.state().document().run.text, "CAMELS");
 }
 
 #[test]
@@ -165,8 +163,8 @@ fn autosave_is_offered_back_and_restores() {
     assert!(h.state().has_recovery_offer());
     h.get_by_label("Restore autosave").click();
     h.step();
-    assert_eq!(h.state().document().text, "ELEPHANT");
-    assert_eq!(h.state().document().prompt, "elephant");
+    assert_eq!(h.state().document().run.text, "ELEPHANT");
+    assert_eq!(h.state().document().run.silhouette.typed(), "elephant");
     assert!(!h.state().has_recovery_offer());
 
     // After an explicit save, the autosave is no longer newer: no offer.
@@ -206,7 +204,7 @@ fn saved_project_opens_and_continues() {
     let mut h = harness(TelligramApp::new(cfg));
     h.get_by_label("Open").click();
     h.step();
-    assert_eq!(h.state().document().text, "CAMEL");
+    assert_eq!(h.state().document().run.text, "CAMEL");
     assert_eq!(
         h.state().document().stage1.as_ref().unwrap().iteration,
         stopped_at
@@ -225,13 +223,13 @@ fn line_moves_and_canvas_drags_undo_and_redo() {
     )));
     h.get_all_by_label("Down").next().unwrap().click();
     h.step();
-    assert_eq!(h.state().document().text, "CD\nAB");
+    assert_eq!(h.state().document().run.text, "CD\nAB");
     h.get_by_label("Undo").click();
     h.step();
-    assert_eq!(h.state().document().text, "AB\nCD");
+    assert_eq!(h.state().document().run.text, "AB\nCD");
     h.get_by_label("Redo").click();
     h.step();
-    assert_eq!(h.state().document().text, "CD\nAB");
+    assert_eq!(h.state().document().run.text, "CD\nAB");
 
     // Drag the first letter on the canvas: it gets a hand pose; Ctrl+Z takes it back.
     let canvas = h.get_by_role(Role::Canvas).rect();
@@ -258,6 +256,7 @@ fn line_moves_and_canvas_drags_undo_and_redo() {
     let pose = h
         .state()
         .document()
+        .run
         .overrides
         .first()
         .copied()
@@ -266,11 +265,11 @@ fn line_moves_and_canvas_drags_undo_and_redo() {
     assert!(pose.tx > 0.0);
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.step();
-    assert!(h.state().document().overrides.iter().all(Option::is_none));
+    assert!(h.state().document().run.overrides.iter().all(Option::is_none));
     h.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z);
     h.step();
     assert_eq!(
-        h.state().document().overrides.first().copied().flatten(),
+        h.state().document().run.overrides.first().copied().flatten(),
         Some(pose)
     );
 }
@@ -326,7 +325,7 @@ fn unknown_prompt_explains_and_suggests() {
         .expect("no suggestion 'camel'")
         .click();
     h.step();
-    assert_eq!(h.state().document().prompt, "camel");
+    assert_eq!(h.state().document().run.silhouette.typed(), "camel");
 }
 
 #[test]

@@ -77,7 +77,7 @@ fn shortcuts_run_realize_save_open_and_export() {
     h.key_press_modifiers(CMD, Key::S);
     h.step();
     let saved = Project::load(&project).expect("Ctrl+S saved the project");
-    assert_eq!(saved.text, "CAMEL");
+    assert_eq!(saved.run.text, "CAMEL");
 
     // Ctrl+O opens it in a fresh window.
     let cfg =
@@ -86,7 +86,7 @@ fn shortcuts_run_realize_save_open_and_export() {
     h2.key_press_modifiers(CMD, Key::O);
     h2.step();
     assert_eq!(h2.state().project_path(), Some(project.as_path()));
-    assert_eq!(h2.state().document().text, "CAMEL");
+    assert_eq!(h2.state().document().run.text, "CAMEL");
 }
 
 #[test]
@@ -138,7 +138,7 @@ fn export_options_reach_the_files_and_the_project() {
     h.step();
     h.key_press(Key::Escape);
     h.step();
-    let e = &h.state().document().params.export;
+    let e = &h.state().document().run.params.export;
     assert!(
         e.transparent && e.letter_crops,
         "the options did not reach the document: {e:?}"
@@ -163,7 +163,7 @@ fn export_options_reach_the_files_and_the_project() {
     h.key_press_modifiers(CMD, Key::S);
     h.step();
     let saved = Project::load(&project).expect("saved");
-    assert!(saved.params.export.transparent && saved.params.export.letter_crops);
+    assert!(saved.run.params.export.transparent && saved.run.params.export.letter_crops);
 }
 
 /// Intersection over union of `x0 > 0.5` with a mask.
@@ -204,7 +204,10 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     start_run(&mut h);
     h.get_by_label(&format!("silhouette {}", ids[1])).click();
     h.step();
-    assert_eq!(h.state().document().params.prior.exclude, vec![ids[1].clone()]);
+    assert_eq!(
+        h.state().document().run.params.prior.exclude,
+        vec![ids[1].clone()]
+    );
     // The worker answers the change with a snapshot of its last iteration
     // (still the old prior's x0); the iteration after it ran under the new one.
     wait_for(&mut h, "the worker to take the change", 30, |a| {
@@ -233,7 +236,7 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     h.key_press_modifiers(CMD, Key::S);
     h.step();
     let saved = Project::load(&project).expect("saved");
-    assert_eq!(saved.params.prior.exclude, vec![ids[1].clone()]);
+    assert_eq!(saved.run.params.prior.exclude, vec![ids[1].clone()]);
 }
 
 #[derive(Debug)]
@@ -272,7 +275,10 @@ fn dropped_files_become_the_silhouette_or_open_the_project() {
     );
     let mut h = harness(TelligramApp::new(cfg));
     drop_file(&mut h, &svg);
-    assert_eq!(h.state().document().prompt, svg.display().to_string());
+    assert_eq!(
+        h.state().document().run.silhouette.typed(),
+        svg.display().to_string()
+    );
 
     let txt = dir.path().join("notes.txt");
     std::fs::write(&txt, "hello").unwrap();
@@ -280,7 +286,7 @@ fn dropped_files_become_the_silhouette_or_open_the_project() {
     let banner = h.state().banner_text().unwrap_or_default().to_owned();
     assert!(banner.contains("not a silhouette"), "{banner}");
     assert_eq!(
-        h.state().document().prompt,
+        h.state().document().run.silhouette.typed(),
         svg.display().to_string(),
         "a bad drop changed the prompt"
     );
@@ -291,7 +297,7 @@ fn dropped_files_become_the_silhouette_or_open_the_project() {
         .save(&project)
         .unwrap();
     drop_file(&mut h, &project);
-    assert_eq!(h.state().document().text, "BOB");
+    assert_eq!(h.state().document().run.text, "BOB");
     assert_eq!(h.state().project_path(), Some(project.as_path()));
 }
 

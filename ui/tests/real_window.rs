@@ -114,7 +114,7 @@ fn saved_project(path: &Path) {
     while !run.stage1.is_done() {
         run.stage1.step().unwrap_or_else(|e| panic!("{e}"));
     }
-    let mut p = Project::new("CAMEL", "camel", 0, params);
+    let mut p = Project::new(telligram::run::Run::new("CAMEL", "camel", 0, params));
     p.state = Some(run.stage1.state().clone());
     p.save(path).unwrap_or_else(|e| panic!("{e}"));
 }
@@ -244,7 +244,7 @@ fn real_window_exports_and_saves_through_the_in_app_dialog() {
     answer_dialog(&display, &saved);
     wait_line(&lines, "Saved", &mut seen);
     let p = Project::load(&saved).expect("the saved project opens");
-    assert_eq!(p.text, "CAMEL");
+    assert_eq!(p.run.text, "CAMEL");
     assert!(p.state.is_some(), "the saved project lost its Stage 1 state");
 
     drop(app);

@@ -12,6 +12,7 @@ use crate::state::{Document, LayoutDoc};
 use crate::toolbar::{Banner, ToolbarAction};
 use crate::worker::RunStatus;
 use crate::worker::{Command, Event, RunRequest};
+use telligram::run::Silhouette;
 
 impl TelligramApp {
     // ---- worker ----
@@ -25,8 +26,8 @@ impl TelligramApp {
                 Event::Error(m) => self.banner = Some(Banner::error(format!("Stage 1: {m}"))),
                 Event::ParamsRejected { error, in_force } => {
                     self.banner = Some(Banner::error(format!("Parameters refused: {error}")));
-                    self.doc.params = *in_force;
-                    self.controls.reset_to(&self.doc.params);
+                    self.doc.run.params = *in_force;
+                    self.controls.reset_to(&self.doc.run.params);
                     self.controls.error = Some(error);
                 }
                 Event::Status(_) | Event::Progress(_) => {}
@@ -36,11 +37,11 @@ impl TelligramApp {
             if let Some(p) = &self.live.latest {
                 self.doc.stage1 = Some(p.state.clone());
                 if let Some(first) = p.snapshot.particles.first() {
-                    self.doc.pins = first.letters.iter().map(|l| l.pinned).collect();
+                    self.doc.run.pins = first.letters.iter().map(|l| l.pinned).collect();
                 }
-                if std::mem::take(&mut self.sync_params) && p.snapshot.params != self.doc.params {
-                    self.doc.params = p.snapshot.params.clone();
-                    self.controls.reset_to(&self.doc.params);
+                if std::mem::take(&mut self.sync_params) && p.snapshot.params != self.doc.run.params {
+                    self.doc.run.params = p.snapshot.params.clone();
+                    self.controls.reset_to(&self.doc.run.params);
                 }
             }
         }
@@ -50,17 +51,12 @@ impl TelligramApp {
         if self.live.is_active() {
             return;
         }
-        if let Err(e) = self.doc.params.validate() {
+        if let Err(e) = self.doc.run.params.validate() {
             self.banner = Some(Banner::error(e.to_string()));
             return;
         }
         let req = RunRequest {
-            text: self.doc.text.clone(),
-            prompt: self.doc.prompt.trim().to_owned(),
-            params: self.doc.params.clone(),
-            seed: self.doc.seed,
-            overrides: self.doc.overrides.clone(),
-            pins: self.doc.pins.clone(),
+            run: self.doc.run.clone(),
             state: self.doc.stage1.clone(),
             start_paused: false,
         };
@@ -89,9 +85,7 @@ impl TelligramApp {
             return;
         };
         let req = RealizeRequest {
-            text: self.doc.text.clone(),
-            params: self.doc.params.clone(),
-            overrides: self.doc.overrides.clone(),
+            run: self.doc.run.clone(),
             state,
         };
         let ctx = ctx.clone();
@@ -122,7 +116,7 @@ impl TelligramApp {
                 } else {
                     Banner::info(format!("Realized with warnings: {}", warnings.join("; ")))
                 });
-                let title = format!("{} — {}", self.doc.text.replace('\n', " "), self.doc.prompt);
+                let title = self.doc.run.title();
                 self.realized = Some(Realized::new(c, title));
                 self.show_calligram = true;
             }
@@ -148,7 +142,7 @@ impl TelligramApp {
     /// Writes the realised calligram to `path` with the export settings in force.
     pub(super) fn write_export(&mut self, path: &std::path::Path, svg: bool) {
         let Some(r) = &self.realized else { return };
-        let export = &self.doc.params.export;
+        let export = &self.doc.run.params.export;
         let written = if svg {
             r.write_svg(path, export)
         } else {
@@ -164,6 +158,7 @@ impl TelligramApp {
     pub(super) fn text_stem(&self) -> String {
         let word: String = self
             .doc
+            .run
             .text
             .split_whitespace()
             .next()
@@ -259,7 +254,7 @@ impl TelligramApp {
             ));
             return;
         }
-        self.doc.prompt = path.display().to_string();
+        self.doc.run.silhouette = Silhouette::File(path.to_owned());
         self.apply_editor(EditorAction::PromptChanged);
         self.banner = Some(Banner::info(format!("Silhouette from {}", path.display())));
     }
@@ -312,10 +307,9 @@ impl TelligramApp {
         match a {
             ToolbarAction::New => {
                 self.live.clear();
-                self.doc = Document {
-                    params: self.doc.params.clone(),
-                    ..Document::default()
-                };
+                let mut doc = Document::default();
+                doc.run.params = self.doc.run.params.clone();
+                self.doc = doc;
                 self.after_load(None);
             }
             ToolbarAction::Open => self.ask_file(
@@ -363,7 +357,7 @@ impl TelligramApp {
             }
             ToolbarAction::Reset => {
                 if !self.live.send(Command::Reset {
-                    seed: Some(self.doc.seed),
+                    seed: Some(self.doc.run.seed),
                 }) {
                     self.clear_result();
                 }
@@ -378,11 +372,11 @@ impl TelligramApp {
                 if record_undo {
                     self.history.record(before.clone());
                 }
-                let (old, new) = (layout::letters(&before.text), layout::letters(&self.doc.text));
+                let (old, new) = (layout::letters(&before.text), layout::letters(&self.doc.run.text));
                 if old != new {
                     let keep = old.iter().zip(&new).take_while(|(a, b)| a == b).count();
-                    self.doc.overrides.truncate(keep);
-                    self.doc.pins.truncate(keep);
+                    self.doc.run.overrides.truncate(keep);
+                    self.doc.run.pins.truncate(keep);
                 }
                 self.clear_result();
             }
@@ -402,10 +396,10 @@ impl TelligramApp {
             EditorAction::MoveLine { line, up } => {
                 let moved = self
                     .fonts
-                    .get(self.doc.params.layout.joint_spacing)
+                    .get(self.doc.run.params.layout.joint_spacing)
                     .ok()
                     .and_then(|f| {
-                        editor::move_line(&self.doc.layout_doc(), line, up, f, &self.doc.params.layout)
+                        editor::move_line(&self.doc.layout_doc(), line, up, f, &self.doc.run.params.layout)
                     });
                 if let Some(l) = moved {
                     self.record_layout(l);
@@ -478,10 +472,10 @@ impl TelligramApp {
         match self.controls.edit.validate() {
             Ok(()) => {
                 self.controls.error = None;
-                if self.controls.edit != self.doc.params {
-                    self.doc.params = self.controls.edit.clone();
+                if self.controls.edit != self.doc.run.params {
+                    self.doc.run.params = self.controls.edit.clone();
                     self.live
-                        .send(Command::SetParams(Box::new(self.doc.params.clone())));
+                        .send(Command::SetParams(Box::new(self.doc.run.params.clone())));
                 }
             }
             Err(e) => self.controls.error = Some(e.to_string()),
@@ -491,7 +485,7 @@ impl TelligramApp {
     pub(super) fn apply_seed(&mut self, reset: bool) {
         if reset {
             self.live.send(Command::Reset {
-                seed: Some(self.doc.seed),
+                seed: Some(self.doc.run.seed),
             });
         }
     }

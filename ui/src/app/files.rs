@@ -30,7 +30,7 @@ impl TelligramApp {
     pub(super) fn after_load(&mut self, path: Option<PathBuf>) {
         self.project_path = path;
         self.history.clear();
-        self.controls.reset_to(&self.doc.params);
+        self.controls.reset_to(&self.doc.run.params);
         self.saved_doc = self.doc.clone();
         self.autosaved_doc = self.doc.clone();
         self.autosave.mark_clean();

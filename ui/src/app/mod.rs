@@ -166,7 +166,7 @@ impl TelligramApp {
             data_dir: config.data_dir,
             dialog: config.dialog,
             show_timings: config.show_timings,
-            controls: ControlsState::new(&doc.params),
+            controls: ControlsState::new(&doc.run.params),
             saved_doc: doc.clone(),
             autosaved_doc: doc.clone(),
             doc,
@@ -330,8 +330,12 @@ impl TelligramApp {
                     };
                     editor_actions = editor::editor_ui(ui, &mut self.editor, &mut self.doc, &info);
                     ui.add_space(6.0);
-                    exclude =
-                        targets::targets_ui(ui, &mut self.targets, &self.doc.prompt, &self.doc.params.prior);
+                    exclude = targets::targets_ui(
+                        ui,
+                        &mut self.targets,
+                        &self.doc.run.silhouette.typed(),
+                        &self.doc.run.params.prior,
+                    );
                 });
             });
         egui::Panel::right("params")
@@ -339,7 +343,7 @@ impl TelligramApp {
             .default_size(300.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    seed_action = controls::seed_ui(ui, &mut self.doc.seed, self.live.is_active());
+                    seed_action = controls::seed_ui(ui, &mut self.doc.run.seed, self.live.is_active());
                     params_changed |= controls::params_ui(ui, &mut self.controls, self.live.is_active());
                 });
             });
@@ -351,7 +355,7 @@ impl TelligramApp {
             }
             match &mut self.realized {
                 Some(r) if self.show_calligram => {
-                    crate::realize::calligram_ui(ui, r, &self.doc.params.export)
+                    crate::realize::calligram_ui(ui, r, &self.doc.run.params.export)
                 }
                 _ => canvas_events = self.canvas_panel(ui),
             }
@@ -502,7 +506,7 @@ impl TelligramApp {
                 self.doc
                     .stage1
                     .as_ref()
-                    .map(|s| (s.iteration, self.doc.params.stage1.steps))
+                    .map(|s| (s.iteration, self.doc.run.params.stage1.steps))
             }),
             losses: snap.filter(|s| s.iteration > 0).map(|s| s.losses),
             rate: self.live.iterations_per_second(),
@@ -521,7 +525,7 @@ impl TelligramApp {
             } else {
                 "recently".to_owned()
             };
-            match toolbar::recovery_ui(ui, &when, &r.project.text.replace('\n', " / ")) {
+            match toolbar::recovery_ui(ui, &when, &r.project.run.text.replace('\n', " / ")) {
                 Some(true) => self.restore_autosave(),
                 Some(false) => {
                     self.recovery = None;

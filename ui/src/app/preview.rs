@@ -58,7 +58,7 @@ impl TelligramApp {
             } else {
                 match self.preview.as_ref().map(|p| &p.scene) {
                     Some(Ok(s)) if !s.letters.is_empty() => (s, Layers::default(), None),
-                    Some(Err(e)) if !self.doc.text.trim().is_empty() => {
+                    Some(Err(e)) if !self.doc.run.text.trim().is_empty() => {
                         (&empty, Layers::default(), Some(e.clone()))
                     }
                     _ => (&empty, Layers::default(), Some("Type a text to begin".to_owned())),
@@ -73,7 +73,7 @@ impl TelligramApp {
             view: &self.data.view,
             selected: self.selected.filter(|i| *i < scene.letters.len()),
             editable,
-            stroke_radius_font: self.doc.params.layout.stroke_radius,
+            stroke_radius_font: self.doc.run.params.layout.stroke_radius,
             overlay: overlay.as_deref(),
         };
         canvas::canvas_ui(ui, &mut self.canvas, &input)
@@ -81,19 +81,19 @@ impl TelligramApp {
 
     pub(super) fn refresh_preview(&mut self) {
         let fresh = self.preview.as_ref().is_some_and(|p| {
-            p.text == self.doc.text
-                && p.params == self.doc.params.layout
-                && p.overrides == self.doc.overrides
-                && p.pins == self.doc.pins
+            p.text == self.doc.run.text
+                && p.params == self.doc.run.params.layout
+                && p.overrides == self.doc.run.overrides
+                && p.pins == self.doc.run.pins
         });
         if fresh {
             return;
         }
-        let params = self.doc.params.layout.clone();
+        let params = self.doc.run.params.layout.clone();
         let (text, overrides, pins) = (
-            self.doc.text.clone(),
-            self.doc.overrides.clone(),
-            self.doc.pins.clone(),
+            self.doc.run.text.clone(),
+            self.doc.run.overrides.clone(),
+            self.doc.run.pins.clone(),
         );
         let scene = self.fonts.get(params.joint_spacing).and_then(|f| {
             layout::layout(&text, f, &params, params.max_letters, &overrides)
@@ -117,17 +117,17 @@ impl TelligramApp {
         if self.saved_scene.as_ref().is_some_and(|(s, _)| *s == state) {
             return;
         }
-        let radius = self.doc.params.layout.stroke_radius;
+        let radius = self.doc.run.params.layout.stroke_radius;
         let scene = self
             .fonts
-            .get(self.doc.params.layout.joint_spacing)
+            .get(self.doc.run.params.layout.joint_spacing)
             .map(|f| Scene::from_state(&state, 0, f, radius))
             .unwrap_or_default();
         self.saved_scene = Some((state, scene));
     }
 
     pub(super) fn layout_error(&self) -> Option<String> {
-        if self.doc.text.trim().is_empty() {
+        if self.doc.run.text.trim().is_empty() {
             return None;
         }
         match self.preview.as_ref().map(|p| &p.scene) {

@@ -203,6 +203,7 @@ fn a_letter_dragged_under_zoom_moves_by_the_screen_motion_over_the_zoom() {
     let pose = h
         .state()
         .document()
+        .run
         .overrides
         .first()
         .copied()
@@ -233,7 +234,7 @@ fn space_drag_and_middle_drag_pan_without_moving_letters() {
     h.step();
     let v = h.state().canvas_view();
     assert!(
-        h.state().document().overrides.iter().all(Option::is_none),
+        h.state().document().run.overrides.iter().all(Option::is_none),
         "a letter moved"
     );
     assert_eq!(v.zoom, 1.0);
@@ -254,14 +255,14 @@ fn space_drag_and_middle_drag_pan_without_moving_letters() {
     let v = h.state().canvas_view();
     assert!((v.offset - Vec2::new(0.0, 40.0)).length() < 1e-3, "{v:?}");
     assert!(
-        h.state().document().overrides.iter().all(Option::is_none),
+        h.state().document().run.overrides.iter().all(Option::is_none),
         "a letter moved"
     );
     // The paper is still picked where it is drawn: a plain drag moves the letter.
     let from = on_screen(paper(&h), joint);
     drag(&mut h, from, Vec2::new(10.0, 0.0));
     assert!(
-        h.state().document().overrides[0].is_some(),
+        h.state().document().run.overrides[0].is_some(),
         "no hand pose after the drag"
     );
 }
