@@ -17,47 +17,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-/// All settings.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
-#[serde(default, deny_unknown_fields)]
-pub struct Params {
-    pub layout: LayoutParams,
-    pub stage1: Stage1Params,
-    pub prior: PriorParams,
-    pub stage2: Stage2Params,
-    pub export: ExportParams,
-}
+pub mod fields;
 
-/// How the text is laid out before Stage 1.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct LayoutParams {
-    /// Extra space between letters, font units (a capital is 21 units tall).
-    pub letter_spacing: f64,
-    /// Baseline-to-baseline distance as a multiple of the font's 32-unit pitch.
-    pub line_spacing: f64,
-    /// Empty border kept around the initial layout, as a fraction of the canvas side.
-    pub margin: f64,
-    /// Stroke radius of the skeleton letters, font units (fixed during Stage 1).
-    pub stroke_radius: f64,
-    /// Largest distance between neighbouring skeleton joints, font units.
-    pub joint_spacing: f64,
-    /// Most letters a text may have.
-    pub max_letters: usize,
-}
-
-impl Default for LayoutParams {
-    fn default() -> Self {
-        LayoutParams {
-            letter_spacing: 1.0,
-            line_spacing: 1.0,
-            margin: 0.12,
-            stroke_radius: 1.6,
-            joint_spacing: 1.6,
-            max_letters: 40,
-        }
-    }
-}
+use fields::{count, count_slider, drag, log_slider, slider, Kind, Range};
 
 /// The update rule of Stage 1 (paper §5: direct, smoothed, hierarchical).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -82,232 +44,191 @@ pub enum RendererKind {
     Reference,
 }
 
-/// Stage 1: semantic occupancy formation.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Stage1Params {
-    /// Optimisation steps.
-    pub steps: usize,
-    /// Semantic resolution: the occupancy is rendered at this many pixels square.
-    pub resolution: usize,
-    /// VSD particles (layouts from different seeds); 1 is SDS.
-    pub particles: usize,
-    pub update: UpdateRule,
-    pub renderer: RendererKind,
-    /// Edge softness of the rendered capsules, pixels at the semantic resolution.
-    pub softness: f64,
-    /// Soft-close radius r, pixels at the semantic resolution.
-    pub close_radius: usize,
-    /// Soft-close LogSumExp temperature τ (on α in [0, 1]).
-    pub close_temperature: f64,
-    /// Width of the image-border band where closing is suppressed, pixels.
-    pub border_band: usize,
-    /// w_sem: weight of the score-distillation term.
-    pub w_sem: f64,
-    /// λ_overlap: weight of the letter-overlap penalty.
-    pub lambda_overlap: f64,
-    /// λ_single: weight of the single-component term.
-    pub lambda_single: f64,
-    /// λ_area: weight of the area-share floor that keeps letters from shrinking to dots.
-    pub lambda_area: f64,
-    /// A letter's area below this fraction of its area at the start is penalised.
-    pub min_area_share: f64,
-    /// Smallest letter scale, as a fraction of the initial layout scale (per axis):
-    /// a soft floor on shrinking, well below what a figure needs, that stops a
-    /// letter from collapsing to a dot (DESIGN.md §3).
-    pub min_scale: f64,
-    /// Largest letter scale, as a multiple of the initial layout scale (per axis).
-    pub max_scale: f64,
-    /// λ_aff: ridge weight of the affine projection.
-    pub lambda_aff: f64,
-    /// λ_skel: Laplacian smoothing weight of the skeleton residual (hierarchical rule).
-    pub lambda_skel: f64,
-    /// λ: Laplacian smoothing weight of the smoothed joint update.
-    pub lambda_smooth: f64,
-    /// η: step length, canvas units per iteration, after the per-letter normaliser.
-    pub step_size: f64,
-    /// The step length at the last iteration, as a fraction of `step_size` (linear decay).
-    pub final_step_fraction: f64,
-    /// Share of the step given to the skeleton part (the affine part gets 1).
-    pub skeleton_step: f64,
-    /// Decay of the per-letter step normaliser (a running mean of the squared force).
-    pub normaliser_decay: f64,
-    /// Diffusion time at the first iteration (t in (0, 1)).
-    pub t_max: f64,
-    /// Diffusion time at the last iteration.
-    pub t_min: f64,
-    /// λ_read: weight of the readability term, the scorer's −log P(letter) on
-    /// each letter's image-frame crop (upright, cropped to its ink), pulled back
-    /// to the joints; 0 turns it off (readability is still measured and shown).
-    pub lambda_read: f64,
-    /// The readability term is evaluated every this many iterations; its last
-    /// gradients are reused in between.
-    pub read_every: usize,
-    /// Share of the run over which `lambda_read` rises linearly from 0 to its
-    /// value, so the figure forms before legibility is asked for (0: full
-    /// weight from the first iteration).
-    pub read_ramp: f64,
-    /// Soft limit on a letter's rotation, degrees.
-    pub max_rotation: f64,
-    /// Soft limit on a letter's aspect ratio against its template (≥ 1; one-bar
-    /// letters such as I and l are exempt).
-    pub max_aspect: f64,
-    /// Soft limit on a letter's shear (horizontal shift per unit of height).
-    pub max_shear: f64,
-    /// Share of the excess beyond a limit taken back each iteration, in [0, 1];
-    /// 0 turns the limits off.
-    pub limit_stiffness: f64,
-}
+fields::choice_enum!(UpdateRule {
+    Hierarchical = "hierarchical",
+    Smoothed = "smoothed",
+    Direct = "direct",
+});
 
-impl Default for Stage1Params {
-    fn default() -> Self {
-        Stage1Params {
-            steps: 400,
-            resolution: 96,
-            particles: 1,
-            update: UpdateRule::Hierarchical,
-            renderer: RendererKind::Fused,
-            softness: 0.5,
-            close_radius: 4,
-            close_temperature: 0.1,
-            border_band: 3,
-            w_sem: 120.0,
-            lambda_overlap: 1.0,
-            lambda_single: 12.0,
-            lambda_area: 4.0,
-            min_area_share: 0.5,
-            min_scale: 0.5,
-            max_scale: 8.0,
-            lambda_aff: 1e-3,
-            lambda_skel: 4.0,
-            lambda_smooth: 0.5,
-            step_size: 2.5e-3,
-            final_step_fraction: 0.25,
-            skeleton_step: 0.25,
-            normaliser_decay: 0.9,
-            t_max: 0.98,
-            t_min: 0.4,
-            lambda_read: 20.0,
-            read_every: 4,
-            read_ramp: 0.5,
-            max_rotation: 20.0,
-            max_aspect: 2.0,
-            max_shear: 0.3,
-            limit_stiffness: 0.2,
+fields::choice_enum!(RendererKind {
+    Fused = "fused",
+    Reference = "reference",
+});
+
+// Every setting, declared once: `/// doc` then `name: type = default, kind;`.
+// The macro writes the structs (serde, `Default`) and the table `FIELDS` that
+// `validate`, the app's controls panel and the tests read.
+fields::params! {
+    /// All settings.
+    pub struct Params {
+        /// How the text is laid out before Stage 1.
+        layout: LayoutParams {
+            /// Extra space between letters, font units (a capital is 21 units tall).
+            letter_spacing: f64 = 1.0, drag(Range::NON_NEGATIVE, 0.05);
+            /// Baseline-to-baseline distance as a multiple of the font's 32-unit pitch.
+            line_spacing: f64 = 1.0, slider(0.5, 4.0);
+            /// Empty border kept around the initial layout, as a fraction of the canvas side.
+            margin: f64 = 0.12, slider(0.0, 0.4);
+            /// Stroke radius of the skeleton letters, font units (fixed during Stage 1).
+            stroke_radius: f64 = 1.6, slider(0.2, 8.0);
+            /// Largest distance between neighbouring skeleton joints, font units
+            /// (applies at the next start).
+            joint_spacing: f64 = 1.6, slider(0.5, 20.0);
+            /// Most letters a text may have.
+            max_letters: usize = 40, count(1, 200);
         }
-    }
-}
 
-/// The score prior.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PriorParams {
-    /// Posterior temperature of the closed-form prior: the softmax logits are
-    /// −‖x_t − √ᾱ x_i‖² / (2(1 − ᾱ)) multiplied by this.
-    pub temperature: f64,
-    /// Augmented copies per library silhouette (shift, scale, flip).
-    pub augmentations: usize,
-    /// Largest augmentation shift, fraction of the canvas side.
-    pub max_shift: f64,
-    /// Largest augmentation scale change (0.1 = ±10%).
-    pub max_scale: f64,
-    /// Whether mirrored copies join the library.
-    pub flip: bool,
-    /// Most library silhouettes used for one prompt.
-    pub max_silhouettes: usize,
-    /// Margin around a silhouette fitted to the canvas, fraction of the side.
-    pub margin: f64,
-    /// Classifier-free guidance scale (neural priors only).
-    pub guidance_scale: f64,
-    /// Library silhouettes switched off (ids `set:name`, as `telligram prompts`
-    /// lists them): the prior leaves them out and takes the next ones. Ids
-    /// that are not among the prompt's silhouettes are ignored.
-    pub exclude: Vec<String>,
-}
-
-impl Default for PriorParams {
-    fn default() -> Self {
-        PriorParams {
-            temperature: 0.02,
-            augmentations: 8,
-            max_shift: 0.03,
-            max_scale: 0.08,
-            flip: true,
-            max_silhouettes: 6,
-            margin: 0.08,
-            guidance_scale: 7.5,
-            exclude: Vec::new(),
+        /// Stage 1: semantic occupancy formation.
+        stage1: Stage1Params {
+            /// Optimisation steps.
+            steps: usize = 400, count(1, 1_000_000);
+            /// Semantic resolution: the occupancy is rendered at this many pixels square.
+            resolution: usize = 96, count(16, MAX_RESOLUTION);
+            /// VSD particles (layouts from different seeds); 1 is SDS.
+            particles: usize = 1, count_slider(1, 16);
+            /// The update rule (paper §5): hierarchical (affine projection, then the
+            /// smoothed residual: the paper's method), smoothed ((I + λL)⁻¹ G into
+            /// the joints) or direct (the full force into the joints).
+            update: UpdateRule = UpdateRule::Hierarchical,
+                Kind::Choice { names: UpdateRule::NAMES };
+            /// Which path computes the render, morphology and losses: fused (the fast
+            /// CPU path, in Rust with analytic gradients) or reference (libtorch ops
+            /// with autograd for all of it, on any device).
+            renderer: RendererKind = RendererKind::Fused,
+                Kind::Choice { names: RendererKind::NAMES };
+            /// Edge softness of the rendered capsules, pixels at the semantic resolution.
+            softness: f64 = 0.5, slider(0.05, 8.0);
+            /// Soft-close radius r, pixels at the semantic resolution.
+            close_radius: usize = 4, count_slider(0, 64);
+            /// Soft-close LogSumExp temperature τ (on α in [0, 1]).
+            close_temperature: f64 = 0.1, log_slider(0.02, 10.0);
+            /// Width of the image-border band where closing is suppressed, pixels
+            /// (at most resolution / 4).
+            border_band: usize = 3, count(0, MAX_RESOLUTION / 4);
+            /// w_sem: weight of the score-distillation term.
+            w_sem: f64 = 120.0, drag(Range::NON_NEGATIVE, 1.0);
+            /// λ_overlap: weight of the letter-overlap penalty.
+            lambda_overlap: f64 = 1.0, drag(Range::NON_NEGATIVE, 0.05);
+            /// λ_single: weight of the single-component term.
+            lambda_single: f64 = 12.0, drag(Range::NON_NEGATIVE, 0.1);
+            /// λ_area: weight of the area-share floor that keeps letters from shrinking to dots.
+            lambda_area: f64 = 4.0, drag(Range::NON_NEGATIVE, 0.05);
+            /// A letter's area below this fraction of its area at the start is penalised.
+            min_area_share: f64 = 0.5, slider(0.0, 1.0);
+            /// Smallest letter scale, as a fraction of the initial layout scale (per axis):
+            /// a soft floor on shrinking, well below what a figure needs, that stops a
+            /// letter from collapsing to a dot (DESIGN.md §3).
+            min_scale: f64 = 0.5, slider(0.01, 1.0);
+            /// Largest letter scale, as a multiple of the initial layout scale (per axis).
+            max_scale: f64 = 8.0, log_slider(1.0, 100.0);
+            /// λ_aff: ridge weight of the affine projection.
+            lambda_aff: f64 = 1e-3, drag(Range::NON_NEGATIVE, 1e-4);
+            /// λ_skel: Laplacian smoothing weight of the skeleton residual (hierarchical rule).
+            lambda_skel: f64 = 4.0, drag(Range::NON_NEGATIVE, 0.05);
+            /// λ: Laplacian smoothing weight of the smoothed joint update.
+            lambda_smooth: f64 = 0.5, drag(Range::NON_NEGATIVE, 0.05);
+            /// η: step length, canvas units per iteration, after the per-letter normaliser.
+            step_size: f64 = 2.5e-3, log_slider(1e-6, 0.1);
+            /// The step length at the last iteration, as a fraction of `step_size` (linear decay).
+            final_step_fraction: f64 = 0.25, slider(0.0, 1.0);
+            /// Share of the step given to the skeleton part (the affine part gets 1).
+            skeleton_step: f64 = 0.25, drag(Range::NON_NEGATIVE, 0.01);
+            /// Decay of the per-letter step normaliser (a running mean of the squared force).
+            normaliser_decay: f64 = 0.9, slider(0.0, 0.9999);
+            /// Diffusion time at the first iteration (t in (0, 1)).
+            t_max: f64 = 0.98, slider(0.01, 0.999);
+            /// Diffusion time at the last iteration (at most `t_max`).
+            t_min: f64 = 0.4, slider(0.001, 0.999);
+            /// λ_read: weight of the readability term, the scorer's −log P(letter) on
+            /// each letter's image-frame crop (upright, cropped to its ink), pulled back
+            /// to the joints; 0 turns it off (readability is still measured and shown).
+            lambda_read: f64 = 20.0, drag(Range::new(0.0, 1000.0), 0.1);
+            /// The readability term is evaluated every this many iterations; its last
+            /// gradients are reused in between.
+            read_every: usize = 4, count_slider(1, 1000);
+            /// Share of the run over which `lambda_read` rises linearly from 0 to its
+            /// value, so the figure forms before legibility is asked for (0: full
+            /// weight from the first iteration).
+            read_ramp: f64 = 0.5, slider(0.0, 1.0);
+            /// Soft limit on a letter's rotation, degrees.
+            max_rotation: f64 = 20.0, slider(0.0, 180.0);
+            /// Soft limit on a letter's aspect ratio against its template (≥ 1; one-bar
+            /// letters such as I and l are exempt).
+            max_aspect: f64 = 2.0, log_slider(1.0, 100.0);
+            /// Soft limit on a letter's shear (horizontal shift per unit of height).
+            max_shear: f64 = 0.3, slider(0.0, 10.0);
+            /// Share of the excess beyond a limit taken back each iteration, in [0, 1];
+            /// 0 turns the limits off.
+            limit_stiffness: f64 = 0.2, slider(0.0, 1.0);
         }
-    }
-}
 
-/// Stage 2: readable glyph realisation.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Stage2Params {
-    /// Output resolution, pixels on the long side.
-    pub output_size: usize,
-    /// Full width of the Voronoi protection band, pixels at 1024 (scaled with the size).
-    pub band_width: f64,
-    /// Candidate fill radii, as multiples of the Stage 1 stroke radius.
-    pub radius_factors: Vec<f64>,
-    /// Weight of readability in the radius score.
-    pub readability_weight: f64,
-    /// Weight of region coverage in the radius score.
-    pub coverage_weight: f64,
-    /// Iterations of the joint refinement after the affine template fit (0: affine only).
-    pub fit_iterations: usize,
-    /// Smallest glyph height, fraction of the output size, for collapsed letters.
-    pub min_glyph_height: f64,
-}
+        /// The score prior.
+        prior: PriorParams {
+            /// Posterior temperature of the closed-form prior: the softmax logits are
+            /// −‖x_t − √ᾱ x_i‖² / (2(1 − ᾱ)) multiplied by this.
+            temperature: f64 = 0.02, drag(Range::POSITIVE, 0.001);
+            /// Augmented copies per library silhouette (shift, scale, flip; applies at
+            /// the next start).
+            augmentations: usize = 8, count(1, 256);
+            /// Largest augmentation shift, fraction of the canvas side.
+            max_shift: f64 = 0.03, slider(0.0, 0.3);
+            /// Largest augmentation scale change (0.1 = ±10%).
+            max_scale: f64 = 0.08, slider(0.0, 0.5);
+            /// Whether mirrored copies join the library.
+            flip: bool = true, Kind::Bool;
+            /// Most library silhouettes used for one prompt.
+            max_silhouettes: usize = 6, count(1, 256);
+            /// Margin around a silhouette fitted to the canvas, fraction of the side.
+            margin: f64 = 0.08, slider(0.0, 0.4);
+            /// Classifier-free guidance scale (neural priors only).
+            guidance_scale: f64 = 7.5, drag(Range::NON_NEGATIVE, 0.1);
+            /// Library silhouettes switched off (ids `set:name`, as `telligram prompts`
+            /// lists them): the prior leaves them out and takes the next ones. Ids
+            /// that are not among the prompt's silhouettes are ignored.
+            exclude: Vec<String> = Vec::new(), Kind::Strings { what: "silhouette id" };
+        }
 
-impl Default for Stage2Params {
-    fn default() -> Self {
-        Stage2Params {
-            output_size: 1024,
-            band_width: 3.0,
+        /// Stage 2: readable glyph realisation.
+        stage2: Stage2Params {
+            /// Output resolution, pixels on the long side.
+            output_size: usize = 1024, count(64, MAX_OUTPUT_SIZE);
+            /// Full width of the Voronoi protection band, pixels at 1024 (scaled with the size).
+            band_width: f64 = 3.0, drag(Range::NON_NEGATIVE, 0.1);
+            /// Candidate fill radii, as multiples of the Stage 1 stroke radius
+            /// (comma-separated in the app).
             // Measured (README, "Quality"): an independent OCR reads the thin
             // strokes of the skeleton font best; thick radii read worse and close
             // counters. The scorer chooses between two light weights by
             // readability alone (52.1 % → 55.3 % Tesseract against
             // [1, 1.25, 1.5, 2] with coverage 0.1, 3 seeds, same figure).
-            radius_factors: vec![1.0, 1.25],
-            readability_weight: 1.0,
-            coverage_weight: 0.0,
+            radius_factors: Vec<f64> = vec![1.0, 1.25],
+                Kind::Numbers { item: Range::POSITIVE, what: "candidate" };
+            /// Weight of readability in the radius score.
+            readability_weight: f64 = 1.0, drag(Range::NON_NEGATIVE, 0.05);
+            /// Weight of region coverage in the radius score.
+            coverage_weight: f64 = 0.0, drag(Range::NON_NEGATIVE, 0.05);
+            /// Iterations of the joint refinement after the affine template fit (0: affine only).
             // The template is placed by the moment-matched affine fit alone: the
             // joint refinement towards the support bent strokes and cost
             // readability (44.7 → 56.3 % Tesseract on the quality set, seed 0).
-            fit_iterations: 0,
-            min_glyph_height: 0.016,
+            fit_iterations: usize = 0, count(0, 1000);
+            /// Smallest glyph height, fraction of the output size, for collapsed letters.
+            min_glyph_height: f64 = 0.016, slider(0.0, 0.5);
         }
-    }
-}
 
-/// How results are written.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ExportParams {
-    /// Ink colour as #rrggbb.
-    pub color: String,
-    /// One colour per letter from a built-in palette instead of `color`.
-    pub color_per_letter: bool,
-    /// Transparent instead of white background.
-    pub transparent: bool,
-    /// PNG size, pixels on the long side.
-    pub png_size: usize,
-    /// The app's exports also write one PNG crop per letter (into a
-    /// `NAME_letters` folder beside the file); the CLI always writes them.
-    pub letter_crops: bool,
-}
-
-impl Default for ExportParams {
-    fn default() -> Self {
-        ExportParams {
-            color: "#111111".to_owned(),
-            color_per_letter: false,
-            transparent: false,
-            png_size: 1024,
-            letter_crops: false,
+        /// How results are written.
+        export: ExportParams {
+            /// Ink colour as #rrggbb.
+            color: String = "#111111".to_owned(), Kind::Color;
+            /// One colour per letter from a built-in palette instead of `color`.
+            color_per_letter: bool = false, Kind::Bool;
+            /// Transparent instead of white background.
+            transparent: bool = false, Kind::Bool;
+            /// PNG size, pixels on the long side.
+            png_size: usize = 1024, count(16, MAX_OUTPUT_SIZE);
+            /// The app's exports also write one PNG crop per letter (into a
+            /// `NAME_letters` folder beside the file); the CLI always writes them.
+            letter_crops: bool = false, Kind::Bool;
         }
     }
 }
@@ -316,44 +237,6 @@ impl Default for ExportParams {
 pub const MAX_OUTPUT_SIZE: usize = crate::stage2::MAX_SIDE;
 /// The largest semantic resolution accepted, pixels.
 pub const MAX_RESOLUTION: usize = 512;
-
-fn positive(field: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::param(field, format!("must be a positive number, got {v}")))
-    }
-}
-
-fn non_negative(field: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::param(field, format!("must be zero or more, got {v}")))
-    }
-}
-
-fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err(Error::param(
-            field,
-            format!("must be between {lo} and {hi}, got {v}"),
-        ))
-    }
-}
-
-fn count(field: &str, v: usize, lo: usize, hi: usize) -> Result<()> {
-    if (lo..=hi).contains(&v) {
-        Ok(())
-    } else {
-        Err(Error::param(
-            field,
-            format!("must be between {lo} and {hi}, got {v}"),
-        ))
-    }
-}
 
 impl Params {
     /// Parses TOML; unknown keys and wrong types are errors naming the key.
@@ -396,85 +279,16 @@ impl Params {
         })
     }
 
-    /// Checks every field; the error names the first bad one.
+    /// Checks every field; the error names the first bad one. Each field's
+    /// own range comes from its [`FIELDS`] entry; the checks below it are the
+    /// ranges that depend on another field.
     pub fn validate(&self) -> Result<()> {
-        let l = &self.layout;
-        non_negative("layout.letter_spacing", l.letter_spacing)?;
-        in_range("layout.line_spacing", l.line_spacing, 0.5, 4.0)?;
-        in_range("layout.margin", l.margin, 0.0, 0.4)?;
-        in_range("layout.stroke_radius", l.stroke_radius, 0.2, 8.0)?;
-        in_range("layout.joint_spacing", l.joint_spacing, 0.5, 20.0)?;
-        count("layout.max_letters", l.max_letters, 1, 200)?;
-
+        for f in FIELDS {
+            f.check(self)?;
+        }
         let s = &self.stage1;
-        count("stage1.steps", s.steps, 1, 1_000_000)?;
-        count("stage1.resolution", s.resolution, 16, MAX_RESOLUTION)?;
-        count("stage1.particles", s.particles, 1, 16)?;
-        in_range("stage1.softness", s.softness, 0.05, 8.0)?;
-        count("stage1.close_radius", s.close_radius, 0, 64)?;
-        in_range("stage1.close_temperature", s.close_temperature, 0.02, 10.0)?;
-        count("stage1.border_band", s.border_band, 0, s.resolution / 4)?;
-        for (f, v) in [
-            ("stage1.w_sem", s.w_sem),
-            ("stage1.lambda_overlap", s.lambda_overlap),
-            ("stage1.lambda_single", s.lambda_single),
-            ("stage1.lambda_area", s.lambda_area),
-            ("stage1.lambda_aff", s.lambda_aff),
-            ("stage1.lambda_skel", s.lambda_skel),
-            ("stage1.lambda_smooth", s.lambda_smooth),
-            ("stage1.skeleton_step", s.skeleton_step),
-        ] {
-            non_negative(f, v)?;
-        }
-        in_range("stage1.min_area_share", s.min_area_share, 0.0, 1.0)?;
-        in_range("stage1.min_scale", s.min_scale, 0.01, 1.0)?;
-        in_range("stage1.max_scale", s.max_scale, 1.0, 100.0)?;
-        in_range("stage1.step_size", s.step_size, 1e-6, 0.1)?;
-        in_range("stage1.final_step_fraction", s.final_step_fraction, 0.0, 1.0)?;
-        in_range("stage1.normaliser_decay", s.normaliser_decay, 0.0, 0.9999)?;
-        in_range("stage1.t_max", s.t_max, 0.01, 0.999)?;
-        in_range("stage1.t_min", s.t_min, 0.001, s.t_max)?;
-        in_range("stage1.lambda_read", s.lambda_read, 0.0, 1000.0)?;
-        count("stage1.read_every", s.read_every, 1, 1000)?;
-        in_range("stage1.read_ramp", s.read_ramp, 0.0, 1.0)?;
-        in_range("stage1.max_rotation", s.max_rotation, 0.0, 180.0)?;
-        in_range("stage1.max_aspect", s.max_aspect, 1.0, 100.0)?;
-        in_range("stage1.max_shear", s.max_shear, 0.0, 10.0)?;
-        in_range("stage1.limit_stiffness", s.limit_stiffness, 0.0, 1.0)?;
-
-        let p = &self.prior;
-        positive("prior.temperature", p.temperature)?;
-        count("prior.augmentations", p.augmentations, 1, 256)?;
-        in_range("prior.max_shift", p.max_shift, 0.0, 0.3)?;
-        in_range("prior.max_scale", p.max_scale, 0.0, 0.5)?;
-        count("prior.max_silhouettes", p.max_silhouettes, 1, 256)?;
-        in_range("prior.margin", p.margin, 0.0, 0.4)?;
-        non_negative("prior.guidance_scale", p.guidance_scale)?;
-        if p.exclude.iter().any(|id| id.trim().is_empty()) {
-            return Err(Error::param("prior.exclude", "has an empty silhouette id"));
-        }
-
-        let t = &self.stage2;
-        count("stage2.output_size", t.output_size, 64, MAX_OUTPUT_SIZE)?;
-        non_negative("stage2.band_width", t.band_width)?;
-        if t.radius_factors.is_empty() {
-            return Err(Error::param(
-                "stage2.radius_factors",
-                "needs at least one candidate",
-            ));
-        }
-        for v in &t.radius_factors {
-            positive("stage2.radius_factors", *v)?;
-        }
-        non_negative("stage2.readability_weight", t.readability_weight)?;
-        non_negative("stage2.coverage_weight", t.coverage_weight)?;
-        count("stage2.fit_iterations", t.fit_iterations, 0, 1000)?;
-        in_range("stage2.min_glyph_height", t.min_glyph_height, 0.0, 0.5)?;
-
-        let e = &self.export;
-        parse_color(&e.color)
-            .ok_or_else(|| Error::param("export.color", format!("must be #rrggbb, got \"{}\"", e.color)))?;
-        count("export.png_size", e.png_size, 16, MAX_OUTPUT_SIZE)?;
+        fields::check_count("stage1.border_band", s.border_band, 0, s.resolution / 4)?;
+        Range::new(0.001, s.t_max).check("stage1.t_min", s.t_min)?;
         Ok(())
     }
 }

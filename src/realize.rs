@@ -20,18 +20,9 @@ pub struct Calligram {
     pub stage2_ms: f64,
 }
 
-/// The Stage 2 settings for a run at `size` pixels.
+/// The Stage 2 settings for `params` (see [`Stage2Config::from_params`]).
 pub fn stage2_config(params: &Params) -> Stage2Config {
-    let p = &params.stage2;
-    Stage2Config {
-        band_width: p.band_width as f32,
-        radius_factors: p.radius_factors.iter().map(|v| *v as f32).collect(),
-        readability_weight: p.readability_weight as f32,
-        coverage_weight: p.coverage_weight as f32,
-        fit_iterations: p.fit_iterations,
-        min_glyph_extent: (p.min_glyph_height * 1024.0) as f32,
-        ..Stage2Config::default()
-    }
+    Stage2Config::from_params(&params.stage2)
 }
 
 /// Builds Stage 2's input from particle 0 of `stage1` at `size` pixels.

@@ -2,6 +2,8 @@
 
 use std::fmt;
 
+use crate::params::Stage2Params;
+
 /// Largest accepted output width or height, in pixels.
 pub const MAX_SIDE: usize = 8192;
 
@@ -76,6 +78,23 @@ impl Default for Stage2Config {
 }
 
 impl Stage2Config {
+    /// The config for the user's Stage 2 settings: their fields, converted to
+    /// f32; lengths the params give as fractions of the output size become px
+    /// at [`reference_size`](Self::reference_size); every other field keeps
+    /// its default.
+    pub fn from_params(p: &Stage2Params) -> Self {
+        let base = Stage2Config::default();
+        Stage2Config {
+            band_width: p.band_width as f32,
+            radius_factors: p.radius_factors.iter().map(|v| *v as f32).collect(),
+            readability_weight: p.readability_weight as f32,
+            coverage_weight: p.coverage_weight as f32,
+            fit_iterations: p.fit_iterations,
+            min_glyph_extent: (p.min_glyph_height * f64::from(base.reference_size)) as f32,
+            ..base
+        }
+    }
+
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), Stage2Error> {
         let bad = |field: &'static str, reason: &str| {
@@ -207,6 +226,32 @@ mod tests {
     #[test]
     fn default_is_valid() {
         assert_eq!(Stage2Config::default().validate(), Ok(()));
+    }
+
+    #[test]
+    fn from_params_keeps_the_old_mapping() {
+        let p = Stage2Params {
+            band_width: 2.5,
+            radius_factors: vec![1.0, 1.25, 3.0],
+            readability_weight: 0.75,
+            coverage_weight: 0.1,
+            fit_iterations: 3,
+            min_glyph_height: 0.016,
+            ..Stage2Params::default()
+        };
+        let c = Stage2Config::from_params(&p);
+        // The hand mapping this replaces, field by field.
+        let old = Stage2Config {
+            band_width: 2.5,
+            radius_factors: vec![1.0, 1.25, 3.0],
+            readability_weight: 0.75_f64 as f32,
+            coverage_weight: 0.1_f64 as f32,
+            fit_iterations: 3,
+            min_glyph_extent: (0.016 * 1024.0) as f32,
+            ..Stage2Config::default()
+        };
+        assert_eq!(c, old);
+        assert_eq!(Stage2Config::from_params(&Stage2Params::default()).validate(), Ok(()));
     }
 
     #[test]

@@ -15,6 +15,8 @@ use telligram_ui::{Document, FixedDialog, TelligramApp};
 // In `app/` so cargo does not build it as a test binary of its own.
 #[path = "app/canvas_zoom.rs"]
 mod canvas_zoom;
+#[path = "app/controls_panel.rs"]
+mod controls_panel;
 
 pub use common::*;
 
