@@ -356,19 +356,58 @@ mod tests {
     #[test]
     fn messages_are_unchanged() {
         let cases: Vec<(fn(&mut Params), &str)> = vec![
-            (|p| p.layout.letter_spacing = -1.0, "layout.letter_spacing: must be zero or more, got -1"),
-            (|p| p.layout.line_spacing = 5.0, "layout.line_spacing: must be between 0.5 and 4, got 5"),
-            (|p| p.layout.max_letters = 0, "layout.max_letters: must be between 1 and 200, got 0"),
-            (|p| p.stage1.steps = 0, "stage1.steps: must be between 1 and 1000000, got 0"),
-            (|p| p.stage1.border_band = 30, "stage1.border_band: must be between 0 and 24, got 30"),
-            (|p| p.stage1.t_min = 0.99, "stage1.t_min: must be between 0.001 and 0.98, got 0.99"),
-            (|p| p.stage1.w_sem = f64::NAN, "stage1.w_sem: must be zero or more, got NaN"),
-            (|p| p.prior.temperature = 0.0, "prior.temperature: must be a positive number, got 0"),
-            (|p| p.prior.exclude = vec![" ".into()], "prior.exclude: has an empty silhouette id"),
-            (|p| p.stage2.radius_factors.clear(), "stage2.radius_factors: needs at least one candidate"),
-            (|p| p.stage2.radius_factors = vec![1.0, -2.0], "stage2.radius_factors: must be a positive number, got -2"),
-            (|p| p.export.color = "red".into(), "export.color: must be #rrggbb, got \"red\""),
-            (|p| p.export.png_size = 8, "export.png_size: must be between 16 and 8192, got 8"),
+            (
+                |p| p.layout.letter_spacing = -1.0,
+                "layout.letter_spacing: must be zero or more, got -1",
+            ),
+            (
+                |p| p.layout.line_spacing = 5.0,
+                "layout.line_spacing: must be between 0.5 and 4, got 5",
+            ),
+            (
+                |p| p.layout.max_letters = 0,
+                "layout.max_letters: must be between 1 and 200, got 0",
+            ),
+            (
+                |p| p.stage1.steps = 0,
+                "stage1.steps: must be between 1 and 1000000, got 0",
+            ),
+            (
+                |p| p.stage1.border_band = 30,
+                "stage1.border_band: must be between 0 and 24, got 30",
+            ),
+            (
+                |p| p.stage1.t_min = 0.99,
+                "stage1.t_min: must be between 0.001 and 0.98, got 0.99",
+            ),
+            (
+                |p| p.stage1.w_sem = f64::NAN,
+                "stage1.w_sem: must be zero or more, got NaN",
+            ),
+            (
+                |p| p.prior.temperature = 0.0,
+                "prior.temperature: must be a positive number, got 0",
+            ),
+            (
+                |p| p.prior.exclude = vec![" ".into()],
+                "prior.exclude: has an empty silhouette id",
+            ),
+            (
+                |p| p.stage2.radius_factors.clear(),
+                "stage2.radius_factors: needs at least one candidate",
+            ),
+            (
+                |p| p.stage2.radius_factors = vec![1.0, -2.0],
+                "stage2.radius_factors: must be a positive number, got -2",
+            ),
+            (
+                |p| p.export.color = "red".into(),
+                "export.color: must be #rrggbb, got \"red\"",
+            ),
+            (
+                |p| p.export.png_size = 8,
+                "export.png_size: must be between 16 and 8192, got 8",
+            ),
         ];
         for (edit, want) in cases {
             let mut p = Params::default();

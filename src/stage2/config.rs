@@ -251,7 +251,10 @@ mod tests {
             ..Stage2Config::default()
         };
         assert_eq!(c, old);
-        assert_eq!(Stage2Config::from_params(&Stage2Params::default()).validate(), Ok(()));
+        assert_eq!(
+            Stage2Config::from_params(&Stage2Params::default()).validate(),
+            Ok(())
+        );
     }
 
     #[test]

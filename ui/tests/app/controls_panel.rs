@@ -35,7 +35,11 @@ fn every_setting_has_a_widget_in_the_panel() {
     }
     for f in params::FIELDS {
         let label = f.label();
-        assert!(has_widget(&h, &label), "no widget labelled {label:?} for {}", f.path);
+        assert!(
+            has_widget(&h, &label),
+            "no widget labelled {label:?} for {}",
+            f.path
+        );
     }
 }
 
