@@ -355,7 +355,8 @@ mod tests {
     /// The messages `validate` gave before it read the table.
     #[test]
     fn messages_are_unchanged() {
-        let cases: Vec<(fn(&mut Params), &str)> = vec![
+        type Edit = fn(&mut Params);
+        let cases: Vec<(Edit, &str)> = vec![
             (
                 |p| p.layout.letter_spacing = -1.0,
                 "layout.letter_spacing: must be zero or more, got -1",

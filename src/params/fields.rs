@@ -1,8 +1,9 @@
 //! The table of settings: one [`FieldSpec`] per [`Params`](super::Params)
 //! leaf, with its doc, valid range and widget kind, and access to its value.
 //!
-//! The table is not written by hand: the [`params!`] macro in `params.rs`
-//! declares each section struct, its `Default` and its rows of [`FIELDS`]
+//! The table is not written by hand: the `params!` macro below, invoked once
+//! in `params.rs`, declares each section struct, its `Default` and its rows of
+//! [`FIELDS`](super::FIELDS)
 //! from one declaration per field. `Params::validate` checks every row's
 //! range, the app's controls panel draws one widget per row, and a test
 //! checks that every serialised leaf of `Params` has a row.
@@ -272,7 +273,7 @@ macro_rules! choice_enum {
 }
 
 /// Declares the settings: `Params`, one struct per section with its
-/// `Default`, and the table [`FIELDS`]. Each field is written once:
+/// `Default`, and the table `FIELDS`. Each field is written once:
 ///
 /// ```text
 /// /// Doc comment (becomes the rustdoc and the app's hover text).
