@@ -33,6 +33,7 @@ pub fn generate(args: &GenerateArgs) -> Result<()> {
         (None, None) => anyhow::bail!("give a --prompt (for example --prompt camel) or a --silhouette file"),
     };
     let params = args.run.params()?;
+    print_resolution(&prompt, args.quiet);
     let spec = JobSpec {
         text,
         prompt,
@@ -62,6 +63,20 @@ pub fn generate(args: &GenerateArgs) -> Result<()> {
     bar.finish_and_clear();
     print_summary(&args.out_dir, &report, args.quiet);
     Ok(())
+}
+
+/// Says which library word a prompt the library does not name went to.
+fn print_resolution(prompt: &str, quiet: bool) {
+    let Ok(lib) = telligram::library::Library::embedded() else {
+        return;
+    };
+    if let Ok(telligram::library::SilhouetteSource::Library(m)) =
+        telligram::library::SilhouetteSource::from_prompt(lib, prompt)
+    {
+        if let (Some(line), false) = (m.resolution(), quiet) {
+            eprintln!("prompt: {line}");
+        }
+    }
 }
 
 fn print_summary(dir: &std::path::Path, r: &telligram::report::Report, quiet: bool) {

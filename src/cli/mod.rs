@@ -133,8 +133,28 @@ fn prompts(query: Option<&str>, limit: usize) -> Result<()> {
     let q = query.unwrap_or("");
     let hits = lib.search(q, limit);
     if hits.is_empty() {
-        let near = telligram::library::lookup::suggest(lib, q, 8);
-        anyhow::bail!("no prompt matches \"{q}\"; closest: {}", near.join(", "));
+        // Not a library name: say where the lookup takes it (WordNet), if anywhere.
+        match lib.resolve(q) {
+            Ok(m) => {
+                if let Some(line) = m.resolution() {
+                    println!("{line}");
+                }
+                let mut names: Vec<&str> = Vec::new();
+                for r in m.entries.iter().filter_map(|&i| lib.records().get(i)) {
+                    if !names.contains(&r.name.as_str()) && names.len() < limit {
+                        names.push(&r.name);
+                    }
+                }
+                for n in names {
+                    println!("{n}");
+                }
+                return Ok(());
+            }
+            Err(_) => {
+                let near = telligram::library::lookup::suggest(lib, q, 8);
+                anyhow::bail!("no prompt matches \"{q}\"; closest: {}", near.join(", "));
+            }
+        }
     }
     for r in hits {
         println!("{}", r.name);

@@ -1,9 +1,12 @@
 //! The silhouette library behind the embedded closed-form prior.
 //!
 //! `assets/silhouettes.json.gz` holds the SVG bodies of two open icon sets
-//! (game-icons, CC BY 3.0; Fluent Emoji High Contrast, MIT) with keywords from
-//! emojilib (MIT); `scripts/assets/build_silhouettes.mjs` builds it. Prompts
-//! resolve by name and keyword ([`lookup`]); silhouettes rasterise with resvg,
+//! (game-icons, CC BY 3.0; Fluent Emoji High Contrast, MIT) and the traced
+//! alpha silhouettes of three colour emoji sets (Twemoji, CC BY 4.0; Noto
+//! Emoji, Apache 2.0; Fluent Emoji Flat, MIT), with keywords from emojilib
+//! (MIT); `scripts/assets/build_silhouettes.mjs` builds it. Prompts resolve by
+//! name and keyword, and through WordNet's nouns when the library does not
+//! name them ([`lookup`], [`wordnet`]); silhouettes rasterise with resvg,
 //! holes filled, fitted to the canvas with a margin ([`raster`]).
 //!
 //! ```
@@ -14,6 +17,7 @@
 
 pub mod lookup;
 pub mod raster;
+pub mod wordnet;
 
 use std::io::Read;
 use std::sync::OnceLock;
@@ -30,7 +34,7 @@ static EMBEDDED: &[u8] = include_bytes!("../../assets/silhouettes.json.gz");
 #[derive(Clone, Debug, Deserialize)]
 pub struct Record {
     pub name: String,
-    /// `game-icons` or `fluent-emoji-high-contrast`.
+    /// `game-icons`, `fluent-emoji-high-contrast`, `twemoji`, `noto` or `fluent-emoji-flat`.
     pub set: String,
     pub keywords: Vec<String>,
     pub width: f64,
@@ -55,6 +59,7 @@ struct LibraryFile {
 #[derive(Debug)]
 pub struct Library {
     records: Vec<Record>,
+    index: OnceLock<lookup::NameIndex>,
 }
 
 impl Library {
@@ -76,11 +81,16 @@ impl Library {
             serde_json::from_str(&json).map_err(|e| Error::Other(format!("silhouette library: {e}")))?;
         Ok(Library {
             records: file.records,
+            index: OnceLock::new(),
         })
     }
 
     pub fn records(&self) -> &[Record] {
         &self.records
+    }
+
+    fn name_index(&self) -> &lookup::NameIndex {
+        self.index.get_or_init(|| lookup::NameIndex::new(&self.records))
     }
 
     /// Resolves a prompt to library entries (see [`lookup::resolve`]).

@@ -124,10 +124,7 @@ impl SilhouetteSource {
                 ),
             ));
         }
-        Ok(SilhouetteSource::Library(PromptMatch {
-            prompt: m.prompt.clone(),
-            entries,
-        }))
+        Ok(SilhouetteSource::Library(PromptMatch { entries, ..m.clone() }))
     }
 
     /// A short label for reports.

@@ -140,10 +140,10 @@ fn switched_off_silhouettes_leave_the_prior() {
     params.prior.max_silhouettes = 2;
     params.prior.exclude = off;
     let (_, masks) = telligram::pipeline::build_prior(lib, &source, &params, 0).unwrap();
-    let second = SilhouetteSource::Library(telligram::library::PromptMatch {
-        prompt: prompt.into(),
-        entries: vec![m.entries[1]],
-    })
+    let second = SilhouetteSource::Library(telligram::library::PromptMatch::direct(
+        prompt,
+        vec![m.entries[1]],
+    ))
     .rasterise(lib, 48, params.prior.margin, 1)
     .unwrap();
     assert_eq!(masks.len(), 2);
@@ -162,4 +162,260 @@ fn switched_off_silhouettes_leave_the_prior() {
 
     params.prior.exclude = vec![" ".into()];
     assert!(params.validate().is_err(), "an empty id passes validation");
+}
+
+/// The first library entries (up to six) of the quality set's prompts, recorded
+/// from the library and lookup before the emoji sets and WordNet were added:
+/// growing the library must not change what an existing prompt pulls towards.
+const EXISTING_PROMPTS: &[(&str, &[&str])] = &[
+    ("camel", &["game-icons:camel", "fluent-emoji-high-contrast:camel"]),
+    (
+        "elephant",
+        &["game-icons:elephant", "fluent-emoji-high-contrast:elephant"],
+    ),
+    ("dog", &["fluent-emoji-high-contrast:dog"]),
+    (
+        "turtle",
+        &["game-icons:turtle", "fluent-emoji-high-contrast:turtle"],
+    ),
+    (
+        "violin",
+        &["game-icons:violin", "fluent-emoji-high-contrast:violin"],
+    ),
+    ("horse", &["fluent-emoji-high-contrast:horse"]),
+    ("fish", &["fluent-emoji-high-contrast:fish"]),
+    ("bird", &["fluent-emoji-high-contrast:bird"]),
+    (
+        "guitar",
+        &["game-icons:guitar", "fluent-emoji-high-contrast:guitar"],
+    ),
+    (
+        "rabbit",
+        &["game-icons:rabbit", "fluent-emoji-high-contrast:rabbit"],
+    ),
+    ("owl", &["game-icons:owl", "fluent-emoji-high-contrast:owl"]),
+    ("whale", &["fluent-emoji-high-contrast:whale"]),
+    ("shark", &["fluent-emoji-high-contrast:shark"]),
+    ("snake", &["game-icons:snake", "fluent-emoji-high-contrast:snake"]),
+    ("lion", &["game-icons:lion", "fluent-emoji-high-contrast:lion"]),
+    ("frog", &["game-icons:frog", "fluent-emoji-high-contrast:frog"]),
+    ("duck", &["game-icons:duck", "fluent-emoji-high-contrast:duck"]),
+    (
+        "penguin",
+        &["game-icons:penguin", "fluent-emoji-high-contrast:penguin"],
+    ),
+    (
+        "octopus",
+        &["game-icons:octopus", "fluent-emoji-high-contrast:octopus"],
+    ),
+    ("spider", &["fluent-emoji-high-contrast:spider"]),
+    ("snail", &["game-icons:snail", "fluent-emoji-high-contrast:snail"]),
+    ("mouse", &["game-icons:mouse", "fluent-emoji-high-contrast:mouse"]),
+    (
+        "umbrella",
+        &["game-icons:umbrella", "fluent-emoji-high-contrast:umbrella"],
+    ),
+    (
+        "tree",
+        &[
+            "game-icons:deku-tree",
+            "game-icons:evil-tree",
+            "game-icons:palm-tree",
+            "game-icons:pine-tree",
+            "game-icons:tree-door",
+            "game-icons:tree-face",
+        ],
+    ),
+    (
+        "house",
+        &[
+            "game-icons:house",
+            "fluent-emoji-high-contrast:house",
+            "fluent-emoji-high-contrast:houses",
+        ],
+    ),
+    (
+        "rocket",
+        &["game-icons:rocket", "fluent-emoji-high-contrast:rocket"],
+    ),
+    (
+        "anchor",
+        &["game-icons:anchor", "fluent-emoji-high-contrast:anchor"],
+    ),
+    (
+        "apple",
+        &[
+            "fluent-emoji-high-contrast:watch",
+            "fluent-emoji-high-contrast:red-apple",
+            "game-icons:apple-core",
+            "game-icons:apple-seeds",
+            "game-icons:shiny-apple",
+            "fluent-emoji-high-contrast:green-apple",
+        ],
+    ),
+    ("key", &["game-icons:key", "fluent-emoji-high-contrast:key"]),
+    ("bell", &["fluent-emoji-high-contrast:bell"]),
+    ("cat", &["game-icons:cat", "fluent-emoji-high-contrast:cat"]),
+    ("tiger", &["game-icons:tiger", "fluent-emoji-high-contrast:tiger"]),
+    ("bear", &["fluent-emoji-high-contrast:bear"]),
+    ("heart", &["game-icons:hearts"]),
+    ("fox", &["game-icons:fox", "fluent-emoji-high-contrast:fox"]),
+    ("two-hump camel", &["fluent-emoji-high-contrast:two-hump-camel"]),
+    (
+        "Camels",
+        &["game-icons:camel", "fluent-emoji-high-contrast:camel"],
+    ),
+];
+
+#[test]
+fn existing_prompts_keep_their_silhouettes() {
+    let lib = Library::embedded().unwrap();
+    for (prompt, want) in EXISTING_PROMPTS {
+        let m = lib.resolve(prompt).unwrap_or_else(|e| panic!("{prompt}: {e}"));
+        let got: Vec<String> = m.entries.iter().take(6).map(|&i| lib.records()[i].id()).collect();
+        assert_eq!(got, *want, "{prompt}");
+    }
+}
+
+/// The names of a match's entries, first distinct ones first.
+fn names(lib: &Library, m: &telligram::library::PromptMatch) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for r in m.entries.iter().map(|&i| &lib.records()[i]) {
+        if !out.contains(&r.name) {
+            out.push(r.name.clone());
+        }
+    }
+    out
+}
+
+#[test]
+fn prompts_beyond_the_library_go_through_wordnet() {
+    use telligram::library::wordnet::Relation;
+    let lib = Library::embedded().unwrap();
+    let m = lib.resolve("cello").unwrap();
+    let walk = m.via.clone().expect("cello is not a library name");
+    assert_eq!(walk.relation, Relation::SisterTerm, "{walk:?}");
+    assert_eq!(m.resolved_word(), Some("violin"), "{walk:?}");
+    assert_eq!(names(lib, &m)[0], "violin");
+    let line = m.resolution().unwrap();
+    assert!(line.starts_with("cello → violin (WordNet: sister term"), "{line}");
+
+    let m = lib.resolve("Stallions").unwrap();
+    assert_eq!(m.resolved_word(), Some("horse"), "{:?}", m.via);
+    assert!(matches!(
+        m.via.as_ref().unwrap().relation,
+        Relation::Hypernym { .. }
+    ));
+
+    // A synonym: "violoncello" is the cello's other lemma, itself not in the library.
+    let m = lib.resolve("violoncello").unwrap();
+    assert_eq!(m.resolved_word(), Some("violin"), "{:?}", m.via);
+
+    // A compound the library spells in two words resolves directly.
+    let m = lib.resolve("surfboard").unwrap();
+    assert_eq!(m.via, None);
+    assert_eq!(names(lib, &m)[0], "surf-board");
+
+    // Library names never take the WordNet path.
+    assert_eq!(lib.resolve("camel").unwrap().via, None);
+}
+
+#[test]
+fn nothing_in_wordnet_either_is_a_clear_error() {
+    let lib = Library::embedded().unwrap();
+    for prompt in [
+        "Merlion",
+        "zzqxv",
+        "qwrtplk fnord",
+        "!!!",
+        "12345678",
+        "ŋŋŋŋŋ",
+        "ｃａｔｚｚ",
+    ] {
+        match lib.resolve(prompt) {
+            Err(Error::UnknownPrompt {
+                prompt: p,
+                suggestions,
+            }) => {
+                assert_eq!(p, prompt);
+                assert!(!suggestions.is_empty());
+            }
+            Err(Error::EmptyPrompt) => assert!(prompt.chars().all(|c| !c.is_alphanumeric())),
+            other => panic!("{prompt}: expected an unknown-prompt error, got {other:?}"),
+        }
+    }
+    // No input panics, however odd.
+    for prompt in [
+        "",
+        " ",
+        "-",
+        "a",
+        "a b c d e f g h",
+        "horse\u{0}",
+        &"x".repeat(10_000),
+        "entity",
+        "object",
+    ] {
+        let _ = lib.resolve(prompt);
+    }
+}
+
+/// Prompt coverage on the picture-naming nouns (README, "Prompt coverage"):
+/// `cargo test --release -p telligram --test integration prompt_coverage -- --ignored --nocapture`.
+#[test]
+#[ignore = "a measurement: prints the README's coverage table"]
+fn prompt_coverage_table() {
+    let lib = Library::embedded().unwrap();
+    let list =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/quality/nouns.txt")).unwrap();
+    let nouns: Vec<&str> = list
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .collect();
+    let (mut before, mut first_sets, mut added_sets, mut wordnet, mut none) = (0, 0, 0, 0, Vec::new());
+    for noun in &nouns {
+        let c = telligram::library::lookup::coverage(lib, noun);
+        before += usize::from(c.before);
+        match &c.now {
+            None => none.push(*noun),
+            Some(m) if m.via.is_some() => {
+                wordnet += 1;
+                println!(
+                    "  {}  [{}]",
+                    m.resolution().unwrap(),
+                    lib.records()[m.entries[0]].id()
+                );
+            }
+            Some(m) => {
+                let set = lib.records()[m.entries[0]].set.as_str();
+                if set == "game-icons" || set == "fluent-emoji-high-contrast" {
+                    first_sets += 1;
+                } else {
+                    added_sets += 1;
+                    println!("  {noun}: {}", lib.records()[m.entries[0]].id());
+                }
+            }
+        }
+    }
+    let n = nouns.len();
+    let pct = |k: usize| 100.0 * k as f64 / n as f64;
+    println!("| | nouns | share |\n|---|---|---|");
+    println!(
+        "| resolved before (two sets, direct lookup) | {before} | {:.1} % |",
+        pct(before)
+    );
+    let now = first_sets + added_sets + wordnet;
+    println!("| resolved now | {now} | {:.1} % |", pct(now));
+    println!(
+        "| — directly, first two sets | {first_sets} | {:.1} % |",
+        pct(first_sets)
+    );
+    println!(
+        "| — directly, added emoji sets | {added_sets} | {:.1} % |",
+        pct(added_sets)
+    );
+    println!("| — through WordNet | {wordnet} | {:.1} % |", pct(wordnet));
+    println!("| unresolved | {} | {:.1} % |", none.len(), pct(none.len()));
+    println!("unresolved: {}", none.join(", "));
 }

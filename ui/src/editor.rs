@@ -22,16 +22,26 @@ pub enum PromptStatus {
     File {
         exists: bool,
     },
-    /// Library entries matched: how many, and their first distinct names.
+    /// Library entries matched: how many, and their first distinct names;
+    /// `via` is the library word WordNet led to when the library does not
+    /// name the prompt ("cello → violin (WordNet: sister term, …)").
     Matched {
         names: Vec<String>,
         count: usize,
+        via: Option<Via>,
     },
     /// Nothing matched; the engine's message and its closest prompts.
     Unknown {
         message: String,
         suggestions: Vec<String>,
     },
+}
+
+/// A prompt resolved through WordNet: the library word and the whole line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Via {
+    pub word: String,
+    pub line: String,
 }
 
 impl PromptStatus {
@@ -67,9 +77,14 @@ impl PromptStatus {
                         names.push(r.name.clone());
                     }
                 }
+                let via = m.resolution().map(|line| Via {
+                    word: m.resolved_word().unwrap_or_default().to_owned(),
+                    line,
+                });
                 PromptStatus::Matched {
                     names,
                     count: m.entries.len(),
+                    via,
                 }
             }
             Err(e) => PromptStatus::Unknown {
@@ -222,9 +237,9 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mu
         PromptStatus::File { exists: false } => {
             ui.colored_label(ERROR, "No such silhouette file");
         }
-        PromptStatus::Matched { names, count } => {
-            let plural = if *count == 1 { "" } else { "s" };
-            ui.colored_label(OK, format!("{count} silhouette{plural}: {}", names.join(", ")));
+        PromptStatus::Matched { names, count, via } => {
+            ui.colored_label(OK, matched_line(doc.prompt.trim(), names, *count, via.as_ref()))
+                .on_hover_text(via.as_ref().map_or("", |v| v.line.as_str()));
         }
         PromptStatus::Unknown { message, suggestions } => {
             ui.colored_label(ERROR, message);
@@ -238,6 +253,16 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mu
     if let Some(p) = pick {
         doc.prompt = p;
         actions.push(EditorAction::PromptChanged);
+    }
+}
+
+/// "3 silhouettes: violin, …", or for a prompt WordNet led elsewhere
+/// "cello → violin: 3 silhouettes" (the whole walk shows on hover).
+pub fn matched_line(prompt: &str, names: &[String], count: usize, via: Option<&Via>) -> String {
+    let plural = if count == 1 { "" } else { "s" };
+    match via {
+        Some(v) => format!("{prompt} → {}: {count} silhouette{plural}", v.word),
+        None => format!("{count} silhouette{plural}: {}", names.join(", ")),
     }
 }
 
