@@ -169,6 +169,27 @@ fn prompts_lists_and_suggests() {
 }
 
 #[test]
+fn prompts_and_generate_show_the_wordnet_walk() {
+    let out = telligram(&["prompts", "cello"]);
+    assert!(out.status.success());
+    let s = String::from_utf8_lossy(&out.stdout);
+    let mut lines = s.lines();
+    let first = lines.next().unwrap_or_default();
+    assert!(first.starts_with("cello → violin (WordNet: sister term"), "{s}");
+    assert_eq!(lines.next(), Some("violin"), "{s}");
+
+    let d = tmp("wordnet");
+    let mut args = gen("cello", "cello", d.to_str().unwrap());
+    args.retain(|a| *a != "--quiet");
+    args.push("--stage1-only");
+    let out = telligram(&args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("prompt: cello → violin (WordNet: sister term"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
 fn batch_shards_cover_every_job_once_and_resume() {
     let d = tmp("batch");
     std::fs::create_dir_all(&d).unwrap();

@@ -389,3 +389,30 @@ fn non_finite_values_stop_the_run_and_keep_the_last_state() {
     assert_eq!(s1.state().particles, before.particles);
     assert_eq!(s1.state().iteration, 0);
 }
+
+#[test]
+fn a_prompt_resolved_through_wordnet_forms_its_figure() {
+    // "stallion" is not a library name: WordNet leads to "horse" (two levels up).
+    let lib = telligram::library::Library::embedded().unwrap();
+    let m = lib.resolve("stallion").unwrap();
+    assert_eq!(m.resolved_word(), Some("horse"), "{:?}", m.via);
+    let horse = lib.resolve("horse").unwrap();
+    assert_eq!(
+        m.entries, horse.entries,
+        "the walk uses the horse's own silhouettes"
+    );
+
+    let (initial, fin, min_kept) = run_pair("stallion", "stallion", 0);
+    eprintln!("stallion/stallion: IoU {initial:.3} -> {fin:.3}, smallest area kept {min_kept:.3}");
+    assert!(fin >= WORDNET_IOU_MIN, "final IoU {fin:.3} < {WORDNET_IOU_MIN}");
+    assert!(fin >= initial + IOU_GAIN_MIN, "IoU {initial:.3} -> {fin:.3}");
+    assert!(
+        min_kept >= MIN_AREA_KEPT,
+        "a letter keeps only {min_kept:.3} of its area"
+    );
+}
+
+// Measured for stallion/stallion, seed 0, on the defaults (README, "Prompt
+// coverage"): IoU 0.24 -> 0.66 with the horse's silhouettes; the threshold
+// leaves a margin of about 0.1.
+const WORDNET_IOU_MIN: f64 = 0.55;

@@ -455,6 +455,28 @@ pub fn realign_line(doc: &LayoutDoc, line: usize) -> LayoutDoc {
 mod tests {
     use super::*;
 
+    #[test]
+    fn a_prompt_through_wordnet_says_where_it_went() {
+        let (status, _) = PromptStatus::of("cello");
+        let PromptStatus::Matched { names, count, via } = &status else {
+            panic!("cello resolves: {status:?}")
+        };
+        let via = via.as_ref().expect("cello goes through WordNet");
+        assert_eq!(via.word, "violin");
+        assert!(via.line.contains("sister term"), "{}", via.line);
+        let line = matched_line("cello", names, *count, Some(via));
+        assert_eq!(line, format!("cello → violin: {count} silhouettes"));
+        let (status, _) = PromptStatus::of("camel");
+        assert!(
+            matches!(status, PromptStatus::Matched { via: None, .. }),
+            "{status:?}"
+        );
+        assert_eq!(
+            matched_line("camel", &["camel".into()], 1, None),
+            "1 silhouette: camel"
+        );
+    }
+
     fn font() -> SkeletonFont {
         SkeletonFont::embedded(LayoutParams::default().joint_spacing).unwrap()
     }
