@@ -15,7 +15,7 @@
 // simplified into one black path on a 256-unit grid — colour is ignored, and a
 // silhouette costs a few hundred bytes instead of kilobytes of shading. Only
 // icons that read as their concept are kept (no faces, flags, keycaps, people,
-// hands or symbols; see `keepColourIcon`).
+// hands, symbols, nor emoji Unicode calls a face; see `keepColourIcon`).
 import { readFileSync, writeFileSync, copyFileSync, mkdirSync } from "node:fs";
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
@@ -40,11 +40,17 @@ const KEEP_CATEGORIES = new Set(["Animals & Nature", "Food & Drink", "Objects", 
 // face emoji (`dog-face` for "dog"), clock faces, hands, flags, keycaps, buttons.
 const DROP_WORDS = new Set(["face", "oclock", "o-clock", "thirty", "hand", "hands", "flag", "keycap", "button", "sign", "symbol", "skin", "tone"]);
 
-function keepColourIcon(name, category) {
+// Emoji that Unicode names a face although the icon name does not say so
+// (FOX FACE is `fox`, LION FACE `lion`): emojilib gives them the keyword "face".
+// These few carry it without being an animal's head.
+const FACE_KEYWORD_OK = new Set(["hedgehog", "spouting-whale", "rainbow", "moai"]);
+
+function keepColourIcon(name, category, keywords) {
   if (!KEEP_CATEGORIES.has(category)) return false;
   const w = words(name);
   if (w.some((x) => DROP_WORDS.has(x))) return false;
   if (/o-?clock|-thirty$/.test(name)) return false;
+  if (keywords.includes("face") && !FACE_KEYWORD_OK.has(name)) return false;
   return true;
 }
 
@@ -244,11 +250,11 @@ for (const [set, pkgName] of ALPHA_SETS) {
   }
   kept[set] = 0;
   for (const [name, icon] of Object.entries(icons.icons)) {
-    if (!keepColourIcon(name, categoryOf[name])) continue;
-    if (process.env.TRACE_NAMES) console.error(set, name);
+    const keywords = keywordsOf(name, aliasesOf[name], emojiOf[name]);
+    if (!keepColourIcon(name, categoryOf[name], keywords)) continue;
     const s = alphaSilhouette(icon.body, icon.width || icons.width || 16, icon.height || icons.height || 16);
     if (!s) continue;
-    records.push({ name, set, keywords: keywordsOf(name, aliasesOf[name], emojiOf[name]), ...s });
+    records.push({ name, set, keywords, ...s });
     kept[set]++;
   }
 }

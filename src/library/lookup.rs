@@ -128,7 +128,8 @@ impl NameIndex {
 /// (word order kept); the name has the same words in any order; a keyword
 /// equals the prompt; the name contains every prompt word (shortest names first);
 /// the name's words run together are the prompt's ("surfboard", `surf-board`).
-/// The first sets are searched through every tier before the sets added later.
+/// The first sets are searched through every tier before the sets added later;
+/// after a name match of the first sets come the added sets' icons of that name.
 /// When no tier of any set matches, WordNet leads from the prompt to the
 /// nearest word the library names (by its names, not its keywords).
 pub fn resolve(lib: &Library, prompt: &str) -> Result<PromptMatch> {
@@ -237,14 +238,26 @@ fn direct(lib: &Library, words: &[String], mode: Match) -> Option<Vec<usize>> {
     } else {
         &[true, false]
     };
+    let in_group = |hits: &[usize], first: bool| -> Vec<usize> {
+        let mut h: Vec<usize> = hits
+            .iter()
+            .copied()
+            .filter(|&i| FIRST_SETS.contains(&records[i].set.as_str()) == first)
+            .collect();
+        h.sort_by_key(|&i| (records[i].name.len(), set_rank(&records[i].set), i));
+        h
+    };
     for &first in groups {
-        for tier in &tiers {
-            let mut hits: Vec<usize> = tier()
-                .into_iter()
-                .filter(|&i| FIRST_SETS.contains(&records[i].set.as_str()) == first)
-                .collect();
+        for (t, tier) in tiers.iter().enumerate() {
+            let all = tier();
+            let mut hits = in_group(&all, first);
             if !hits.is_empty() {
-                hits.sort_by_key(|&i| (records[i].name.len(), set_rank(&records[i].set), i));
+                // After a name match of the first sets come the added sets'
+                // icons of the same name: more drawings of the concept, behind
+                // the ones the prompt always had.
+                if first && t < 2 && mode != Match::FirstSetsOnly {
+                    hits.extend(in_group(&all, false));
+                }
                 return Some(hits);
             }
         }

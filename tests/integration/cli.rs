@@ -185,7 +185,10 @@ fn prompts_and_generate_show_the_wordnet_walk() {
     let out = telligram(&args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
-    assert!(err.contains("prompt: cello → violin (WordNet: sister term"), "{err}");
+    assert!(
+        err.contains("prompt: cello → violin (WordNet: sister term"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -166,7 +166,8 @@ fn switched_off_silhouettes_leave_the_prior() {
 
 /// The first library entries (up to six) of the quality set's prompts, recorded
 /// from the library and lookup before the emoji sets and WordNet were added:
-/// growing the library must not change what an existing prompt pulls towards.
+/// growing the library must not change what an existing prompt pulls towards
+/// first; the added sets' drawings of the same name may only follow.
 const EXISTING_PROMPTS: &[(&str, &[&str])] = &[
     ("camel", &["game-icons:camel", "fluent-emoji-high-contrast:camel"]),
     (
@@ -272,8 +273,19 @@ fn existing_prompts_keep_their_silhouettes() {
     let lib = Library::embedded().unwrap();
     for (prompt, want) in EXISTING_PROMPTS {
         let m = lib.resolve(prompt).unwrap_or_else(|e| panic!("{prompt}: {e}"));
-        let got: Vec<String> = m.entries.iter().take(6).map(|&i| lib.records()[i].id()).collect();
-        assert_eq!(got, *want, "{prompt}");
+        let got: Vec<String> = m.entries.iter().map(|&i| lib.records()[i].id()).collect();
+        assert_eq!(&got[..want.len()], *want, "{prompt}");
+        // Whatever follows (when the first sets had fewer than six) is an added set's.
+        if want.len() < 6 {
+            for id in &got[want.len()..] {
+                assert!(
+                    ["twemoji:", "noto:", "fluent-emoji-flat:"]
+                        .iter()
+                        .any(|s| id.starts_with(s)),
+                    "{prompt}: {id}"
+                );
+            }
+        }
     }
 }
 
@@ -418,4 +430,34 @@ fn prompt_coverage_table() {
     println!("| — through WordNet | {wordnet} | {:.1} % |", pct(wordnet));
     println!("| unresolved | {} | {:.1} % |", none.len(), pct(none.len()));
     println!("unresolved: {}", none.join(", "));
+}
+
+#[test]
+fn added_sets_bring_no_face_emoji() {
+    let lib = Library::embedded().unwrap();
+    // Unicode draws these as heads (FOX FACE, LION FACE, FROG FACE, WOLF FACE).
+    for prompt in ["fox", "lion", "frog", "wolf", "dog face", "cat face"] {
+        let Ok(m) = lib.resolve(prompt) else { continue };
+        for &i in &m.entries {
+            let r = &lib.records()[i];
+            assert!(
+                ["game-icons", "fluent-emoji-high-contrast"].contains(&r.set.as_str()),
+                "{prompt}: {}",
+                r.id()
+            );
+        }
+    }
+    // Whole-body drawings of the same name follow the first sets' ones.
+    let m = lib.resolve("camel").unwrap();
+    let sets: Vec<&str> = m.entries.iter().map(|&i| lib.records()[i].set.as_str()).collect();
+    assert_eq!(
+        sets,
+        [
+            "game-icons",
+            "fluent-emoji-high-contrast",
+            "twemoji",
+            "noto",
+            "fluent-emoji-flat"
+        ]
+    );
 }

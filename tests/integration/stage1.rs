@@ -413,6 +413,6 @@ fn a_prompt_resolved_through_wordnet_forms_its_figure() {
 }
 
 // Measured for stallion/stallion, seed 0, on the defaults (README, "Prompt
-// coverage"): IoU 0.24 -> 0.66 with the horse's silhouettes; the threshold
-// leaves a margin of about 0.1.
-const WORDNET_IOU_MIN: f64 = 0.55;
+// coverage"): IoU 0.25 -> 0.57 with the horse's silhouettes (0.66 with the
+// first two sets' horse alone); the threshold leaves a margin of about 0.1.
+const WORDNET_IOU_MIN: f64 = 0.45;
