@@ -201,14 +201,19 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     };
     let (kept, dropped) = (alone(&ids[0]), alone(&ids[1]));
 
+    // Every target but the first switched off (camel has the first sets' two
+    // and the colour sets' three drawings), one click each.
     start_run(&mut h);
-    h.get_by_label(&format!("silhouette {}", ids[1])).click();
-    h.step();
-    assert_eq!(h.state().document().params.prior.exclude, vec![ids[1].clone()]);
+    let off: Vec<String> = ids[1..].to_vec();
+    for id in &off {
+        h.get_by_label(&format!("silhouette {id}")).click();
+        h.step();
+    }
+    assert_eq!(h.state().document().params.prior.exclude, off);
     let switched_at = iteration(h.state());
     wait_for(&mut h, "a snapshot under the new prior", 30, |a| {
         a.latest_snapshot()
-            .is_some_and(|s| s.iteration > switched_at + 1 && s.params.prior.exclude.len() == 1)
+            .is_some_and(|s| s.iteration > switched_at + 1 && s.params.prior.exclude.len() == off.len())
     });
     let snap = h.state().latest_snapshot().unwrap();
     let x0 = snap.particles[0]
@@ -228,7 +233,7 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     h.key_press_modifiers(CMD, Key::S);
     h.step();
     let saved = Project::load(&project).expect("saved");
-    assert_eq!(saved.params.prior.exclude, vec![ids[1].clone()]);
+    assert_eq!(saved.params.prior.exclude, off);
 }
 
 #[derive(Debug)]
