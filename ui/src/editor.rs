@@ -23,16 +23,26 @@ pub enum PromptStatus {
     File {
         exists: bool,
     },
-    /// Library entries matched: how many, and their first distinct names.
+    /// Library entries matched: how many, and their first distinct names;
+    /// `via` is the library word WordNet led to when the library does not
+    /// name the prompt ("cello → violin (WordNet: sister term, …)").
     Matched {
         names: Vec<String>,
         count: usize,
+        via: Option<Via>,
     },
     /// Nothing matched; the engine's message and its closest prompts.
     Unknown {
         message: String,
         suggestions: Vec<String>,
     },
+}
+
+/// A prompt resolved through WordNet: the library word and the whole line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Via {
+    pub word: String,
+    pub line: String,
 }
 
 impl PromptStatus {
@@ -68,9 +78,14 @@ impl PromptStatus {
                         names.push(r.name.clone());
                     }
                 }
+                let via = m.resolution().map(|line| Via {
+                    word: m.resolved_word().unwrap_or_default().to_owned(),
+                    line,
+                });
                 PromptStatus::Matched {
                     names,
                     count: m.entries.len(),
+                    via,
                 }
             }
             Err(e) => PromptStatus::Unknown {
@@ -233,9 +248,9 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mu
         PromptStatus::File { exists: false } => {
             ui.colored_label(ERROR, "No such silhouette file");
         }
-        PromptStatus::Matched { names, count } => {
-            let plural = if *count == 1 { "" } else { "s" };
-            ui.colored_label(OK, format!("{count} silhouette{plural}: {}", names.join(", ")));
+        PromptStatus::Matched { names, count, via } => {
+            ui.colored_label(OK, matched_line(st.prompt_text.trim(), names, *count, via.as_ref()))
+                .on_hover_text(via.as_ref().map_or("", |v| v.line.as_str()));
         }
         PromptStatus::Unknown { message, suggestions } => {
             ui.colored_label(ERROR, message);
@@ -249,6 +264,16 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mu
     if let Some(p) = pick {
         doc.run.silhouette = Silhouette::Prompt(p);
         actions.push(EditorAction::PromptChanged);
+    }
+}
+
+/// "3 silhouettes: violin, …", or for a prompt WordNet led elsewhere
+/// "cello → violin: 3 silhouettes" (the whole walk shows on hover).
+pub fn matched_line(prompt: &str, names: &[String], count: usize, via: Option<&Via>) -> String {
+    let plural = if count == 1 { "" } else { "s" };
+    match via {
+        Some(v) => format!("{prompt} → {}: {count} silhouette{plural}", v.word),
+        None => format!("{count} silhouette{plural}: {}", names.join(", ")),
     }
 }
 
@@ -440,6 +465,28 @@ pub fn realign_line(doc: &LayoutDoc, line: usize) -> LayoutDoc {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_prompt_through_wordnet_says_where_it_went() {
+        let (status, _) = PromptStatus::of("cello");
+        let PromptStatus::Matched { names, count, via } = &status else {
+            panic!("cello resolves: {status:?}")
+        };
+        let via = via.as_ref().expect("cello goes through WordNet");
+        assert_eq!(via.word, "violin");
+        assert!(via.line.contains("sister term"), "{}", via.line);
+        let line = matched_line("cello", names, *count, Some(via));
+        assert_eq!(line, format!("cello → violin: {count} silhouettes"));
+        let (status, _) = PromptStatus::of("camel");
+        assert!(
+            matches!(status, PromptStatus::Matched { via: None, .. }),
+            "{status:?}"
+        );
+        assert_eq!(
+            matched_line("camel", &["camel".into()], 1, None),
+            "1 silhouette: camel"
+        );
+    }
 
     fn font() -> SkeletonFont {
         SkeletonFont::embedded(LayoutParams::default().joint_spacing).unwrap()
