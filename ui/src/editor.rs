@@ -249,8 +249,11 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mu
             ui.colored_label(ERROR, "No such silhouette file");
         }
         PromptStatus::Matched { names, count, via } => {
-            ui.colored_label(OK, matched_line(st.prompt_text.trim(), names, *count, via.as_ref()))
-                .on_hover_text(via.as_ref().map_or("", |v| v.line.as_str()));
+            ui.colored_label(
+                OK,
+                matched_line(st.prompt_text.trim(), names, *count, via.as_ref()),
+            )
+            .on_hover_text(via.as_ref().map_or("", |v| v.line.as_str()));
         }
         PromptStatus::Unknown { message, suggestions } => {
             ui.colored_label(ERROR, message);
