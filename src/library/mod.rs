@@ -73,10 +73,7 @@ impl Library {
 
     /// Parses a gzipped library file.
     pub fn from_gzip_json(bytes: &[u8]) -> Result<Library> {
-        let mut json = String::new();
-        flate2::read::GzDecoder::new(bytes)
-            .read_to_string(&mut json)
-            .map_err(|e| Error::Other(format!("silhouette library: {e}")))?;
+        let json = gunzip(bytes, "silhouette library")?;
         let file: LibraryFile =
             serde_json::from_str(&json).map_err(|e| Error::Other(format!("silhouette library: {e}")))?;
         Ok(Library {
@@ -102,4 +99,13 @@ impl Library {
     pub fn search(&self, query: &str, limit: usize) -> Vec<&Record> {
         lookup::search(self, query, limit)
     }
+}
+
+/// A gzipped asset (`what` names it in errors) as text.
+pub(crate) fn gunzip(bytes: &[u8], what: &str) -> Result<String> {
+    let mut text = String::new();
+    flate2::read::GzDecoder::new(bytes)
+        .read_to_string(&mut text)
+        .map_err(|e| Error::Other(format!("{what}: {e}")))?;
+    Ok(text)
 }

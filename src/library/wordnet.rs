@@ -16,7 +16,6 @@
 //! ```
 
 use std::collections::{HashMap, VecDeque};
-use std::io::Read;
 use std::sync::OnceLock;
 
 use serde::Deserialize;
@@ -120,11 +119,7 @@ impl WordNet {
 
     /// Parses a gzipped graph file.
     pub fn from_gzip_json(bytes: &[u8]) -> Result<WordNet> {
-        let mut json = String::new();
-        flate2::read::GzDecoder::new(bytes)
-            .read_to_string(&mut json)
-            .map_err(|e| Error::Other(format!("WordNet nouns: {e}")))?;
-        WordNet::from_json(&json)
+        WordNet::from_json(&super::gunzip(bytes, "WordNet nouns")?)
     }
 
     /// Parses the graph's JSON (the format `build_wordnet.mjs` writes).

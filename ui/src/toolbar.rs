@@ -71,6 +71,33 @@ pub struct ToolbarInfo {
     pub realized: Option<bool>,
 }
 
+impl ToolbarInfo {
+    /// Whether `a` can run now: the toolbar enables its buttons with this and
+    /// the keyboard shortcuts obey it too.
+    pub fn allows(&self, a: &ToolbarAction) -> bool {
+        use ToolbarAction as A;
+        let s = self.status;
+        match a {
+            A::Undo => !self.active && self.can_undo,
+            A::Redo => !self.active && self.can_redo,
+            A::Start => !self.active,
+            A::Pause => s == Some(RunStatus::Running),
+            A::Resume => s == Some(RunStatus::Paused),
+            A::Stop => self.active,
+            A::Reset => self.active || self.has_result,
+            A::Realize => self.has_result && !self.realizing,
+            A::ExportSvg | A::ExportPng => self.realized.is_some(),
+            A::New
+            | A::Open
+            | A::OpenRecent(_)
+            | A::Save
+            | A::SaveAs
+            | A::ShowCalligram(_)
+            | A::StartPause => true,
+        }
+    }
+}
+
 /// The toolbar; `export_options` draws the export settings in their menu.
 pub fn toolbar_ui(
     ui: &mut Ui,
@@ -80,9 +107,9 @@ pub fn toolbar_ui(
     let mut out = Vec::new();
     let mut picked = None;
     let mut toggled = None;
-    let mut button = |ui: &mut Ui, enabled: bool, label: &str, hint: &str, action: ToolbarAction| {
+    let mut button = |ui: &mut Ui, label: &str, hint: &str, action: ToolbarAction| {
         if ui
-            .add_enabled(enabled, egui::Button::new(label))
+            .add_enabled(info.allows(&action), egui::Button::new(label))
             .on_hover_text(hint)
             .clicked()
         {
@@ -90,14 +117,8 @@ pub fn toolbar_ui(
         }
     };
     ui.horizontal_wrapped(|ui| {
-        button(ui, true, "New", "A new, empty project", ToolbarAction::New);
-        button(
-            ui,
-            true,
-            "Open",
-            "Open a project.json (Ctrl+O)",
-            ToolbarAction::Open,
-        );
+        button(ui, "New", "A new, empty project", ToolbarAction::New);
+        button(ui, "Open", "Open a project.json (Ctrl+O)", ToolbarAction::Open);
         ui.add_enabled_ui(!info.recent.is_empty(), |ui| {
             ui.menu_button("Recent", |ui| {
                 for p in &info.recent {
@@ -108,63 +129,38 @@ pub fn toolbar_ui(
                 }
             });
         });
-        button(ui, true, "Save", "Save the project (Ctrl+S)", ToolbarAction::Save);
+        button(ui, "Save", "Save the project (Ctrl+S)", ToolbarAction::Save);
         button(
             ui,
-            true,
             "Save as",
             "Save the project under a new name (Ctrl+Shift+S)",
             ToolbarAction::SaveAs,
         );
         ui.separator();
-        let edit = !info.active;
+        button(ui, "Undo", "Undo a layout edit (Ctrl+Z)", ToolbarAction::Undo);
         button(
             ui,
-            edit && info.can_undo,
-            "Undo",
-            "Undo a layout edit (Ctrl+Z)",
-            ToolbarAction::Undo,
-        );
-        button(
-            ui,
-            edit && info.can_redo,
             "Redo",
             "Redo a layout edit (Ctrl+Shift+Z)",
             ToolbarAction::Redo,
         );
         ui.separator();
-        let s = info.status;
         button(
             ui,
-            !info.active,
             "Start",
             "Run Stage 1 (continues a stopped or saved run) (Space)",
             ToolbarAction::Start,
         );
         button(
             ui,
-            s == Some(RunStatus::Running),
             "Pause",
             "Pause after the current iteration (Space)",
             ToolbarAction::Pause,
         );
+        button(ui, "Resume", "Continue the run (Space)", ToolbarAction::Resume);
+        button(ui, "Stop", "End the run, keeping its result", ToolbarAction::Stop);
         button(
             ui,
-            s == Some(RunStatus::Paused),
-            "Resume",
-            "Continue the run (Space)",
-            ToolbarAction::Resume,
-        );
-        button(
-            ui,
-            info.active,
-            "Stop",
-            "End the run, keeping its result",
-            ToolbarAction::Stop,
-        );
-        button(
-            ui,
-            info.active || info.has_result,
             "Reset",
             "Back to the initial layout (with the current seed)",
             ToolbarAction::Reset,
@@ -172,21 +168,18 @@ pub fn toolbar_ui(
         ui.separator();
         button(
             ui,
-            info.has_result && !info.realizing,
             if info.realizing { "Realizing…" } else { "Realize" },
             "Stage 2: turn the current occupancy into readable glyphs (Ctrl+R)",
             ToolbarAction::Realize,
         );
         button(
             ui,
-            info.realized.is_some(),
             "Export SVG",
             "Save the realised calligram as vector paths (Ctrl+E)",
             ToolbarAction::ExportSvg,
         );
         button(
             ui,
-            info.realized.is_some(),
             "Export PNG",
             "Save the realised calligram as a PNG (Ctrl+Shift+E)",
             ToolbarAction::ExportPng,

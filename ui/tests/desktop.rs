@@ -241,6 +241,17 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     assert_eq!(saved.run.params.prior.exclude, off);
 }
 
+/// A user's silhouette file: an ellipse.
+fn blob_svg(dir: &Path) -> PathBuf {
+    let p = dir.join("blob.svg");
+    std::fs::write(
+        &p,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><ellipse cx="5" cy="5" rx="4.5" ry="3"/></svg>"#,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    p
+}
+
 #[derive(Debug)]
 struct Dropped(PathBuf);
 
@@ -265,12 +276,7 @@ fn drop_file(h: &mut Harness<'_, TelligramApp>, path: &Path) {
 #[test]
 fn dropped_files_become_the_silhouette_or_open_the_project() {
     let dir = tempfile::tempdir().unwrap();
-    let svg = dir.path().join("blob.svg");
-    std::fs::write(
-        &svg,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><circle cx="5" cy="5" r="4"/></svg>"#,
-    )
-    .unwrap();
+    let svg = blob_svg(dir.path());
     let cfg = config(
         &dir.path().join("data"),
         Document::new("OX", "ox", 0, fast_params(20)),
@@ -378,12 +384,7 @@ fn without_a_portal_the_in_app_dialog_confirms_cancels_and_asks_before_replacing
 #[test]
 fn realize_needs_no_silhouette_once_stage1_ran() {
     let dir = tempfile::tempdir().unwrap();
-    let shape = dir.path().join("blob.svg");
-    std::fs::write(
-        &shape,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><ellipse cx="5" cy="5" rx="4.5" ry="3"/></svg>"#,
-    )
-    .unwrap();
+    let shape = blob_svg(dir.path());
     let prompt = shape.display().to_string();
     let cfg = config(
         &dir.path().join("data"),

@@ -8,13 +8,14 @@
 //! those lines. Skipped, with a message saying why, only where Xvfb or
 //! xdotool is missing (`scripts/setup.sh` installs both).
 
+mod common;
+
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{self, Receiver};
 use std::time::{Duration, Instant};
 
-use telligram::params::Params;
 use telligram::pipeline::Pipeline;
 use telligram::project::Project;
 
@@ -102,13 +103,7 @@ fn wait_line(lines: &Receiver<String>, what: &str, seen: &mut Vec<String>) {
 
 /// A project whose Stage 1 has run: Realize has something to work on.
 fn saved_project(path: &Path) {
-    let mut params = Params::default();
-    params.stage1.steps = 30;
-    params.stage1.resolution = 48;
-    params.stage1.close_radius = 2;
-    params.stage1.border_band = 2;
-    params.prior.augmentations = 2;
-    params.prior.max_silhouettes = 2;
+    let mut params = common::fast_params(30);
     params.stage2.output_size = 256;
     let mut run = Pipeline::new("CAMEL", "camel", params.clone(), 0).unwrap_or_else(|e| panic!("{e}"));
     while !run.stage1.is_done() {

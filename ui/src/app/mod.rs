@@ -469,19 +469,14 @@ impl TelligramApp {
                 ToolbarAction::ExportSvg,
             ),
         ];
-        let info = self.toolbar_info();
-        let allowed = |a: &ToolbarAction| match a {
-            ToolbarAction::Realize => info.has_result && !info.realizing,
-            ToolbarAction::ExportSvg | ToolbarAction::ExportPng => info.realized.is_some(),
-            _ => true,
-        };
         let picked: Option<ToolbarAction> = ui.input_mut(|i| {
             table
                 .into_iter()
                 .find(|(k, _)| i.consume_shortcut(k))
                 .map(|(_, a)| a)
         });
-        out.extend(picked.filter(allowed));
+        // A shortcut does what its button would: nothing while the button is off.
+        out.extend(picked.filter(|a| self.toolbar_info().allows(a)));
         out
     }
 
