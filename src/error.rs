@@ -55,6 +55,10 @@ pub enum Error {
         #[source]
         source: Box<dyn std::error::Error + Send + Sync>,
     },
+    #[error("the prior in {dir}: {reason}")]
+    Prior { dir: PathBuf, reason: String },
+    #[error("device {device}: {reason}")]
+    Device { device: String, reason: String },
     #[error("{0}")]
     Other(String),
 }

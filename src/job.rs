@@ -34,7 +34,7 @@ pub fn ensure_writable(dir: &Path) -> Result<()> {
 }
 
 /// Builds the run, checks `dir` can be written, and measures the initial IoU.
-fn prepare(run: &Run, dir: &Path) -> Result<(Pipeline, f64)> {
+fn prepare(run: &Run, dir: &Path) -> Result<(Pipeline, Option<f64>)> {
     let p = Pipeline::from_run(run.clone())?;
     ensure_writable(dir)?;
     let initial = p.stage1.occupancy_at(0, run.params.stage1.resolution);
@@ -61,8 +61,8 @@ pub fn run(
     let done = Stage1Done {
         arrangement: p.stage1.arrangement(),
         prior: p.stage1.prior_name(),
-        silhouettes: Some(&p.silhouettes),
-        iou_initial: Some(iou_initial),
+        silhouettes: (!p.silhouettes.is_empty()).then_some(&p.silhouettes[..]),
+        iou_initial,
         stage1_ms,
     };
     finish(&done, run, stage1_only, dir, scorer)

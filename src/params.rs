@@ -96,6 +96,10 @@ fields::params! {
             /// with autograd for all of it, on any device).
             renderer: RendererKind = RendererKind::Fused,
                 Kind::Choice { names: RendererKind::NAMES };
+            /// Where Stage 1's tensors and the prior run: `cpu`, `cuda` or `cuda:N`
+            /// (applies at the next start; on CUDA the reference renderer runs on
+            /// the GPU, the fused renderer is the CPU path).
+            device: String = "cpu".to_owned(), Kind::Device;
             /// Edge softness of the rendered capsules, pixels at the semantic resolution.
             softness: f64 = 0.5, slider(0.05, 8.0);
             /// Soft-close radius r, pixels at the semantic resolution.
@@ -180,7 +184,12 @@ fields::params! {
             max_silhouettes: usize = 6, count(1, 256);
             /// Margin around a silhouette fitted to the canvas, fraction of the side.
             margin: f64 = 0.08, slider(0.0, 0.4);
-            /// Classifier-free guidance scale (neural priors only).
+            /// Which prior Stage 1 distils from: `embedded` (the closed-form prior over
+            /// the silhouette library, offline on any CPU) or `torchscript:DIR` (a
+            /// neural diffusion model exported by `scripts/export_prior.py`; the prompt
+            /// needs a text embedding in DIR).
+            model: String = "embedded".to_owned(), Kind::Prior;
+            /// Classifier-free guidance scale (neural priors only; 1 turns guidance off).
             guidance_scale: f64 = 7.5, drag(Range::NON_NEGATIVE, 0.1);
             /// Library silhouettes switched off (ids `set:name`, as `telligram prompts`
             /// lists them): the prior leaves them out and takes the next ones. Ids
@@ -290,6 +299,86 @@ impl Params {
         fields::check_count("stage1.border_band", s.border_band, 0, s.resolution / 4)?;
         Range::new(0.001, s.t_max).check("stage1.t_min", s.t_min)?;
         Ok(())
+    }
+}
+
+/// Which prior a run distils from (`prior.model`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PriorChoice {
+    /// The closed-form prior over the embedded silhouette library.
+    Embedded,
+    /// A TorchScript denoiser exported into this folder.
+    TorchScript(std::path::PathBuf),
+}
+
+impl PriorChoice {
+    /// `embedded` or `torchscript:DIR`.
+    pub fn parse(s: &str) -> std::result::Result<Self, String> {
+        let s = s.trim();
+        if s == "embedded" {
+            return Ok(PriorChoice::Embedded);
+        }
+        match s.strip_prefix("torchscript:") {
+            Some(dir) if !dir.trim().is_empty() => Ok(PriorChoice::TorchScript(dir.trim().into())),
+            Some(_) => Err("torchscript: needs a folder, as in torchscript:/path/to/prior".into()),
+            None => Err(format!("must be \"embedded\" or \"torchscript:DIR\", got \"{s}\"")),
+        }
+    }
+
+    /// The setting's text.
+    pub fn to_param(&self) -> String {
+        match self {
+            PriorChoice::Embedded => "embedded".into(),
+            PriorChoice::TorchScript(d) => format!("torchscript:{}", d.display()),
+        }
+    }
+}
+
+/// Where Stage 1 runs (`stage1.device`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeviceChoice {
+    Cpu,
+    /// A CUDA device by index.
+    Cuda(usize),
+}
+
+impl DeviceChoice {
+    /// `cpu`, `cuda` (device 0) or `cuda:N`.
+    pub fn parse(s: &str) -> std::result::Result<Self, String> {
+        match s.trim() {
+            "cpu" => Ok(DeviceChoice::Cpu),
+            "cuda" => Ok(DeviceChoice::Cuda(0)),
+            other => other
+                .strip_prefix("cuda:")
+                .and_then(|n| n.parse().ok())
+                .map(DeviceChoice::Cuda)
+                .ok_or_else(|| format!("must be cpu, cuda or cuda:N, got \"{other}\"")),
+        }
+    }
+
+    /// The libtorch device, once this machine is known to have it: a missing
+    /// CUDA is an error that says so, never a crash inside libtorch.
+    pub fn to_device(self) -> Result<tch::Device> {
+        match self {
+            DeviceChoice::Cpu => Ok(tch::Device::Cpu),
+            DeviceChoice::Cuda(i) => {
+                let name = format!("cuda:{i}");
+                if !tch::Cuda::is_available() {
+                    return Err(Error::Device {
+                        device: name,
+                        reason: "libtorch sees no CUDA GPU here (no NVIDIA GPU or driver); use --device cpu".into(),
+                    });
+                }
+                let n = tch::Cuda::device_count().max(0) as usize;
+                if i >= n {
+                    return Err(Error::Device {
+                        device: name,
+                        reason: format!("this machine has {n} CUDA device(s): cuda:0 to cuda:{}", n.saturating_sub(1)),
+                    });
+                }
+                Ok(tch::Device::Cuda(i))
+            }
+        }
     }
 }
 

@@ -7,15 +7,20 @@ use tch::Device;
 use crate::error::{Error, Result};
 use crate::library::raster::augmentations;
 use crate::library::{Library, Mask, SilhouetteSource};
-use crate::params::Params;
+use crate::params::{DeviceChoice, Params, PriorChoice};
 use crate::prior::silhouette::SilhouettePrior;
+use crate::prior::torchscript::TorchScriptPrior;
+use crate::prior::{Condition, ScorePrior};
 use crate::run::{Run, Silhouette};
 use crate::stage1::Stage1;
 
 /// A prepared run: the source of the prompt's silhouettes and Stage 1.
 pub struct Pipeline {
-    pub source: SilhouetteSource,
-    /// The prompt's base silhouettes at the semantic resolution (for IoU).
+    /// The library's silhouettes for the prompt (or the user's file). A neural
+    /// prior also takes prompts the library does not know: then `None`.
+    pub source: Option<SilhouetteSource>,
+    /// The prompt's base silhouettes at the semantic resolution (for IoU;
+    /// empty when there is no `source`).
     pub silhouettes: Vec<Mask>,
     pub stage1: Stage1,
 }
@@ -26,8 +31,9 @@ impl Pipeline {
         Self::from_run(Run::new(text, prompt, seed, params))
     }
 
-    /// Validates the run's text and silhouette, builds the closed-form prior
-    /// and sets Stage 1 up (the run's hand-set poses and pins apply).
+    /// Validates the run's text and silhouette, builds the prior the params
+    /// name on the device they name and sets Stage 1 up (the run's hand-set
+    /// poses and pins apply).
     pub fn from_run(run: Run) -> Result<Self> {
         let params = &run.params;
         params.validate()?;
@@ -36,10 +42,14 @@ impl Pipeline {
         if run.silhouette.is_empty() {
             return Err(Error::EmptyPrompt);
         }
-        let lib = Library::embedded()?;
-        let source = SilhouetteSource::from_silhouette(lib, &run.silhouette)?;
-        let (prior, silhouettes) = build_prior(lib, &source, params, run.seed)?;
-        let stage1 = Stage1::new(run, Box::new(prior), Device::Cpu)?;
+        let device = device_of(params)?;
+        let source = silhouette_source(&run.silhouette, params)?;
+        let cond = Condition {
+            prompt: run.silhouette.typed(),
+            guidance_scale: params.prior.guidance_scale,
+        };
+        let (prior, silhouettes) = build_prior(source.as_ref(), &cond, params, run.seed, device)?;
+        let stage1 = Stage1::new(run, prior, device)?;
         Ok(Pipeline {
             source,
             silhouettes,
@@ -47,33 +57,100 @@ impl Pipeline {
         })
     }
 
-    /// The best IoU of an occupancy (semantic resolution) with the prompt's silhouettes.
-    pub fn best_iou(&self, occupancy: &[f32]) -> f64 {
-        best_iou(&self.silhouettes, occupancy)
+    /// The best IoU of an occupancy (semantic resolution) with the prompt's
+    /// silhouettes; `None` when the library has none for the prompt.
+    pub fn best_iou(&self, occupancy: &[f32]) -> Option<f64> {
+        (!self.silhouettes.is_empty()).then(|| best_iou(&self.silhouettes, occupancy))
     }
 }
 
-/// The closed-form prior for `source` under `params` (its switched-off
-/// silhouettes left out, augmented with `seed`), and the base silhouettes it
-/// pulls towards at the semantic resolution (for IoU and thumbnails).
+/// The libtorch device `stage1.device` names, checked to exist here.
+pub fn device_of(params: &Params) -> Result<Device> {
+    DeviceChoice::parse(&params.stage1.device)
+        .map_err(|reason| Error::param("stage1.device", reason))?
+        .to_device()
+}
+
+/// The prior `prior.model` names.
+pub fn prior_choice(params: &Params) -> Result<PriorChoice> {
+    PriorChoice::parse(&params.prior.model).map_err(|reason| Error::param("prior.model", reason))
+}
+
+/// Where a run's silhouettes come from. The embedded prior needs the library
+/// to know the prompt (or a file); a neural prior takes any prompt and uses
+/// the library's silhouettes, when it has some, only to measure IoU.
+pub fn silhouette_source(silhouette: &Silhouette, params: &Params) -> Result<Option<SilhouetteSource>> {
+    match prior_choice(params)? {
+        PriorChoice::Embedded => {
+            let lib = Library::embedded()?;
+            Ok(Some(SilhouetteSource::from_silhouette(lib, silhouette)?))
+        }
+        PriorChoice::TorchScript(dir) => match silhouette {
+            Silhouette::File(path) => Err(Error::Prior {
+                dir,
+                reason: format!(
+                    "a neural prior is guided by a text prompt, not a silhouette file ({}); use the \
+                     embedded prior for a file",
+                    path.display()
+                ),
+            }),
+            Silhouette::Prompt(_) => Ok(Library::embedded()
+                .ok()
+                .and_then(|lib| SilhouetteSource::from_silhouette(lib, silhouette).ok())),
+        },
+    }
+}
+
+/// The prior `params` name for the condition `cond`, on `device`, and the
+/// base silhouettes the run is measured against at the semantic resolution
+/// (for IoU and thumbnails; empty without a `source`). The embedded prior is
+/// built from `source` (its switched-off silhouettes left out, augmented with
+/// `seed`); a TorchScript prior is loaded from its folder.
 pub fn build_prior(
-    lib: &Library,
-    source: &SilhouetteSource,
+    source: Option<&SilhouetteSource>,
+    cond: &Condition,
     params: &Params,
     seed: u64,
-) -> Result<(SilhouettePrior, Vec<Mask>)> {
+    device: Device,
+) -> Result<(Box<dyn ScorePrior>, Vec<Mask>)> {
     let (res, pp) = (params.stage1.resolution, &params.prior);
-    let source = source.excluding(lib, &pp.exclude)?;
-    let augs = augmentations(pp.augmentations, pp.max_shift, pp.max_scale, pp.flip, seed);
-    let masks = source.rasterise_augmented(lib, res, pp.margin, pp.max_silhouettes, &augs)?;
-    let silhouettes = source.rasterise(lib, res, pp.margin, pp.max_silhouettes)?;
-    let prior = SilhouettePrior::new(&source.label(), &masks, pp.temperature, Device::Cpu)?;
-    Ok((prior, silhouettes))
+    let base = |lib: &Library, source: &SilhouetteSource| -> Result<Vec<Mask>> {
+        source
+            .excluding(lib, &pp.exclude)?
+            .rasterise(lib, res, pp.margin, pp.max_silhouettes)
+    };
+    match prior_choice(params)? {
+        PriorChoice::Embedded => {
+            let lib = Library::embedded()?;
+            let source = source.ok_or_else(|| Error::Other("the embedded prior needs a silhouette source".into()))?;
+            let augs = augmentations(pp.augmentations, pp.max_shift, pp.max_scale, pp.flip, seed);
+            let excluded = source.excluding(lib, &pp.exclude)?;
+            let masks = excluded.rasterise_augmented(lib, res, pp.margin, pp.max_silhouettes, &augs)?;
+            let silhouettes = base(lib, source)?;
+            let prior = SilhouettePrior::new(&source.label(), &masks, pp.temperature, device)?;
+            Ok((Box::new(prior), silhouettes))
+        }
+        PriorChoice::TorchScript(dir) => {
+            let prior = TorchScriptPrior::load(&dir, res, device, cond)?;
+            let silhouettes = match (source, Library::embedded()) {
+                (Some(source), Ok(lib)) => base(lib, source).unwrap_or_default(),
+                _ => Vec::new(),
+            };
+            Ok((Box::new(prior), silhouettes))
+        }
+    }
 }
 
 /// Whether going from `a` to `b` changes the prior [`build_prior`] makes.
 pub fn prior_changed(a: &Params, b: &Params) -> bool {
     let (p, q) = (&a.prior, &b.prior);
+    if p.model != q.model {
+        return true;
+    }
+    if p.model != "embedded" {
+        // A neural prior reads only its folder; guidance is a condition of each query.
+        return false;
+    }
     p.temperature != q.temperature
         || p.augmentations != q.augmentations
         || p.max_shift != q.max_shift

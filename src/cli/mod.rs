@@ -37,6 +37,10 @@ enum Command {
         /// How many to list.
         #[arg(long, default_value_t = 50)]
         limit: usize,
+        /// List the prompts a neural prior has text embeddings for instead
+        /// (`torchscript:DIR`).
+        #[arg(long, value_name = "torchscript:DIR")]
+        prior: Option<String>,
     },
     /// Train the readability scorer on open fonts (or --eval saved weights).
     TrainScorer(train::TrainArgs),
@@ -66,6 +70,13 @@ pub struct RunOptions {
     /// Stage 1 renderer.
     #[arg(long, value_enum)]
     pub renderer: Option<RendererKind>,
+    /// The prior: `embedded` (the closed-form silhouette prior, the default) or
+    /// `torchscript:DIR` (a diffusion model exported by scripts/export_prior.py).
+    #[arg(long, value_name = "embedded|torchscript:DIR")]
+    pub prior: Option<String>,
+    /// Where Stage 1 and the prior run.
+    #[arg(long, value_name = "cpu|cuda|cuda:N")]
+    pub device: Option<String>,
 }
 
 impl RunOptions {
@@ -86,6 +97,12 @@ impl RunOptions {
         }
         if let Some(r) = self.renderer {
             p.stage1.renderer = r;
+        }
+        if let Some(m) = &self.prior {
+            p.prior.model = m.clone();
+        }
+        if let Some(d) = &self.device {
+            p.stage1.device = d.clone();
         }
         p.validate()?;
         Ok(p)
@@ -121,11 +138,45 @@ pub fn run() -> Result<()> {
         Some(Command::Generate(args)) => generate::generate(&args),
         Some(Command::Realize(args)) => generate::realize(&args),
         Some(Command::Batch(args)) => batch::batch(&args),
-        Some(Command::Prompts { query, limit }) => prompts(query.as_deref(), limit),
+        Some(Command::Prompts { query, limit, prior: Some(prior) }) => {
+            neural_prompts(&prior, query.as_deref(), limit)
+        }
+        Some(Command::Prompts { query, limit, prior: None }) => prompts(query.as_deref(), limit),
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::TrainScorer(args)) => train::train_scorer(&args),
         Some(Command::Gui) | None => gui(),
     }
+}
+
+/// The prompts of an exported neural prior (its embeddings), optionally those containing `query`.
+fn neural_prompts(prior: &str, query: Option<&str>, limit: usize) -> Result<()> {
+    use telligram::params::PriorChoice;
+    use telligram::prior::torchscript::Manifest;
+    let dir = match PriorChoice::parse(prior).map_err(anyhow::Error::msg)? {
+        PriorChoice::TorchScript(dir) => dir,
+        PriorChoice::Embedded => return prompts(query, limit),
+    };
+    let m = Manifest::load(&dir)?;
+    let q = query.unwrap_or("").to_lowercase();
+    let hits: Vec<&String> = m
+        .condition
+        .prompts
+        .keys()
+        .filter(|p| !p.is_empty() && p.to_lowercase().contains(&q))
+        .take(limit)
+        .collect();
+    if hits.is_empty() {
+        anyhow::bail!(
+            "the prior in {} has no prompt matching \"{}\"; add one with: {}",
+            dir.display(),
+            q,
+            telligram::prior::torchscript::embed_command(&dir, if q.is_empty() { "camel" } else { &q })
+        );
+    }
+    for p in hits {
+        println!("{p}");
+    }
+    Ok(())
 }
 
 fn prompts(query: Option<&str>, limit: usize) -> Result<()> {

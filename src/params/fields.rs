@@ -43,6 +43,10 @@ pub enum Kind {
     Choice { names: &'static [&'static str] },
     /// A colour as `#rrggbb`.
     Color,
+    /// The prior: `embedded` or `torchscript:DIR` ([`super::PriorChoice`]).
+    Prior,
+    /// A libtorch device: `cpu`, `cuda` or `cuda:N` ([`super::DeviceChoice`]).
+    Device,
     /// A non-empty list of numbers, each in `item`; `what` names one entry.
     Numbers { item: Range, what: &'static str },
     /// A list of non-empty strings; `what` names one entry.
@@ -380,6 +384,12 @@ impl FieldSpec {
             (Kind::Color, Value::Text(s)) => super::parse_color(s)
                 .map(|_| ())
                 .ok_or_else(|| Error::param(field, format!("must be #rrggbb, got \"{s}\""))),
+            (Kind::Prior, Value::Text(s)) => super::PriorChoice::parse(s)
+                .map(|_| ())
+                .map_err(|reason| Error::param(field, reason)),
+            (Kind::Device, Value::Text(s)) => super::DeviceChoice::parse(s)
+                .map(|_| ())
+                .map_err(|reason| Error::param(field, reason)),
             (Kind::Numbers { item, what }, Value::Numbers(v)) => {
                 if v.is_empty() {
                     return Err(Error::param(field, format!("needs at least one {what}")));

@@ -7,6 +7,7 @@
 
 pub mod schedule;
 pub mod silhouette;
+pub mod torchscript;
 pub mod vsd;
 
 use tch::Tensor;

@@ -177,6 +177,21 @@ impl Stage1 {
         &self.state
     }
 
+    /// The run this Stage 1 was set up from (its params are the current ones).
+    pub fn run(&self) -> &Run {
+        &self.spec
+    }
+
+    /// The text condition the prior is queried with.
+    pub fn condition(&self) -> &Condition {
+        &self.cond
+    }
+
+    /// The device Stage 1's tensors and the prior live on.
+    pub fn device(&self) -> Device {
+        self.device
+    }
+
     pub fn prior_name(&self) -> String {
         self.prior.name()
     }

@@ -139,7 +139,11 @@ fn switched_off_silhouettes_leave_the_prior() {
     params.stage1.resolution = 48;
     params.prior.max_silhouettes = 2;
     params.prior.exclude = off;
-    let (_, masks) = telligram::pipeline::build_prior(lib, &source, &params, 0).unwrap();
+    let cond = telligram::prior::Condition {
+        prompt: prompt.into(),
+        guidance_scale: 1.0,
+    };
+    let (_, masks) = telligram::pipeline::build_prior(Some(&source), &cond, &params, 0, tch::Device::Cpu).unwrap();
     let second = SilhouetteSource::Library(telligram::library::PromptMatch::direct(
         prompt,
         vec![m.entries[1]],

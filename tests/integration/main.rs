@@ -11,6 +11,7 @@ mod deps;
 mod font;
 mod layout;
 mod library;
+mod neural_prior;
 mod objective;
 mod project;
 mod quality;

@@ -268,7 +268,7 @@ fn fused_and_reference_paths_reach_the_same_figure() {
             run.stage1.step().unwrap();
         }
         let occ = run.stage1.occupancy_at(0, res);
-        ious.push(run.best_iou(&occ));
+        ious.push(run.best_iou(&occ).unwrap());
     }
     eprintln!(
         "400 steps, camel/camel seed 3: IoU fused {:.4}, reference {:.4}",
@@ -309,12 +309,12 @@ fn run_pair(text: &str, prompt: &str, seed: u64) -> (f64, f64, f64) {
     let res = params.stage1.resolution;
     let mut run = Pipeline::new(text, prompt, params, seed).unwrap();
     let occ = run.stage1.occupancy_at(0, res);
-    let initial = run.best_iou(&occ);
+    let initial = run.best_iou(&occ).unwrap();
     while !run.stage1.is_done() {
         run.stage1.step().unwrap();
     }
     let occ = run.stage1.occupancy_at(0, res);
-    let fin = run.best_iou(&occ);
+    let fin = run.best_iou(&occ).unwrap();
     let snap = run.stage1.snapshot();
     let min_kept = snap.particles[0]
         .letters

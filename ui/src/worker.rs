@@ -14,7 +14,7 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, SyncSender, TryR
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use telligram::library::{Library, SilhouetteSource};
+use telligram::library::SilhouetteSource;
 use telligram::params::Params;
 use telligram::pipeline::{self, Pipeline};
 use telligram::run::Run;
@@ -300,7 +300,7 @@ fn progress(s1: &Stage1, losses: Vec<(usize, Losses)>) -> Event {
 /// Sets the run up, then steps it until stopped or disconnected.
 fn run(req: RunRequest, commands: &Receiver<Command>, out: &mut Outbox) {
     out.push(Event::Status(RunStatus::Preparing));
-    let (mut s1, source) = match prepare(&req) {
+    let (mut s1, mut source) = match prepare(&req) {
         Ok(s) => s,
         Err(e) => {
             out.push(Event::Failed(e));
@@ -344,7 +344,7 @@ fn run(req: RunRequest, commands: &Receiver<Command>, out: &mut Outbox) {
             }
         };
         if let Some(cmd) = cmd {
-            if !apply(cmd, &mut s1, &source, &mut mode, out) {
+            if !apply(cmd, &mut s1, &mut source, &mut mode, out) {
                 return;
             }
             continue;
@@ -370,7 +370,7 @@ fn run(req: RunRequest, commands: &Receiver<Command>, out: &mut Outbox) {
     }
 }
 
-fn prepare(req: &RunRequest) -> Result<(Stage1, SilhouetteSource), String> {
+fn prepare(req: &RunRequest) -> Result<(Stage1, Option<SilhouetteSource>), String> {
     let pipeline = Pipeline::from_run(req.run.clone()).map_err(|e| e.to_string())?;
     let mut s1 = pipeline.stage1;
     if let Some(state) = &req.state {
@@ -392,12 +392,23 @@ fn prepare(req: &RunRequest) -> Result<(Stage1, SilhouetteSource), String> {
 /// New params mid-run; a change of the prior's settings (e.g. a target
 /// silhouette switched off) rebuilds the prior first, so a refused one leaves
 /// the run as it was.
-fn set_params(s1: &mut Stage1, source: &SilhouetteSource, p: Params) -> telligram::Result<()> {
+fn set_params(s1: &mut Stage1, source: &mut Option<SilhouetteSource>, p: Params) -> telligram::Result<()> {
     p.validate()?;
     if pipeline::prior_changed(s1.params(), &p) {
-        let lib = Library::embedded()?;
-        let (prior, _) = pipeline::build_prior(lib, source, &p, s1.state().seed)?;
-        s1.set_prior(Box::new(prior))?;
+        // Another prior model: the prompt's silhouettes are looked up again
+        // (the embedded prior needs them, a neural one only measures with them).
+        let fresh = if p.prior.model != s1.params().prior.model {
+            Some(pipeline::silhouette_source(&s1.run().silhouette, &p)?)
+        } else {
+            None
+        };
+        let cond = s1.condition().clone();
+        let src = fresh.as_ref().map_or(source.as_ref(), Option::as_ref);
+        let (prior, _) = pipeline::build_prior(src, &cond, &p, s1.state().seed, s1.device())?;
+        s1.set_prior(prior)?;
+        if let Some(f) = fresh {
+            *source = f;
+        }
     }
     s1.set_params(p)
 }
@@ -406,7 +417,7 @@ fn set_params(s1: &mut Stage1, source: &SilhouetteSource, p: Params) -> telligra
 fn apply(
     cmd: Command,
     s1: &mut Stage1,
-    source: &SilhouetteSource,
+    source: &mut Option<SilhouetteSource>,
     mode: &mut Mode,
     out: &mut Outbox,
 ) -> bool {
