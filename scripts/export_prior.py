@@ -223,7 +223,22 @@ def tiny_embedding(prompt, tokens, dim):
     return torch.randn(tokens, dim, generator=g)
 
 
+def tiny_stamp(args):
+    """What a tiny export depends on: this script and the arguments."""
+    h = hashlib.sha256(Path(__file__).read_bytes())
+    h.update(json.dumps([sorted(set(args.prompt)), args.seed]).encode())
+    return h.hexdigest()
+
+
+def tiny_is_current(args):
+    try:
+        return Path(args.out, "stamp").read_text().strip() == tiny_stamp(args)
+    except OSError:
+        return False
+
+
 def cmd_tiny(args):
+    import shutil
     import torch
     from diffusers import DDPMScheduler, UNet2DConditionModel
 
@@ -240,9 +255,20 @@ def cmd_tiny(args):
     emb = {p: tiny_embedding(p, TINY_TOKENS, dim) for p in prompts}
     man = manifest("tiny random UNet (IF stage I interface)", f"tiny:seed={args.seed}", r, c, co, "epsilon",
                    sched.alphas_cumprod.tolist(), TINY_TOKENS, dim, {}, "{}")
-    out = Path(args.out)
+    # Built beside OUT and moved into place, so a reader never sees half a prior.
+    final = Path(args.out)
+    out = final.with_name(f"{final.name}.tmp{os.getpid()}")
+    shutil.rmtree(out, ignore_errors=True)
     write_prior(out, module, man, emb)
     write_parity(out, module, man, emb, prompts)
+    (out / "stamp").write_text(tiny_stamp(args) + "\n")
+    shutil.rmtree(final, ignore_errors=True)
+    try:
+        out.rename(final)
+    except OSError:
+        # Another export of the same stamp got there first.
+        shutil.rmtree(out, ignore_errors=True)
+    say(f"ready: {final}")
 
 
 # --- parity: the prior's mapping, in Python (the Rust side must give the same) ------------
@@ -420,6 +446,8 @@ def main(argv):
     t.add_argument("out")
     t.add_argument("--prompt", action="append", default=[])
     t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--if-changed", action="store_true",
+                   help="do nothing when OUT holds this script's export with these arguments")
     d = sub.add_parser("diffusers", help="a diffusers UNet (default: DeepFloyd IF stage I)")
     d.add_argument("model", nargs="?", default="DeepFloyd/IF-I-M-v1.0")
     d.add_argument("out")
@@ -433,6 +461,9 @@ def main(argv):
     sub.add_parser("setup", help="only create the virtual environment")
     args = ap.parse_args(argv)
 
+    if args.cmd == "tiny" and args.if_changed and tiny_is_current(args):
+        say(f"{args.out} is up to date")
+        return
     extra = ()
     if args.cmd == "diffusers" or (args.cmd == "embed" and not _is_tiny(args.dir)):
         extra = (("transformers", "transformers"), ("sentencepiece", "sentencepiece"), ("accelerate", "accelerate"))

@@ -382,6 +382,19 @@ impl DeviceChoice {
     }
 }
 
+/// How many CUDA devices libtorch sees here (asked once: the first question
+/// loads the CUDA runtime).
+pub fn cuda_devices() -> usize {
+    static N: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *N.get_or_init(|| {
+        if tch::Cuda::is_available() {
+            tch::Cuda::device_count().max(0) as usize
+        } else {
+            0
+        }
+    })
+}
+
 /// Parses `#rrggbb`.
 pub fn parse_color(s: &str) -> Option<[u8; 3]> {
     let h = s.strip_prefix('#')?;

@@ -23,41 +23,23 @@ use telligram::stage1::Stage1;
 /// another CPU's kernels.
 const PARITY_TOL: f64 = 1e-4;
 
-/// The tiny prior, exported once per build by the project's script (rebuilt
-/// when the script changes).
+/// The tiny prior, exported by the project's script into the build's temp
+/// folder (again only when the script changed).
 pub fn tiny_prior() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let script = root.join("scripts/export_prior.py");
-        let bytes = std::fs::read(&script).unwrap();
-        // FNV-1a of the script: a changed export rebuilds the fixture.
-        let hash = bytes
-            .iter()
-            .fold(0xcbf29ce484222325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x100000001b3));
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("tiny-prior-{hash:016x}"));
-        if dir.join("parity.json").is_file() {
-            return dir;
-        }
-        let tmp = dir.with_extension(format!("tmp{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&tmp);
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tiny-prior");
         let status = Command::new("python3")
-            .arg(&script)
-            .arg("tiny")
-            .arg(&tmp)
-            .args(["--prompt", "camel", "--prompt", "cat", "--prompt", "merlion"])
+            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/export_prior.py"))
+            .args(["tiny", "--if-changed", "--prompt", "camel", "--prompt", "cat", "--prompt", "merlion"])
+            .arg(&dir)
             .status()
             .unwrap();
         assert!(
             status.success(),
-            "scripts/export_prior.py tiny failed: it needs python3 with venv and the Python package index \
-             (torch {}, diffusers) once per machine",
-            "2.13.0"
+            "scripts/export_prior.py tiny failed: it needs python3 with venv and, once per machine, the \
+             Python package index (torch 2.13.0, diffusers)"
         );
-        if std::fs::rename(&tmp, &dir).is_err() {
-            // Another test binary won the race: its copy is the same.
-            let _ = std::fs::remove_dir_all(&tmp);
-        }
         dir
     })
 }
@@ -272,6 +254,16 @@ fn a_prompt_without_an_embedding_names_the_command_that_adds_it() {
     let e = load_err(tiny_prior(), &cond("cello", 7.5));
     assert!(e.contains("\"cello\"") && e.contains("scripts/export_prior.py embed"), "{e}");
     assert!(e.contains("camel"), "lists what it has: {e}");
+    // The command it names adds the prompt.
+    let dir = copy_prior("embed");
+    let status = Command::new("python3")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/export_prior.py"))
+        .args(["embed", dir.to_str().unwrap(), "--prompt", "cello"])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let p = TorchScriptPrior::load(&dir, 96, Device::Cpu, &cond("cello", 7.5)).unwrap();
+    assert_eq!(p.prompts(), ["camel", "cat", "cello", "merlion"]);
     // The empty prompt is only needed with guidance.
     let dir = copy_prior("nounc");
     edit_manifest(&dir, |m| {

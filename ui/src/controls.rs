@@ -207,6 +207,8 @@ fn value_ui(
             }
         }
         (Kind::Strings { .. }, ValueMut::Strings(v)) => strings_ui(ui, v),
+        (Kind::Prior, ValueMut::Text(v)) => prior_ui(ui, path, v, text),
+        (Kind::Device, ValueMut::Text(v)) => device_ui(ui, path, v),
         // Unreachable: the engine's tests check every entry fits its value.
         (_, _) => (ui.label("?"), false),
     }
@@ -234,6 +236,86 @@ fn color_ui(ui: &mut Ui, v: &mut String, text: &mut String) -> (Response, bool) 
         }
     });
     (r.inner, changed)
+}
+
+/// The prior selector: the embedded silhouette prior, or a TorchScript model
+/// folder typed into a field (applied when the field loses focus or on Enter,
+/// so a half-typed path never reaches the worker).
+fn prior_ui(ui: &mut Ui, path: &'static str, v: &mut String, text: &mut String) -> (Response, bool) {
+    const NEURAL: &str = "TorchScript model";
+    let neural = v.starts_with("torchscript:") || (v != "embedded" && !v.is_empty());
+    if let Some(dir) = text.strip_prefix("torchscript:") {
+        *text = dir.to_owned();
+    } else if text == "embedded" {
+        text.clear();
+    }
+    let mut changed = false;
+    // "TorchScript model" picked but no folder given yet: remembered by the UI.
+    let pending = egui::Id::unique(path).with("neural-pending");
+    let mut pick_neural = neural || ui.data(|d| d.get_temp::<bool>(pending).unwrap_or(false));
+    let r = ui.vertical(|ui| {
+        let combo = egui::ComboBox::from_id_salt(path)
+            .selected_text(if pick_neural { NEURAL } else { "Embedded silhouettes" })
+            .show_ui(ui, |ui| {
+                if ui.selectable_label(!neural, "Embedded silhouettes").clicked() {
+                    if neural {
+                        *v = "embedded".into();
+                        changed = true;
+                    }
+                    pick_neural = false;
+                }
+                if ui.selectable_label(neural, NEURAL).clicked() {
+                    pick_neural = true;
+                }
+            })
+            .response;
+        ui.data_mut(|d| d.insert_temp(pending, pick_neural && !neural));
+        if !pick_neural {
+            return combo;
+        }
+        let field = ui.add(
+            egui::TextEdit::singleline(text)
+                .hint_text("folder from scripts/export_prior.py")
+                .desired_width(180.0),
+        );
+        let typed = text.trim();
+        // Enter also ends a single-line edit.
+        if field.lost_focus() && !typed.is_empty() {
+            let want = format!("torchscript:{typed}");
+            if *v != want {
+                *v = want;
+                changed = true;
+            }
+        }
+        combo.union(field)
+    });
+    (r.inner, changed)
+}
+
+/// The device: the CPU and each CUDA device this machine has (a saved value
+/// naming another machine's GPU stays listed, so the choice is visible).
+fn device_ui(ui: &mut Ui, path: &'static str, v: &mut String) -> (Response, bool) {
+    let mut names: Vec<String> = std::iter::once("cpu".to_owned())
+        .chain((0..params::cuda_devices()).map(|i| format!("cuda:{i}")))
+        .collect();
+    if !names.contains(v) {
+        names.push(v.clone());
+    }
+    let before = v.clone();
+    let r = egui::ComboBox::from_id_salt(path)
+        .selected_text(v.as_str())
+        .show_ui(ui, |ui| {
+            for n in &names {
+                if ui.selectable_label(v == n, n).clicked() {
+                    *v = n.clone();
+                }
+            }
+            if params::cuda_devices() == 0 {
+                ui.weak("no CUDA GPU here");
+            }
+        })
+        .response;
+    (r, *v != before)
 }
 
 /// A list of ids shown read-only (the Targets panel edits `prior.exclude`):

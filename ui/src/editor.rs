@@ -7,7 +7,7 @@ use egui::{Color32, RichText, TextEdit, Ui};
 use telligram::font::SkeletonFont;
 use telligram::layout::{self, Pose};
 use telligram::library::Library;
-use telligram::params::LayoutParams;
+use telligram::params::{self, LayoutParams};
 use telligram::run::Silhouette;
 
 use crate::state::{Document, LayoutDoc};
@@ -31,6 +31,10 @@ pub enum PromptStatus {
         count: usize,
         via: Option<Via>,
     },
+    /// A neural prior has a text embedding for the prompt (its model's name).
+    Neural {
+        model: String,
+    },
     /// Nothing matched; the engine's message and its closest prompts.
     Unknown {
         message: String,
@@ -46,6 +50,48 @@ pub struct Via {
 }
 
 impl PromptStatus {
+    /// The prompt's status under the prior `model` (`prior.model`): a neural
+    /// prior answers from its text embeddings, the embedded prior from the
+    /// library.
+    pub fn under(prompt: &str, model: &str) -> (PromptStatus, Vec<String>) {
+        let p = prompt.trim();
+        let Ok(params::PriorChoice::TorchScript(dir)) = params::PriorChoice::parse(model) else {
+            return Self::of(prompt);
+        };
+        if p.is_empty() || is_silhouette_path(p) {
+            return Self::of(prompt);
+        }
+        let m = match telligram::prior::torchscript::Manifest::load(&dir) {
+            Ok(m) => m,
+            Err(e) => {
+                let status = PromptStatus::Unknown {
+                    message: e.to_string(),
+                    suggestions: Vec::new(),
+                };
+                return (status, Vec::new());
+            }
+        };
+        let want = p.to_lowercase();
+        let known: Vec<&String> = m.condition.prompts.keys().filter(|k| !k.is_empty()).collect();
+        let completions = known
+            .iter()
+            .filter(|k| k.to_lowercase().contains(&want))
+            .take(8)
+            .map(|k| (*k).clone())
+            .collect();
+        if known.iter().any(|k| k.trim().to_lowercase() == want) {
+            return (PromptStatus::Neural { model: m.name }, completions);
+        }
+        let status = PromptStatus::Unknown {
+            message: format!(
+                "the neural prior has no text embedding for \"{p}\"; add it with: {}",
+                telligram::prior::torchscript::embed_command(&dir, p)
+            ),
+            suggestions: known.iter().take(6).map(|k| (*k).clone()).collect(),
+        };
+        (status, completions)
+    }
+
     pub fn of(prompt: &str) -> (PromptStatus, Vec<String>) {
         let p = prompt.trim();
         if p.is_empty() {
@@ -229,10 +275,12 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mu
             actions.push(EditorAction::ChooseSilhouetteFile);
         }
     });
-    let fresh = !matches!(&st.prompt_cache, Some((p, _, _)) if p == &st.prompt_text);
+    // Cached per prompt and prior model.
+    let key = format!("{}\n{}", st.prompt_text, doc.run.params.prior.model);
+    let fresh = !matches!(&st.prompt_cache, Some((k, _, _)) if k == &key);
     if fresh {
-        let (status, completions) = PromptStatus::of(&st.prompt_text);
-        st.prompt_cache = Some((st.prompt_text.clone(), status, completions));
+        let (status, completions) = PromptStatus::under(&st.prompt_text, &doc.run.params.prior.model);
+        st.prompt_cache = Some((key, status, completions));
     }
     let Some((_, status, completions)) = &st.prompt_cache else {
         return;
@@ -255,12 +303,16 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mu
             )
             .on_hover_text(via.as_ref().map_or("", |v| v.line.as_str()));
         }
+        PromptStatus::Neural { model } => {
+            ui.colored_label(OK, format!("Neural prior: {model}"));
+        }
         PromptStatus::Unknown { message, suggestions } => {
             ui.colored_label(ERROR, message);
             pick = chips_ui(ui, "Did you mean", suggestions);
         }
     }
-    let exact = matches!(status, PromptStatus::Matched { names, .. } if names.iter().any(|n| n.eq_ignore_ascii_case(st.prompt_text.trim())));
+    let exact = matches!(status, PromptStatus::Neural { .. })
+        || matches!(status, PromptStatus::Matched { names, .. } if names.iter().any(|n| n.eq_ignore_ascii_case(st.prompt_text.trim())));
     if !exact && pick.is_none() {
         pick = chips_ui(ui, "Matches", completions);
     }

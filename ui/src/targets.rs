@@ -118,6 +118,10 @@ pub fn targets_ui(
     prompt: &str,
     prior: &PriorParams,
 ) -> Option<Vec<String>> {
+    if prior.model != "embedded" {
+        // A neural prior is guided by the prompt's text, not by library silhouettes.
+        return None;
+    }
     if !matches!(&st.cache, Some((p, _)) if p == prompt) {
         st.cache = Some((prompt.to_owned(), load(ui, prompt)));
     }

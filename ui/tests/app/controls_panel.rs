@@ -71,3 +71,35 @@ fn export_options_show_the_export_rows() {
         assert_eq!(shown, f.section() == "export", "{}", f.path);
     }
 }
+
+#[test]
+fn the_prior_selector_takes_a_model_folder_and_the_device_a_cpu() {
+    let mut h = panel();
+    h.run();
+    h.get_by_label("Prior").click();
+    h.run();
+    assert!(has_widget(&h, "model") && has_widget(&h, "device"));
+    h.get_by_label("model").click();
+    h.run();
+    h.get_by_label("TorchScript model").click();
+    h.run();
+    // Nothing changes until a folder is typed and the field is left.
+    assert_eq!(h.state().edit.prior.model, "embedded");
+    let hint = "folder from scripts/export_prior.py";
+    h.get_by(|n| n.placeholder() == Some(hint)).focus();
+    h.run();
+    h.get_by(|n| n.placeholder() == Some(hint)).type_text("/models/if-i-m");
+    h.run();
+    assert_eq!(h.state().edit.prior.model, "embedded", "applied while typing");
+    h.key_press(egui::Key::Enter);
+    h.run();
+    assert_eq!(h.state().edit.prior.model, "torchscript:/models/if-i-m");
+    h.state().edit.validate().unwrap();
+    // Back to the embedded prior.
+    h.get_by_label("model").click();
+    h.run();
+    h.get_by_label("Embedded silhouettes").click();
+    h.run();
+    assert_eq!(h.state().edit.prior.model, "embedded");
+    assert_eq!(h.state().edit.stage1.device, "cpu");
+}
