@@ -321,7 +321,9 @@ impl PriorChoice {
         match s.strip_prefix("torchscript:") {
             Some(dir) if !dir.trim().is_empty() => Ok(PriorChoice::TorchScript(dir.trim().into())),
             Some(_) => Err("torchscript: needs a folder, as in torchscript:/path/to/prior".into()),
-            None => Err(format!("must be \"embedded\" or \"torchscript:DIR\", got \"{s}\"")),
+            None => Err(format!(
+                "must be \"embedded\" or \"torchscript:DIR\", got \"{s}\""
+            )),
         }
     }
 
@@ -366,14 +368,18 @@ impl DeviceChoice {
                 if !tch::Cuda::is_available() {
                     return Err(Error::Device {
                         device: name,
-                        reason: "libtorch sees no CUDA GPU here (no NVIDIA GPU or driver); use --device cpu".into(),
+                        reason: "libtorch sees no CUDA GPU here (no NVIDIA GPU or driver); use --device cpu"
+                            .into(),
                     });
                 }
                 let n = tch::Cuda::device_count().max(0) as usize;
                 if i >= n {
                     return Err(Error::Device {
                         device: name,
-                        reason: format!("this machine has {n} CUDA device(s): cuda:0 to cuda:{}", n.saturating_sub(1)),
+                        reason: format!(
+                            "this machine has {n} CUDA device(s): cuda:0 to cuda:{}",
+                            n.saturating_sub(1)
+                        ),
                     });
                 }
                 Ok(tch::Device::Cuda(i))

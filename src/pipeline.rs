@@ -122,7 +122,8 @@ pub fn build_prior(
     match prior_choice(params)? {
         PriorChoice::Embedded => {
             let lib = Library::embedded()?;
-            let source = source.ok_or_else(|| Error::Other("the embedded prior needs a silhouette source".into()))?;
+            let source =
+                source.ok_or_else(|| Error::Other("the embedded prior needs a silhouette source".into()))?;
             let augs = augmentations(pp.augmentations, pp.max_shift, pp.max_scale, pp.flip, seed);
             let excluded = source.excluding(lib, &pp.exclude)?;
             let masks = excluded.rasterise_augmented(lib, res, pp.margin, pp.max_silhouettes, &augs)?;

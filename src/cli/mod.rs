@@ -138,10 +138,16 @@ pub fn run() -> Result<()> {
         Some(Command::Generate(args)) => generate::generate(&args),
         Some(Command::Realize(args)) => generate::realize(&args),
         Some(Command::Batch(args)) => batch::batch(&args),
-        Some(Command::Prompts { query, limit, prior: Some(prior) }) => {
-            neural_prompts(&prior, query.as_deref(), limit)
-        }
-        Some(Command::Prompts { query, limit, prior: None }) => prompts(query.as_deref(), limit),
+        Some(Command::Prompts {
+            query,
+            limit,
+            prior: Some(prior),
+        }) => neural_prompts(&prior, query.as_deref(), limit),
+        Some(Command::Prompts {
+            query,
+            limit,
+            prior: None,
+        }) => prompts(query.as_deref(), limit),
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::TrainScorer(args)) => train::train_scorer(&args),
         Some(Command::Gui) | None => gui(),

@@ -98,7 +98,10 @@ pub struct Manifest {
 
 /// How to add a prompt to a prior folder (the command an error names).
 pub fn embed_command(dir: &Path, prompt: &str) -> String {
-    format!("scripts/export_prior.py embed {} --prompt {prompt:?}", dir.display())
+    format!(
+        "scripts/export_prior.py embed {} --prompt {prompt:?}",
+        dir.display()
+    )
 }
 
 fn err(dir: &Path, reason: impl Into<String>) -> Error {
@@ -144,7 +147,10 @@ impl Manifest {
             ));
         }
         if !(8..=4096).contains(&self.resolution) {
-            return Err(err(dir, format!("resolution {} is not in 8..=4096", self.resolution)));
+            return Err(err(
+                dir,
+                format!("resolution {} is not in 8..=4096", self.resolution),
+            ));
         }
         if self.channels == 0 || self.out_channels < self.channels {
             return Err(err(
@@ -156,7 +162,10 @@ impl Manifest {
             ));
         }
         if !matches!(self.dtype.as_str(), "float32" | "float16") {
-            return Err(err(dir, format!("dtype {:?} is not float32 or float16", self.dtype)));
+            return Err(err(
+                dir,
+                format!("dtype {:?} is not float32 or float16", self.dtype),
+            ));
         }
         let a = &self.alphas_cumprod;
         if a.len() < 2 || a.iter().any(|v| !(v.is_finite() && *v > 0.0 && *v < 1.0)) {
@@ -218,7 +227,10 @@ impl TorchScriptPrior {
         let manifest = Manifest::load(dir)?;
         let module_path = dir.join(&manifest.module);
         if !module_path.is_file() {
-            return Err(err(dir, format!("the module {} does not exist", module_path.display())));
+            return Err(err(
+                dir,
+                format!("the module {} does not exist", module_path.display()),
+            ));
         }
         let mut module = CModule::load_on_device(&module_path, device).map_err(|e| {
             err(
@@ -261,7 +273,11 @@ impl TorchScriptPrior {
 
     /// The prompts this prior has embeddings for (the empty prompt left out).
     pub fn prompts(&self) -> Vec<String> {
-        self.embeddings.keys().filter(|p| !p.is_empty()).cloned().collect()
+        self.embeddings
+            .keys()
+            .filter(|p| !p.is_empty())
+            .cloned()
+            .collect()
     }
 
     /// The module's own statement of its interface, when it has one, must
@@ -283,7 +299,13 @@ impl TorchScriptPrior {
                 _ => Vec::new(),
             };
             let want = [m.resolution, m.channels, m.out_channels, c.tokens, c.dim].map(|x| x as i64);
-            let names = ["resolution", "channels", "out_channels", "condition.tokens", "condition.dim"];
+            let names = [
+                "resolution",
+                "channels",
+                "out_channels",
+                "condition.tokens",
+                "condition.dim",
+            ];
             for ((g, w), name) in got.iter().zip(want).zip(names) {
                 if *g != w {
                     return Err(err(
@@ -329,7 +351,11 @@ impl TorchScriptPrior {
             return Ok(e);
         }
         let want = prompt.trim().to_lowercase();
-        if let Some((_, e)) = self.embeddings.iter().find(|(p, _)| p.trim().to_lowercase() == want) {
+        if let Some((_, e)) = self
+            .embeddings
+            .iter()
+            .find(|(p, _)| p.trim().to_lowercase() == want)
+        {
             return Ok(e);
         }
         let what = if prompt.is_empty() {
@@ -356,20 +382,33 @@ impl TorchScriptPrior {
             self.module
                 .forward_ts(&[x.to_kind(self.kind), t, text.to_kind(self.kind)])
         })
-        .map_err(|e| err(&self.dir, format!("the module failed: {}", first_line(&e.to_string()))))?;
+        .map_err(|e| {
+            err(
+                &self.dir,
+                format!("the module failed: {}", first_line(&e.to_string())),
+            )
+        })?;
         Ok(out.to_kind(Kind::Float))
     }
 }
 
 fn first_line(s: &str) -> String {
-    s.lines().find(|l| !l.trim().is_empty()).unwrap_or(s).trim().to_owned()
+    s.lines()
+        .find(|l| !l.trim().is_empty())
+        .unwrap_or(s)
+        .trim()
+        .to_owned()
 }
 
 fn list(prompts: &[String]) -> String {
     if prompts.is_empty() {
         "no prompts".into()
     } else {
-        prompts.iter().map(|p| format!("{p:?}")).collect::<Vec<_>>().join(", ")
+        prompts
+            .iter()
+            .map(|p| format!("{p:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 }
 
@@ -431,7 +470,9 @@ impl ScorePrior for TorchScriptPrior {
         let m = &self.manifest;
         let size = x_t.size();
         let [n, _, h, w] = size.as_slice() else {
-            return Err(Error::Other(format!("the prior takes [N, 1, H, W] images, got {size:?}")));
+            return Err(Error::Other(format!(
+                "the prior takes [N, 1, H, W] images, got {size:?}"
+            )));
         };
         let (n, h, w) = (*n, *h, *w);
         let (r, c) = (m.resolution as i64, m.channels as i64);
@@ -450,18 +491,17 @@ impl ScorePrior for TorchScriptPrior {
         }
         let x = x.expand([n, c, r, r], false).contiguous();
         let t = m.timestep(alpha_bar);
-        let cond_e = self.embedding(&cond.prompt)?.unsqueeze(0).expand([n, -1, -1], false);
+        let cond_e = self
+            .embedding(&cond.prompt)?
+            .unsqueeze(0)
+            .expand([n, -1, -1], false);
         let g = cond.guidance_scale;
         let out = if g == 1.0 {
             self.forward(&x, t, &cond_e)?.narrow(1, 0, c)
         } else {
             let unc = self.embedding("")?.unsqueeze(0).expand([n, -1, -1], false);
             let both = self
-                .forward(
-                    &Tensor::cat(&[&x, &x], 0),
-                    t,
-                    &Tensor::cat(&[&cond_e, &unc], 0),
-                )?
+                .forward(&Tensor::cat(&[&x, &x], 0), t, &Tensor::cat(&[&cond_e, &unc], 0))?
                 .narrow(1, 0, c);
             let (oc, ou) = (both.narrow(0, 0, n), both.narrow(0, n, n));
             &ou + (&oc - &ou) * g

@@ -143,7 +143,8 @@ fn switched_off_silhouettes_leave_the_prior() {
         prompt: prompt.into(),
         guidance_scale: 1.0,
     };
-    let (_, masks) = telligram::pipeline::build_prior(Some(&source), &cond, &params, 0, tch::Device::Cpu).unwrap();
+    let (_, masks) =
+        telligram::pipeline::build_prior(Some(&source), &cond, &params, 0, tch::Device::Cpu).unwrap();
     let second = SilhouetteSource::Library(telligram::library::PromptMatch::direct(
         prompt,
         vec![m.entries[1]],

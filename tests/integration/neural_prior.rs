@@ -31,7 +31,16 @@ pub fn tiny_prior() -> &'static Path {
         let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tiny-prior");
         let status = Command::new("python3")
             .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/export_prior.py"))
-            .args(["tiny", "--if-changed", "--prompt", "camel", "--prompt", "cat", "--prompt", "merlion"])
+            .args([
+                "tiny",
+                "--if-changed",
+                "--prompt",
+                "camel",
+                "--prompt",
+                "cat",
+                "--prompt",
+                "merlion",
+            ])
             .arg(&dir)
             .status()
             .unwrap();
@@ -52,7 +61,10 @@ fn parity() -> (Vec<(String, Tensor)>, serde_json::Value) {
 }
 
 fn get<'a>(t: &'a [(String, Tensor)], name: &str) -> &'a Tensor {
-    &t.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no {name}")).1
+    &t.iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("no {name}"))
+        .1
 }
 
 fn max_abs(a: &Tensor, b: &Tensor) -> f64 {
@@ -121,9 +133,14 @@ fn the_priors_x0_matches_the_python_mapping() {
         let name = case["name"].as_str().unwrap();
         let x_t = get(&t, &format!("{name}.x_t"));
         let res = x_t.size()[2] as usize;
-        let c = cond(case["prompt"].as_str().unwrap(), case["guidance_scale"].as_f64().unwrap());
+        let c = cond(
+            case["prompt"].as_str().unwrap(),
+            case["guidance_scale"].as_f64().unwrap(),
+        );
         let prior = TorchScriptPrior::load(tiny_prior(), res, Device::Cpu, &c).unwrap();
-        let x0 = prior.predict_x0(x_t, case["alpha_bar"].as_f64().unwrap(), &c).unwrap();
+        let x0 = prior
+            .predict_x0(x_t, case["alpha_bar"].as_f64().unwrap(), &c)
+            .unwrap();
         let d = max_abs(&x0, get(&t, &format!("{name}.x0")));
         println!("{name} ({res}px, g {}): max |Δx0| = {d:.2e}", c.guidance_scale);
         assert!(d <= PARITY_TOL, "{name}: {d}");
@@ -151,10 +168,13 @@ fn guidance_follows_the_classifier_free_formula() {
     assert!(d <= 1e-3 * (1.0 + spread * 7.5), "{d}");
 }
 
+/// What a recording prior saw: each query's ᾱ and condition.
+type Seen = Arc<Mutex<Vec<(f64, Condition)>>>;
+
 /// Delegates to a prior and records each query's noise level and condition.
 struct Recording {
     inner: Box<dyn ScorePrior>,
-    seen: Arc<Mutex<Vec<(f64, Condition)>>>,
+    seen: Seen,
 }
 
 impl ScorePrior for Recording {
@@ -180,7 +200,7 @@ fn tiny_params(steps: usize, guidance: f64) -> Params {
     p
 }
 
-fn stage1_with(steps: usize, guidance: f64) -> (Stage1, Arc<Mutex<Vec<(f64, Condition)>>>) {
+fn stage1_with(steps: usize, guidance: f64) -> (Stage1, Seen) {
     let params = tiny_params(steps, guidance);
     let c = cond("merlion", guidance);
     let inner = TorchScriptPrior::load(tiny_prior(), 64, Device::Cpu, &c).unwrap();
@@ -189,7 +209,12 @@ fn stage1_with(steps: usize, guidance: f64) -> (Stage1, Arc<Mutex<Vec<(f64, Cond
         inner: Box::new(inner),
         seen: seen.clone(),
     };
-    let s1 = Stage1::new(Run::new("MER", "merlion", 3, params), Box::new(prior), Device::Cpu).unwrap();
+    let s1 = Stage1::new(
+        Run::new("MER", "merlion", 3, params),
+        Box::new(prior),
+        Device::Cpu,
+    )
+    .unwrap();
     (s1, seen)
 }
 
@@ -213,7 +238,11 @@ fn stage1_runs_with_the_tiny_prior_on_its_schedule_and_guidance() {
         .map(|(a, b)| (a[0] - b[0]).abs() + (a[1] - b[1]).abs())
         .sum();
     assert!(moved > 1e-3, "the letters did not move ({moved})");
-    assert!(end.particles[0].letters.iter().flat_map(|l| &l.joints).all(|j| j[0].is_finite() && j[1].is_finite()));
+    assert!(end.particles[0]
+        .letters
+        .iter()
+        .flat_map(|l| &l.joints)
+        .all(|j| j[0].is_finite() && j[1].is_finite()));
     // One query per iteration at the annealed noise level, with the run's prompt and guidance.
     let seen = seen.lock().unwrap();
     assert_eq!(seen.len(), steps);
@@ -229,7 +258,10 @@ fn stage1_runs_with_the_tiny_prior_on_its_schedule_and_guidance() {
     while !plain.is_done() {
         plain.step().unwrap();
     }
-    assert_ne!(plain.state().particles[0].letters[0].pose, s1.state().particles[0].letters[0].pose);
+    assert_ne!(
+        plain.state().particles[0].letters[0].pose,
+        s1.state().particles[0].letters[0].pose
+    );
 }
 
 #[test]
@@ -252,7 +284,10 @@ fn a_pipeline_with_the_neural_prior_takes_a_prompt_the_library_lacks() {
 #[test]
 fn a_prompt_without_an_embedding_names_the_command_that_adds_it() {
     let e = load_err(tiny_prior(), &cond("cello", 7.5));
-    assert!(e.contains("\"cello\"") && e.contains("scripts/export_prior.py embed"), "{e}");
+    assert!(
+        e.contains("\"cello\"") && e.contains("scripts/export_prior.py embed"),
+        "{e}"
+    );
     assert!(e.contains("camel"), "lists what it has: {e}");
     // The command it names adds the prompt.
     let dir = copy_prior("embed");
@@ -282,12 +317,33 @@ fn a_prompt_without_an_embedding_names_the_command_that_adds_it() {
 #[test]
 fn manifests_that_lie_are_clear_errors() {
     let c = cond("camel", 7.5);
-    let cases: [(&str, fn(&mut serde_json::Value), &[&str]); 5] = [
-        ("res", |m| m["resolution"] = 64.into(), &["resolution 64", "exported with 32"]),
-        ("chan", |m| m["channels"] = 1.into(), &["channels 1", "exported with 3"]),
-        ("tok", |m| m["condition"]["tokens"] = 77.into(), &["manifest.json says [77, 24]"]),
-        ("pred", |m| m["prediction"] = "noise".into(), &["manifest.json is not valid", "prediction"]),
-        ("alpha", |m| m["alphas_cumprod"] = serde_json::json!([0.5, 0.9]), &["decrease"]),
+    type Case = (&'static str, fn(&mut serde_json::Value), &'static [&'static str]);
+    let cases: [Case; 5] = [
+        (
+            "res",
+            |m| m["resolution"] = 64.into(),
+            &["resolution 64", "exported with 32"],
+        ),
+        (
+            "chan",
+            |m| m["channels"] = 1.into(),
+            &["channels 1", "exported with 3"],
+        ),
+        (
+            "tok",
+            |m| m["condition"]["tokens"] = 77.into(),
+            &["manifest.json says [77, 24]"],
+        ),
+        (
+            "pred",
+            |m| m["prediction"] = "noise".into(),
+            &["manifest.json is not valid", "prediction"],
+        ),
+        (
+            "alpha",
+            |m| m["alphas_cumprod"] = serde_json::json!([0.5, 0.9]),
+            &["decrease"],
+        ),
     ];
     for (name, edit, needles) in cases {
         let dir = copy_prior(name);
@@ -300,7 +356,10 @@ fn manifests_that_lie_are_clear_errors() {
     let dir = copy_prior("corrupt");
     std::fs::write(dir.join("unet.pt"), b"not a zip archive").unwrap();
     let e = load_err(&dir, &c);
-    assert!(e.contains("is not a TorchScript module") && e.contains("export_prior.py"), "{e}");
+    assert!(
+        e.contains("is not a TorchScript module") && e.contains("export_prior.py"),
+        "{e}"
+    );
     let dir = copy_prior("emb");
     std::fs::write(dir.join("embeddings.safetensors"), b"\x10\x00").unwrap();
     assert!(load_err(&dir, &c).contains("cannot read the text embeddings"));
@@ -308,11 +367,17 @@ fn manifests_that_lie_are_clear_errors() {
     std::fs::write(dir.join("manifest.json"), b"{ nope").unwrap();
     assert!(load_err(&dir, &c).contains("manifest.json is not valid"));
     let e = load_err(Path::new("/nonexistent/prior"), &c);
-    assert!(e.contains("manifest.json") && e.contains("export_prior.py"), "{e}");
+    assert!(
+        e.contains("manifest.json") && e.contains("export_prior.py"),
+        "{e}"
+    );
 }
 
 fn telligram(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_telligram")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_telligram"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 #[test]
@@ -321,25 +386,77 @@ fn the_cli_runs_the_neural_prior_and_refuses_a_missing_gpu_clearly() {
     let prior = format!("torchscript:{}", tiny_prior().display());
     let od = out_dir.to_str().unwrap();
     let out = telligram(&[
-        "generate", "--text", "MERLION", "--prompt", "merlion", "--prior", &prior, "--steps", "20", "--out-dir",
-        od, "--quiet",
+        "generate",
+        "--text",
+        "MERLION",
+        "--prompt",
+        "merlion",
+        "--prior",
+        &prior,
+        "--steps",
+        "20",
+        "--out-dir",
+        od,
+        "--quiet",
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("report.json")).unwrap()).unwrap();
-    assert!(report["prior"].as_str().unwrap().starts_with("torchscript"), "{report}");
-    assert!(report["iou_final"].is_null(), "no library silhouette to measure against");
+    assert!(
+        report["prior"].as_str().unwrap().starts_with("torchscript"),
+        "{report}"
+    );
+    assert!(
+        report["iou_final"].is_null(),
+        "no library silhouette to measure against"
+    );
     assert!(out_dir.join("calligram.svg").is_file());
     let out = telligram(&["prompts", "--prior", &prior]);
     assert_eq!(String::from_utf8_lossy(&out.stdout), "camel\ncat\nmerlion\n");
-    let e = telligram(&["generate", "--text", "CAT", "--prompt", "dog", "--prior", &prior, "--out-dir", od]);
+    let e = telligram(&[
+        "generate",
+        "--text",
+        "CAT",
+        "--prompt",
+        "dog",
+        "--prior",
+        &prior,
+        "--out-dir",
+        od,
+    ]);
     let err = String::from_utf8_lossy(&e.stderr);
-    assert!(!e.status.success() && err.contains("export_prior.py embed") && !err.contains("panicked"), "{err}");
+    assert!(
+        !e.status.success() && err.contains("export_prior.py embed") && !err.contains("panicked"),
+        "{err}"
+    );
     if !tch::Cuda::is_available() {
-        let e = telligram(&["generate", "--text", "CAT", "--prompt", "cat", "--device", "cuda:0", "--out-dir", od]);
+        let e = telligram(&[
+            "generate",
+            "--text",
+            "CAT",
+            "--prompt",
+            "cat",
+            "--device",
+            "cuda:0",
+            "--out-dir",
+            od,
+        ]);
         let err = String::from_utf8_lossy(&e.stderr);
-        assert!(!e.status.success() && err.contains("no CUDA GPU") && !err.contains("panicked"), "{err}");
+        assert!(
+            !e.status.success() && err.contains("no CUDA GPU") && !err.contains("panicked"),
+            "{err}"
+        );
     }
-    let e = telligram(&["generate", "--text", "CAT", "--prompt", "cat", "--device", "tpu", "--out-dir", od]);
+    let e = telligram(&[
+        "generate",
+        "--text",
+        "CAT",
+        "--prompt",
+        "cat",
+        "--device",
+        "tpu",
+        "--out-dir",
+        od,
+    ]);
     assert!(String::from_utf8_lossy(&e.stderr).contains("stage1.device"));
 }

@@ -255,7 +255,11 @@ fn prior_ui(ui: &mut Ui, path: &'static str, v: &mut String, text: &mut String) 
     let mut pick_neural = neural || ui.data(|d| d.get_temp::<bool>(pending).unwrap_or(false));
     let r = ui.vertical(|ui| {
         let combo = egui::ComboBox::from_id_salt(path)
-            .selected_text(if pick_neural { NEURAL } else { "Embedded silhouettes" })
+            .selected_text(if pick_neural {
+                NEURAL
+            } else {
+                "Embedded silhouettes"
+            })
             .show_ui(ui, |ui| {
                 if ui.selectable_label(!neural, "Embedded silhouettes").clicked() {
                     if neural {

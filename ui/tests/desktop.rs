@@ -199,7 +199,15 @@ fn switching_a_target_off_steers_the_next_snapshot() {
             prompt: "camel".into(),
             guidance_scale: 1.0,
         };
-        telligram::pipeline::build_prior(Some(&source), &cond, &p, 0, telligram::pipeline::device_of(&p).unwrap()).unwrap().1[0]
+        telligram::pipeline::build_prior(
+            Some(&source),
+            &cond,
+            &p,
+            0,
+            telligram::pipeline::device_of(&p).unwrap(),
+        )
+        .unwrap()
+        .1[0]
             .data
             .clone()
     };
@@ -413,10 +421,19 @@ fn tiny_prior() -> PathBuf {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scripts/export_prior.py");
     let status = std::process::Command::new("python3")
         .arg(script)
-        .args(["tiny", "--if-changed", "--prompt", "camel", "--prompt", "cat", "--prompt", "merlion"])
+        .args([
+            "tiny",
+            "--if-changed",
+            "--prompt",
+            "camel",
+            "--prompt",
+            "cat",
+            "--prompt",
+            "merlion",
+        ])
         .arg(&dir)
         .status()
-        .unwrap();
+        .unwrap_or_else(|e| panic!("python3 does not run: {e}"));
     assert!(status.success(), "scripts/export_prior.py tiny failed");
     dir
 }
@@ -426,14 +443,21 @@ fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
     let dir = tempfile::tempdir().unwrap();
     let mut p = fast_params(12);
     p.prior.model = format!("torchscript:{}", tiny_prior().display());
-    let cfg = config(&dir.path().join("data"), Document::new("MERLION", "merlion", 0, p));
+    let cfg = config(
+        &dir.path().join("data"),
+        Document::new("MERLION", "merlion", 0, p),
+    );
     let mut h = harness(TelligramApp::new(cfg));
     h.step();
     // The editor answers from the model's embeddings, not the library.
-    assert!(h.query_by_label_contains("Neural prior: tiny random UNet").is_some());
+    assert!(h
+        .query_by_label_contains("Neural prior: tiny random UNet")
+        .is_some());
     h.get_by_label("Start").click();
     h.step();
-    wait_for(&mut h, "the run to finish", 60, |a| a.status() == Some(RunStatus::Finished));
+    wait_for(&mut h, "the run to finish", 60, |a| {
+        a.status() == Some(RunStatus::Finished)
+    });
     let snap = h.state().latest_snapshot().unwrap();
     assert_eq!(snap.iteration, 12);
     assert!(snap.losses.total.is_finite());
@@ -441,5 +465,7 @@ fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
     let doc = Document::new("CAT", "cello", 0, h.state().document().run.params.clone());
     let mut h = harness(TelligramApp::new(config(&dir.path().join("data2"), doc)));
     h.step();
-    assert!(h.query_by_label_contains("scripts/export_prior.py embed").is_some());
+    assert!(h
+        .query_by_label_contains("scripts/export_prior.py embed")
+        .is_some());
 }

@@ -88,7 +88,8 @@ fn the_prior_selector_takes_a_model_folder_and_the_device_a_cpu() {
     let hint = "folder from scripts/export_prior.py";
     h.get_by(|n| n.placeholder() == Some(hint)).focus();
     h.run();
-    h.get_by(|n| n.placeholder() == Some(hint)).type_text("/models/if-i-m");
+    h.get_by(|n| n.placeholder() == Some(hint))
+        .type_text("/models/if-i-m");
     h.run();
     assert_eq!(h.state().edit.prior.model, "embedded", "applied while typing");
     h.key_press(egui::Key::Enter);
