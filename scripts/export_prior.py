@@ -18,6 +18,8 @@ Commands
                                  it needs the weights, e.g. after `huggingface-cli login` and
                                  accepting DeepFloyd's licence) and its T5 text encoder
   embed DIR --prompt P ...       add prompts' text embeddings to an exported prior
+  tiny-pipeline OUT              a tiny random diffusers pipeline folder in IF's layout (unet/,
+                                 scheduler/, tokenizer/, text_encoder/) for testing `diffusers`
   setup                          only create the virtual environment
 
 The script runs itself inside its own virtual environment (created on first use under
@@ -271,6 +273,43 @@ def cmd_tiny(args):
     say(f"ready: {final}")
 
 
+def cmd_tiny_pipeline(args):
+    """A tiny diffusers pipeline folder laid out as DeepFloyd IF's (unet/, scheduler/, tokenizer/,
+    text_encoder/) with random weights and a small trained SentencePiece vocabulary: what the
+    `diffusers` command reads, so its whole path (loading, T5 embeddings, tracing) runs offline."""
+    import sentencepiece as spm
+    import torch
+    from diffusers import DDPMScheduler, UNet2DConditionModel
+    from transformers import T5Config, T5EncoderModel, T5Tokenizer
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.manual_seed(args.seed)
+    unet = UNet2DConditionModel(**TINY)
+    with torch.no_grad():
+        unet.conv_out.weight.mul_(3.0)
+    unet.save_pretrained(str(out / "unet"))
+    DDPMScheduler(num_train_timesteps=1000, beta_schedule="squaredcos_cap_v2", variance_type="learned_range",
+                  prediction_type="epsilon").save_pretrained(str(out / "scheduler"))
+    words = ("a black silhouette of on white background camel cat dog horse bird fish tree house "
+             "violin cello merlion lion elephant owl boat car star heart moon sun").split()
+    corpus = out / "spm-corpus.txt"
+    corpus.write_text("\n".join(" ".join(words[i:] + words[:i]) for i in range(len(words))) + "\n")
+    spm.SentencePieceTrainer.train(input=str(corpus), model_prefix=str(out / "spm"), vocab_size=120,
+                                   model_type="unigram", character_coverage=1.0, pad_id=0, eos_id=1,
+                                   unk_id=2, bos_id=-1, hard_vocab_limit=False, minloglevel=2)
+    sp = spm.SentencePieceProcessor(model_file=str(out / "spm.model"))
+    tok = T5Tokenizer(vocab=[(sp.id_to_piece(i), sp.get_score(i)) for i in range(sp.get_piece_size())],
+                      extra_ids=0)
+    tok.save_pretrained(str(out / "tokenizer"))
+    cfg = T5Config(vocab_size=len(tok), d_model=TINY["encoder_hid_dim"], d_kv=8, d_ff=32, num_layers=1,
+                   num_heads=2)
+    T5EncoderModel(cfg).eval().save_pretrained(str(out / "text_encoder"))
+    for f in ("spm.model", "spm.vocab", "spm-corpus.txt"):
+        (out / f).unlink()
+    say(f"wrote the tiny pipeline folder {out}")
+
+
 # --- parity: the prior's mapping, in Python (the Rust side must give the same) ------------
 
 def fractional_timestep(alphas, ab):
@@ -455,6 +494,9 @@ def main(argv):
     d.add_argument("--tokens", type=int, default=77)
     d.add_argument("--template", default="a black silhouette of a {} on a white background")
     d.add_argument("--ink", choices=["dark", "light"], default="dark")
+    tp = sub.add_parser("tiny-pipeline", help="a tiny random diffusers pipeline folder (IF's layout)")
+    tp.add_argument("out")
+    tp.add_argument("--seed", type=int, default=0)
     e = sub.add_parser("embed", help="add prompts to an exported prior")
     e.add_argument("dir")
     e.add_argument("--prompt", action="append", required=True)
@@ -465,7 +507,7 @@ def main(argv):
         say(f"{args.out} is up to date")
         return
     extra = ()
-    if args.cmd == "diffusers" or (args.cmd == "embed" and not _is_tiny(args.dir)):
+    if args.cmd in ("diffusers", "tiny-pipeline") or (args.cmd == "embed" and not _is_tiny(args.dir)):
         extra = (("transformers", "transformers"), ("sentencepiece", "sentencepiece"), ("accelerate", "accelerate"))
     if not in_venv():
         py = ensure_venv(extra)
@@ -473,7 +515,8 @@ def main(argv):
             say(f"ready: {VENV}")
             return
         os.execv(str(py), [str(py), os.path.abspath(__file__), *argv])
-    {"tiny": cmd_tiny, "diffusers": cmd_diffusers, "embed": cmd_embed, "setup": lambda a: None}[args.cmd](args)
+    {"tiny": cmd_tiny, "tiny-pipeline": cmd_tiny_pipeline, "diffusers": cmd_diffusers, "embed": cmd_embed,
+     "setup": lambda a: None}[args.cmd](args)
 
 
 def _is_tiny(d):

@@ -460,3 +460,53 @@ fn the_cli_runs_the_neural_prior_and_refuses_a_missing_gpu_clearly() {
     ]);
     assert!(String::from_utf8_lossy(&e.stderr).contains("stage1.device"));
 }
+
+#[test]
+fn the_diffusers_export_runs_offline_on_a_tiny_pipeline_folder() {
+    // The DeepFloyd IF path (from_pretrained unet/ and scheduler/, T5 embeddings of
+    // the prompts, tracing) on a random pipeline folder in IF's layout.
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/export_prior.py");
+    let tmp = std::env::temp_dir().join(format!("telligram-pipeline-{}", std::process::id()));
+    let (pipe, prior) = (tmp.join("pipeline"), tmp.join("prior"));
+    let run = |args: &[&std::ffi::OsStr]| {
+        let ok = Command::new("python3")
+            .arg(&script)
+            .args(args)
+            .status()
+            .unwrap()
+            .success();
+        assert!(ok, "export_prior.py {args:?} failed");
+    };
+    run(&["tiny-pipeline".as_ref(), pipe.as_os_str()]);
+    run(&[
+        "diffusers".as_ref(),
+        pipe.as_os_str(),
+        prior.as_os_str(),
+        "--prompt".as_ref(),
+        "camel".as_ref(),
+        "--tokens".as_ref(),
+        "24".as_ref(),
+    ]);
+    let c = cond("camel", 7.5);
+    let p = TorchScriptPrior::load(&prior, 48, Device::Cpu, &c).unwrap();
+    let m = p.manifest();
+    assert_eq!((m.resolution, m.channels, m.out_channels), (32, 3, 6));
+    assert_eq!(m.alphas_cumprod.len(), 1000);
+    assert_eq!(p.prompts(), ["camel"]);
+    let x_t = Tensor::randn([1, 1, 48, 48], (Kind::Float, Device::Cpu));
+    let x0 = p.predict_x0(&x_t, 0.5, &c).unwrap();
+    assert_eq!(x0.size(), [1, 1, 48, 48]);
+    assert!(x0.isfinite().all().int64_value(&[]) == 1);
+    // The T5 encoder words the prompt: two prompts get two embeddings.
+    run(&[
+        "embed".as_ref(),
+        prior.as_os_str(),
+        "--prompt".as_ref(),
+        "cello".as_ref(),
+    ]);
+    let p = TorchScriptPrior::load(&prior, 48, Device::Cpu, &cond("cello", 7.5)).unwrap();
+    let a = p.predict_x0(&x_t, 0.5, &cond("cello", 1.0)).unwrap();
+    let b = p.predict_x0(&x_t, 0.5, &cond("camel", 1.0)).unwrap();
+    assert!(max_abs(&a, &b) > 1e-4, "the prompts' embeddings are the same");
+    let _ = std::fs::remove_dir_all(&tmp);
+}
