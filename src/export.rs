@@ -5,6 +5,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use kurbo::Vec2;
 use serde::Serialize;
 
 use resvg::tiny_skia::{self, FillRule, Paint, PathBuilder, Pixmap, Transform};
@@ -95,7 +96,13 @@ fn xml_escape(s: &str) -> String {
 /// A glyph's outline polygons in output pixels.
 pub fn glyph_polygons(c: &Calligram, k: usize) -> Vec<Polygon> {
     let g = &c.output.letters[k].glyph;
-    trace(&g.ink, g.width, g.height, [g.x0 as f32, g.y0 as f32], 0.5)
+    trace(
+        &g.ink,
+        g.width,
+        g.height,
+        Vec2::new(g.x0 as f64, g.y0 as f64),
+        0.5,
+    )
 }
 
 fn polygon_path(polys: &[Polygon]) -> Option<tiny_skia::Path> {
@@ -104,9 +111,9 @@ fn polygon_path(polys: &[Polygon]) -> Option<tiny_skia::Path> {
         for ring in std::iter::once(&p.outer).chain(&p.holes) {
             let mut it = ring.iter();
             let Some(first) = it.next() else { continue };
-            pb.move_to(first[0], first[1]);
+            pb.move_to(first.x as f32, first.y as f32);
             for q in it {
-                pb.line_to(q[0], q[1]);
+                pb.line_to(q.x as f32, q.y as f32);
             }
             pb.close();
         }
@@ -164,8 +171,8 @@ pub fn letter_crops(c: &Calligram) -> Vec<(String, image::GrayImage)> {
                 bounds.y1 as f64,
             );
             let side = (side.ceil() as usize).max(8);
-            let x0 = centre[0] - side as f64 / 2.0;
-            let y0 = centre[1] - side as f64 / 2.0;
+            let x0 = centre.x - side as f64 / 2.0;
+            let y0 = centre.y - side as f64 / 2.0;
             let mut img = image::GrayImage::from_pixel(side as u32, side as u32, image::Luma([255]));
             for (x, y) in g.pixels() {
                 let (px, py) = ((x as f64 - x0).floor(), (y as f64 - y0).floor());

@@ -8,6 +8,8 @@
 //! that want the glyph's own frame. The em-box metrics below are the skeleton
 //! font's, used where glyphs are drawn in their font frame (training data).
 
+use kurbo::Affine;
+
 /// Font-unit metrics of the skeleton font's em box (Hershey Simplex, y down).
 pub const CAP_TOP: f32 = 1.0;
 pub const X_HEIGHT_TOP: f32 = 8.0;
@@ -23,9 +25,8 @@ pub const CROP_PX: usize = 32;
 /// Where a letter's font frame sits in the output image.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FontFrame {
-    /// Maps font units to output pixels, as kurbo `Affine` coefficients
-    /// `[a, b, c, d, e, f]`: (x, y) -> (a x + c y + e, b x + d y + f).
-    pub to_pixels: [f64; 6],
+    /// Maps font units to output pixels.
+    pub to_pixels: Affine,
     /// The glyph's advance width in font units (its box is x in [0, advance]).
     pub advance: f32,
 }

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use kurbo::Point;
+use kurbo::{Affine, Point};
 
 use crate::error::{Error, Result};
 use crate::params::Params;
@@ -36,14 +36,14 @@ pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
     for (k, st) in a.letters().iter().enumerate() {
         let l = &a.state().particles[0].letters[k];
         let to_canvas = l.pose.to_canvas(st.centre);
-        let px = |p: Point| [(p.x * s) as f32, (p.y * s) as f32];
+        let px = |p: Point| Point::new(p.x * s, p.y * s);
         letters.push(LetterInput {
             ch: st.ch,
             joints: a.canvas_joints(0, k).into_iter().map(px).collect(),
             template: st.template.iter().map(|p| px(to_canvas * *p)).collect(),
             edges: st.edges.clone(),
             frame: FontFrame {
-                to_pixels: frame_coeffs(&l.pose, st.centre, s),
+                to_pixels: Affine::new(frame_coeffs(&l.pose, st.centre, s)),
                 advance: st.advance as f32,
             },
             support: Vec::new(),

@@ -11,6 +11,8 @@
 //! A mask without ink, or whose `ink` is shorter than `width * height`, reads
 //! as paper where data is missing.
 
+use kurbo::Point;
+
 use crate::readability::{MaskRect, CROP_PX};
 
 /// Paper kept on each side of the ink, as a fraction of the ink's longer side.
@@ -36,9 +38,9 @@ pub fn ink_bounds(mask: &MaskRect<'_>) -> Option<[usize; 4]> {
 
 /// The crop square for ink spanning `[x0, x1) × [y0, y1)` (any unit):
 /// its centre and side.
-pub fn ink_square(x0: f64, y0: f64, x1: f64, y1: f64) -> ([f64; 2], f64) {
+pub fn ink_square(x0: f64, y0: f64, x1: f64, y1: f64) -> (Point, f64) {
     let side = (x1 - x0).max(y1 - y0).max(1e-9) * (1.0 + 2.0 * INK_MARGIN);
-    ([(x0 + x1) / 2.0, (y0 + y1) / 2.0], side)
+    (Point::new((x0 + x1) / 2.0, (y0 + y1) / 2.0), side)
 }
 
 /// The `CROP_PX`² crop of `mask` in the image frame, row-major, values in
@@ -53,8 +55,8 @@ pub fn crop_ink(mask: &MaskRect<'_>) -> Vec<f32> {
     let n = (step.ceil() as usize).clamp(2, 8);
     let inv_n = 1.0 / n as f64;
     let weight = 1.0 / (n * n) as f32;
-    let ox = centre[0] - side / 2.0 - mask.x0 as f64;
-    let oy = centre[1] - side / 2.0 - mask.y0 as f64;
+    let ox = centre.x - side / 2.0 - mask.x0 as f64;
+    let oy = centre.y - side / 2.0 - mask.y0 as f64;
     let (w, h) = (mask.width as f64, mask.height as f64);
     for (j, row) in out.chunks_mut(CROP_PX).enumerate() {
         for (i, px) in row.iter_mut().enumerate() {

@@ -463,7 +463,7 @@ mod tests {
         let [ox, oy] = [0.0f64; 2]; // the frame is not used by image-frame crops
         let (x0, y0) = (60usize, 70usize);
         let frame = FontFrame {
-            to_pixels: [s, 0.0, 0.0, s, 60.0 - ox * s, 70.0 - oy * s],
+            to_pixels: kurbo::Affine::new([s, 0.0, 0.0, s, 60.0 - ox * s, 70.0 - oy * s]),
             advance: g.advance,
         };
         let mask = MaskRect {
@@ -493,7 +493,7 @@ mod tests {
         let ink = render_mask(l, &Style::clean(1.5), &canvas);
         let [ox, oy] = [0.0f64; 2];
         let frame = FontFrame {
-            to_pixels: [s, 0.0, 0.0, s, 60.0 - ox * s, 70.0 - oy * s],
+            to_pixels: kurbo::Affine::new([s, 0.0, 0.0, s, 60.0 - ox * s, 70.0 - oy * s]),
             advance: l.advance,
         };
         let mask = MaskRect {

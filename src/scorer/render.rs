@@ -177,7 +177,7 @@ impl Canvas {
         Canvas {
             size: size.max(1),
             scale: size.max(1) as f64 / side,
-            origin: [c[0] - side / 2.0, c[1] - side / 2.0],
+            origin: [c.x - side / 2.0, c.y - side / 2.0],
             offset,
         }
     }

@@ -12,6 +12,7 @@
 //! The term runs every `read_every` iterations; in between its last joint
 //! gradients are reused.
 
+use kurbo::{Point, Vec2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -30,7 +31,7 @@ const CROP_SOFTNESS: f32 = 0.5;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CropFrame {
     /// Top-left corner of the square, semantic pixels.
-    pub origin: [f64; 2],
+    pub origin: Point,
     /// Crop pixels per semantic pixel.
     pub scale: f64,
 }
@@ -52,7 +53,7 @@ impl CropFrame {
         }
         let (c, side) = ink_square(lo[0], lo[1], hi[0], hi[1]);
         Some(CropFrame {
-            origin: [c[0] - side / 2.0, c[1] - side / 2.0],
+            origin: c - Vec2::splat(side / 2.0),
             scale: CROP_PX as f64 / side,
         })
     }
@@ -62,20 +63,20 @@ impl CropFrame {
     fn jittered(self, ds: f64, dx: f64, dy: f64) -> CropFrame {
         let side = CROP_PX as f64 / self.scale;
         let new_side = side * (1.0 + ds);
-        let c = [
-            self.origin[0] + side / 2.0 + dx * side,
-            self.origin[1] + side / 2.0 + dy * side,
-        ];
+        let c = Point::new(
+            self.origin.x + side / 2.0 + dx * side,
+            self.origin.y + side / 2.0 + dy * side,
+        );
         CropFrame {
-            origin: [c[0] - new_side / 2.0, c[1] - new_side / 2.0],
+            origin: c - Vec2::splat(new_side / 2.0),
             scale: CROP_PX as f64 / new_side,
         }
     }
 
     fn to_crop(self, p: [f32; 2]) -> [f32; 2] {
         [
-            ((f64::from(p[0]) - self.origin[0]) * self.scale) as f32,
-            ((f64::from(p[1]) - self.origin[1]) * self.scale) as f32,
+            ((f64::from(p[0]) - self.origin.x) * self.scale) as f32,
+            ((f64::from(p[1]) - self.origin.y) * self.scale) as f32,
         ]
     }
 }
@@ -116,7 +117,7 @@ fn render_crops(
     let mut placed = Vec::with_capacity(letters.len());
     for (l, render) in letters.iter().zip(renders.iter_mut()) {
         let mut frame = CropFrame::of_letter(l.points, radius).unwrap_or(CropFrame {
-            origin: [0.0, 0.0],
+            origin: Point::ZERO,
             scale: 1.0,
         });
         if let Some(r) = rng.as_mut() {

@@ -1,6 +1,8 @@
 //! Input checks: everything [`super::realize`] refuses, refused up front with
 //! a clear error instead of a panic later.
 
+use kurbo::Point;
+
 use super::config::{Stage2Error, MAX_SIDE};
 use super::Stage2Input;
 
@@ -49,11 +51,11 @@ pub(super) fn check_input(input: &Stage2Input) -> Result<Vec<Vec<[usize; 2]>>, S
                 got: l.support.len(),
             });
         }
-        let finite = |pts: &[[f32; 2]]| pts.iter().all(|p| p[0].is_finite() && p[1].is_finite());
+        let finite = |pts: &[Point]| pts.iter().all(|p| p.is_finite());
         if !finite(&l.joints) || !finite(&l.template) {
             return Err(bad("non-finite joint coordinates".into()));
         }
-        if !l.frame.to_pixels.iter().all(|v| v.is_finite()) || !l.frame.advance.is_finite() {
+        if !l.frame.to_pixels.is_finite() || !l.frame.advance.is_finite() {
             return Err(bad("non-finite font frame".into()));
         }
         if !(l.stroke_radius.is_finite() && l.stroke_radius >= 0.0) {

@@ -12,15 +12,17 @@
 //! same pixels under SVG `fill-rule` `nonzero` and `evenodd`. Pixels outside the
 //! mask's rectangle count as background, so masks touching the border close.
 
-use super::geom::{segment_distance, Pt};
+use kurbo::{Point, Vec2};
+
+use super::geom::{segment_distance, shoelace_area};
 
 /// One connected (4-connected) piece of a mask: its outline and its holes.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Polygon {
     /// Positive shoelace area (see the module docs).
-    pub outer: Vec<[f32; 2]>,
+    pub outer: Vec<Point>,
     /// Negative shoelace area each.
-    pub holes: Vec<Vec<[f32; 2]>>,
+    pub holes: Vec<Vec<Point>>,
 }
 
 /// Directions in the order E, S, W, N: turning right (clockwise on screen) is +1.
@@ -29,7 +31,7 @@ const DIRS: [(i64, i64); 4] = [(1, 0), (0, 1), (-1, 0), (0, -1)];
 /// Traces `mask` (row-major `width`×`height`) into polygons with holes, in
 /// mask coordinates shifted by `origin` (e.g. a bbox mask's x0, y0), each loop
 /// simplified with tolerance `tolerance` px (0 keeps every midpoint).
-pub fn trace(mask: &[bool], width: usize, height: usize, origin: [f32; 2], tolerance: f32) -> Vec<Polygon> {
+pub fn trace(mask: &[bool], width: usize, height: usize, origin: Vec2, tolerance: f32) -> Vec<Polygon> {
     if width == 0 || height == 0 || mask.len() != width * height {
         return Vec::new();
     }
@@ -46,7 +48,7 @@ pub fn trace(mask: &[bool], width: usize, height: usize, origin: [f32; 2], toler
     let mut visited = vec![0u8; width * height];
     let mut polygons: Vec<Polygon> = Vec::new();
     let mut poly_of_component = vec![usize::MAX; component.iter().filter(|&&c| c != u32::MAX).count().max(1)];
-    let mut holes: Vec<(u32, Vec<[f32; 2]>)> = Vec::new();
+    let mut holes: Vec<(u32, Vec<Point>)> = Vec::new();
     for y in 0..height as i64 {
         for x in 0..width as i64 {
             if !fg(x, y) {
@@ -59,11 +61,10 @@ pub fn trace(mask: &[bool], width: usize, height: usize, origin: [f32; 2], toler
                     continue;
                 }
                 let midpoints = follow(x, y, d, &fg, width, &mut visited);
-                let area = shoelace(&midpoints);
+                let area = shoelace_area(&midpoints);
                 let mut loop_pts = simplify_closed(&midpoints, f64::from(tolerance));
                 for q in &mut loop_pts {
-                    q[0] += origin[0];
-                    q[1] += origin[1];
+                    *q += origin;
                 }
                 let c = component[p];
                 if area > 0.0 {
@@ -121,7 +122,7 @@ fn follow(
     fg: &impl Fn(i64, i64) -> bool,
     width: usize,
     visited: &mut [u8],
-) -> Vec<[f64; 2]> {
+) -> Vec<Point> {
     let mut pts = Vec::new();
     let (mut px, mut py, mut d) = (x, y, d);
     loop {
@@ -132,7 +133,10 @@ fn follow(
         visited[idx] |= 1 << d;
         let (sx, sy) = edge_start(px, py, d);
         let (dx, dy) = DIRS[d];
-        pts.push([sx as f64 + 0.5 * dx as f64, sy as f64 + 0.5 * dy as f64]);
+        pts.push(Point::new(
+            sx as f64 + 0.5 * dx as f64,
+            sy as f64 + 0.5 * dy as f64,
+        ));
         let (vx, vy) = (sx + dx, sy + dy);
         // Ahead-right pixel decides: background → turn right around this
         // pixel (also at saddles: foreground stays 4-connected); else the
@@ -189,33 +193,15 @@ pub(crate) fn label_components(mask: &[bool], width: usize, height: usize) -> Ve
     comp
 }
 
-fn shoelace(pts: &[[f64; 2]]) -> f64 {
-    let n = pts.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (pts[i], pts[(i + 1) % n]);
-            a[0] * b[1] - b[0] * a[1]
-        })
-        .sum::<f64>()
-        * 0.5
-}
-
-/// Shoelace area of a loop (positive for outer loops).
-pub fn loop_area(pts: &[[f32; 2]]) -> f64 {
-    let v: Vec<[f64; 2]> = pts.iter().map(|p| [f64::from(p[0]), f64::from(p[1])]).collect();
-    shoelace(&v)
-}
-
 /// Ramer–Douglas–Peucker on a closed loop, keeping its orientation. The loop
 /// is split at its first point and the point farthest from it; an explicit
 /// stack avoids deep recursion on long loops.
-pub fn simplify_closed(pts: &[[f64; 2]], tolerance: f64) -> Vec<[f32; 2]> {
+pub fn simplify_closed(pts: &[Point], tolerance: f64) -> Vec<Point> {
     let n = pts.len();
-    let to_f32 = |p: [f64; 2]| [p[0] as f32, p[1] as f32];
     if n <= 3 || tolerance <= 0.0 {
-        return pts.iter().copied().map(to_f32).collect();
+        return pts.to_vec();
     }
-    let pt = |i: usize| Pt::new(pts[i % n][0], pts[i % n][1]);
+    let pt = |i: usize| pts[i % n];
     let far = (1..n)
         .max_by(|&a, &b| pt(0).distance(pt(a)).total_cmp(&pt(0).distance(pt(b))))
         .unwrap_or(n / 2);
@@ -239,7 +225,7 @@ pub fn simplify_closed(pts: &[[f64; 2]], tolerance: f64) -> Vec<[f32; 2]> {
             stack.push((best.1, e));
         }
     }
-    (0..n).filter(|&i| keep[i]).map(|i| to_f32(pts[i])).collect()
+    (0..n).filter(|&i| keep[i]).map(|i| pts[i]).collect()
 }
 
 /// SVG path data for polygons: absolute `M x y L x y ... Z` per loop, two
@@ -255,7 +241,7 @@ pub fn svg_path(polygons: &[Polygon]) -> String {
                 }
                 let cmd = if i == 0 { 'M' } else { 'L' };
                 // Writing to a String cannot fail.
-                let _ = write!(d, "{cmd}{:.2} {:.2}", p[0], p[1]);
+                let _ = write!(d, "{cmd}{:.2} {:.2}", p.x, p.y);
             }
             if !lp.is_empty() {
                 d.push_str(" Z");
@@ -283,7 +269,7 @@ mod tests {
     fn total_area(polys: &[Polygon]) -> f64 {
         polys
             .iter()
-            .map(|p| loop_area(&p.outer) + p.holes.iter().map(|h| loop_area(h)).sum::<f64>())
+            .map(|p| shoelace_area(&p.outer) + p.holes.iter().map(|h| shoelace_area(h)).sum::<f64>())
             .sum()
     }
 
@@ -320,10 +306,10 @@ mod tests {
         let (w, h) = (64, 64);
         let m = disc(w, h, 32.0, 30.0, 20.0, 0.0);
         let n = m.iter().filter(|&&b| b).count() as f64;
-        let polys = trace(&m, w, h, [0.0, 0.0], 0.5);
+        let polys = trace(&m, w, h, Vec2::ZERO, 0.5);
         assert_eq!(polys.len(), 1);
         assert!(polys[0].holes.is_empty());
-        assert!(loop_area(&polys[0].outer) > 0.0);
+        assert!(shoelace_area(&polys[0].outer) > 0.0);
         assert_approx(total_area(&polys), n, 0.02 * n);
         let loops = parse_path(&svg_path(&polys));
         assert_eq!(loops.len(), 1);
@@ -336,39 +322,39 @@ mod tests {
         let (w, h) = (64, 64);
         let m = disc(w, h, 32.0, 32.0, 25.0, 12.0);
         let n = m.iter().filter(|&&b| b).count() as f64;
-        let polys = trace(&m, w, h, [10.0, 20.0], 0.5);
+        let polys = trace(&m, w, h, Vec2::new(10.0, 20.0), 0.5);
         assert_eq!(polys.len(), 1);
         assert_eq!(polys[0].holes.len(), 1);
-        assert!(loop_area(&polys[0].holes[0]) < 0.0);
+        assert!(shoelace_area(&polys[0].holes[0]) < 0.0);
         assert_approx(total_area(&polys), n, 0.03 * n);
         assert_eq!(parse_path(&svg_path(&polys)).len(), 2);
         // The origin shifts coordinates.
-        let min_x = polys[0].outer.iter().map(|p| p[0]).fold(f32::INFINITY, f32::min);
-        assert_approx(f64::from(min_x), 10.0 + 7.0, 1.0);
+        let min_x = polys[0].outer.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
+        assert_approx(min_x, 10.0 + 7.0, 1.0);
     }
 
     #[test]
     fn border_touching_and_saddles() {
         // Full 3×2 mask touching every border.
-        let polys = trace(&[true; 6], 3, 2, [0.0, 0.0], 0.0);
+        let polys = trace(&[true; 6], 3, 2, Vec2::ZERO, 0.0);
         assert_eq!(polys.len(), 1);
-        assert_approx(loop_area(&polys[0].outer), 6.0 - 0.5, 1e-9);
+        assert_approx(shoelace_area(&polys[0].outer), 6.0 - 0.5, 1e-9);
         // Diagonal pixels are separate 4-components → two loops.
         let m = [true, false, false, true];
-        assert_eq!(trace(&m, 2, 2, [0.0, 0.0], 0.5).len(), 2);
+        assert_eq!(trace(&m, 2, 2, Vec2::ZERO, 0.5).len(), 2);
         // A 3×3 block with a hole in the middle.
         let mut m = [true; 9];
         m[4] = false;
-        let polys = trace(&m, 3, 3, [0.0, 0.0], 0.0);
+        let polys = trace(&m, 3, 3, Vec2::ZERO, 0.0);
         assert_eq!(polys.len(), 1);
         assert_eq!(polys[0].holes.len(), 1);
     }
 
     #[test]
     fn empty_and_bad_masks() {
-        assert!(trace(&[], 0, 0, [0.0, 0.0], 0.5).is_empty());
-        assert!(trace(&[false; 4], 2, 2, [0.0, 0.0], 0.5).is_empty());
-        assert!(trace(&[true; 3], 2, 2, [0.0, 0.0], 0.5).is_empty());
+        assert!(trace(&[], 0, 0, Vec2::ZERO, 0.5).is_empty());
+        assert!(trace(&[false; 4], 2, 2, Vec2::ZERO, 0.5).is_empty());
+        assert!(trace(&[true; 3], 2, 2, Vec2::ZERO, 0.5).is_empty());
         assert_eq!(svg_path(&[]), "");
     }
 }

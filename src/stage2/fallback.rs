@@ -8,7 +8,9 @@
 //! (keeping a one-pixel gap) unless carving would make them tiny again, in
 //! which case they are drawn over their neighbours and say so.
 
-use super::geom::{bounds, Affine, Pt};
+use kurbo::{Affine, Point};
+
+use super::geom::bounds;
 use super::raster::{skeleton_mask, BoxMask, PixRect};
 use super::work::Work;
 use super::LetterOutput;
@@ -29,7 +31,7 @@ pub(super) struct Rescue {
     r_min: f64,
     min_fraction: f64,
     /// New skeleton and frame when the skeleton had to be rescaled.
-    rescaled: Option<(Vec<Pt>, Affine)>,
+    rescaled: Option<(Vec<Point>, Affine)>,
     warning: String,
 }
 
@@ -48,7 +50,7 @@ pub(super) fn rescue(l: &Work, area: usize, limits: &Limits, image: PixRect) -> 
         glyph.area(),
         limits.r_min
     );
-    let rescaled = (transform != Affine::IDENTITY).then(|| (skeleton, transform.compose(&base_frame)));
+    let rescaled = (transform != Affine::IDENTITY).then(|| (skeleton, transform * base_frame));
     Some(Rescue {
         glyph,
         r_min: limits.r_min,
@@ -87,8 +89,8 @@ pub(super) fn apply(letters: &mut [LetterOutput], rescues: Vec<(usize, Rescue)>,
         if let Some((joints, frame)) = r.rescaled {
             out.warnings
                 .push("skeleton had collapsed; rescaled to the minimum extent".to_string());
-            out.fitted_joints = joints.iter().map(|p| p.to_f32()).collect();
-            out.fitted_frame.to_pixels = frame.0;
+            out.fitted_joints = joints;
+            out.fitted_frame.to_pixels = frame;
         }
         out.radius = r.r_min as f32;
         out.fallback = true;
@@ -128,9 +130,9 @@ fn carve(glyph: &BoxMask, owner: &[i32], w: usize, h: usize, k: i32) -> BoxMask 
 /// `min_extent` — the larger of the fitted and template shapes, centred on the
 /// fitted skeleton and scaled up to `min_extent`. Returns the skeleton, the
 /// transform applied and the frame that transform acts on.
-fn rescue_skeleton(l: &Work, min_extent: f64) -> (Vec<Pt>, Affine, Affine) {
-    let extent = |pts: &[Pt]| bounds(pts).map_or(0.0, |(lo, hi)| (hi.x - lo.x).max(hi.y - lo.y));
-    let centre = |pts: &[Pt]| bounds(pts).map_or(Pt::ZERO, |(lo, hi)| (lo + hi) * 0.5);
+fn rescue_skeleton(l: &Work, min_extent: f64) -> (Vec<Point>, Affine, Affine) {
+    let extent = |pts: &[Point]| bounds(pts).map_or(0.0, |r| r.width().max(r.height()));
+    let centre = |pts: &[Point]| bounds(pts).map_or(Point::ZERO, |r| r.center());
     let fitted_extent = extent(&l.joints);
     if fitted_extent >= min_extent {
         return (l.joints.clone(), Affine::IDENTITY, l.frame);
@@ -151,7 +153,7 @@ fn rescue_skeleton(l: &Work, min_extent: f64) -> (Vec<Pt>, Affine, Affine) {
     } else {
         1.0
     };
-    let transform = Affine::scale_about(s, c).compose(&base);
-    let skeleton = src.iter().map(|&p| transform.apply(p)).collect();
+    let transform = Affine::scale_about(s, c) * base;
+    let skeleton = src.iter().map(|&p| transform * p).collect();
     (skeleton, transform, base_frame)
 }

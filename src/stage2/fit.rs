@@ -12,7 +12,9 @@
 //!    caps nor shrink), the displacements are Laplacian-smoothed over the
 //!    edge graph, capped in total, and every joint is kept inside the hull Π_k.
 
-use super::geom::{mat_mul, project_on_segment, sym_apply, Affine, Pt};
+use kurbo::{Affine, Point, Vec2};
+
+use super::geom::{linear_about, mat_mul, project_on_segment, sym_apply};
 use super::hull;
 use super::raster::{BoxMask, NONE};
 use super::regions::{nearest_segments, Segment};
@@ -31,7 +33,7 @@ pub struct FitParams {
 /// First and second moments of a pixel set (pixel centres).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Moments {
-    pub mean: Pt,
+    pub mean: Point,
     pub cxx: f64,
     pub cxy: f64,
     pub cyy: f64,
@@ -50,10 +52,10 @@ pub fn moments(mask: &BoxMask) -> Option<Moments> {
     if n == 0 {
         return None;
     }
-    let mean = Pt::new(sx / n as f64, sy / n as f64);
+    let mean = Point::new(sx / n as f64, sy / n as f64);
     let (mut cxx, mut cxy, mut cyy) = (0.0, 0.0, 0.0);
     for (x, y) in mask.pixels() {
-        let d = Pt::new(x as f64 + 0.5, y as f64 + 0.5) - mean;
+        let d = Point::new(x as f64 + 0.5, y as f64 + 0.5) - mean;
         cxx += d.x * d.x;
         cxy += d.x * d.y;
         cyy += d.y * d.y;
@@ -85,7 +87,7 @@ pub fn moment_fit(t: &Moments, s: &Moments, max_scale: f64) -> Affine {
     let off = 0.5 * (a[0][1] + a[1][0]);
     let lo = 1.0 / max_scale;
     let a = sym_apply(a[0][0], off, a[1][1], |l| l.clamp(lo, max_scale));
-    let fit = Affine::linear_about(a, t.mean, s.mean);
+    let fit = linear_about(a, t.mean, s.mean);
     if fit.is_finite() {
         fit
     } else {
@@ -95,7 +97,13 @@ pub fn moment_fit(t: &Moments, s: &Moments, max_scale: f64) -> Affine {
 
 /// Moves `joints` toward the support mass (see the module docs). `base` are
 /// the affine-fitted positions the total motion is measured from.
-pub fn refine(joints: &mut [Pt], segs: &[[usize; 2]], support: &BoxMask, hull_pts: &[Pt], p: &FitParams) {
+pub fn refine(
+    joints: &mut [Point],
+    segs: &[[usize; 2]],
+    support: &BoxMask,
+    hull_pts: &[Point],
+    p: &FitParams,
+) {
     let n = joints.len();
     if n == 0 || segs.is_empty() || support.area() == 0 || p.iterations == 0 {
         return;
@@ -119,7 +127,7 @@ pub fn refine(joints: &mut [Pt], segs: &[[usize; 2]], support: &BoxMask, hull_pt
             })
             .collect();
         let (seg_of, _) = nearest_segments(&segments, rect, Some(&support.ink));
-        let mut acc = vec![Pt::ZERO; n];
+        let mut acc = vec![Vec2::ZERO; n];
         let mut weight = vec![0.0f64; n];
         for (k, &s) in seg_of.iter().enumerate() {
             if s == NONE {
@@ -127,7 +135,7 @@ pub fn refine(joints: &mut [Pt], segs: &[[usize; 2]], support: &BoxMask, hull_pt
             }
             let [i, j] = segs[s as usize];
             let (a, b) = (joints[i], joints[j]);
-            let px = Pt::new(
+            let px = Point::new(
                 (rect.x0 + k % rect.width()) as f64 + 0.5,
                 (rect.y0 + k / rect.width()) as f64 + 0.5,
             );
@@ -143,25 +151,25 @@ pub fn refine(joints: &mut [Pt], segs: &[[usize; 2]], support: &BoxMask, hull_pt
             acc[j] += off * t;
             weight[j] += t;
         }
-        let step: Vec<Pt> = (0..n)
+        let step: Vec<Vec2> = (0..n)
             .map(|i| {
                 if weight[i] > 1e-9 {
                     acc[i] * (p.step / weight[i])
                 } else {
-                    Pt::ZERO
+                    Vec2::ZERO
                 }
             })
             .collect();
         for i in 0..n {
             let mut d = step[i];
             if !neighbours[i].is_empty() {
-                let mean = neighbours[i].iter().fold(Pt::ZERO, |m, &j| m + step[j])
+                let mean = neighbours[i].iter().fold(Vec2::ZERO, |m, &j| m + step[j])
                     * (1.0 / neighbours[i].len() as f64);
                 d = d * (1.0 - p.smoothing) + mean * p.smoothing;
             }
             let mut q = joints[i] + d;
             let shift = q - base[i];
-            let len = shift.length();
+            let len = shift.hypot();
             if len > p.max_shift {
                 q = base[i] + shift * (p.max_shift / len);
             }
@@ -178,11 +186,11 @@ mod tests {
 
     const L: [[usize; 2]; 2] = [[0, 1], [1, 2]];
 
-    fn ell(origin: Pt, s: f64) -> Vec<Pt> {
+    fn ell(origin: Point, s: f64) -> Vec<Point> {
         vec![
             origin,
-            origin + Pt::new(0.0, 60.0 * s),
-            origin + Pt::new(40.0 * s, 60.0 * s),
+            origin + Vec2::new(0.0, 60.0 * s),
+            origin + Vec2::new(40.0 * s, 60.0 * s),
         ]
     }
 
@@ -197,7 +205,7 @@ mod tests {
     }
 
     /// Affine fit followed by refinement, as the pipeline does it.
-    fn fit(template: &[Pt], support: &BoxMask, r: f64) -> Vec<Pt> {
+    fn fit(template: &[Point], support: &BoxMask, r: f64) -> Vec<Point> {
         let clip = PixRect::full(200, 200);
         let t_mass = skeleton_mask(template, &L, r, clip);
         let a = moment_fit(
@@ -206,21 +214,18 @@ mod tests {
             3.0,
         );
         let h = hull::pixel_hull(support.row_extents());
-        let mut j: Vec<Pt> = template
-            .iter()
-            .map(|&p| hull::project_into(&h, a.apply(p)))
-            .collect();
+        let mut j: Vec<Point> = template.iter().map(|&p| hull::project_into(&h, a * p)).collect();
         refine(&mut j, &L, support, &h, &params());
         j
     }
 
-    fn max_error(a: &[Pt], b: &[Pt]) -> f64 {
+    fn max_error(a: &[Point], b: &[Point]) -> f64 {
         a.iter().zip(b).map(|(p, q)| p.distance(*q)).fold(0.0, f64::max)
     }
 
     #[test]
     fn matching_template_stays_put() {
-        let t = ell(Pt::new(50.0, 40.0), 1.0);
+        let t = ell(Point::new(50.0, 40.0), 1.0);
         let support = skeleton_mask(&t, &L, 6.0, PixRect::full(200, 200));
         let j = fit(&t, &support, 6.0);
         let e = max_error(&j, &t);
@@ -229,9 +234,9 @@ mod tests {
 
     #[test]
     fn offset_and_scaled_template_moves_onto_support() {
-        let truth = ell(Pt::new(60.0, 50.0), 1.3);
+        let truth = ell(Point::new(60.0, 50.0), 1.3);
         let support = skeleton_mask(&truth, &L, 6.0, PixRect::full(200, 200));
-        let t = ell(Pt::new(30.0, 20.0), 1.0);
+        let t = ell(Point::new(30.0, 20.0), 1.0);
         let j = fit(&t, &support, 6.0);
         let e = max_error(&j, &truth);
         assert!(e < 4.0, "error {e}: {j:?} vs {truth:?}");
@@ -245,10 +250,10 @@ mod tests {
     fn refinement_pulls_a_shifted_stroke_back() {
         // An "I" whose support is 3 px to the right: refinement alone (no
         // affine) recentres it.
-        let truth = vec![Pt::new(53.0, 20.0), Pt::new(53.0, 90.0)];
+        let truth = vec![Point::new(53.0, 20.0), Point::new(53.0, 90.0)];
         let support = skeleton_mask(&truth, &[[0, 1]], 6.0, PixRect::full(120, 120));
         let h = hull::pixel_hull(support.row_extents());
-        let mut j = vec![Pt::new(50.0, 20.0), Pt::new(50.0, 90.0)];
+        let mut j = vec![Point::new(50.0, 20.0), Point::new(50.0, 90.0)];
         refine(&mut j, &[[0, 1]], &support, &h, &params());
         for (p, q) in j.iter().zip(&truth) {
             assert_approx(p.x, q.x, 0.3);
@@ -260,36 +265,36 @@ mod tests {
     #[test]
     fn moment_fit_scales_are_clamped() {
         let t = Moments {
-            mean: Pt::ZERO,
+            mean: Point::ZERO,
             cxx: 100.0,
             cxy: 0.0,
             cyy: 100.0,
             count: 1,
         };
         let s = Moments {
-            mean: Pt::new(5.0, 5.0),
+            mean: Point::new(5.0, 5.0),
             cxx: 1e6,
             cxy: 0.0,
             cyy: 1e-6,
             count: 1,
         };
         let a = moment_fit(&t, &s, 3.0);
-        assert_approx(a.0[0], 3.0, 1e-9);
-        assert_approx(a.0[3], 1.0 / 3.0, 1e-9);
-        assert_approx(a.apply(Pt::ZERO).x, 5.0, 1e-9);
+        assert_approx(a.as_coeffs()[0], 3.0, 1e-9);
+        assert_approx(a.as_coeffs()[3], 1.0 / 3.0, 1e-9);
+        assert_approx((a * Point::ZERO).x, 5.0, 1e-9);
     }
 
     #[test]
     fn identical_moments_give_identity() {
         let m = Moments {
-            mean: Pt::new(3.0, 4.0),
+            mean: Point::new(3.0, 4.0),
             cxx: 20.0,
             cxy: 5.0,
             cyy: 9.0,
             count: 10,
         };
         let a = moment_fit(&m, &m, 3.0);
-        for (got, want) in a.0.iter().zip(Affine::IDENTITY.0) {
+        for (got, want) in a.as_coeffs().iter().zip(Affine::IDENTITY.as_coeffs()) {
             assert_approx(*got, want, 1e-9);
         }
     }

@@ -5,24 +5,26 @@
 //! is positive in image coordinates (clockwise as seen on screen with y down,
 //! counter-clockwise in y-up maths); collinear points are dropped.
 
-use super::geom::{project_on_segment, Pt};
+use kurbo::Point;
+
+use super::geom::project_on_segment;
 
 /// Convex hull of `points` (non-finite points are ignored). Degenerate inputs
 /// give degenerate hulls: none → empty, one distinct point → `[p]`, all
 /// collinear → the two extreme points.
-pub fn convex_hull(points: &[Pt]) -> Vec<Pt> {
-    let mut pts: Vec<Pt> = points.iter().copied().filter(|p| p.is_finite()).collect();
+pub fn convex_hull(points: &[Point]) -> Vec<Point> {
+    let mut pts: Vec<Point> = points.iter().copied().filter(|p| p.is_finite()).collect();
     pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     pts.dedup();
     if pts.len() < 3 {
         return pts;
     }
-    let mut hull: Vec<Pt> = Vec::with_capacity(pts.len() + 1);
+    let mut hull: Vec<Point> = Vec::with_capacity(pts.len() + 1);
     // Lower chain left→right, then upper chain right→left; `<= 0` drops
     // collinear points and reflex turns.
     for pass in 0..2 {
         let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &Pt>> = if pass == 0 {
+        let iter: Box<dyn Iterator<Item = &Point>> = if pass == 0 {
             Box::new(pts.iter())
         } else {
             Box::new(pts.iter().rev())
@@ -50,19 +52,24 @@ pub fn convex_hull(points: &[Pt]) -> Vec<Pt> {
 
 /// Hull of the union of pixel squares given per row as (y, x_min, x_max):
 /// only each row's extreme pixels can be hull vertices, so this costs O(rows).
-pub fn pixel_hull(rows: impl IntoIterator<Item = (usize, usize, usize)>) -> Vec<Pt> {
+pub fn pixel_hull(rows: impl IntoIterator<Item = (usize, usize, usize)>) -> Vec<Point> {
     let mut corners = Vec::new();
     for (y, x_min, x_max) in rows {
         let (y0, y1) = (y as f64, y as f64 + 1.0);
         let (x0, x1) = (x_min as f64, x_max as f64 + 1.0);
-        corners.extend([Pt::new(x0, y0), Pt::new(x0, y1), Pt::new(x1, y0), Pt::new(x1, y1)]);
+        corners.extend([
+            Point::new(x0, y0),
+            Point::new(x0, y1),
+            Point::new(x1, y0),
+            Point::new(x1, y1),
+        ]);
     }
     convex_hull(&corners)
 }
 
 /// True when `p` lies inside or on the hull (degenerate hulls: on the point
 /// or segment, within `1e-9`).
-pub fn contains(hull: &[Pt], p: Pt) -> bool {
+pub fn contains(hull: &[Point], p: Point) -> bool {
     match hull.len() {
         0 => false,
         1 | 2 => project_into(hull, p).distance(p) <= 1e-9,
@@ -75,7 +82,7 @@ pub fn contains(hull: &[Pt], p: Pt) -> bool {
 
 /// `p` itself when it is inside the hull, else the nearest point of the hull's
 /// boundary. An empty hull leaves `p` unchanged.
-pub fn project_into(hull: &[Pt], p: Pt) -> Pt {
+pub fn project_into(hull: &[Point], p: Point) -> Point {
     match hull.len() {
         0 => p,
         1 => hull[0],
@@ -99,59 +106,53 @@ pub fn project_into(hull: &[Pt], p: Pt) -> Pt {
     }
 }
 
-/// Shoelace area (positive for this module's orientation).
-pub fn area(hull: &[Pt]) -> f64 {
-    let n = hull.len();
-    (0..n).map(|i| hull[i].cross(hull[(i + 1) % n])).sum::<f64>() * 0.5
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stage2::geom::tests::assert_approx;
+    use crate::stage2::geom::{shoelace_area as area, tests::assert_approx};
 
     #[test]
     fn square_with_interior_points() {
         let mut pts = vec![
-            Pt::new(0.0, 0.0),
-            Pt::new(4.0, 0.0),
-            Pt::new(4.0, 4.0),
-            Pt::new(0.0, 4.0),
-            Pt::new(2.0, 0.0), // on an edge: dropped as collinear
+            Point::new(0.0, 0.0),
+            Point::new(4.0, 0.0),
+            Point::new(4.0, 4.0),
+            Point::new(0.0, 4.0),
+            Point::new(2.0, 0.0), // on an edge: dropped as collinear
         ];
         for i in 1..4 {
             for j in 1..4 {
-                pts.push(Pt::new(i as f64, j as f64));
+                pts.push(Point::new(i as f64, j as f64));
             }
         }
         let h = convex_hull(&pts);
         assert_eq!(h.len(), 4, "{h:?}");
         assert_approx(area(&h), 16.0, 1e-12);
-        assert!(contains(&h, Pt::new(2.0, 2.0)));
-        assert!(contains(&h, Pt::new(4.0, 2.0)));
-        assert!(!contains(&h, Pt::new(4.1, 2.0)));
-        let q = project_into(&h, Pt::new(6.0, 1.0));
+        assert!(contains(&h, Point::new(2.0, 2.0)));
+        assert!(contains(&h, Point::new(4.0, 2.0)));
+        assert!(!contains(&h, Point::new(4.1, 2.0)));
+        let q = project_into(&h, Point::new(6.0, 1.0));
         assert_approx(q.x, 4.0, 1e-12);
         assert_approx(q.y, 1.0, 1e-12);
     }
 
     #[test]
     fn collinear_points_give_the_extremes() {
-        let pts: Vec<Pt> = (0..5).map(|i| Pt::new(i as f64, 2.0 * i as f64)).collect();
+        let pts: Vec<Point> = (0..5).map(|i| Point::new(i as f64, 2.0 * i as f64)).collect();
         let h = convex_hull(&pts);
-        assert_eq!(h, vec![Pt::new(0.0, 0.0), Pt::new(4.0, 8.0)]);
-        assert!(contains(&h, Pt::new(2.0, 4.0)));
-        assert!(!contains(&h, Pt::new(2.0, 5.0)));
+        assert_eq!(h, vec![Point::new(0.0, 0.0), Point::new(4.0, 8.0)]);
+        assert!(contains(&h, Point::new(2.0, 4.0)));
+        assert!(!contains(&h, Point::new(2.0, 5.0)));
     }
 
     #[test]
     fn single_and_empty_and_nan() {
-        let p = Pt::new(3.0, 1.0);
+        let p = Point::new(3.0, 1.0);
         assert_eq!(convex_hull(&[p, p, p]), vec![p]);
         assert!(convex_hull(&[]).is_empty());
-        assert_eq!(convex_hull(&[Pt::new(f64::NAN, 0.0), p]), vec![p]);
-        assert_eq!(project_into(&[p], Pt::new(9.0, 9.0)), p);
-        assert_eq!(project_into(&[], Pt::new(9.0, 9.0)), Pt::new(9.0, 9.0));
+        assert_eq!(convex_hull(&[Point::new(f64::NAN, 0.0), p]), vec![p]);
+        assert_eq!(project_into(&[p], Point::new(9.0, 9.0)), p);
+        assert_eq!(project_into(&[], Point::new(9.0, 9.0)), Point::new(9.0, 9.0));
     }
 
     #[test]

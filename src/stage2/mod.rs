@@ -16,6 +16,7 @@
 //! at (x + 0.5, y + 0.5) (`raster.rs`).
 //!
 //! ```
+//! use kurbo::{Affine, Point};
 //! use telligram::readability::{FontFrame, MaskRect, Readability};
 //! use telligram::stage2::{realize, LetterInput, Stage2Config, Stage2Input};
 //!
@@ -35,13 +36,13 @@
 //!         occupancy[y * w + x] = 1.0;
 //!     }
 //! }
-//! let joints = vec![[32.0, 8.0], [32.0, 56.0]];
+//! let joints = vec![Point::new(32.0, 8.0), Point::new(32.0, 56.0)];
 //! let letter = LetterInput {
 //!     ch: 'I',
 //!     joints: joints.clone(),
 //!     template: joints,
 //!     edges: vec![[0, 1]],
-//!     frame: FontFrame { to_pixels: [2.3, 0.0, 0.0, 2.3, 22.8, 5.7], advance: 8.0 },
+//!     frame: FontFrame { to_pixels: Affine::new([2.3, 0.0, 0.0, 2.3, 22.8, 5.7]), advance: 8.0 },
 //!     support: Vec::new(), // rendered from `joints`
 //!     stroke_radius: 3.0,
 //!     pinned: false,
@@ -75,6 +76,8 @@ pub use pipeline::realize;
 pub use radius::{CandidateScore, MIN_COUNTER_FRACTION};
 pub use raster::BoxMask;
 
+use kurbo::Point;
+
 use crate::readability::FontFrame;
 
 /// One letter as Stage 1 left it, in reading order.
@@ -83,10 +86,10 @@ pub struct LetterInput {
     pub ch: char,
     /// Stage 1's final (deformed) skeleton joints, output pixels. Used to
     /// render the support when `support` is empty.
-    pub joints: Vec<[f32; 2]>,
+    pub joints: Vec<Point>,
     /// The same joints undeformed (the readable letter) placed by the
     /// letter's Stage 1 pose, output pixels; same length as `joints`.
-    pub template: Vec<[f32; 2]>,
+    pub template: Vec<Point>,
     /// Skeleton edges (joint index pairs), shared by `joints` and `template`.
     /// Empty: every joint is a dot.
     pub edges: Vec<[u32; 2]>,
@@ -120,13 +123,13 @@ pub struct Stage2Input {
 pub struct LetterOutput {
     pub ch: char,
     /// Fitted skeleton S_k (same joints and edges as the input), output pixels.
-    pub fitted_joints: Vec<[f32; 2]>,
+    pub fitted_joints: Vec<Point>,
     /// The template frame composed with the fitted affine map (and the
     /// fallback's rescaling, if any): where the letter's em box now sits.
     pub fitted_frame: FontFrame,
     /// Convex hull Π_k of the support, positive shoelace area in image
     /// coordinates (clockwise on screen).
-    pub hull: Vec<[f32; 2]>,
+    pub hull: Vec<Point>,
     /// Chosen filling radius r_k, output pixels.
     pub radius: f32,
     /// Every candidate, ascending radius.

@@ -5,7 +5,9 @@ use crate::readability::{FontFrame, Readability};
 use super::check::check_input;
 use super::config::{Stage2Config, Stage2Error};
 use super::fit::{self, FitParams};
-use super::geom::{bounds, Affine, Pt};
+use kurbo::{Affine, Point, Vec2};
+
+use super::geom::bounds;
 use super::hull;
 use super::radius::{self, Query, Region};
 use super::raster::{skeleton_mask, BoxMask, PixRect};
@@ -99,11 +101,10 @@ pub fn realize(
 fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) -> Work {
     let (config, w) = (ctx.config, ctx.w);
     let stroke = f64::from(letter.stroke_radius).max(ctx.min_radius);
-    let template: Vec<Pt> = letter.template.iter().map(|&p| Pt::from_f32(p)).collect();
+    let template = letter.template.clone();
     let mut warnings = Vec::new();
     let mut support = if letter.support.is_empty() {
-        let deformed: Vec<Pt> = letter.joints.iter().map(|&p| Pt::from_f32(p)).collect();
-        let m = skeleton_mask(&deformed, &segs, stroke, ctx.image);
+        let m = skeleton_mask(&letter.joints, &segs, stroke, ctx.image);
         masked(&m, |x, y| ctx.occupied[y * w + x])
     } else {
         support_mask(&letter.support, &ctx.occupied, w, ctx.h)
@@ -132,14 +133,14 @@ fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) ->
     if let Some(shift) = shift_into_image(&joints, w, ctx.h) {
         warnings.push("the letter lay outside the image; moved inside".to_string());
         joints.iter_mut().for_each(|p| *p += shift);
-        affine = Affine::translate(shift).compose(&affine);
+        affine = Affine::translate(shift) * affine;
     }
-    let template_frame = Affine(letter.frame.to_pixels);
+    let template_frame = letter.frame.to_pixels;
     Work {
         segs,
         template,
         joints,
-        frame: affine.compose(&template_frame),
+        frame: affine * template_frame,
         template_frame,
         hull: hull_pts,
         stroke,
@@ -180,7 +181,7 @@ fn realise_glyphs(
     for (k, (l, letter)) in work.into_iter().zip(&input.letters).enumerate() {
         let radii = candidate_radii(&config.radius_factors, l.stroke, ctx.min_radius);
         let frame = FontFrame {
-            to_pixels: l.frame.0,
+            to_pixels: l.frame,
             advance: letter.frame.advance,
         };
         let region = Region {
@@ -211,9 +212,9 @@ fn realise_glyphs(
         warnings.extend(selection.warnings);
         letters.push(LetterOutput {
             ch: letter.ch,
-            fitted_joints: l.joints.iter().map(|p| p.to_f32()).collect(),
+            fitted_joints: l.joints,
             fitted_frame: frame,
-            hull: l.hull.iter().map(|p| p.to_f32()).collect(),
+            hull: l.hull,
             radius: selection.candidates[selection.chosen].radius,
             candidates: selection.candidates,
             glyph: selection.glyph,
@@ -233,7 +234,7 @@ fn realise_glyphs(
             &g.ink,
             g.width,
             g.height,
-            [g.x0 as f32, g.y0 as f32],
+            Vec2::new(g.x0 as f64, g.y0 as f64),
             config.contour_tolerance,
         );
         out.path = contour::svg_path(&polygons);
@@ -301,22 +302,22 @@ fn masked(m: &BoxMask, keep: impl Fn(usize, usize) -> bool) -> BoxMask {
 /// Affine moment fit of the template's capsules onto the support, joints
 /// projected into the hull, then local refinement.
 fn fit_letter(
-    template: &[Pt],
+    template: &[Point],
     segs: &[[usize; 2]],
     support: &BoxMask,
-    hull_pts: &[Pt],
+    hull_pts: &[Point],
     stroke: f64,
     image: PixRect,
     params: &FitParams,
-) -> (Vec<Pt>, Affine) {
+) -> (Vec<Point>, Affine) {
     let mass = skeleton_mask(template, segs, stroke, image);
     let affine = match (fit::moments(&mass), fit::moments(support)) {
         (Some(t), Some(s)) => fit::moment_fit(&t, &s, params.max_scale),
         _ => Affine::IDENTITY,
     };
-    let mut joints: Vec<Pt> = template
+    let mut joints: Vec<Point> = template
         .iter()
-        .map(|&p| hull::project_into(hull_pts, affine.apply(p)))
+        .map(|&p| hull::project_into(hull_pts, affine * p))
         .collect();
     fit::refine(&mut joints, segs, support, hull_pts, params);
     (joints, affine)
@@ -324,10 +325,9 @@ fn fit_letter(
 
 /// The translation that brings the joints' bbox centre into the image, if
 /// it lies outside.
-fn shift_into_image(joints: &[Pt], w: usize, h: usize) -> Option<Pt> {
-    let (lo, hi) = bounds(joints)?;
-    let c = (lo + hi) * 0.5;
-    let inside = Pt::new(c.x.clamp(0.5, w as f64 - 0.5), c.y.clamp(0.5, h as f64 - 0.5));
+fn shift_into_image(joints: &[Point], w: usize, h: usize) -> Option<Vec2> {
+    let c = bounds(joints)?.center();
+    let inside = Point::new(c.x.clamp(0.5, w as f64 - 0.5), c.y.clamp(0.5, h as f64 - 0.5));
     (inside != c).then(|| inside - c)
 }
 

@@ -173,7 +173,7 @@ mod tests {
     }
 
     const FRAME: FontFrame = FontFrame {
-        to_pixels: [1.0, 0.0, 0.0, 1.0, 0.0, 0.0],
+        to_pixels: kurbo::Affine::IDENTITY,
         advance: 10.0,
     };
 

@@ -4,7 +4,7 @@
 //! output pixels and its centre is (x + 0.5, y + 0.5); a pixel is inside a shape
 //! when its centre is.
 
-use super::geom::Pt;
+use kurbo::Point;
 
 /// Marks "no seed / no label" in index grids.
 pub const NONE: u32 = u32::MAX;
@@ -76,7 +76,7 @@ fn centre_range(lo: f64, hi: f64, min: usize, max: usize) -> Option<(usize, usiz
 ///
 /// Rows are spanned analytically (a capsule is convex, so each row meets it in
 /// one interval): cost is one interval per row, independent of the width.
-pub fn capsule_spans(a: Pt, b: Pt, r: f64, clip: PixRect, mut f: impl FnMut(usize, usize, usize)) {
+pub fn capsule_spans(a: Point, b: Point, r: f64, clip: PixRect, mut f: impl FnMut(usize, usize, usize)) {
     if !(a.is_finite() && b.is_finite() && r.is_finite()) || r < 0.0 || clip.is_empty() {
         return;
     }
@@ -94,7 +94,7 @@ pub fn capsule_spans(a: Pt, b: Pt, r: f64, clip: PixRect, mut f: impl FnMut(usiz
 }
 
 /// The x-interval where the horizontal line y = `yc` meets the capsule.
-fn capsule_row(a: Pt, b: Pt, r: f64, yc: f64) -> Option<(f64, f64)> {
+fn capsule_row(a: Point, b: Point, r: f64, yc: f64) -> Option<(f64, f64)> {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     for p in [a, b] {
@@ -106,7 +106,7 @@ fn capsule_row(a: Pt, b: Pt, r: f64, yc: f64) -> Option<(f64, f64)> {
         }
     }
     let d = b - a;
-    let l2 = d.length_sq();
+    let l2 = d.hypot2();
     if l2 > 1e-18 {
         // The slab between the end caps: 0 <= t(x) <= 1 and |perp(x)| <= r,
         // both linear in x along the row.
@@ -292,7 +292,7 @@ impl BoxMask {
 
 /// Rasterises a skeleton (segments over `joints`) dilated by `r`, clipped to
 /// `clip`, into a mask over the ink's bounding box.
-pub fn skeleton_mask(joints: &[Pt], segs: &[[usize; 2]], r: f64, clip: PixRect) -> BoxMask {
+pub fn skeleton_mask(joints: &[Point], segs: &[[usize; 2]], r: f64, clip: PixRect) -> BoxMask {
     let mut bbox = PixRect::default();
     let mut spans = Vec::new();
     for &[i, j] in segs {
@@ -315,7 +315,14 @@ pub fn skeleton_mask(joints: &[Pt], segs: &[[usize; 2]], r: f64, clip: PixRect) 
 
 /// Writes `value` into `grid` (row-major, `clip_w` × `clip_h`) for every pixel
 /// within `r` of the segment, given in the grid's own pixel coordinates.
-pub fn stamp_segment(grid: &mut [u32], clip_w: usize, clip_h: usize, seg: (Pt, Pt), r: f64, value: u32) {
+pub fn stamp_segment(
+    grid: &mut [u32],
+    clip_w: usize,
+    clip_h: usize,
+    seg: (Point, Point),
+    r: f64,
+    value: u32,
+) {
     let clip = PixRect::full(clip_w, clip_h);
     capsule_spans(seg.0, seg.1, r, clip, |y, xs, xe| {
         grid[y * clip_w + xs..y * clip_w + xe].fill(value);
@@ -355,17 +362,17 @@ mod tests {
         assert_eq!(BoxMask::default().counters(0.01), 0);
     }
 
-    fn count(a: Pt, b: Pt, r: f64, w: usize, h: usize) -> usize {
+    fn count(a: Point, b: Point, r: f64, w: usize, h: usize) -> usize {
         let mut n = 0;
         capsule_spans(a, b, r, PixRect::full(w, h), |_, xs, xe| n += xe - xs);
         n
     }
 
-    fn brute(a: Pt, b: Pt, r: f64, w: usize, h: usize) -> usize {
+    fn brute(a: Point, b: Point, r: f64, w: usize, h: usize) -> usize {
         let mut n = 0;
         for y in 0..h {
             for x in 0..w {
-                let p = Pt::new(x as f64 + 0.5, y as f64 + 0.5);
+                let p = Point::new(x as f64 + 0.5, y as f64 + 0.5);
                 if crate::stage2::geom::segment_distance(p, a, b) <= r {
                     n += 1;
                 }
@@ -377,11 +384,11 @@ mod tests {
     #[test]
     fn spans_match_brute_force() {
         let cases = [
-            (Pt::new(10.2, 11.7), Pt::new(40.9, 30.1), 5.3),
-            (Pt::new(20.0, 5.0), Pt::new(20.0, 45.0), 3.0),
-            (Pt::new(5.0, 20.5), Pt::new(45.0, 20.5), 2.2),
-            (Pt::new(25.0, 25.0), Pt::new(25.0, 25.0), 7.5),
-            (Pt::new(-10.0, -4.0), Pt::new(60.0, 70.0), 4.0),
+            (Point::new(10.2, 11.7), Point::new(40.9, 30.1), 5.3),
+            (Point::new(20.0, 5.0), Point::new(20.0, 45.0), 3.0),
+            (Point::new(5.0, 20.5), Point::new(45.0, 20.5), 2.2),
+            (Point::new(25.0, 25.0), Point::new(25.0, 25.0), 7.5),
+            (Point::new(-10.0, -4.0), Point::new(60.0, 70.0), 4.0),
         ];
         for (a, b, r) in cases {
             assert_eq!(count(a, b, r, 50, 50), brute(a, b, r, 50, 50), "{a:?} {b:?} {r}");
@@ -390,16 +397,19 @@ mod tests {
 
     #[test]
     fn disc_area_is_close_to_pi_r_squared() {
-        let n = count(Pt::new(50.0, 50.0), Pt::new(50.0, 50.0), 20.0, 100, 100) as f64;
+        let n = count(Point::new(50.0, 50.0), Point::new(50.0, 50.0), 20.0, 100, 100) as f64;
         assert_approx(n, std::f64::consts::PI * 400.0, 30.0);
     }
 
     #[test]
     fn bad_input_draws_nothing() {
-        assert_eq!(count(Pt::new(f64::NAN, 1.0), Pt::new(3.0, 3.0), 2.0, 10, 10), 0);
-        assert_eq!(count(Pt::new(1.0, 1.0), Pt::new(3.0, 3.0), -1.0, 10, 10), 0);
-        assert_eq!(count(Pt::new(1.0, 1.0), Pt::new(3.0, 3.0), 2.0, 0, 0), 0);
-        let m = skeleton_mask(&[Pt::new(500.0, 500.0)], &[[0, 0]], 3.0, PixRect::full(10, 10));
+        assert_eq!(
+            count(Point::new(f64::NAN, 1.0), Point::new(3.0, 3.0), 2.0, 10, 10),
+            0
+        );
+        assert_eq!(count(Point::new(1.0, 1.0), Point::new(3.0, 3.0), -1.0, 10, 10), 0);
+        assert_eq!(count(Point::new(1.0, 1.0), Point::new(3.0, 3.0), 2.0, 0, 0), 0);
+        let m = skeleton_mask(&[Point::new(500.0, 500.0)], &[[0, 0]], 3.0, PixRect::full(10, 10));
         assert!(m.rect().is_empty() && m.ink.is_empty() && m.row_extents().is_empty());
     }
 
@@ -434,7 +444,7 @@ mod tests {
     #[test]
     fn box_mask_queries() {
         let m = skeleton_mask(
-            &[Pt::new(5.0, 5.0), Pt::new(9.0, 5.0)],
+            &[Point::new(5.0, 5.0), Point::new(9.0, 5.0)],
             &[[0, 1]],
             1.0,
             PixRect::full(20, 20),

@@ -8,14 +8,16 @@
 //! seed is within half a pixel diagonal of the nearest segment point, so labels
 //! and distances are exact up to that sub-pixel slack.
 
-use super::geom::{project_on_segment, Pt};
+use kurbo::{Point, Vec2};
+
+use super::geom::project_on_segment;
 use super::raster::{stamp_segment, PixRect, NONE};
 
 /// A segment of some letter's fitted skeleton.
 #[derive(Clone, Copy, Debug)]
 pub struct Segment {
-    pub a: Pt,
-    pub b: Pt,
+    pub a: Point,
+    pub b: Point,
     pub letter: u32,
 }
 
@@ -109,7 +111,7 @@ pub fn nearest_seed(w: usize, h: usize, seeds: &[u32]) -> Vec<u32> {
 pub fn seed_grid(segments: &[Segment], rect: PixRect) -> Vec<u32> {
     let (w, h) = (rect.width(), rect.height());
     let mut grid = vec![NONE; w * h];
-    let origin = Pt::new(rect.x0 as f64, rect.y0 as f64);
+    let origin = Vec2::new(rect.x0 as f64, rect.y0 as f64);
     for (i, s) in segments.iter().enumerate() {
         stamp_segment(
             &mut grid,
@@ -141,7 +143,7 @@ pub fn nearest_segments(segments: &[Segment], rect: PixRect, mask: Option<&[bool
         let Some(segment) = segments.get(s as usize) else {
             continue;
         };
-        let p = Pt::new((rect.x0 + i % w) as f64 + 0.5, (rect.y0 + i / w) as f64 + 0.5);
+        let p = Point::new((rect.x0 + i % w) as f64 + 0.5, (rect.y0 + i / w) as f64 + 0.5);
         let (_, q) = project_on_segment(p, segment.a, segment.b);
         seg[i] = s;
         dist[i] = p.distance(q) as f32;
@@ -207,13 +209,13 @@ mod tests {
     fn labels_follow_the_nearest_skeleton() {
         let segs = [
             Segment {
-                a: Pt::new(10.0, 5.0),
-                b: Pt::new(10.0, 35.0),
+                a: Point::new(10.0, 5.0),
+                b: Point::new(10.0, 35.0),
                 letter: 0,
             },
             Segment {
-                a: Pt::new(30.0, 5.0),
-                b: Pt::new(30.0, 35.0),
+                a: Point::new(30.0, 5.0),
+                b: Point::new(30.0, 35.0),
                 letter: 1,
             },
         ];
@@ -224,7 +226,7 @@ mod tests {
         assert_eq!(labels[0], -1);
         for y in 0..h {
             for x in 1..w {
-                let p = Pt::new(x as f64 + 0.5, y as f64 + 0.5);
+                let p = Point::new(x as f64 + 0.5, y as f64 + 0.5);
                 let d0 = segment_distance(p, segs[0].a, segs[0].b);
                 let d1 = segment_distance(p, segs[1].a, segs[1].b);
                 let i = y * w + x;

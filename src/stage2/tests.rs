@@ -4,7 +4,9 @@
 
 use std::cell::Cell;
 
-use super::geom::{segment_distance, tests::assert_approx, Affine, Pt};
+use kurbo::{Affine, Point, Vec2};
+
+use super::geom::{segment_distance, tests::assert_approx};
 use super::raster::{skeleton_mask, PixRect};
 use super::*;
 use crate::readability::{FontFrame, MaskRect, Readability};
@@ -14,11 +16,19 @@ const STROKE_FONT: f64 = 1.6;
 
 /// (joints, edges, advance) of a test letter in font units (y down, cap top 1,
 /// baseline 22).
-fn shape(ch: char) -> (Vec<[f32; 2]>, Vec<[u32; 2]>, f32) {
+fn shape(ch: char) -> (Vec<Point>, Vec<[u32; 2]>, f32) {
     match ch {
-        'I' => (vec![[4.0, 1.0], [4.0, 22.0]], vec![[0, 1]], 8.0),
+        'I' => (
+            vec![Point::new(4.0, 1.0), Point::new(4.0, 22.0)],
+            vec![[0, 1]],
+            8.0,
+        ),
         'L' => (
-            vec![[3.0, 1.0], [3.0, 22.0], [15.0, 22.0]],
+            vec![
+                Point::new(3.0, 1.0),
+                Point::new(3.0, 22.0),
+                Point::new(15.0, 22.0),
+            ],
             vec![[0, 1], [1, 2]],
             17.0,
         ),
@@ -26,31 +36,23 @@ fn shape(ch: char) -> (Vec<[f32; 2]>, Vec<[u32; 2]>, f32) {
             let n = 16;
             let pts = (0..n)
                 .map(|i| {
-                    let a = i as f32 / n as f32 * std::f32::consts::TAU;
-                    [10.0 + 8.0 * a.cos(), 11.5 + 10.5 * a.sin()]
+                    let a = i as f64 / n as f64 * std::f64::consts::TAU;
+                    Point::new(10.0 + 8.0 * a.cos(), 11.5 + 10.5 * a.sin())
                 })
                 .collect();
             let edges = (0..n).map(|i| [i, (i + 1) % n]).collect();
             (pts, edges, 20.0)
         }
-        _ => (vec![[4.0, 12.0]], vec![], 8.0),
+        _ => (vec![Point::new(4.0, 12.0)], vec![], 8.0),
     }
 }
 
 /// Font units → pixels: scale `s`, em box origin at `origin`.
-fn frame(s: f64, origin: [f64; 2], advance: f32) -> FontFrame {
+fn frame(s: f64, origin: Point, advance: f32) -> FontFrame {
     FontFrame {
-        to_pixels: [s, 0.0, 0.0, s, origin[0], origin[1]],
+        to_pixels: Affine::new([s, 0.0, 0.0, s, origin.x, origin.y]),
         advance,
     }
-}
-
-fn apply(f: &FontFrame, p: [f32; 2]) -> [f32; 2] {
-    Affine(f.to_pixels).apply(Pt::from_f32(p)).to_f32()
-}
-
-fn pts(v: &[[f32; 2]]) -> Vec<Pt> {
-    v.iter().map(|&p| Pt::from_f32(p)).collect()
 }
 
 fn segs(edges: &[[u32; 2]], n: usize) -> Vec<[usize; 2]> {
@@ -63,10 +65,10 @@ fn segs(edges: &[[u32; 2]], n: usize) -> Vec<[usize; 2]> {
 
 /// A letter placed at `origin` with font scale `s`; Stage 1 left it undeformed
 /// unless `deform` moves its joints.
-fn letter(ch: char, s: f64, origin: [f64; 2], deform: impl Fn([f32; 2]) -> [f32; 2]) -> LetterInput {
+fn letter(ch: char, s: f64, origin: (f64, f64), deform: impl Fn(Point) -> Point) -> LetterInput {
     let (font, edges, advance) = shape(ch);
-    let frame = frame(s, origin, advance);
-    let template: Vec<[f32; 2]> = font.iter().map(|&p| apply(&frame, p)).collect();
+    let frame = frame(s, origin.into(), advance);
+    let template: Vec<Point> = font.iter().map(|&p| frame.to_pixels * p).collect();
     LetterInput {
         ch,
         joints: template.iter().map(|&p| deform(p)).collect(),
@@ -84,7 +86,7 @@ fn input(w: usize, h: usize, letters: Vec<LetterInput>, extra: impl Fn(usize, us
     let mut occ = vec![0.0f32; w * h];
     for l in &letters {
         let m = skeleton_mask(
-            &pts(&l.joints),
+            &l.joints,
             &segs(&l.edges, l.joints.len()),
             f64::from(l.stroke_radius),
             PixRect::full(w, h),
@@ -125,12 +127,10 @@ impl Readability for SkeletonScorer {
     fn probabilities(&self, candidates: &[MaskRect<'_>], frame: &FontFrame, ch: char) -> Vec<f32> {
         self.calls.set(self.calls.get() + 1);
         let (font, edges, _) = shape(ch);
-        let a = Affine(frame.to_pixels);
-        let joints: Vec<Pt> = font.iter().map(|&p| a.apply(Pt::from_f32(p))).collect();
+        let joints: Vec<Point> = font.iter().map(|&p| frame.to_pixels * p).collect();
         let segs = segs(&edges, joints.len());
-        let [fa, fb, fc, fd, _, _] = frame.to_pixels;
-        let near = 2.5 * STROKE_FONT * (fa * fd - fb * fc).abs().sqrt();
-        let dist = |p: Pt| {
+        let near = 2.5 * STROKE_FONT * frame.to_pixels.determinant().abs().sqrt();
+        let dist = |p: Point| {
             segs.iter()
                 .map(|&[i, j]| segment_distance(p, joints[i], joints[j]))
                 .fold(f64::INFINITY, f64::min)
@@ -154,7 +154,7 @@ impl Readability for SkeletonScorer {
                 for (i, &b) in m.ink.iter().enumerate() {
                     if b {
                         total += 1;
-                        let p = Pt::new(
+                        let p = Point::new(
                             (m.x0 + i % m.width) as f64 + 0.5,
                             (m.y0 + i / m.width) as f64 + 0.5,
                         );
@@ -184,9 +184,9 @@ fn run(input: &Stage2Input) -> Stage2Output {
 fn lio(w: usize, h: usize) -> Stage2Input {
     let s = 6.0;
     let letters = vec![
-        letter('L', s, [20.0, 20.0], |p| p),
-        letter('I', s, [20.0 + 14.0 * s, 20.0], |p| p),
-        letter('O', s, [20.0 + 20.0 * s, 20.0], |p| p),
+        letter('L', s, (20.0, 20.0), |p| p),
+        letter('I', s, (20.0 + 14.0 * s, 20.0), |p| p),
+        letter('O', s, (20.0 + 20.0 * s, 20.0), |p| p),
     ];
     input(w, h, letters, |x, y| {
         (x as f64 - 150.0).abs() < 12.0 && (y as f64 - 90.0).abs() < 10.0
@@ -207,7 +207,7 @@ fn regions_partition_the_occupancy() {
     for (k, l) in inp.letters.iter().enumerate() {
         let p = l.template[0];
         assert_eq!(
-            out.labels[p[1] as usize * inp.width + p[0] as usize],
+            out.labels[p.y as usize * inp.width + p.x as usize],
             k as i32,
             "letter {k}"
         );
@@ -264,8 +264,8 @@ fn swallowed_letter_is_redrawn_beside_its_neighbour() {
     // "L"'s bar: its region is a small wedge of the bar, so it is redrawn
     // from its skeleton outside the region and carved out of the "L".
     let s = 6.0;
-    let only_l = input(260, 220, vec![letter('L', s, [20.0, 20.0], |p| p)], |_, _| false);
-    let swallowed = letter('I', s, [56.0, 60.0], |p| [p[0] + 100.0, p[1]]);
+    let only_l = input(260, 220, vec![letter('L', s, (20.0, 20.0), |p| p)], |_, _| false);
+    let swallowed = letter('I', s, (56.0, 60.0), |p| p + Vec2::new(100.0, 0.0));
     let inp = Stage2Input {
         letters: vec![only_l.letters[0].clone(), swallowed],
         ..only_l
@@ -289,8 +289,8 @@ fn thick_region_gets_a_larger_radius() {
     let s = 6.0;
     let r = STROKE_FONT * s;
     let letters = vec![
-        letter('L', s, [20.0, 20.0], |p| p),
-        letter('I', s, [200.0, 20.0], |p| p),
+        letter('L', s, (20.0, 20.0), |p| p),
+        letter('I', s, (200.0, 20.0), |p| p),
     ];
     let ix = 200.0 + 4.0 * s;
     let inp = input(320, 180, letters, |x, y| {
@@ -338,8 +338,8 @@ fn letter_without_support_is_not_erased() {
     // The second "I" lies in an empty part of the image.
     let s = 6.0;
     let mut letters = vec![
-        letter('L', s, [20.0, 20.0], |p| p),
-        letter('I', s, [200.0, 20.0], |p| p),
+        letter('L', s, (20.0, 20.0), |p| p),
+        letter('I', s, (200.0, 20.0), |p| p),
     ];
     let only_l = input(300, 180, vec![letters.remove(0)], |_, _| false);
     let inp = Stage2Input {
@@ -382,14 +382,14 @@ fn empty_occupancy_still_draws_every_letter() {
 fn collapsed_and_outside_letters_come_back() {
     let s = 6.0;
     // Stage 1 shrank this "L" to a point; its template is fine.
-    let mut collapsed = letter('L', s, [20.0, 20.0], |_| [60.0, 80.0]);
+    let mut collapsed = letter('L', s, (20.0, 20.0), |_| Point::new(60.0, 80.0));
     collapsed.template = collapsed
         .template
         .iter()
-        .map(|p| [p[0] * 0.02 + 59.0, p[1] * 0.02 + 79.0])
+        .map(|p| Point::new(p.x * 0.02 + 59.0, p.y * 0.02 + 79.0))
         .collect();
     // This one lies entirely left of the image.
-    let outside = letter('I', s, [-500.0, 20.0], |p| p);
+    let outside = letter('I', s, (-500.0, 20.0), |p| p);
     let inp = input(200, 180, vec![collapsed, outside], |_, _| false);
     let out = run(&inp);
     let min_extent = f64::from(Stage2Config::default().min_glyph_extent) * 200.0 / 1024.0;
@@ -414,39 +414,38 @@ fn fitting_moves_the_template_onto_its_support() {
     // Stage 1 stretched and shifted the "I" and "L"; the template (input) is
     // the undeformed letter. The fit should land on the deformed mass.
     let s = 6.0;
-    let warp = |p: [f32; 2]| [p[0] * 1.15 + 12.0, p[1] * 1.2 - 4.0];
+    let warp = |p: Point| Point::new(p.x * 1.15 + 12.0, p.y * 1.2 - 4.0);
     let letters = vec![
-        letter('L', s, [20.0, 20.0], warp),
-        letter('I', s, [150.0, 20.0], warp),
+        letter('L', s, (20.0, 20.0), warp),
+        letter('I', s, (150.0, 20.0), warp),
     ];
     let inp = input(320, 220, letters, |_, _| false);
     let out = run(&inp);
     for (l, o) in inp.letters.iter().zip(&out.letters) {
-        let err = pts(&l.joints)
+        let err = l
+            .joints
             .iter()
-            .zip(pts(&o.fitted_joints))
-            .map(|(a, b)| a.distance(b))
+            .zip(&o.fitted_joints)
+            .map(|(a, b)| a.distance(*b))
             .fold(0.0, f64::max);
-        let before = pts(&l.joints)
+        let before = l
+            .joints
             .iter()
-            .zip(pts(&l.template))
-            .map(|(a, b)| a.distance(b))
+            .zip(&l.template)
+            .map(|(a, b)| a.distance(*b))
             .fold(0.0, f64::max);
         assert!(
             err < 0.25 * before && err < f64::from(l.stroke_radius),
             "{}: error {err}, before {before}",
             l.ch
         );
-        let hull = pts(&o.hull);
-        assert!(pts(&o.fitted_joints)
-            .iter()
-            .all(|&p| super::hull::contains(&hull, p)));
+        assert!(o.fitted_joints.iter().all(|&p| super::hull::contains(&o.hull, p)));
         // The fitted frame places the font skeleton near the fitted joints.
         let (font, _, _) = shape(l.ch);
         for (f, j) in font.iter().zip(&o.fitted_joints) {
-            let p = apply(&o.fitted_frame, *f);
+            let p = o.fitted_frame.to_pixels * *f;
             assert!(
-                Pt::from_f32(p).distance(Pt::from_f32(*j)) < f64::from(l.stroke_radius),
+                p.distance(*j) < f64::from(l.stroke_radius),
                 "{}: {p:?} vs {j:?}",
                 l.ch
             );
@@ -461,7 +460,7 @@ fn pinned_and_matching_letters_stay_put() {
     // Supports given explicitly as α_k for one letter.
     let l0 = &inp.letters[0];
     let m = skeleton_mask(
-        &pts(&l0.joints),
+        &l0.joints,
         &segs(&l0.edges, 3),
         f64::from(l0.stroke_radius),
         PixRect::full(260, 180),
@@ -473,9 +472,9 @@ fn pinned_and_matching_letters_stay_put() {
     assert_eq!(out.letters[1].fitted_joints, inp.letters[1].template);
     assert_eq!(out.letters[1].fitted_frame, inp.letters[1].frame);
     for (l, o) in inp.letters.iter().zip(&out.letters) {
-        for (a, b) in pts(&l.template).iter().zip(pts(&o.fitted_joints)) {
+        for (a, b) in l.template.iter().zip(&o.fitted_joints) {
             assert!(
-                a.distance(b) < 0.15 * f64::from(l.stroke_radius),
+                a.distance(*b) < 0.15 * f64::from(l.stroke_radius),
                 "{}: {a:?} -> {b:?}",
                 l.ch
             );
@@ -516,7 +515,7 @@ fn bad_input_is_refused_not_panicked_on() {
     ));
     assert_eq!(err(&with(&|i| i.letters.clear())), Some(Stage2Error::NoLetters));
     assert!(matches!(
-        err(&with(&|i| i.letters[1].joints[0][0] = f32::NAN)),
+        err(&with(&|i| i.letters[1].joints[0].x = f64::NAN)),
         Some(Stage2Error::InvalidLetter { letter: 1, .. })
     ));
     assert!(matches!(
@@ -538,7 +537,9 @@ fn bad_input_is_refused_not_panicked_on() {
         Some(Stage2Error::InvalidLetter { .. })
     ));
     assert!(matches!(
-        err(&with(&|i| i.letters[0].frame.to_pixels[0] = f64::INFINITY)),
+        err(&with(
+            &|i| i.letters[0].frame.to_pixels = Affine::new([f64::INFINITY, 0.0, 0.0, 1.0, 0.0, 0.0])
+        )),
         Some(Stage2Error::InvalidLetter { .. })
     ));
     assert!(matches!(
@@ -563,7 +564,7 @@ fn bad_input_is_refused_not_panicked_on() {
     let odd = with(&|i| {
         i.occupancy[0] = f32::NAN;
         i.letters[0].stroke_radius = 0.0;
-        i.letters.push(letter('.', 6.0, [200.0, 150.0], |p| p));
+        i.letters.push(letter('.', 6.0, (200.0, 150.0), |p| p));
     });
     let out = realize(&odd, &config, &scorer).expect("odd but valid");
     assert!(out.letters.iter().all(|l| l.glyph.area() > 0));
@@ -572,7 +573,7 @@ fn bad_input_is_refused_not_panicked_on() {
         width: 1,
         height: 1,
         occupancy: vec![1.0],
-        letters: vec![letter('I', 0.01, [0.0, 0.0], |p| p)],
+        letters: vec![letter('I', 0.01, (0.0, 0.0), |p| p)],
     };
     let out = realize(&tiny, &config, &scorer).expect("tiny but valid");
     assert_eq!(out.labels, vec![0]);
@@ -598,8 +599,8 @@ fn time_realize(side: usize, runs: usize) -> f64 {
             x = 30.0 * k_scale;
         }
         // A gentle Stage 1 style warp so fitting has work to do.
-        letters.push(letter(ch, s, [x, y], move |p| {
-            [p[0] + 0.05 * (p[1] - y as f32), p[1] * 1.05]
+        letters.push(letter(ch, s, (x, y), move |p| {
+            Point::new(p.x + 0.05 * (p.y - y), p.y * 1.05)
         }));
         x += f64::from(shape(ch).2) * s * 0.95;
     }
@@ -609,7 +610,7 @@ fn time_realize(side: usize, runs: usize) -> f64 {
     });
     for l in inp.letters.iter_mut().step_by(2) {
         let m = skeleton_mask(
-            &pts(&l.joints),
+            &l.joints,
             &segs(&l.edges, l.joints.len()),
             f64::from(l.stroke_radius),
             PixRect::full(side, side),

@@ -7,10 +7,10 @@
 //! all-collinear case (no triangles at all) become rays/lines clipped to the
 //! image. The separators are rasterised as capsules of half the band width.
 
+use kurbo::{Point, Vec2};
 use spade::handles::VoronoiVertex;
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
 
-use super::geom::Pt;
 use super::raster::{capsule_spans, PixRect};
 use super::regions::Segment;
 
@@ -54,7 +54,13 @@ fn sample_sites(segments: &[Segment], spacing: f64) -> Vec<Site> {
 
 /// Separator segments between different letters' sites, clipped to the
 /// rectangle [0, width] × [0, height] grown by `margin`.
-pub fn separators(segments: &[Segment], spacing: f64, width: f64, height: f64, margin: f64) -> Vec<(Pt, Pt)> {
+pub fn separators(
+    segments: &[Segment],
+    spacing: f64,
+    width: f64,
+    height: f64,
+    margin: f64,
+) -> Vec<(Point, Point)> {
     let sites = sample_sites(segments, spacing);
     let letters = sites
         .iter()
@@ -70,8 +76,8 @@ pub fn separators(segments: &[Segment], spacing: f64, width: f64, height: f64, m
     };
     // Long enough to leave the clip box from anywhere inside it.
     let far = 4.0 * (width + height + margin + 1.0);
-    let lo = Pt::new(-margin, -margin);
-    let hi = Pt::new(width + margin, height + margin);
+    let lo = Point::new(-margin, -margin);
+    let hi = Point::new(width + margin, height + margin);
     let mut out = Vec::new();
     for edge in dt.undirected_edges() {
         let [v0, v1] = edge.vertices();
@@ -84,9 +90,9 @@ pub fn separators(segments: &[Segment], spacing: f64, width: f64, height: f64, m
         // The dual edge lies on the perpendicular bisector of p0–p1.
         let along = {
             let d = p1 - p0;
-            Pt::new(-d.y, d.x) * (1.0 / d.length().max(1e-12))
+            d.turn_90() * (1.0 / d.length().max(1e-12))
         };
-        let mid = (p0 + p1) * 0.5;
+        let mid = p0.midpoint(p1);
         let ends = match (voronoi.from(), voronoi.to()) {
             (VoronoiVertex::Inner(f0), VoronoiVertex::Inner(f1)) => {
                 Some((to_pt(f0.circumcenter()), to_pt(f1.circumcenter())))
@@ -100,10 +106,10 @@ pub fn separators(segments: &[Segment], spacing: f64, width: f64, height: f64, m
                 let third = f
                     .vertices()
                     .iter()
-                    .map(|v| to_pt(v.position()))
-                    .fold(Pt::ZERO, |acc, p| acc + p)
+                    .map(|v| to_pt(v.position()).to_vec2())
+                    .sum::<Vec2>()
                     * (1.0 / 3.0);
-                let dir = if (third - mid).dot(along) > 0.0 {
+                let dir = if (third.to_point() - mid).dot(along) > 0.0 {
                     along * -1.0
                 } else {
                     along
@@ -124,12 +130,12 @@ pub fn separators(segments: &[Segment], spacing: f64, width: f64, height: f64, m
     out
 }
 
-fn to_pt(p: Point2<f64>) -> Pt {
-    Pt::new(p.x, p.y)
+fn to_pt(p: Point2<f64>) -> Point {
+    Point::new(p.x, p.y)
 }
 
 /// Liang–Barsky clipping of segment a–b to the box [lo, hi].
-fn clip_segment(a: Pt, b: Pt, lo: Pt, hi: Pt) -> Option<(Pt, Pt)> {
+fn clip_segment(a: Point, b: Point, lo: Point, hi: Point) -> Option<(Point, Point)> {
     if !(a.is_finite() && b.is_finite()) {
         return None;
     }
@@ -186,8 +192,8 @@ mod tests {
 
     fn vertical(x: f64, letter: u32) -> Segment {
         Segment {
-            a: Pt::new(x, 10.0),
-            b: Pt::new(x, 90.0),
+            a: Point::new(x, 10.0),
+            b: Point::new(x, 90.0),
             letter,
         }
     }
@@ -217,13 +223,13 @@ mod tests {
         // Two horizontal strokes on the same line: all sites collinear.
         let segs = [
             Segment {
-                a: Pt::new(10.0, 50.0),
-                b: Pt::new(40.0, 50.0),
+                a: Point::new(10.0, 50.0),
+                b: Point::new(40.0, 50.0),
                 letter: 0,
             },
             Segment {
-                a: Pt::new(60.0, 50.0),
-                b: Pt::new(90.0, 50.0),
+                a: Point::new(60.0, 50.0),
+                b: Point::new(90.0, 50.0),
                 letter: 1,
             },
         ];
@@ -237,10 +243,10 @@ mod tests {
     #[test]
     fn clipping() {
         let c = clip_segment(
-            Pt::new(-10.0, 5.0),
-            Pt::new(20.0, 5.0),
-            Pt::ZERO,
-            Pt::new(10.0, 10.0),
+            Point::new(-10.0, 5.0),
+            Point::new(20.0, 5.0),
+            Point::ZERO,
+            Point::new(10.0, 10.0),
         );
         let (a, b) = c.expect("crosses the box");
         assert!(
@@ -248,10 +254,10 @@ mod tests {
             "{a:?} {b:?}"
         );
         assert!(clip_segment(
-            Pt::new(-10.0, -5.0),
-            Pt::new(20.0, -5.0),
-            Pt::ZERO,
-            Pt::new(10.0, 10.0)
+            Point::new(-10.0, -5.0),
+            Point::new(20.0, -5.0),
+            Point::ZERO,
+            Point::new(10.0, 10.0)
         )
         .is_none());
     }

@@ -1,17 +1,17 @@
 //! A letter between Stage 2's steps, shared by the pipeline and its fallbacks
 //! (its own module so neither depends on the other for it).
 
-use super::geom::{Affine, Pt};
+use kurbo::{Affine, Point};
 
 /// A letter between the steps.
 pub(super) struct Work {
     pub(super) segs: Vec<[usize; 2]>,
-    pub(super) template: Vec<Pt>,
-    pub(super) joints: Vec<Pt>,
+    pub(super) template: Vec<Point>,
+    pub(super) joints: Vec<Point>,
     /// Fitted frame (fit ∘ input frame) and the input frame itself.
     pub(super) frame: Affine,
     pub(super) template_frame: Affine,
-    pub(super) hull: Vec<Pt>,
+    pub(super) hull: Vec<Point>,
     pub(super) stroke: f64,
     pub(super) warnings: Vec<String>,
 }
