@@ -7,8 +7,7 @@ use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::export;
-use crate::library::Mask;
-use crate::pipeline::{self, Pipeline};
+use crate::pipeline::Pipeline;
 use crate::project::Project;
 use crate::readability::Readability;
 use crate::realize;
@@ -58,20 +57,23 @@ pub fn run(
         progress(&p.stage1);
     }
     let stage1_ms = start.elapsed().as_secs_f64() * 1e3;
+    let arrangement = p.stage1.arrangement();
+    let last = arrangement.occupancy_at(0, run.params.stage1.resolution);
     let done = Stage1Done {
-        arrangement: p.stage1.arrangement(),
+        iou_final: Some(p.best_iou(&last)),
+        arrangement,
         prior: p.stage1.prior_name(),
-        silhouettes: Some(&p.silhouettes),
         iou_initial: Some(iou_initial),
         stage1_ms,
     };
     finish(&done, run, stage1_only, dir, scorer)
 }
 
-/// Realises a saved project's Stage 1 state into `dir`. Stage 1 does not run
-/// and no prior is built: Stage 2 starts from the project's plain data. The
-/// IoU is measured when the prompt's silhouettes can be had (a project whose
-/// silhouette file was since deleted still realises).
+/// Realises a saved project's Stage 1 state into `dir`. Stage 1 does not run,
+/// no prior is built and the silhouette library is never read: Stage 2 starts
+/// from the project's plain data, and the final IoU reported is the one the
+/// job that saved the state measured (`None` when the project has none, e.g.
+/// one saved by the app). A project whose silhouette file is gone realises.
 pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) -> Result<Report> {
     let state = project.state.clone().ok_or_else(|| {
         Error::Project("the project has no Stage 1 state to realise; run generate first".into())
@@ -79,11 +81,10 @@ pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) 
     let run = &project.run;
     let arrangement = Arrangement::new(&run.text, &run.params, &run.overrides, state)?;
     ensure_writable(dir)?;
-    let silhouettes = pipeline::silhouettes(&run.silhouette, &run.params).ok();
     let done = Stage1Done {
         arrangement,
         prior: "none: Stage 2 from the saved Stage 1 state".into(),
-        silhouettes: silhouettes.as_deref(),
+        iou_final: project.iou,
         iou_initial: None,
         stage1_ms: 0.0,
     };
@@ -91,17 +92,17 @@ pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) 
 }
 
 /// What a job knows once Stage 1 is over.
-struct Stage1Done<'a> {
+struct Stage1Done {
     arrangement: Arrangement,
     prior: String,
-    /// The prompt's base silhouettes at the semantic resolution, for IoU.
-    silhouettes: Option<&'a [Mask]>,
+    /// Best IoU with the prompt's silhouettes before and after Stage 1.
     iou_initial: Option<f64>,
+    iou_final: Option<f64>,
     stage1_ms: f64,
 }
 
 fn finish(
-    done: &Stage1Done<'_>,
+    done: &Stage1Done,
     run: &Run,
     stage1_only: bool,
     dir: &Path,
@@ -109,10 +110,6 @@ fn finish(
 ) -> Result<Report> {
     let a = &done.arrangement;
     let params = &run.params;
-    let res = params.stage1.resolution;
-    let iou_final = done
-        .silhouettes
-        .map(|s| pipeline::best_iou(s, &a.occupancy_at(0, res)));
     let size = params.stage2.output_size;
     let shares = a.area_shares(0);
     let iterations = a.state().iteration;
@@ -133,7 +130,7 @@ fn finish(
             stage2_ms: 0.0,
         },
         iou_initial: done.iou_initial,
-        iou_final,
+        iou_final: done.iou_final,
         letters: a
             .letters()
             .iter()
@@ -190,6 +187,7 @@ fn finish(
     let project = Project {
         run: saved,
         state: Some(a.state().clone()),
+        iou: done.iou_final,
     };
     project.save(&dir.join("project.json"))?;
     // The report is written last: its presence marks a finished job (batch resumes on it).

@@ -4,7 +4,10 @@
 //!
 //! Version 2 names the silhouette as `"silhouette": {"prompt": "camel"}` or
 //! `{"file": "shape.svg"}`; version 1 files (a `"prompt"` string that was a
-//! library word or a path) still open.
+//! library word or a path) still open. A job also writes `"iou"`: the state's
+//! IoU with the prompt's silhouettes as it measured it, so `telligram realize`
+//! reports it without reading the silhouette library (optional: files without
+//! it, such as the app's, open as before).
 
 use std::path::Path;
 
@@ -25,6 +28,10 @@ pub struct Project {
     pub run: Run,
     /// The Stage 1 state, once it has run.
     pub state: Option<State>,
+    /// Best IoU of the state's occupancy (particle 0, semantic resolution)
+    /// with the prompt's silhouettes, measured by the job that saved it;
+    /// `None` where nobody measured it (the app does not) or without a state.
+    pub iou: Option<f64>,
 }
 
 /// The file as written (version 2) or read (1 or 2).
@@ -47,11 +54,17 @@ struct ProjectFile {
     pins: Vec<bool>,
     #[serde(default)]
     state: Option<State>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    iou: Option<f64>,
 }
 
 impl Project {
     pub fn new(run: Run) -> Self {
-        Project { run, state: None }
+        Project {
+            run,
+            state: None,
+            iou: None,
+        }
     }
 
     /// Parses and checks a project; the message says what is wrong.
@@ -79,6 +92,11 @@ impl Project {
             }
         };
         f.params.validate()?;
+        if let Some(iou) = f.iou.filter(|v| !(0.0..=1.0).contains(v)) {
+            return Err(Error::Project(format!(
+                "\"iou\" must be between 0 and 1, got {iou}"
+            )));
+        }
         Ok(Project {
             run: Run {
                 text: f.text,
@@ -88,6 +106,8 @@ impl Project {
                 overrides: f.overrides,
                 pins: f.pins,
             },
+            // An IoU describes a state: without one it means nothing.
+            iou: f.state.as_ref().and(f.iou),
             state: f.state,
         })
     }
@@ -105,6 +125,7 @@ impl Project {
             overrides: r.overrides.clone(),
             pins: r.pins.clone(),
             state: self.state.clone(),
+            iou: self.state.as_ref().and(self.iou),
         };
         serde_json::to_string_pretty(&f).map_err(|e| Error::Other(format!("cannot write the project: {e}")))
     }

@@ -14,8 +14,9 @@ pub struct Report {
     pub params: Params,
     pub timings: ReportTimings,
     /// Best IoU of the Stage 1 occupancy with the prompt's silhouettes, before
-    /// and after Stage 1 (semantic resolution); `None` when the silhouettes
-    /// could not be had (e.g. a realised project whose silhouette file is gone).
+    /// and after Stage 1 (semantic resolution). `realize` never reads the
+    /// library: it has no `iou_initial`, and its `iou_final` is the one the
+    /// project saved (`None` when the project has none).
     pub iou_initial: Option<f64>,
     pub iou_final: Option<f64>,
     pub letters: Vec<ReportLetter>,

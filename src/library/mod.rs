@@ -62,11 +62,17 @@ pub struct Library {
     index: OnceLock<lookup::NameIndex>,
 }
 
+/// Names a gzipped library file to use instead of the one built into the
+/// binary (a library built by `scripts/assets/build_silhouettes.mjs`; tests
+/// point it at a missing file to prove a command never reads the library).
+pub const LIBRARY_ENV: &str = "TELLIGRAM_LIBRARY";
+
 impl Library {
-    /// The library shipped in `assets/`, parsed once per process.
+    /// The library built into the binary from `assets/` (or the file
+    /// [`LIBRARY_ENV`] names), parsed once per process, on first use.
     pub fn embedded() -> Result<&'static Library> {
         static LIB: OnceLock<std::result::Result<Library, String>> = OnceLock::new();
-        LIB.get_or_init(|| Library::from_gzip_json(EMBEDDED).map_err(|e| e.to_string()))
+        LIB.get_or_init(|| load().map_err(|e| e.to_string()))
             .as_ref()
             .map_err(|e| Error::Other(e.clone()))
     }
@@ -99,6 +105,23 @@ impl Library {
     pub fn search(&self, query: &str, limit: usize) -> Vec<&Record> {
         lookup::search(self, query, limit)
     }
+}
+
+/// The library [`Library::embedded`] holds: the built-in one, or the file
+/// [`LIBRARY_ENV`] names.
+fn load() -> Result<Library> {
+    let Some(path) = std::env::var_os(LIBRARY_ENV).filter(|p| !p.is_empty()) else {
+        return Library::from_gzip_json(EMBEDDED);
+    };
+    let path = std::path::PathBuf::from(path);
+    let named = |reason: String| {
+        Error::Other(format!(
+            "cannot read the silhouette library {} (named by {LIBRARY_ENV}): {reason}",
+            path.display()
+        ))
+    };
+    let bytes = std::fs::read(&path).map_err(|e| named(e.to_string()))?;
+    Library::from_gzip_json(&bytes).map_err(|e| named(e.to_string()))
 }
 
 /// A gzipped asset (`what` names it in errors) as text.

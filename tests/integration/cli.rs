@@ -5,10 +5,16 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn telligram(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_telligram"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    telligram_with(args, &[])
+}
+
+/// The binary with some environment variables set.
+fn telligram_with(args: &[&str], env: &[(&str, &std::path::Path)]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_telligram"));
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.args(args).output().expect("the binary runs")
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -295,6 +301,54 @@ fn realize_reads_a_project_and_refuses_corrupt_ones() {
     fails_with(
         &telligram(&["realize", mismatched.to_str().unwrap()]),
         &["does not match"],
+    );
+}
+
+/// `realize` starts from the project's plain data: with the silhouette library
+/// unavailable (`TELLIGRAM_LIBRARY` names a missing file) it still realises and
+/// reports the IoU the project saved, while `generate`, which needs the
+/// library, says which file it could not read.
+#[test]
+fn realize_never_reads_the_silhouette_library() {
+    use telligram::library::LIBRARY_ENV;
+    let d = tmp("no-library");
+    let mut args = gen("ox", "ox", d.to_str().unwrap());
+    args.push("--stage1-only");
+    let out = telligram(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let project = d.join("project.json");
+    let saved = telligram::project::Project::load(&project).unwrap();
+    let iou = saved.iou.expect("generate saves the IoU it measured");
+    let stage1: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
+    assert_eq!(stage1["iou_final"].as_f64(), Some(iou));
+
+    let missing = d.join("no-such-library.json.gz");
+    let env = [(LIBRARY_ENV, missing.as_path())];
+    let real = telligram_with(&["realize", project.to_str().unwrap(), "--quiet"], &env);
+    assert!(real.status.success(), "{}", String::from_utf8_lossy(&real.stderr));
+    assert!(d.join("calligram.svg").is_file() && d.join("letters").join("000_o.png").is_file());
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["realized"], true);
+    assert_eq!(
+        report["iou_final"].as_f64(),
+        Some(iou),
+        "the saved IoU is reported"
+    );
+    assert!(report["iou_initial"].is_null(), "{}", report["iou_initial"]);
+    // The project realize writes back keeps the IoU of its (unchanged) state.
+    let again = telligram::project::Project::load(&project).unwrap();
+    assert_eq!((again.iou, again.state), (Some(iou), saved.state));
+
+    let elsewhere = tmp("no-library-generate");
+    fails_with(
+        &telligram_with(&gen("ox", "ox", elsewhere.to_str().unwrap()), &env),
+        &[
+            "cannot read the silhouette library",
+            "no-such-library.json.gz",
+            LIBRARY_ENV,
+        ],
     );
 }
 

@@ -259,7 +259,8 @@ fn thick_regions_get_larger_radii_and_no_letter_is_erased() {
 
 /// A saved project realises from its plain data alone: with its silhouette
 /// file deleted (nothing to build a prior from) the files match what
-/// `generate` wrote from the live run, byte for byte.
+/// `generate` wrote from the live run, byte for byte, and the IoU is the one
+/// the project saved.
 #[test]
 fn a_saved_project_realises_without_its_silhouette() {
     let dir = std::env::temp_dir().join(format!("telligram-realize-plain-{}", std::process::id()));
@@ -293,8 +294,8 @@ fn a_saved_project_realises_without_its_silhouette() {
     let second = telligram::job::realize_project(&project, &again, &scorer).unwrap();
     assert!(second.realized);
     assert_eq!(
-        second.iou_final, None,
-        "IoU without the silhouette cannot be measured"
+        second.iou_final, first.iou_final,
+        "realize reports the IoU the project saved, without the silhouette"
     );
     let mut files: Vec<String> = ["calligram.svg", "calligram.png", "occupancy.png"]
         .map(String::from)

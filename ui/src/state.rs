@@ -39,6 +39,9 @@ impl Document {
         Project {
             run,
             state: self.stage1.clone(),
+            // The app does not measure the IoU; a value carried over from an
+            // opened file would not describe a state changed since.
+            iou: None,
         }
     }
 
