@@ -1,6 +1,7 @@
-//! Every file a job writes: `calligram.svg` (vector paths, no raster),
-//! `calligram.png` (the same paths filled with tiny-skia), one crop per letter
-//! in `letters/NNN_C.png`, mask PNGs (`occupancy.png`) and JSON (reports).
+//! Every file a job or the app writes: `calligram.svg` (vector paths, no
+//! raster), `calligram.png` (the same paths filled with tiny-skia), one crop
+//! per letter in `letters/NNN_C.png`, mask PNGs (`occupancy.png`) and JSON
+//! (reports).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -185,18 +186,39 @@ pub fn letter_crops(c: &Calligram) -> Vec<(String, image::GrayImage)> {
         .collect()
 }
 
-/// Writes `calligram.svg`, `calligram.png` and `letters/` into `dir`.
+/// Writes what a job writes of a calligram into `dir`: `calligram.svg`,
+/// `calligram.png` (`export.png_size`), `letters/` and `occupancy.png` (the
+/// occupied pixels Stage 2 started from). The app writes the same files one
+/// at a time where the user chooses ([`write_svg`], [`write_png`],
+/// [`write_letter_crops`]).
 pub fn write_all(c: &Calligram, export: &ExportParams, title: &str, dir: &Path) -> Result<()> {
-    let svg_path = dir.join("calligram.svg");
-    std::fs::write(&svg_path, svg(c, export, title)).map_err(|e| Error::io(&svg_path, e))?;
-    let png_path = dir.join("calligram.png");
+    write_svg(c, export, title, &dir.join("calligram.svg"))?;
+    write_png(c, export, &dir.join("calligram.png"))?;
+    write_letter_crops(c, &dir.join("letters"))?;
+    write_mask_png(&dir.join("occupancy.png"), &c.output.occupied, c.size, c.size)
+}
+
+/// Writes the calligram's SVG document ([`svg`]) to `path`.
+pub fn write_svg(c: &Calligram, export: &ExportParams, title: &str, path: &Path) -> Result<()> {
+    std::fs::write(path, svg(c, export, title)).map_err(|e| Error::write(path, e))
+}
+
+/// Writes the calligram as a PNG of `export.png_size` pixels ([`render_png`]) to `path`.
+pub fn write_png(c: &Calligram, export: &ExportParams, path: &Path) -> Result<()> {
     render_png(c, export, export.png_size)?
-        .save_png(&png_path)
-        .map_err(|e| Error::write(&png_path, e))?;
-    let letters = dir.join("letters");
-    std::fs::create_dir_all(&letters).map_err(|e| Error::io(&letters, e))?;
+        .save_png(path)
+        .map_err(|e| Error::write(path, e))
+}
+
+/// Writes every letter crop ([`letter_crops`]) into the folder `dir`, made if need be.
+pub fn write_letter_crops(c: &Calligram, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::OutputFolder {
+        what: "create",
+        path: dir.to_owned(),
+        source,
+    })?;
     for (name, img) in letter_crops(c) {
-        let p = letters.join(name);
+        let p = dir.join(name);
         img.save(&p).map_err(|e| Error::write(&p, e))?;
     }
     Ok(())
@@ -209,12 +231,9 @@ pub fn parse_svg(svg: &str) -> Result<resvg::usvg::Tree> {
         .map_err(|e| Error::Other(format!("not a valid SVG: {e}")))
 }
 
-/// Writes a [0, 1] mask as a PNG, dark ink on white.
-pub fn write_mask_png(path: &Path, data: &[f32], width: usize, height: usize) -> Result<()> {
-    let px: Vec<u8> = data
-        .iter()
-        .map(|v| (255.0 * (1.0 - v.clamp(0.0, 1.0))).round() as u8)
-        .collect();
+/// Writes a binary mask (`width`·`height`, row-major) as a PNG, ink black on white.
+pub fn write_mask_png(path: &Path, mask: &[bool], width: usize, height: usize) -> Result<()> {
+    let px: Vec<u8> = mask.iter().map(|&ink| if ink { 0 } else { 255 }).collect();
     let img = image::GrayImage::from_raw(width as u32, height as u32, px)
         .ok_or_else(|| Error::Other("mask size mismatch".into()))?;
     img.save(path).map_err(|e| Error::write(path, e))

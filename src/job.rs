@@ -1,6 +1,8 @@
 //! One headless job end to end, as `generate`, `realize` and `batch` run it:
 //! Stage 1 from a [`Run`] (or a saved state, without a prior), then Stage 2 and
-//! export, all files into one folder.
+//! export, all files into one folder. Stage 2 and the files are the app's too:
+//! [`Arrangement::from_run`], [`realize::realize`] and [`crate::export`]'s
+//! writers are the one way a saved state becomes a calligram and files.
 
 use std::path::Path;
 use std::time::Instant;
@@ -10,10 +12,11 @@ use crate::export;
 use crate::pipeline::Pipeline;
 use crate::project::Project;
 use crate::readability::Readability;
-use crate::realize;
+use crate::realize::{self, Calligram};
 use crate::report::{mean_variance, Report, ReportLetter, ReportTimings};
 use crate::run::Run;
 use crate::stage1::{Arrangement, Stage1};
+use crate::stage2;
 
 /// Checks early that results can be written, before minutes of work.
 pub fn ensure_writable(dir: &Path) -> Result<()> {
@@ -79,7 +82,7 @@ pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) 
         Error::Project("the project has no Stage 1 state to realise; run generate first".into())
     })?;
     let run = &project.run;
-    let arrangement = Arrangement::new(&run.text, &run.params, &run.overrides, state)?;
+    let arrangement = Arrangement::from_run(run, state)?;
     ensure_writable(dir)?;
     let done = Stage1Done {
         arrangement,
@@ -101,6 +104,8 @@ struct Stage1Done {
     stage1_ms: f64,
 }
 
+/// Stage 2 (unless `stage1_only`) and every file of DESIGN.md §5 into `dir`;
+/// the report is written last.
 fn finish(
     done: &Stage1Done,
     run: &Run,
@@ -109,16 +114,44 @@ fn finish(
     scorer: &dyn Readability,
 ) -> Result<Report> {
     let a = &done.arrangement;
-    let params = &run.params;
-    let size = params.stage2.output_size;
+    let mut report = stage1_report(done, run);
+    if stage1_only {
+        let size = run.params.stage2.output_size;
+        let occupied = stage2::occupied(&a.occupancy_at(0, size));
+        export::write_mask_png(&dir.join("occupancy.png"), &occupied, size, size)?;
+    } else {
+        // The same Stage 2 and the same files as the app's Realize and Export.
+        let c = realize::realize(a, scorer)?;
+        export::write_all(&c, &run.params.export, &run.title(), dir)?;
+        add_stage2(&mut report, &c);
+    }
+    // The pins are the state's (the letters pinned as the run ended).
+    let mut saved = run.clone();
+    saved.pins = a.state().particles[0].letters.iter().map(|l| l.pinned).collect();
+    let project = Project {
+        run: saved,
+        state: Some(a.state().clone()),
+        iou: done.iou_final,
+    };
+    project.save(&dir.join("project.json"))?;
+    // The report is written last: its presence marks a finished job (batch resumes on it).
+    let tmp = dir.join("report.json.tmp");
+    export::write_json(&tmp, &report)?;
+    std::fs::rename(&tmp, dir.join("report.json")).map_err(|e| Error::io(dir.join("report.json"), e))?;
+    Ok(report)
+}
+
+/// The report as Stage 1 leaves it: region ratios are the letters' area shares.
+fn stage1_report(done: &Stage1Done, run: &Run) -> Report {
+    let a = &done.arrangement;
     let shares = a.area_shares(0);
     let iterations = a.state().iteration;
-    let mut report = Report {
+    Report {
         text: run.text.clone(),
         prompt: run.silhouette.typed(),
         seed: run.seed,
         prior: done.prior.clone(),
-        params: params.clone(),
+        params: run.params.clone(),
         timings: ReportTimings {
             stage1_ms: done.stage1_ms,
             ms_per_iteration: if done.stage1_ms > 0.0 {
@@ -147,52 +180,29 @@ fn finish(
         region_variance: mean_variance(&shares).1,
         warnings: Vec::new(),
         realized: false,
-    };
-    // One rendering at the output size: occupancy.png and Stage 2's input.
-    let input = realize::stage2_input(a, size);
-    let binary: Vec<f32> = input
-        .occupancy
-        .iter()
-        .map(|v| if *v > 0.5 { 1.0 } else { 0.0 })
-        .collect();
-    export::write_mask_png(&dir.join("occupancy.png"), &binary, size, size)?;
-    if !stage1_only {
-        let c = realize::realize_input(&input, params, scorer)?;
-        export::write_all(&c, &params.export, &run.title(), dir)?;
-        report.realized = true;
-        report.timings.stage2_ms = c.stage2_ms;
-        report.max_region_ratio = c.output.max_region_ratio as f64;
-        report.region_variance = c.output.region_variance as f64;
-        for (r, l) in report.letters.iter_mut().zip(&c.output.letters) {
-            r.area_ratio = l.area_ratio as f64;
-            r.radius = l.radius as f64;
-            r.readability = l
-                .candidates
-                .iter()
-                .find(|c| c.radius == l.radius)
-                .map(|c| c.readability as f64)
-                .unwrap_or(0.0);
-            r.warnings = l.warnings.clone();
-            for w in &l.warnings {
-                report
-                    .warnings
-                    .push(format!("letter {} '{}': {w}", r.index, r.ch));
-            }
+    }
+}
+
+/// What Stage 2 measured, per letter and for the word.
+fn add_stage2(report: &mut Report, c: &Calligram) {
+    report.realized = true;
+    report.timings.stage2_ms = c.stage2_ms;
+    report.max_region_ratio = c.output.max_region_ratio as f64;
+    report.region_variance = c.output.region_variance as f64;
+    for (r, l) in report.letters.iter_mut().zip(&c.output.letters) {
+        r.area_ratio = l.area_ratio as f64;
+        r.radius = l.radius as f64;
+        r.readability = l
+            .candidates
+            .iter()
+            .find(|c| c.radius == l.radius)
+            .map(|c| c.readability as f64)
+            .unwrap_or(0.0);
+        r.warnings = l.warnings.clone();
+        for w in &l.warnings {
+            report
+                .warnings
+                .push(format!("letter {} '{}': {w}", r.index, r.ch));
         }
     }
-    // The pins are the state's (the letters pinned as the run ended).
-    let mut saved = run.clone();
-    saved.params = params.clone();
-    saved.pins = a.state().particles[0].letters.iter().map(|l| l.pinned).collect();
-    let project = Project {
-        run: saved,
-        state: Some(a.state().clone()),
-        iou: done.iou_final,
-    };
-    project.save(&dir.join("project.json"))?;
-    // The report is written last: its presence marks a finished job (batch resumes on it).
-    let tmp = dir.join("report.json.tmp");
-    export::write_json(&tmp, &report)?;
-    std::fs::rename(&tmp, dir.join("report.json")).map_err(|e| Error::io(dir.join("report.json"), e))?;
-    Ok(report)
 }

@@ -1,6 +1,6 @@
 //! From what Stage 1 left (an [`Arrangement`]: plain data) to Stage 2's input
 //! — the occupancy and the letters' skeletons at output resolution — and the
-//! realised glyphs.
+//! realised glyphs as a [`Calligram`], which [`crate::export`] writes.
 
 use std::time::Instant;
 
@@ -59,20 +59,16 @@ pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
     }
 }
 
-/// Runs Stage 2 on a prepared input (its occupancy is also what a job writes
-/// as `occupancy.png`, so it is rendered once).
-pub fn realize_input(input: &Stage2Input, params: &Params, scorer: &dyn Readability) -> Result<Calligram> {
+/// Runs Stage 2 on particle 0 of an arrangement at the params' output size:
+/// the one way a calligram is made (the CLI's jobs, the app's Realize, the
+/// bench). Plain data in, plain data out: no prior, no library.
+pub fn realize(a: &Arrangement, scorer: &dyn Readability) -> Result<Calligram> {
+    let input = stage2_input(a, a.params().stage2.output_size);
     let start = Instant::now();
-    let output = stage2::realize(input, &stage2_config(params), scorer).map_err(Error::Stage2)?;
+    let output = stage2::realize(&input, &stage2_config(a.params()), scorer).map_err(Error::Stage2)?;
     Ok(Calligram {
         size: input.width,
         output,
         stage2_ms: start.elapsed().as_secs_f64() * 1e3,
     })
-}
-
-/// Runs Stage 2 on particle 0 of an arrangement at the params' output size.
-pub fn realize(a: &Arrangement, scorer: &dyn Readability) -> Result<Calligram> {
-    let input = stage2_input(a, a.params().stage2.output_size);
-    realize_input(&input, a.params(), scorer)
 }

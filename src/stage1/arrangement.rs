@@ -17,6 +17,7 @@ use crate::error::{Error, Result};
 use crate::font::SkeletonFont;
 use crate::layout::{self, Layout, Pose};
 use crate::params::Params;
+use crate::run::Run;
 
 /// A run's letters and one state of them.
 #[derive(Clone)]
@@ -40,6 +41,12 @@ impl Arrangement {
             letters,
             state,
         })
+    }
+
+    /// A saved run's arrangement: its letters (text, params, hand-set poses)
+    /// in `state`. What `telligram realize` and the app's Realize start from.
+    pub fn from_run(run: &Run, state: State) -> Result<Self> {
+        Self::new(&run.text, &run.params, &run.overrides, state)
     }
 
     pub(super) fn from_parts(params: Params, letters: Vec<LetterStatic>, state: State) -> Self {

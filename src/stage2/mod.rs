@@ -155,6 +155,8 @@ pub struct LetterOutput {
 pub struct Stage2Output {
     pub width: usize,
     pub height: usize,
+    /// W·H row-major: the occupied pixels M ([`occupied`] of the input's occupancy).
+    pub occupied: Vec<bool>,
     /// W·H row-major: −1 background, else the index of the letter owning the pixel.
     pub labels: Vec<i32>,
     /// W·H row-major: the protection band C restricted to occupied pixels
@@ -168,6 +170,11 @@ pub struct Stage2Output {
     pub max_region_ratio: f32,
     /// Population variance of |M_k| / |M| over the letters.
     pub region_variance: f32,
+}
+
+/// The occupied pixels M of an occupancy: > 0.5 (NaN is unoccupied).
+pub fn occupied(occupancy: &[f32]) -> Vec<bool> {
+    occupancy.iter().map(|&v| v > 0.5).collect()
 }
 
 #[cfg(test)]

@@ -47,7 +47,7 @@ pub fn realize(
         image: PixRect::full(w, h),
         scale,
         min_radius: (f64::from(config.min_radius) * scale).max(0.75),
-        occupied: input.occupancy.iter().map(|&v| v > 0.5).collect(),
+        occupied: super::occupied(&input.occupancy),
     };
     // Steps 1–2: support, hull, fit.
     let work: Vec<Work> = input
@@ -88,6 +88,7 @@ pub fn realize(
     Ok(Stage2Output {
         width: w,
         height: h,
+        occupied: ctx.occupied,
         labels,
         band,
         letters,

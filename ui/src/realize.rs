@@ -1,10 +1,12 @@
 //! Realize (Stage 2) off the UI thread, and the realised calligram as the UI
 //! keeps it: plain data plus a texture, exported through [`crate::export::SaveDialog`].
 //!
-//! A short-lived thread named `stage2-realize` lays the text out again from
-//! the document, takes the Stage 1 state (plain data: no prior, no silhouette
-//! library), realises it with the embedded scorer and sends the [`Calligram`]
-//! back. The Stage 1 worker keeps running meanwhile.
+//! A short-lived thread named `stage2-realize` runs the engine's Stage 2 the
+//! way `telligram realize` does ([`Arrangement::from_run`], then
+//! [`telligram::realize::realize`]: plain data, no prior, no silhouette
+//! library) with the embedded scorer and sends the [`Calligram`] back; exports
+//! are written by the engine's writers (`telligram::export`), the files a
+//! job writes. The Stage 1 worker keeps running meanwhile.
 
 use std::path::Path;
 use std::sync::mpsc::{self, Receiver, TryRecvError};
@@ -63,9 +65,7 @@ impl RealizeJob {
 
 fn run(req: &RealizeRequest) -> Result<Calligram, String> {
     // Plain data only: no prior and no silhouette library.
-    let r = &req.run;
-    let a =
-        Arrangement::new(&r.text, &r.params, &r.overrides, req.state.clone()).map_err(|e| e.to_string())?;
+    let a = Arrangement::from_run(&req.run, req.state.clone()).map_err(|e| e.to_string())?;
     let scorer = Scorer::embedded().map_err(|e| e.to_string())?;
     telligram::realize::realize(&a, &scorer).map_err(|e| e.to_string())
 }
@@ -101,17 +101,13 @@ impl Realized {
     /// Writes the SVG to `path` (and the letter crops when `export` asks);
     /// returns what was written.
     pub fn write_svg(&self, path: &Path, export: &ExportParams) -> Result<String, String> {
-        let svg = telligram::export::svg(&self.calligram, export, &self.title);
-        std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        telligram::export::write_svg(&self.calligram, export, &self.title, path).map_err(message)?;
         self.write_crops(path, export)
     }
 
     /// Writes the PNG (`export.png_size`) to `path`, and the letter crops when asked.
     pub fn write_png(&self, path: &Path, export: &ExportParams) -> Result<String, String> {
-        let pm = telligram::export::render_png(&self.calligram, export, export.png_size)
-            .map_err(|e| e.to_string())?;
-        pm.save_png(path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        telligram::export::write_png(&self.calligram, export, path).map_err(message)?;
         self.write_crops(path, export)
     }
 
@@ -119,16 +115,16 @@ impl Realized {
         let mut what = path.display().to_string();
         if export.letter_crops {
             let dir = letters_dir(path);
-            std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-            for (name, img) in telligram::export::letter_crops(&self.calligram) {
-                let p = dir.join(name);
-                img.save(&p)
-                    .map_err(|e| format!("cannot write {}: {e}", p.display()))?;
-            }
+            telligram::export::write_letter_crops(&self.calligram, &dir).map_err(message)?;
             what.push_str(&format!(" and the letter crops in {}", dir.display()));
         }
         Ok(what)
     }
+}
+
+/// An engine error as the banner says it: each cause once.
+fn message(e: telligram::Error) -> String {
+    telligram::error::one_line(&e)
 }
 
 /// Where an export's letter crops go: `NAME_letters/` beside `NAME.svg`.

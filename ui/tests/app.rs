@@ -387,6 +387,14 @@ fn realize_then_export_svg_and_png_through_the_dialog() {
     assert!(svg.contains("<path") && !svg.contains("<image"));
     let tree = telligram::export::parse_svg(&svg).expect("the SVG parses");
     assert!(tree.root().has_children(), "the SVG draws nothing");
+    // The app's Stage 2 and writers are `telligram realize`'s: the project it
+    // would save realises headless into the same SVG, byte for byte.
+    let project = h.state().document().to_project();
+    let scorer = telligram::scorer::Scorer::embedded().unwrap();
+    let cli = dir.path().join("cli");
+    telligram::job::realize_project(&project, &cli, &scorer).unwrap();
+    let cli_svg = std::fs::read_to_string(cli.join("calligram.svg")).unwrap();
+    assert!(cli_svg == svg, "the app's SVG differs from telligram realize's");
 
     let png_path = dir.path().join("out.png");
     h.state_mut().set_dialog(Box::new(FixedDialog(png_path.clone())));
