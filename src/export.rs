@@ -1,10 +1,12 @@
-//! Every file a job writes: `calligram.svg` (vector paths, no raster),
-//! `calligram.png` (the same paths filled with tiny-skia), one crop per letter
-//! in `letters/NNN_C.png`, mask PNGs (`occupancy.png`) and JSON (reports).
+//! Every file a job or the app writes: `calligram.svg` (vector paths, no
+//! raster), `calligram.png` (the same paths filled with tiny-skia), one crop
+//! per letter in `letters/NNN_C.png`, mask PNGs (`occupancy.png`) and JSON
+//! (reports).
 
 use std::fmt::Write as _;
 use std::path::Path;
 
+use kurbo::Vec2;
 use serde::Serialize;
 
 use resvg::tiny_skia::{self, FillRule, Paint, PathBuilder, Pixmap, Transform};
@@ -95,7 +97,13 @@ fn xml_escape(s: &str) -> String {
 /// A glyph's outline polygons in output pixels.
 pub fn glyph_polygons(c: &Calligram, k: usize) -> Vec<Polygon> {
     let g = &c.output.letters[k].glyph;
-    trace(&g.ink, g.width, g.height, [g.x0 as f32, g.y0 as f32], 0.5)
+    trace(
+        &g.ink,
+        g.width,
+        g.height,
+        Vec2::new(g.x0 as f64, g.y0 as f64),
+        0.5,
+    )
 }
 
 fn polygon_path(polys: &[Polygon]) -> Option<tiny_skia::Path> {
@@ -104,9 +112,9 @@ fn polygon_path(polys: &[Polygon]) -> Option<tiny_skia::Path> {
         for ring in std::iter::once(&p.outer).chain(&p.holes) {
             let mut it = ring.iter();
             let Some(first) = it.next() else { continue };
-            pb.move_to(first[0], first[1]);
+            pb.move_to(first.x as f32, first.y as f32);
             for q in it {
-                pb.line_to(q[0], q[1]);
+                pb.line_to(q.x as f32, q.y as f32);
             }
             pb.close();
         }
@@ -164,8 +172,8 @@ pub fn letter_crops(c: &Calligram) -> Vec<(String, image::GrayImage)> {
                 bounds.y1 as f64,
             );
             let side = (side.ceil() as usize).max(8);
-            let x0 = centre[0] - side as f64 / 2.0;
-            let y0 = centre[1] - side as f64 / 2.0;
+            let x0 = centre.x - side as f64 / 2.0;
+            let y0 = centre.y - side as f64 / 2.0;
             let mut img = image::GrayImage::from_pixel(side as u32, side as u32, image::Luma([255]));
             for (x, y) in g.pixels() {
                 let (px, py) = ((x as f64 - x0).floor(), (y as f64 - y0).floor());
@@ -178,18 +186,39 @@ pub fn letter_crops(c: &Calligram) -> Vec<(String, image::GrayImage)> {
         .collect()
 }
 
-/// Writes `calligram.svg`, `calligram.png` and `letters/` into `dir`.
+/// Writes what a job writes of a calligram into `dir`: `calligram.svg`,
+/// `calligram.png` (`export.png_size`), `letters/` and `occupancy.png` (the
+/// occupied pixels Stage 2 started from). The app writes the same files one
+/// at a time where the user chooses ([`write_svg`], [`write_png`],
+/// [`write_letter_crops`]).
 pub fn write_all(c: &Calligram, export: &ExportParams, title: &str, dir: &Path) -> Result<()> {
-    let svg_path = dir.join("calligram.svg");
-    std::fs::write(&svg_path, svg(c, export, title)).map_err(|e| Error::io(&svg_path, e))?;
-    let png_path = dir.join("calligram.png");
+    write_svg(c, export, title, &dir.join("calligram.svg"))?;
+    write_png(c, export, &dir.join("calligram.png"))?;
+    write_letter_crops(c, &dir.join("letters"))?;
+    write_mask_png(&dir.join("occupancy.png"), &c.output.occupied, c.size, c.size)
+}
+
+/// Writes the calligram's SVG document ([`svg`]) to `path`.
+pub fn write_svg(c: &Calligram, export: &ExportParams, title: &str, path: &Path) -> Result<()> {
+    std::fs::write(path, svg(c, export, title)).map_err(|e| Error::write(path, e))
+}
+
+/// Writes the calligram as a PNG of `export.png_size` pixels ([`render_png`]) to `path`.
+pub fn write_png(c: &Calligram, export: &ExportParams, path: &Path) -> Result<()> {
     render_png(c, export, export.png_size)?
-        .save_png(&png_path)
-        .map_err(|e| Error::write(&png_path, e))?;
-    let letters = dir.join("letters");
-    std::fs::create_dir_all(&letters).map_err(|e| Error::io(&letters, e))?;
+        .save_png(path)
+        .map_err(|e| Error::write(path, e))
+}
+
+/// Writes every letter crop ([`letter_crops`]) into the folder `dir`, made if need be.
+pub fn write_letter_crops(c: &Calligram, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::OutputFolder {
+        what: "create",
+        path: dir.to_owned(),
+        source,
+    })?;
     for (name, img) in letter_crops(c) {
-        let p = letters.join(name);
+        let p = dir.join(name);
         img.save(&p).map_err(|e| Error::write(&p, e))?;
     }
     Ok(())
@@ -202,12 +231,9 @@ pub fn parse_svg(svg: &str) -> Result<resvg::usvg::Tree> {
         .map_err(|e| Error::Other(format!("not a valid SVG: {e}")))
 }
 
-/// Writes a [0, 1] mask as a PNG, dark ink on white.
-pub fn write_mask_png(path: &Path, data: &[f32], width: usize, height: usize) -> Result<()> {
-    let px: Vec<u8> = data
-        .iter()
-        .map(|v| (255.0 * (1.0 - v.clamp(0.0, 1.0))).round() as u8)
-        .collect();
+/// Writes a binary mask (`width`·`height`, row-major) as a PNG, ink black on white.
+pub fn write_mask_png(path: &Path, mask: &[bool], width: usize, height: usize) -> Result<()> {
+    let px: Vec<u8> = mask.iter().map(|&ink| if ink { 0 } else { 255 }).collect();
     let img = image::GrayImage::from_raw(width as u32, height as u32, px)
         .ok_or_else(|| Error::Other("mask size mismatch".into()))?;
     img.save(path).map_err(|e| Error::write(path, e))

@@ -173,13 +173,3 @@ pub fn best_iou(silhouettes: &[Mask], occupancy: &[f32]) -> f64 {
     };
     silhouettes.iter().map(|s| s.iou(&m)).fold(0.0, f64::max)
 }
-
-/// The base silhouettes a prompt pulls towards under `params`, at the
-/// semantic resolution (for IoU), without building a prior.
-pub fn silhouettes(silhouette: &Silhouette, params: &Params) -> Result<Vec<Mask>> {
-    let lib = Library::embedded()?;
-    let pp = &params.prior;
-    SilhouetteSource::from_silhouette(lib, silhouette)?
-        .excluding(lib, &pp.exclude)?
-        .rasterise(lib, params.stage1.resolution, pp.margin, pp.max_silhouettes)
-}

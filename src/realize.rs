@@ -1,10 +1,10 @@
 //! From what Stage 1 left (an [`Arrangement`]: plain data) to Stage 2's input
 //! — the occupancy and the letters' skeletons at output resolution — and the
-//! realised glyphs.
+//! realised glyphs as a [`Calligram`], which [`crate::export`] writes.
 
 use std::time::Instant;
 
-use kurbo::Point;
+use kurbo::{Affine, Point};
 
 use crate::error::{Error, Result};
 use crate::params::Params;
@@ -36,14 +36,14 @@ pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
     for (k, st) in a.letters().iter().enumerate() {
         let l = &a.state().particles[0].letters[k];
         let to_canvas = l.pose.to_canvas(st.centre);
-        let px = |p: Point| [(p.x * s) as f32, (p.y * s) as f32];
+        let px = |p: Point| Point::new(p.x * s, p.y * s);
         letters.push(LetterInput {
             ch: st.ch,
             joints: a.canvas_joints(0, k).into_iter().map(px).collect(),
             template: st.template.iter().map(|p| px(to_canvas * *p)).collect(),
             edges: st.edges.clone(),
             frame: FontFrame {
-                to_pixels: frame_coeffs(&l.pose, st.centre, s),
+                to_pixels: Affine::new(frame_coeffs(&l.pose, st.centre, s)),
                 advance: st.advance as f32,
             },
             support: Vec::new(),
@@ -59,20 +59,16 @@ pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
     }
 }
 
-/// Runs Stage 2 on a prepared input (its occupancy is also what a job writes
-/// as `occupancy.png`, so it is rendered once).
-pub fn realize_input(input: &Stage2Input, params: &Params, scorer: &dyn Readability) -> Result<Calligram> {
+/// Runs Stage 2 on particle 0 of an arrangement at the params' output size:
+/// the one way a calligram is made (the CLI's jobs, the app's Realize, the
+/// bench). Plain data in, plain data out: no prior, no library.
+pub fn realize(a: &Arrangement, scorer: &dyn Readability) -> Result<Calligram> {
+    let input = stage2_input(a, a.params().stage2.output_size);
     let start = Instant::now();
-    let output = stage2::realize(input, &stage2_config(params), scorer).map_err(Error::Stage2)?;
+    let output = stage2::realize(&input, &stage2_config(a.params()), scorer).map_err(Error::Stage2)?;
     Ok(Calligram {
         size: input.width,
         output,
         stage2_ms: start.elapsed().as_secs_f64() * 1e3,
     })
-}
-
-/// Runs Stage 2 on particle 0 of an arrangement at the params' output size.
-pub fn realize(a: &Arrangement, scorer: &dyn Readability) -> Result<Calligram> {
-    let input = stage2_input(a, a.params().stage2.output_size);
-    realize_input(&input, a.params(), scorer)
 }
