@@ -46,7 +46,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         }
     }
     println!(
-        "whole Stage 1 iterations (\"+read\": with the readability term, the default; \"x4\": 4 particles):"
+        "whole Stage 1 iterations, median ms per step (parts: mean ms; \"+read\": with the readability term, the default; \"x4\": 4 particles):"
     );
     println!(
         "{:<36} {:>11} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
@@ -77,9 +77,11 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
                 run.stage1.step()?;
             }
             let mut sum = [0.0f64; 7];
-            let start = Instant::now();
+            let mut steps = Vec::with_capacity(args.iterations);
             for _ in 0..args.iterations {
+                let start = Instant::now();
                 run.stage1.step()?;
+                steps.push(start.elapsed().as_secs_f64() * 1e3);
                 let t = run.stage1.snapshot().timings;
                 for (s, v) in sum.iter_mut().zip([
                     t.render_ms,
@@ -94,7 +96,9 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
                 }
             }
             let n = args.iterations.max(1) as f64;
-            let ms = start.elapsed().as_secs_f64() * 1e3 / n;
+            // The median step: a shared or virtual machine's stalls land in a
+            // few iterations and would move a mean by more than a change does.
+            let ms = median(&mut steps);
             if read && particles == 1 {
                 per.push(ms);
             }
@@ -151,4 +155,18 @@ fn stage2_times() -> Result<()> {
         println!("stage 2 at 1024 px, {word} ({} letters): {ms:.0} ms", word.len());
     }
     Ok(())
+}
+
+/// The median of `v` (0 for none); sorts `v`.
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
 }
