@@ -10,7 +10,7 @@ use kurbo::Point;
 
 use super::morphology::border_band_values;
 use super::objective::ParticleObjective;
-use super::optimizer::{build_letters, letter_geoms, LetterStatic};
+use super::projection::Smoother;
 use super::render_fused;
 use super::state::State;
 use crate::error::{Error, Result};
@@ -18,6 +18,22 @@ use crate::font::SkeletonFont;
 use crate::layout::{self, Layout, Pose};
 use crate::params::Params;
 use crate::run::Run;
+
+/// The fixed part of a letter: its template skeleton and smoothers.
+#[derive(Clone, Debug)]
+pub struct LetterStatic {
+    pub ch: char,
+    /// Template joints, font units.
+    pub template: Vec<Point>,
+    pub edges: Vec<[u32; 2]>,
+    /// The glyph's local centre (font units) and advance.
+    pub centre: Point,
+    pub advance: f64,
+    /// One bar (I, l, 1, ...): its width says nothing, so no aspect limit.
+    pub thin: bool,
+    pub(super) skel: Smoother,
+    pub(super) smooth: Smoother,
+}
 
 /// A run's letters and one state of them.
 #[derive(Clone)]
@@ -202,4 +218,45 @@ pub(super) fn occupancy_at(
     let mut objective = ParticleObjective::default();
     objective.morphology(&alpha, (res, res), &band, &p);
     objective.occupancy
+}
+
+/// The fused renderer's view of the letters: pixel joints with their edges.
+pub(super) fn letter_geoms<'a>(
+    geo: &'a [Vec<[f32; 2]>],
+    letters: &'a [LetterStatic],
+) -> Vec<render_fused::LetterGeom<'a>> {
+    geo.iter()
+        .zip(letters)
+        .map(|(points, l)| render_fused::LetterGeom {
+            points,
+            edges: &l.edges,
+        })
+        .collect()
+}
+
+pub(super) fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) -> Vec<LetterStatic> {
+    lay.letters
+        .iter()
+        .filter_map(|l| font.glyph(l.ch))
+        .map(|g| LetterStatic {
+            ch: g.ch,
+            template: g.joints.clone(),
+            edges: g.edges.clone(),
+            centre: g.centre(),
+            advance: g.advance,
+            thin: is_thin(&g.joints),
+            skel: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_skel),
+            smooth: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_smooth),
+        })
+        .collect()
+}
+
+/// Whether a template is one bar: more than three times taller than wide.
+fn is_thin(joints: &[Point]) -> bool {
+    let (mut lo, mut hi) = (Point::new(f64::MAX, f64::MAX), Point::new(f64::MIN, f64::MIN));
+    for p in joints {
+        lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
+        hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
+    }
+    hi.y - lo.y > 3.0 * (hi.x - lo.x).max(1e-9)
 }

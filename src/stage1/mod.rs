@@ -19,5 +19,6 @@ pub mod state;
 mod threads;
 
 pub use arrangement::Arrangement;
-pub use optimizer::{LetterStatic, Stage1};
+pub use arrangement::LetterStatic;
+pub use optimizer::Stage1;
 pub use state::{Losses, Snapshot, State, Timings};

@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tch::{Device, Kind, Tensor};
 
-use super::arrangement::{self, Arrangement};
+use super::arrangement::{self, letter_geoms, Arrangement, LetterStatic};
 use super::losses::particle_terms;
 use super::morphology::to_vec;
 use super::objective::ParticleObjective;
@@ -34,22 +34,6 @@ use crate::scorer::Scorer;
 
 mod profile;
 pub use profile::PartTiming;
-
-/// The fixed part of a letter: its template skeleton and smoothers.
-#[derive(Clone, Debug)]
-pub struct LetterStatic {
-    pub ch: char,
-    /// Template joints, font units.
-    pub template: Vec<Point>,
-    pub edges: Vec<[u32; 2]>,
-    /// The glyph's local centre (font units) and advance.
-    pub centre: Point,
-    pub advance: f64,
-    /// One bar (I, l, 1, ...): its width says nothing, so no aspect limit.
-    pub thin: bool,
-    skel: Smoother,
-    smooth: Smoother,
-}
 
 /// Stage 1 of one text and prompt.
 pub struct Stage1 {
@@ -885,47 +869,6 @@ fn x0_images(distilled: &Distilled, n: usize) -> Vec<Vec<f32>> {
     (0..n)
         .map(|j| to_vec(&((distilled.x0_prior.get(j as i64) + 1.0) * 0.5)))
         .collect()
-}
-
-/// The fused renderer's view of the letters: pixel joints with their edges.
-pub(super) fn letter_geoms<'a>(
-    geo: &'a [Vec<[f32; 2]>],
-    letters: &'a [LetterStatic],
-) -> Vec<render_fused::LetterGeom<'a>> {
-    geo.iter()
-        .zip(letters)
-        .map(|(points, l)| render_fused::LetterGeom {
-            points,
-            edges: &l.edges,
-        })
-        .collect()
-}
-
-pub(super) fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) -> Vec<LetterStatic> {
-    lay.letters
-        .iter()
-        .filter_map(|l| font.glyph(l.ch))
-        .map(|g| LetterStatic {
-            ch: g.ch,
-            template: g.joints.clone(),
-            edges: g.edges.clone(),
-            centre: g.centre(),
-            advance: g.advance,
-            thin: is_thin(&g.joints),
-            skel: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_skel),
-            smooth: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_smooth),
-        })
-        .collect()
-}
-
-/// Whether a template is one bar: more than three times taller than wide.
-fn is_thin(joints: &[Point]) -> bool {
-    let (mut lo, mut hi) = (Point::new(f64::MAX, f64::MAX), Point::new(f64::MIN, f64::MIN));
-    for p in joints {
-        lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
-        hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
-    }
-    hi.y - lo.y > 3.0 * (hi.x - lo.x).max(1e-9)
 }
 
 fn initial_state(lay: &Layout, letters: &[LetterStatic], params: &Params, seed: u64) -> State {

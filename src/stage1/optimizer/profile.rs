@@ -5,9 +5,10 @@ use std::time::Instant;
 
 use tch::{Kind, Tensor};
 
-use super::{letter_geoms, to_vec, ParticleObjective, Stage1};
+use super::{to_vec, ParticleObjective, Stage1};
 use crate::error::Result;
 use crate::prior::schedule::{alpha_bar, annealed_t};
+use crate::stage1::arrangement::letter_geoms;
 use crate::stage1::losses::{morphology_terms, shape_terms};
 use crate::stage1::{render_fused, render_ref};
 
