@@ -23,32 +23,16 @@ use telligram::stage1::Stage1;
 /// another CPU's kernels.
 const PARITY_TOL: f64 = 1e-4;
 
-/// The tiny prior, exported by the project's script into the build's temp
-/// folder (again only when the script changed).
+#[path = "../support/tiny_prior.rs"]
+mod support;
+
+/// The tiny prior, exported once per test binary.
 pub fn tiny_prior() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tiny-prior");
-        let status = Command::new("python3")
-            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/export_prior.py"))
-            .args([
-                "tiny",
-                "--if-changed",
-                "--prompt",
-                "camel",
-                "--prompt",
-                "cat",
-                "--prompt",
-                "merlion",
-            ])
-            .arg(&dir)
-            .status()
-            .unwrap();
-        assert!(
-            status.success(),
-            "scripts/export_prior.py tiny failed: it needs python3 with venv and, once per machine, the \
-             Python package index (torch 2.13.0, diffusers)"
-        );
+        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/export_prior.py");
+        support::export_tiny_prior(&script, &dir);
         dir
     })
 }
@@ -413,52 +397,22 @@ fn the_cli_runs_the_neural_prior_and_refuses_a_missing_gpu_clearly() {
     assert!(out_dir.join("calligram.svg").is_file());
     let out = telligram(&["prompts", "--prior", &prior]);
     assert_eq!(String::from_utf8_lossy(&out.stdout), "camel\ncat\nmerlion\n");
-    let e = telligram(&[
-        "generate",
-        "--text",
-        "CAT",
-        "--prompt",
-        "dog",
-        "--prior",
-        &prior,
-        "--out-dir",
-        od,
-    ]);
-    let err = String::from_utf8_lossy(&e.stderr);
-    assert!(
-        !e.status.success() && err.contains("export_prior.py embed") && !err.contains("panicked"),
-        "{err}"
-    );
-    if !tch::Cuda::is_available() {
-        let e = telligram(&[
-            "generate",
-            "--text",
-            "CAT",
-            "--prompt",
-            "cat",
-            "--device",
-            "cuda:0",
-            "--out-dir",
-            od,
-        ]);
+    // Each refusal is one clear line and a failure status, never a panic.
+    let fails_with = |args: &[&str], needle: &str| {
+        let mut all = vec!["generate", "--text", "CAT", "--out-dir", od];
+        all.extend_from_slice(args);
+        let e = telligram(&all);
         let err = String::from_utf8_lossy(&e.stderr);
         assert!(
-            !e.status.success() && err.contains("no CUDA GPU") && !err.contains("panicked"),
+            !e.status.success() && err.contains(needle) && !err.contains("panicked"),
             "{err}"
         );
+    };
+    fails_with(&["--prompt", "dog", "--prior", &prior], "export_prior.py embed");
+    if !tch::Cuda::is_available() {
+        fails_with(&["--prompt", "cat", "--device", "cuda:0"], "no CUDA GPU");
     }
-    let e = telligram(&[
-        "generate",
-        "--text",
-        "CAT",
-        "--prompt",
-        "cat",
-        "--device",
-        "tpu",
-        "--out-dir",
-        od,
-    ]);
-    assert!(String::from_utf8_lossy(&e.stderr).contains("stage1.device"));
+    fails_with(&["--prompt", "cat", "--device", "tpu"], "stage1.device");
 }
 
 #[test]

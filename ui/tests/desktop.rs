@@ -414,27 +414,14 @@ fn realize_needs_no_silhouette_once_stage1_ran() {
     assert_eq!(h.state().calligram().map(|c| c.output.letters.len()), Some(2));
 }
 
-/// The engine's tiny test prior, exported by the project's script (shared
-/// with the engine's tests: the same folder, rebuilt only when the script changes).
+#[path = "../../tests/support/tiny_prior.rs"]
+mod tiny;
+
+/// The engine's tiny test prior, in the same folder the engine's tests use.
 fn tiny_prior() -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tiny-prior");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scripts/export_prior.py");
-    let status = std::process::Command::new("python3")
-        .arg(script)
-        .args([
-            "tiny",
-            "--if-changed",
-            "--prompt",
-            "camel",
-            "--prompt",
-            "cat",
-            "--prompt",
-            "merlion",
-        ])
-        .arg(&dir)
-        .status()
-        .unwrap_or_else(|e| panic!("python3 does not run: {e}"));
-    assert!(status.success(), "scripts/export_prior.py tiny failed");
+    tiny::export_tiny_prior(&script, &dir);
     dir
 }
 
