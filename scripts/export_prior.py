@@ -507,8 +507,9 @@ def main(argv):
         say(f"{args.out} is up to date")
         return
     extra = ()
-    if args.cmd in ("diffusers", "tiny-pipeline") or (args.cmd == "embed" and not _is_tiny(args.dir)):
-        extra = (("transformers", "transformers"), ("sentencepiece", "sentencepiece"), ("accelerate", "accelerate"))
+    if args.cmd in ("diffusers", "tiny-pipeline", "setup") or (args.cmd == "embed" and not _is_tiny(args.dir)):
+        # The T5 text encoder and its tokenizer.
+        extra = (("transformers", "transformers"), ("sentencepiece", "sentencepiece"))
     if not in_venv():
         py = ensure_venv(extra)
         if args.cmd == "setup":

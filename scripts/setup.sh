@@ -4,8 +4,9 @@
 #   2. libtorch from the PyPI wheel torch==$TORCH_VERSION, in a virtual env kept in a
 #      per-user cache keyed by version (so fresh clones and CI reuse it), linked into
 #      the checkout as .venv and .libtorch (both git-ignored);
-#   3. the environment scripts/export_prior.py exports neural priors with (diffusers);
-#   4. the build (release binaries, optional).
+#   3. the build (release binaries, optional).
+# (scripts/export_prior.py makes its own environment for exporting neural priors; the
+# test suite prepares it, since its tests export a tiny one.)
 # Fast when everything is already there. Usage: scripts/setup.sh [--no-build]
 set -euo pipefail
 
@@ -65,11 +66,6 @@ TORCH_DIR=$("$VENV/bin/python" -c 'import importlib.util, os; print(os.path.dirn
 [ -f "$TORCH_DIR/lib/libtorch_cpu.so" ] || { say "error: $TORCH_DIR has no libtorch_cpu.so; delete $VENV and run again"; exit 1; }
 ln -sfn "$VENV" "$ROOT/.venv"
 ln -sfn "$TORCH_DIR" "$ROOT/.libtorch"
-
-# --- 2b. the prior export environment ---------------------------------------------------
-# scripts/export_prior.py keeps its own venv (diffusers; torch shared with the one above);
-# the tests export a tiny random UNet with it. Fast when it exists.
-"$PY" "$ROOT/scripts/export_prior.py" setup
 
 # --- 3. the build ------------------------------------------------------------------
 if [ "$BUILD" = 1 ]; then

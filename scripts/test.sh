@@ -6,6 +6,9 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
 scripts/setup.sh --no-build
+# The neural-prior tests export a tiny random UNet: the export script's own
+# environment (diffusers; torch shared with the libtorch one), idempotent.
+python3 scripts/export_prior.py setup
 [ -x "$HOME/.cargo/bin/cargo" ] && export PATH="$HOME/.cargo/bin:$PATH"
 echo "[test] cargo fmt --check" >&2
 cargo fmt --all --check
