@@ -448,6 +448,28 @@ fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
     let snap = h.state().latest_snapshot().unwrap();
     assert_eq!(snap.iteration, 12);
     assert!(snap.losses.total.is_finite());
+    // Dropping a prior folder (or its manifest) chooses it; a folder that is
+    // not one leaves the prior as it was, with the reason.
+    let mut h = harness(TelligramApp::new(config(
+        &dir.path().join("data3"),
+        Document::new("CAT", "cat", 0, fast_params(12)),
+    )));
+    let empty = dir.path().join("not-a-prior");
+    std::fs::create_dir_all(&empty).unwrap();
+    drop_file(&mut h, &empty);
+    let banner = h.state().banner_text().unwrap_or_default().to_owned();
+    assert!(banner.contains("manifest.json"), "{banner}");
+    assert_eq!(h.state().document().run.params.prior.model, "embedded");
+    drop_file(&mut h, &tiny_prior().join("manifest.json"));
+    assert_eq!(
+        h.state().document().run.params.prior.model,
+        format!("torchscript:{}", tiny_prior().display())
+    );
+    assert!(h
+        .state()
+        .banner_text()
+        .unwrap_or_default()
+        .starts_with("Neural prior: tiny random UNet"));
     // A prompt the model has no embedding for says how to add it.
     let doc = Document::new("CAT", "cello", 0, h.state().document().run.params.clone());
     let mut h = harness(TelligramApp::new(config(&dir.path().join("data2"), doc)));

@@ -259,11 +259,23 @@ impl TelligramApp {
         self.banner = Some(Banner::info(format!("Silhouette from {}", path.display())));
     }
 
-    /// Files dropped on the window: a project opens, an SVG/PNG becomes the silhouette.
+    /// Files dropped on the window: a project opens, an SVG/PNG becomes the
+    /// silhouette, an exported prior folder (or its `manifest.json`) becomes the prior.
     pub(super) fn dropped_files(&mut self, files: &[egui::DroppedFileHandle]) {
         let Some(path) = files.first().map(|f| f.path().to_owned()) else {
             return;
         };
+        let prior_dir = if path.is_dir() {
+            Some(path.clone())
+        } else if path.file_name().is_some_and(|n| n == "manifest.json") {
+            path.parent().map(std::path::Path::to_owned)
+        } else {
+            None
+        };
+        if let Some(dir) = prior_dir {
+            self.use_prior_folder(&dir);
+            return;
+        }
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
@@ -278,6 +290,25 @@ impl TelligramApp {
                     path.display()
                 )))
             }
+        }
+    }
+
+    /// A TorchScript prior folder as the run's prior (`prior.model`), when its
+    /// manifest reads; the prompt line then answers from its embeddings.
+    pub(super) fn use_prior_folder(&mut self, dir: &std::path::Path) {
+        match telligram::prior::torchscript::Manifest::load(dir) {
+            Ok(m) => {
+                self.controls.edit.prior.model =
+                    telligram::params::PriorChoice::TorchScript(dir.to_owned()).to_param();
+                self.apply_params();
+                self.controls.reset_to(&self.doc.run.params);
+                self.banner = Some(Banner::info(format!(
+                    "Neural prior: {} ({} prompts)",
+                    m.name,
+                    m.condition.prompts.keys().filter(|p| !p.is_empty()).count()
+                )));
+            }
+            Err(e) => self.banner = Some(Banner::error(e.to_string())),
         }
     }
 

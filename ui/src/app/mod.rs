@@ -564,7 +564,7 @@ fn drop_hint_ui(ctx: &egui::Context) {
     painter.text(
         screen.center(),
         egui::Align2::CENTER_CENTER,
-        "Drop an SVG or PNG to use it as the silhouette, or a project .json to open it",
+        "Drop an SVG or PNG to use it as the silhouette, a project .json to open it, or a prior folder",
         egui::FontId::proportional(20.0),
         egui::Color32::WHITE,
     );
