@@ -1,35 +1,41 @@
-//! Stage 1's use of a second core: work split in two, the spare half on a
-//! named scoped thread. Every item is computed by exactly one thread into its
-//! own place, so results never depend on the split.
+//! Stage 1's use of a second core: work split in two, the spare half on one
+//! persistent named thread (`telligram-stage1`, a one-thread rayon pool
+//! started on first use). Every item is computed by exactly one thread into
+//! its own place, so results never depend on the split.
+//!
+//! The thread is kept, not started per call: a fresh thread per split (several
+//! per iteration) cost its start-up and, on every start, the page faults of a
+//! new stack, measurable at Stage 1's sub-millisecond iterations.
 
-/// Runs `spare` on a second thread and `here` on this one, and returns when
-/// both are done (both here unless `two`). If no thread can be started,
+use std::sync::OnceLock;
+
+/// The spare core's thread; `None` if it could not be started.
+fn pool() -> Option<&'static rayon::ThreadPool> {
+    static POOL: OnceLock<Option<rayon::ThreadPool>> = OnceLock::new();
+    POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .thread_name(|_| "telligram-stage1".into())
+            .build()
+            .ok()
+    })
+    .as_ref()
+}
+
+/// Runs `spare` on the second thread and `here` on this one, and returns when
+/// both are done (both here unless `two`). If the thread cannot be started,
 /// `spare` runs here as well: never skipped.
 pub(super) fn in_parallel(two: bool, spare: impl FnOnce() + Send, here: impl FnOnce()) {
-    if !two {
-        here();
-        spare();
-        return;
+    match pool() {
+        Some(p) if two => p.in_place_scope(|s| {
+            s.spawn(|_| spare());
+            here();
+        }),
+        _ => {
+            here();
+            spare();
+        }
     }
-    let job = std::sync::Mutex::new(Some(spare));
-    let run_job = || {
-        let f = job.lock().ok().and_then(|mut g| g.take());
-        if let Some(f) = f {
-            f();
-        }
-    };
-    std::thread::scope(|s| {
-        let worker = std::thread::Builder::new()
-            .name("telligram-stage1".into())
-            .spawn_scoped(s, run_job);
-        here();
-        match worker {
-            Ok(h) => {
-                let _ = h.join();
-            }
-            Err(_) => run_job(),
-        }
-    });
 }
 
 /// Calls `f(index, item)` for every item, the second half of the items on a
