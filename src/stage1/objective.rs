@@ -52,6 +52,9 @@ pub struct ParticleObjective {
     /// Per letter, d L_area / d mean(a_k) without the weight.
     area_grad: Vec<f64>,
     scratch: Vec<f32>,
+    /// d L / d a_k of the last backward pass (`K × H × W`), kept so its
+    /// allocation is reused; see [`Stage1`](super::Stage1)'s fused path.
+    pub grad_alpha: Vec<f32>,
 }
 
 /// What one soft dilation keeps for its backward pass.

@@ -547,7 +547,9 @@ impl Stage1 {
             .collect();
         for_each_split(&mut work, by_particle, |j, (o, out)| {
             let g_occ: Vec<f32> = g_prior[j * n..(j + 1) * n].iter().map(|v| v * w).collect();
-            let mut g_alpha = Vec::new();
+            // The buffer goes back into the particle's objective: one
+            // allocation for the run, not one per iteration.
+            let mut g_alpha = std::mem::take(&mut o.grad_alpha);
             o.backward(&fused[j].alpha, band, &g_occ, &p, &mut g_alpha);
             render_fused::backward_into_threads(
                 &canvas,
@@ -557,6 +559,7 @@ impl Stage1 {
                 out,
                 inner,
             );
+            o.grad_alpha = g_alpha;
         });
         drop(work);
         timings.backward_ms = ms(t_back);
