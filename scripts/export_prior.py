@@ -140,11 +140,11 @@ def make_wrapper(unet, resolution, channels, out_channels, tokens, dim):
           torch.zeros(2, tokens, dim))
     with torch.no_grad():
         traced = torch.jit.trace(call, ex, check_trace=False)
-    return torch.jit.script(Interface(traced)), call
+    return torch.jit.script(Interface(traced))
 
 
 def manifest(name, source, resolution, channels, out_channels, prediction, alphas, tokens, dim,
-             prompts, template, ink="dark", clip_sample=True, dtype="float32"):
+             template, ink="dark", clip_sample=True, dtype="float32"):
     """The manifest the Rust side reads (src/prior/torchscript.rs)."""
     return {
         "format": FORMAT,
@@ -174,8 +174,9 @@ def manifest(name, source, resolution, channels, out_channels, prediction, alpha
             "tokens": tokens,
             "dim": dim,
             "template": template,
-            # prompt -> tensor name in the embeddings file ("" is the unconditional prompt)
-            "prompts": prompts,
+            # prompt -> tensor name in the embeddings file ("" is the unconditional prompt),
+            # filled in by write_prior
+            "prompts": {},
         },
     }
 
@@ -185,7 +186,6 @@ def key_for(prompt):
 
 
 def write_prior(out, module, man, embeddings):
-    import torch
     from safetensors.torch import save_file
 
     out.mkdir(parents=True, exist_ok=True)
@@ -195,7 +195,6 @@ def write_prior(out, module, man, embeddings):
     man["condition"]["prompts"] = {p: key_for(p) for p in sorted(embeddings)}
     (out / "manifest.json").write_text(json.dumps(man, indent=1) + "\n")
     say(f"wrote {out} ({len(embeddings)} prompts: {', '.join(repr(p) for p in sorted(embeddings))})")
-    del torch
 
 
 # --- the tiny model (tests) ---------------------------------------------------------------
@@ -252,11 +251,11 @@ def cmd_tiny(args):
     sched = DDPMScheduler(num_train_timesteps=1000, beta_schedule="squaredcos_cap_v2",
                           variance_type="learned_range", prediction_type="epsilon")
     r, c, co, dim = TINY["sample_size"], TINY["in_channels"], TINY["out_channels"], TINY["encoder_hid_dim"]
-    module, _ = make_wrapper(unet, r, c, co, TINY_TOKENS, dim)
+    module = make_wrapper(unet, r, c, co, TINY_TOKENS, dim)
     prompts = sorted(set(args.prompt) | {""})
     emb = {p: tiny_embedding(p, TINY_TOKENS, dim) for p in prompts}
     man = manifest("tiny random UNet (IF stage I interface)", f"tiny:seed={args.seed}", r, c, co, "epsilon",
-                   sched.alphas_cumprod.tolist(), TINY_TOKENS, dim, {}, "{}")
+                   sched.alphas_cumprod.tolist(), TINY_TOKENS, dim, "{}")
     # Built beside OUT and moved into place, so a reader never sees half a prior.
     final = Path(args.out)
     out = final.with_name(f"{final.name}.tmp{os.getpid()}")
@@ -314,8 +313,6 @@ def cmd_tiny_pipeline(args):
 
 def fractional_timestep(alphas, ab):
     """The fractional t with ᾱ(t) = ab on the (decreasing) table, clamped to its ends."""
-    import torch
-
     a = alphas
     if ab >= a[0]:
         return 0.0
@@ -328,9 +325,7 @@ def fractional_timestep(alphas, ab):
             lo = mid
         else:
             hi = mid
-    f = (a[lo] - ab) / (a[lo] - a[hi])
-    del torch
-    return lo + f
+    return lo + (a[lo] - ab) / (a[lo] - a[hi])
 
 
 def reference_prediction(module, man, emb, x_t, ab, prompt, guidance):
@@ -445,9 +440,9 @@ def cmd_diffusers(args):
     tok, enc = load_text_encoder(model)
     emb = encode(tok, enc, prompts, args.template, tokens)
     dim = next(iter(emb.values())).shape[-1]
-    module, _ = make_wrapper(unet, r, c, co, tokens, dim)
+    module = make_wrapper(unet, r, c, co, tokens, dim)
     man = manifest(model.rstrip("/").split("/")[-1], model, r, c, co, pred, sched.alphas_cumprod.tolist(), tokens,
-                   dim, {}, args.template, ink=args.ink, clip_sample=bool(sched.config.clip_sample))
+                   dim, args.template, ink=args.ink, clip_sample=bool(sched.config.clip_sample))
     write_prior(Path(args.out), module, man, emb)
 
 

@@ -327,6 +327,12 @@ impl PriorChoice {
         }
     }
 
+    /// Whether `prior.model` names the embedded prior (a value that does not
+    /// parse is not it).
+    pub fn is_embedded(model: &str) -> bool {
+        matches!(Self::parse(model), Ok(PriorChoice::Embedded))
+    }
+
     /// The setting's text.
     pub fn to_param(&self) -> String {
         match self {

@@ -114,27 +114,27 @@ pub fn build_prior(
     device: Device,
 ) -> Result<(Box<dyn ScorePrior>, Vec<Mask>)> {
     let (res, pp) = (params.stage1.resolution, &params.prior);
-    let base = |lib: &Library, source: &SilhouetteSource| -> Result<Vec<Mask>> {
-        source
-            .excluding(lib, &pp.exclude)?
-            .rasterise(lib, res, pp.margin, pp.max_silhouettes)
+    // The base silhouettes, with the switched-off ones left out.
+    let base = |lib: &Library, source: &SilhouetteSource| -> Result<(SilhouetteSource, Vec<Mask>)> {
+        let kept = source.excluding(lib, &pp.exclude)?;
+        let masks = kept.rasterise(lib, res, pp.margin, pp.max_silhouettes)?;
+        Ok((kept, masks))
     };
     match prior_choice(params)? {
         PriorChoice::Embedded => {
             let lib = Library::embedded()?;
             let source =
                 source.ok_or_else(|| Error::Other("the embedded prior needs a silhouette source".into()))?;
+            let (kept, silhouettes) = base(lib, source)?;
             let augs = augmentations(pp.augmentations, pp.max_shift, pp.max_scale, pp.flip, seed);
-            let excluded = source.excluding(lib, &pp.exclude)?;
-            let masks = excluded.rasterise_augmented(lib, res, pp.margin, pp.max_silhouettes, &augs)?;
-            let silhouettes = base(lib, source)?;
-            let prior = SilhouettePrior::new(&source.label(), &masks, pp.temperature, device)?;
+            let masks = kept.rasterise_augmented(lib, res, pp.margin, pp.max_silhouettes, &augs)?;
+            let prior = SilhouettePrior::new(&kept.label(), &masks, pp.temperature, device)?;
             Ok((Box::new(prior), silhouettes))
         }
         PriorChoice::TorchScript(dir) => {
             let prior = TorchScriptPrior::load(&dir, res, device, cond)?;
             let silhouettes = match (source, Library::embedded()) {
-                (Some(source), Ok(lib)) => base(lib, source).unwrap_or_default(),
+                (Some(source), Ok(lib)) => base(lib, source).map(|(_, m)| m).unwrap_or_default(),
                 _ => Vec::new(),
             };
             Ok((Box::new(prior), silhouettes))
@@ -148,7 +148,7 @@ pub fn prior_changed(a: &Params, b: &Params) -> bool {
     if p.model != q.model {
         return true;
     }
-    if p.model != "embedded" {
+    if !PriorChoice::is_embedded(&p.model) {
         // A neural prior reads only its folder; guidance is a condition of each query.
         return false;
     }

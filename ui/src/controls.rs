@@ -243,7 +243,7 @@ fn color_ui(ui: &mut Ui, v: &mut String, text: &mut String) -> (Response, bool) 
 /// so a half-typed path never reaches the worker).
 fn prior_ui(ui: &mut Ui, path: &'static str, v: &mut String, text: &mut String) -> (Response, bool) {
     const NEURAL: &str = "TorchScript model";
-    let neural = v.starts_with("torchscript:") || (v != "embedded" && !v.is_empty());
+    let neural = !params::PriorChoice::is_embedded(v);
     if let Some(dir) = text.strip_prefix("torchscript:") {
         *text = dir.to_owned();
     } else if text == "embedded" {

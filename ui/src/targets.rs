@@ -118,7 +118,7 @@ pub fn targets_ui(
     prompt: &str,
     prior: &PriorParams,
 ) -> Option<Vec<String>> {
-    if prior.model != "embedded" {
+    if !telligram::params::PriorChoice::is_embedded(&prior.model) {
         // A neural prior is guided by the prompt's text, not by library silhouettes.
         return None;
     }
