@@ -496,7 +496,6 @@ pub fn backward_into_threads(
         return;
     };
     let backward_all = |letters: &[LetterGeom], out: &mut [Vec<[f32; 2]>], grad: &[f32], trans: &[f32]| {
-        let mut sums = ColumnSums::new(canvas.width);
         let per_letter = grad.chunks_exact(hw).zip(trans.chunks_exact(hw));
         for ((letter, grads), (grad, trans)) in letters.iter().zip(out.iter_mut()).zip(per_letter) {
             let pixels = LetterPixels {
@@ -504,7 +503,7 @@ pub fn backward_into_threads(
                 trans,
                 xs: &fwd.col_centres,
             };
-            backward_letter(canvas, &kernel, letter, &pixels, &mut sums, grads);
+            backward_letter(canvas, &kernel, letter, &pixels, grads);
         }
     };
     let m = split_point(canvas, &kernel, letters, threads);
@@ -562,11 +561,10 @@ avx2_dispatch! {
         k: &Kernel,
         letter: &LetterGeom,
         px: &LetterPixels,
-        sums: &mut ColumnSums,
         grads: &mut [[f32; 2]],
     ) {
         for (ia, ib, cap) in capsules(canvas, k, letter) {
-            let [da, db] = edge_gradient(&cap, k, px, canvas.width, sums);
+            let [da, db] = edge_gradient(&cap, k, px, canvas.width);
             // Indices were validated by `capsules`; `get_mut` keeps this panic-free regardless.
             for (i, d) in [(ia, da), (ib, db)] {
                 if let Some(p) = grads.get_mut(i) {
@@ -578,79 +576,49 @@ avx2_dispatch! {
     }
 }
 
-/// Per-column partial sums `[Σ w·qx, Σ w·qy, Σ w·t·qx, Σ w·t·qy]` for one
-/// edge's backward pass. Accumulating per column keeps the pixel loop
-/// elementwise (vectorisable without reassociating float sums); columns are
-/// reduced once per edge. All zero between edges.
-struct ColumnSums([Vec<f32>; 4]);
-
-impl ColumnSums {
-    fn new(width: usize) -> Self {
-        ColumnSums(std::array::from_fn(|_| vec![0.0; width]))
-    }
-
-    /// Sums columns `lo..hi` of each array and zeroes them again.
-    #[inline(always)]
-    fn take(&mut self, lo: usize, hi: usize) -> [f32; 4] {
-        self.0.each_mut().map(|v| {
-            let cols = &mut v[lo..hi];
-            let total = sum_lanes(cols);
-            cols.fill(0.0);
-            total
-        })
-    }
-}
-
-/// Sum with `LANES` independent accumulators (vectorises, unlike a serial sum).
-#[inline(always)]
-fn sum_lanes(v: &[f32]) -> f32 {
-    let (chunks, rest) = v.as_chunks::<LANES>();
-    let mut acc = [0.0f32; LANES];
-    for c in chunks {
-        for l in 0..LANES {
-            acc[l] += c[l];
-        }
-    }
-    acc.iter().sum::<f32>() + rest.iter().sum::<f32>()
-}
-
 /// Gradient of L w.r.t. one capsule's endpoints `[dL/da, dL/db]`.
 ///
 /// Per pixel, `w = g·T·σ(z)/d` and `dL/dc = w·q/s` with `q = x - c`; splitting
-/// by `(1-t, t)` needs only the sums `Σ w·q` and `Σ w·t·q`.
+/// by `(1-t, t)` needs only the sums `Σ w·q` and `Σ w·t·q`. They are kept in
+/// `LANES` independent accumulators per sum (lane = pixel offset in its row
+/// span mod `LANES`), registers rather than memory, and reduced once per edge;
+/// the order is fixed, so the result does not depend on the thread.
 #[inline(always)]
-fn edge_gradient(
-    cap: &Capsule,
-    k: &Kernel,
-    px: &LetterPixels,
-    width: usize,
-    sums: &mut ColumnSums,
-) -> [[f32; 2]; 2] {
-    let (mut lo, mut hi) = (width, 0);
+fn edge_gradient(cap: &Capsule, k: &Kernel, px: &LetterPixels, width: usize) -> [[f32; 2]; 2] {
+    let mut acc = [[0.0f32; LANES]; 4];
     for j in cap.rows.0..cap.rows.1 {
         let y = j as f32 + 0.5;
         let (i0, i1) = cap.row_span(y, width);
         if i0 >= i1 {
             continue;
         }
-        (lo, hi) = (lo.min(i0), hi.max(i1));
         let n = i1 - i0;
         let g = &px.grad[j * width + i0..][..n];
         let tr = &px.trans[j * width + i0..][..n];
         let x = &px.xs[i0..][..n];
-        let [wx, wy, twx, twy] = sums.0.each_mut().map(|v| &mut v[i0..][..n]);
-        for i in 0..n {
-            let (px, py, t) = pixel_weight(cap, k, x[i], y, g[i] * tr[i]);
-            wx[i] += px;
-            wy[i] += py;
-            twx[i] += t * px;
-            twy[i] += t * py;
+        let (gc, g_rest) = g.as_chunks::<LANES>();
+        let (tc, t_rest) = tr.as_chunks::<LANES>();
+        let (xc, x_rest) = x.as_chunks::<LANES>();
+        for ((g, tr), x) in gc.iter().zip(tc).zip(xc) {
+            for l in 0..LANES {
+                let (px, py, t) = pixel_weight(cap, k, x[l], y, g[l] * tr[l]);
+                acc[0][l] += px;
+                acc[1][l] += py;
+                acc[2][l] += t * px;
+                acc[3][l] += t * py;
+            }
+        }
+        // Only a span as wide as a canvas whose width is not a multiple of
+        // LANES has a remainder.
+        for (l, ((g, tr), x)) in g_rest.iter().zip(t_rest).zip(x_rest).enumerate() {
+            let (px, py, t) = pixel_weight(cap, k, *x, y, g * tr);
+            acc[0][l] += px;
+            acc[1][l] += py;
+            acc[2][l] += t * px;
+            acc[3][l] += t * py;
         }
     }
-    if lo >= hi {
-        return [[0.0; 2]; 2];
-    }
-    let s = sums.take(lo, hi);
+    let s = acc.map(|a| a.iter().sum::<f32>());
     let inv_s = k.inv_softness;
     [
         [(s[0] - s[2]) * inv_s, (s[1] - s[3]) * inv_s],
