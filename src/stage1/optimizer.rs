@@ -21,7 +21,7 @@ use super::render_ref;
 use super::state::{
     LetterSnapshot, LetterState, Losses, ParticleSnapshot, ParticleState, Snapshot, State, Timings,
 };
-use super::threads::for_each_split;
+use super::threads::{for_each_split, in_parallel};
 use crate::error::{Error, Result};
 use crate::font::SkeletonFont;
 use crate::layout::{Layout, Pose};
@@ -340,7 +340,6 @@ impl Stage1 {
         let n_particles = self.state.particles.len();
         let mut timings = Timings::default();
         let geo: Vec<Vec<Vec<[f32; 2]>>> = (0..n_particles).map(|j| self.pixel_geometry(j, res)).collect();
-        let eps = noise(self.state.seed, it, n_particles, res).to_device(self.device);
         let Evaluated {
             mut grads,
             mut losses,
@@ -348,8 +347,11 @@ impl Stage1 {
             x0,
             areas,
         } = match p.renderer {
-            RendererKind::Fused => self.evaluate_fused(&geo, &eps, ab, &mut timings)?,
-            RendererKind::Reference => self.evaluate_reference(&geo, &eps, ab, &mut timings)?,
+            RendererKind::Fused => self.evaluate_fused(&geo, it, ab, &mut timings)?,
+            RendererKind::Reference => {
+                let eps = noise(self.state.seed, it, n_particles, res).to_device(self.device);
+                self.evaluate_reference(&geo, &eps, ab, &mut timings)?
+            }
         };
         if !losses.total.is_finite() {
             return Err(Error::NonFinite {
@@ -462,10 +464,15 @@ impl Stage1 {
 
     /// The fused CPU path: the fused renderer, the fused objective
     /// ([`super::objective`]) and the prior's gradient handed to it as pixels.
+    ///
+    /// The second core takes what does not depend on the critical path: the
+    /// iteration's noise while a single particle's morphology runs, and the
+    /// shape terms while the prior runs. Every value is computed by one
+    /// thread from the same inputs, so the result does not depend on it.
     fn evaluate_fused(
         &mut self,
         geo: &[Vec<Vec<[f32; 2]>>],
-        eps: &Tensor,
+        it: usize,
         alpha_bar: f64,
         timings: &mut Timings,
     ) -> Result<Evaluated> {
@@ -483,7 +490,8 @@ impl Stage1 {
         }
         // Particles split between the two threads when there are several;
         // a single particle splits its letters instead.
-        let by_particle = self.threads >= 2 && n_particles >= 2;
+        let two = self.threads >= 2;
+        let by_particle = two && n_particles >= 2;
         let inner = if by_particle { 1 } else { self.threads };
         let letters = &self.letters;
         let t_render = Instant::now();
@@ -494,9 +502,24 @@ impl Stage1 {
 
         let t_morph = Instant::now();
         let (fused, band) = (&self.fused, &self.band_px);
-        for_each_split(&mut self.objective[..n_particles], by_particle, |j, o| {
-            o.morphology(&fused[j].alpha, (res, res), band, &p);
-        });
+        let seed = self.state.seed;
+        let mut eps = Vec::new();
+        if by_particle {
+            for_each_split(&mut self.objective[..n_particles], true, |j, o| {
+                o.morphology(&fused[j].alpha, (res, res), band, &p);
+            });
+        } else {
+            let objective = &mut self.objective[..n_particles];
+            in_parallel(
+                two,
+                || eps = noise_values(seed, it, n_particles, res),
+                || {
+                    for (o, f) in objective.iter_mut().zip(fused) {
+                        o.morphology(&f.alpha, (res, res), band, &p);
+                    }
+                },
+            );
+        }
         timings.morphology_ms = ms(t_morph);
 
         let t_prior = Instant::now();
@@ -504,14 +527,42 @@ impl Stage1 {
             .iter()
             .flat_map(|o| o.occupancy.iter().map(|v| 2.0 * v - 1.0))
             .collect();
-        let x = Tensor::from_slice(&occ)
-            .reshape([n_particles as i64, 1, res as i64, res as i64])
-            .to_device(self.device);
-        let distilled = self.distil(&x, eps, alpha_bar)?;
+        let area0: Vec<Vec<f64>> = self.state.particles[..n_particles]
+            .iter()
+            .map(|part| part.letters.iter().map(|l| l.area0).collect())
+            .collect();
+        let (prior, cond, temperature, device) = (
+            self.prior.as_ref(),
+            &self.cond,
+            self.spec.params.prior.temperature,
+            self.device,
+        );
+        let objective = &mut self.objective[..n_particles];
+        let mut shape_ms = 0.0;
+        let distilled = in_parallel(
+            two,
+            || {
+                let t = Instant::now();
+                for (j, o) in objective.iter_mut().enumerate() {
+                    o.shape_terms(&fused[j].alpha, &p, &area0[j]);
+                }
+                shape_ms = ms(t);
+            },
+            || {
+                if eps.is_empty() {
+                    eps = noise_values(seed, it, n_particles, res);
+                }
+                let shape = [n_particles as i64, 1, res as i64, res as i64];
+                let x = Tensor::from_slice(&occ).reshape(shape).to_device(device);
+                let eps = Tensor::from_slice(&eps).reshape(shape).to_device(device);
+                vsd_gradient(prior, cond, &x, &eps, alpha_bar, temperature)
+            },
+        )?;
         let g_prior = to_vec(&distilled.grad);
         let x0 = x0_images(&distilled, n_particles);
         timings.prior_ms = ms(t_prior);
 
+        // The shape terms ran beside the prior; their own time is reported.
         let t_loss = Instant::now();
         let mut losses = Losses::default();
         let vsd = g_prior
@@ -521,13 +572,6 @@ impl Stage1 {
             .sum::<f64>()
             / npx;
         let mut total = vsd * p.w_sem;
-        let area0: Vec<Vec<f64>> = self.state.particles[..n_particles]
-            .iter()
-            .map(|part| part.letters.iter().map(|l| l.area0).collect())
-            .collect();
-        for_each_split(&mut self.objective[..n_particles], by_particle, |j, o| {
-            o.shape_terms(&fused[j].alpha, &p, &area0[j]);
-        });
         for o in &self.objective[..n_particles] {
             losses.overlap += o.overlap;
             losses.single += o.single;
@@ -536,7 +580,7 @@ impl Stage1 {
         }
         losses.vsd = vsd;
         losses.total = total;
-        timings.loss_ms = ms(t_loss);
+        timings.loss_ms = ms(t_loss) + shape_ms;
 
         let t_back = Instant::now();
         let w = (2.0 * p.w_sem / npx) as f32;
@@ -545,6 +589,7 @@ impl Stage1 {
             .iter_mut()
             .zip(grads.iter_mut())
             .collect();
+        let fused = &self.fused;
         for_each_split(&mut work, by_particle, |j, (o, out)| {
             let g_occ: Vec<f32> = g_prior[j * n..(j + 1) * n].iter().map(|v| v * w).collect();
             // The buffer goes back into the particle's objective: one
@@ -922,6 +967,11 @@ fn jitter(p: &mut ParticleState, rng: &mut ChaCha8Rng) {
 
 /// Standard normal noise `[n, 1, res, res]` for iteration `it`, from the run's seed.
 fn noise(seed: u64, it: usize, n: usize, res: usize) -> Tensor {
+    Tensor::from_slice(&noise_values(seed, it, n, res)).reshape([n as i64, 1, res as i64, res as i64])
+}
+
+/// The values of [`noise`], row-major.
+fn noise_values(seed: u64, it: usize, n: usize, res: usize) -> Vec<f32> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ it as u64);
     let count = n * res * res;
     let mut v = Vec::with_capacity(count + 1);
@@ -935,7 +985,7 @@ fn noise(seed: u64, it: usize, n: usize, res: usize) -> Tensor {
         v.push((r * th.sin()) as f32);
     }
     v.truncate(count);
-    Tensor::from_slice(&v).reshape([n as i64, 1, res as i64, res as i64])
+    v
 }
 
 /// The letter's frame for Stage 2 crops: font units to canvas, as kurbo coefficients.

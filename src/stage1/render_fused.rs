@@ -375,32 +375,54 @@ pub fn render_into_threads(canvas: &Canvas, letters: &[LetterGeom], out: &mut Re
     out.dims = (canvas.width, canvas.height, letters.len());
     out.col_centres.clear();
     out.col_centres.extend((0..canvas.width).map(|i| i as f32 + 0.5));
-    // Accumulate D = Π (1 + e^z) = exp(A) first: no division per pixel-edge,
-    // and D only grows, so it cannot go denormal (overflow to inf means α = 1).
-    out.transmittance.clear();
+    if hw == 0 {
+        out.transmittance.clear();
+        out.alpha.clear();
+        return;
+    }
+    // Same-size buffers are not rewritten here: each letter's thread
+    // initialises and finishes its own part.
     out.transmittance.resize(total, 1.0);
-    if let (Some(kernel), true) = (Kernel::new(canvas), hw > 0) {
-        let xs = &out.col_centres;
-        let forward_all = |letters: &[LetterGeom], dens: &mut [f32]| {
-            for (letter, dens) in letters.iter().zip(dens.chunks_exact_mut(hw)) {
-                forward_letter(canvas, &kernel, letter, dens, xs);
+    out.alpha.resize(total, 0.0);
+    let kernel = Kernel::new(canvas);
+    let xs = &out.col_centres;
+    let draw_all = |letters: &[LetterGeom], trans: &mut [f32], alpha: &mut [f32]| {
+        for ((letter, trans), alpha) in letters
+            .iter()
+            .zip(trans.chunks_exact_mut(hw))
+            .zip(alpha.chunks_exact_mut(hw))
+        {
+            // Accumulate D = Π (1 + e^z) = exp(A) first: no division per
+            // pixel-edge, and D only grows, so it cannot go denormal
+            // (overflow to inf means α = 1).
+            trans.fill(1.0);
+            if let Some(kernel) = &kernel {
+                forward_letter(canvas, kernel, letter, trans, xs);
             }
-        };
-        let m = split_point(canvas, &kernel, letters, threads);
-        let (first, second) = out.transmittance.split_at_mut(m * hw);
-        in_parallel(
-            m < letters.len(),
-            || forward_all(&letters[m..], second),
-            || forward_all(&letters[..m], first),
-        );
+            finish_letter(trans, alpha);
+        }
+    };
+    let m = kernel.map_or(letters.len(), |k| split_point(canvas, &k, letters, threads));
+    let (trans_a, trans_b) = out.transmittance.split_at_mut(m * hw);
+    let (alpha_a, alpha_b) = out.alpha.split_at_mut(m * hw);
+    in_parallel(
+        m < letters.len(),
+        || draw_all(&letters[m..], trans_b, alpha_b),
+        || draw_all(&letters[..m], trans_a, alpha_a),
+    );
+}
+
+avx2_dispatch! {
+    /// Turns a letter's `D = exp(A)` into `T = 1/D` in place and writes `α = 1 − T`.
+    fn finish_letter(trans: &mut [f32], alpha: &mut [f32]) {
+        for (tr, a) in trans.iter_mut().zip(alpha.iter_mut()) {
+            let t = 1.0 / *tr;
+            // Flush tiny T to 0 so the backward pass never multiplies denormals.
+            let t = if t < TINY_TRANSMITTANCE { 0.0 } else { t };
+            *tr = t;
+            *a = 1.0 - t;
+        }
     }
-    for tr in out.transmittance.iter_mut() {
-        let t = 1.0 / *tr;
-        // Flush tiny T to 0 so the backward pass never multiplies denormals.
-        *tr = if t < TINY_TRANSMITTANCE { 0.0 } else { t };
-    }
-    out.alpha.clear();
-    out.alpha.extend(out.transmittance.iter().map(|&t| 1.0 - t));
 }
 
 /// `e^z` inside the support, 0 outside: `1 + capsule_term` is `exp(softplus(z))`.

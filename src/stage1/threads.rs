@@ -22,18 +22,19 @@ fn pool() -> Option<&'static rayon::ThreadPool> {
     .as_ref()
 }
 
-/// Runs `spare` on the second thread and `here` on this one, and returns when
-/// both are done (both here unless `two`). If the thread cannot be started,
-/// `spare` runs here as well: never skipped.
-pub(super) fn in_parallel(two: bool, spare: impl FnOnce() + Send, here: impl FnOnce()) {
+/// Runs `spare` on the second thread and `here` on this one, and returns
+/// `here`'s result when both are done (both here unless `two`). If the thread
+/// cannot be started, `spare` runs here as well: never skipped.
+pub(super) fn in_parallel<R>(two: bool, spare: impl FnOnce() + Send, here: impl FnOnce() -> R) -> R {
     match pool() {
         Some(p) if two => p.in_place_scope(|s| {
             s.spawn(|_| spare());
-            here();
+            here()
         }),
         _ => {
-            here();
+            let r = here();
             spare();
+            r
         }
     }
 }
