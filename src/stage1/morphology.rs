@@ -91,13 +91,12 @@ fn reconstruct_raw(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32
     let mut src = vec![NONE; framed];
     for y in 0..h {
         let row = (y + 1) * pw + 1;
+        let (mask, marker) = (&mask[y * w..][..w], &marker[y * w..][..w]);
+        let (fm, mv, sv) = (&mut fmask[row..][..w], &mut m[row..][..w], &mut src[row..][..w]);
         for x in 0..w {
-            let (i, f) = (y * w + x, row + x);
-            fmask[f] = mask[i];
-            m[f] = marker[i].min(mask[i]);
-            if m[f] > 0.0 {
-                src[f] = f as u32;
-            }
+            fm[x] = mask[x];
+            mv[x] = marker[x].min(mask[x]);
+            sv[x] = if mv[x] > 0.0 { (row + x) as u32 } else { NONE };
         }
     }
     // Pixel i takes the best of neighbour values `best` (from `best_src`).
@@ -116,35 +115,58 @@ fn reconstruct_raw(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32
             false
         }
     };
-    // Neighbours already visited by the forward raster scan, in the order
-    // they are tried (mirrored for the backward scan).
-    let offsets: [isize; 4] = [-1, -(pw as isize) - 1, -(pw as isize), -(pw as isize) + 1];
+    // The raster scans, a row at a time. A pixel's neighbours already visited
+    // by the forward scan are, in the order they are tried, left, up-left, up
+    // and up-right (mirrored for the backward scan): the first with the
+    // largest value wins. The three in the row before are final for the whole
+    // row, so their best is found for the row at once; only the chain along
+    // the row is serial, with the pixel just done carried in registers.
+    let mut near_v = vec![0f32; pw];
+    let mut near_s = vec![NONE; pw];
+    let mut spread = vec![false; w];
     let mut queue = std::collections::VecDeque::new();
     for fwd in [true, false] {
-        for step in 0..n {
-            let (y, x) = if fwd {
-                (step / w, step % w)
-            } else {
-                ((n - 1 - step) / w, (n - 1 - step) % w)
-            };
-            let i = (y + 1) * pw + x + 1;
-            let (mut best, mut best_src) = (0.0f32, NONE);
-            for o in offsets {
-                let j = if fwd { i as isize + o } else { i as isize - o } as usize;
-                if m[j] > best {
-                    best = m[j];
-                    best_src = src[j];
+        for y in 0..h {
+            let row = if fwd { y + 1 } else { h - y } * pw;
+            let other = if fwd { row - pw } else { row + pw };
+            // Columns x - 1, x, x + 1 of the other row start at offsets 0, 1, 2.
+            let order = if fwd { [0, 1, 2] } else { [2, 1, 0] };
+            best_of_three(
+                order.map(|o| (&m[other + o..][..w], &src[other + o..][..w])),
+                &mut near_v[1..=w],
+                &mut near_s[1..=w],
+            );
+            let (mrow, srow) = (&mut m[row + 1..][..w], &mut src[row + 1..][..w]);
+            let (frow, nv, ns) = (&fmask[row + 1..][..w], &near_v[1..=w], &near_s[1..=w]);
+            let (mut prev_v, mut prev_s) = (0.0f32, NONE);
+            for step in 0..w {
+                let x = if fwd { step } else { w - 1 - step };
+                // The neighbour along the row is tried first: it wins ties.
+                let (best, best_src) = if prev_v > 0.0 && prev_v >= nv[x] {
+                    (prev_v, prev_s)
+                } else {
+                    (nv[x], ns[x])
+                };
+                // As `raise`, on the row's slices.
+                let fm = frow[x];
+                let v = best.min(fm);
+                let id = (row + 1 + x) as u32;
+                if v > mrow[x] {
+                    mrow[x] = v;
+                    srow[x] = if fm <= best { id } else { best_src };
+                } else if srow[x] == NONE && best > 0.0 && fm <= best {
+                    srow[x] = id;
                 }
+                (prev_v, prev_s) = (mrow[x], srow[x]);
             }
-            raise(&mut m, &mut src, i, best, best_src);
             if !fwd {
-                // Seed the queue where a backward neighbour can still rise from i.
-                let can_spread = offsets.iter().any(|&o| {
-                    let j = (i as isize - o) as usize;
-                    m[j] < m[i] && m[j] < fmask[j]
-                });
-                if can_spread {
-                    queue.push_back(i);
+                // Seed the queue, in scan order, where a neighbour the
+                // backward scan visited before can still rise from i.
+                spread_flags(&m, &fmask, row, pw, w, &mut spread);
+                for x in (1..=w).rev() {
+                    if spread[x - 1] {
+                        queue.push_back(row + x);
+                    }
                 }
             }
         }
@@ -162,13 +184,16 @@ fn reconstruct_raw(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32
             }
         }
     }
-    let unframe = |f: u32| -> u32 {
-        if f == NONE {
-            return NONE;
+    // Framed index → image index, by table: a division per pixel cost
+    // more than the scans.
+    let mut unframed = vec![NONE; framed];
+    for y in 0..h {
+        let row = (y + 1) * pw + 1;
+        for (x, u) in unframed[row..row + w].iter_mut().enumerate() {
+            *u = (y * w + x) as u32;
         }
-        let (y, x) = (f as usize / pw - 1, f as usize % pw - 1);
-        (y * w + x) as u32
-    };
+    }
+    let unframe = |f: u32| unframed.get(f as usize).copied().unwrap_or(NONE);
     let mut values = Vec::with_capacity(n);
     let mut sources = Vec::with_capacity(n);
     for y in 0..h {
@@ -177,6 +202,43 @@ fn reconstruct_raw(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32
         sources.extend(src[row..row + w].iter().map(|&s| unframe(s)));
     }
     (values, sources)
+}
+
+/// Per pixel, the first of three candidates with the largest value above 0
+/// (value and source; `(0, NONE)` if none is above 0). Branch-free, so it vectorises.
+#[inline(always)]
+fn best_of_three(cands: [(&[f32], &[u32]); 3], out_v: &mut [f32], out_s: &mut [u32]) {
+    let n = out_v.len().min(out_s.len());
+    let [(v0, s0), (v1, s1), (v2, s2)] = cands.map(|(v, s)| (&v[..n], &s[..n]));
+    let (out_v, out_s) = (&mut out_v[..n], &mut out_s[..n]);
+    for i in 0..n {
+        let (mut best, mut best_src) = (0.0f32, NONE);
+        for (v, s) in [(v0[i], s0[i]), (v1[i], s1[i]), (v2[i], s2[i])] {
+            let better = v > best;
+            best = if better { v } else { best };
+            best_src = if better { s } else { best_src };
+        }
+        out_v[i] = best;
+        out_s[i] = best_src;
+    }
+}
+
+/// For each pixel of framed row `row` (columns 1..=w, into `out[x - 1]`):
+/// whether a neighbour the backward scan visits before it (right, and the
+/// three below) is below it and can still rise (under its mask).
+#[inline(always)]
+fn spread_flags(m: &[f32], fmask: &[f32], row: usize, pw: usize, w: usize, out: &mut [bool]) {
+    let out = &mut out[..w];
+    let cur = &m[row + 1..][..w];
+    let neighbours =
+        [row + 2, row + pw + 2, row + pw + 1, row + pw].map(|s| (&m[s..][..w], &fmask[s..][..w]));
+    for (x, o) in out.iter_mut().enumerate() {
+        let mut any = false;
+        for (mv, fv) in neighbours {
+            any |= (mv[x] < cur[x]) & (mv[x] < fv[x]);
+        }
+        *o = any;
+    }
 }
 
 /// No source (the marker never arrived); the value [`fill_sources`] reports for a hole.
@@ -252,43 +314,64 @@ pub fn connectivity_values(a: &[f32], h: usize, w: usize) -> Vec<f32> {
     reconstruct_raw(a, &marker, h, w).0
 }
 
-/// The largest 8-connected component of `v > thr`.
+/// The largest 8-connected component of `v > thr` (the first found in
+/// raster order among equals); every pixel when no pixel is above `thr`,
+/// so that an image without a body counts as all one piece.
 pub fn largest_component(v: &[f32], h: usize, w: usize, thr: f32) -> Vec<bool> {
+    const UNSET: u32 = u32::MAX;
+    const BLOCKED: u32 = u32::MAX - 1;
     let n = h * w;
-    let mut label = vec![u32::MAX; n];
-    let mut best = (0usize, u32::MAX);
+    if v.len() < n || n == 0 {
+        return vec![false; n];
+    }
+    // Labels on the image framed by one blocked pixel: neighbours are fixed
+    // offsets, with no bounds test and no division per pixel.
+    let pw = w + 2;
+    let mut label = vec![BLOCKED; pw * (h + 2)];
+    for y in 0..h {
+        let (src, dst) = (&v[y * w..][..w], &mut label[(y + 1) * pw + 1..][..w]);
+        for (l, &x) in dst.iter_mut().zip(src) {
+            *l = if x > thr { UNSET } else { BLOCKED };
+        }
+    }
+    let ring = [0, 1, 2, pw, pw + 2, 2 * pw, 2 * pw + 1, 2 * pw + 2];
+    let mut best = (0usize, UNSET);
     let mut stack = Vec::new();
     let mut next = 0u32;
-    for start in 0..n {
-        if v[start] <= thr || label[start] != u32::MAX {
-            continue;
-        }
-        let mut count = 0usize;
-        label[start] = next;
-        stack.push(start);
-        while let Some(i) = stack.pop() {
-            count += 1;
-            let (x, y) = ((i % w) as isize, (i / w) as isize);
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    let (nx, ny) = (x + dx, y + dy);
-                    if nx < 0 || ny < 0 || nx >= w as isize || ny >= h as isize {
-                        continue;
-                    }
-                    let j = ny as usize * w + nx as usize;
-                    if v[j] > thr && label[j] == u32::MAX {
+    for y in 0..h {
+        for x in 0..w {
+            let start = (y + 1) * pw + x + 1;
+            if label[start] != UNSET {
+                continue;
+            }
+            let mut count = 0usize;
+            label[start] = next;
+            stack.push(start);
+            while let Some(i) = stack.pop() {
+                count += 1;
+                // `i - pw - 1 + o` for the eight neighbours; `i` is interior.
+                for o in ring {
+                    let j = i - pw - 1 + o;
+                    if label[j] == UNSET {
                         label[j] = next;
                         stack.push(j);
                     }
                 }
             }
+            if count > best.0 {
+                best = (count, next);
+            }
+            next += 1;
         }
-        if count > best.0 {
-            best = (count, next);
-        }
-        next += 1;
     }
-    label.iter().map(|l| *l == best.1).collect()
+    if best.1 == UNSET {
+        return vec![true; n];
+    }
+    let mut out = Vec::with_capacity(n);
+    for y in 0..h {
+        out.extend(label[(y + 1) * pw + 1..][..w].iter().map(|&l| l == best.1));
+    }
+    out
 }
 
 /// A float tensor's values on the CPU, row-major.
