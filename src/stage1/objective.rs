@@ -35,11 +35,9 @@ pub struct ParticleObjective {
     pub dims: (usize, usize, usize),
     /// The filled occupancy fill(close(α)), `H × W`.
     pub occupancy: Vec<f32>,
-    pub overlap: f64,
+    /// The overlap and area terms, which need only the masks.
+    pub mask: MaskTerms,
     pub single: f64,
-    pub area: f64,
-    /// Each letter's rendered area, fraction of the canvas.
-    pub areas: Vec<f64>,
     union: Vec<f32>,
     dilate: Dilation,
     erode: Dilation,
@@ -47,14 +45,61 @@ pub struct ParticleObjective {
     /// Per pixel, the pixel of `safe` its occupancy holds ([`NONE`]: a hole, 1).
     sources: Vec<u32>,
     connectivity: Vec<f32>,
-    /// Σ_k a_k per pixel (the overlap term's input).
-    coverage: Vec<f32>,
-    /// Per letter, d L_area / d mean(a_k) without the weight.
-    area_grad: Vec<f64>,
     scratch: Vec<f32>,
     /// d L / d a_k of the last backward pass (`K × H × W`), kept so its
     /// allocation is reused; see [`Stage1`](super::Stage1)'s fused path.
     pub grad_alpha: Vec<f32>,
+}
+
+/// The terms of the letters' masks alone (overlap and area), apart from the
+/// morphology so that the two can run on different threads.
+#[derive(Clone, Debug, Default)]
+pub struct MaskTerms {
+    pub overlap: f64,
+    pub area: f64,
+    /// Each letter's rendered area, fraction of the canvas.
+    pub areas: Vec<f64>,
+    /// Σ_k a_k per pixel (the overlap term's input).
+    coverage: Vec<f32>,
+    /// Per letter, d L_area / d mean(a_k) without the weight.
+    area_grad: Vec<f64>,
+}
+
+impl MaskTerms {
+    /// Overlap and area of masks `alpha_k` (`K × n`, `n` pixels); `area0` is
+    /// each letter's reference area (empty or 0: the areas themselves).
+    pub fn compute(&mut self, alpha_k: &[f32], n: usize, p: &Stage1Params, area0: &[f64]) {
+        let k = alpha_k.len().checked_div(n).unwrap_or(0);
+        let npx = n.max(1) as f64;
+        let sum = &mut self.coverage;
+        sum.clear();
+        sum.resize(n, 0.0);
+        for a in alpha_k.chunks_exact(n.max(1)).take(k) {
+            for (s, &v) in sum.iter_mut().zip(a) {
+                *s += v;
+            }
+        }
+        let overlap: f64 = sum.iter().map(|&s| f64::from((s - 1.0).max(0.0))).sum();
+        self.overlap = overlap / npx;
+        self.areas = (0..k)
+            .map(|kk| {
+                alpha_k[kk * n..(kk + 1) * n]
+                    .iter()
+                    .map(|&v| f64::from(v))
+                    .sum::<f64>()
+                    / npx
+            })
+            .collect();
+        self.area_grad.clear();
+        let mut area = 0.0;
+        for (kk, &a) in self.areas.iter().enumerate() {
+            let reference = area0.get(kk).copied().filter(|v| *v > 0.0).unwrap_or(a).max(1e-9) as f32 as f64;
+            let short = (p.min_area_share - a / reference).max(0.0);
+            area += short * short;
+            self.area_grad.push(-2.0 * short / reference / k.max(1) as f64);
+        }
+        self.area = area / k.max(1) as f64;
+    }
 }
 
 /// What one soft dilation keeps for its backward pass.
@@ -288,19 +333,16 @@ impl ParticleObjective {
 
     /// Overlap, single-component and area terms (after [`Self::morphology`]).
     pub fn shape_terms(&mut self, alpha_k: &[f32], p: &Stage1Params, area0: &[f64]) {
-        let (h, w, k) = self.dims;
-        let n = h * w;
-        let npx = n.max(1) as f64;
-        let sum = &mut self.coverage;
-        sum.clear();
-        sum.resize(n, 0.0);
-        for a in alpha_k.chunks_exact(n.max(1)).take(k) {
-            for (s, &v) in sum.iter_mut().zip(a) {
-                *s += v;
-            }
-        }
-        let overlap: f64 = sum.iter().map(|&s| f64::from((s - 1.0).max(0.0))).sum();
-        self.overlap = overlap / npx;
+        let (h, w, _) = self.dims;
+        self.mask.compute(alpha_k, h * w, p, area0);
+        self.single_term();
+    }
+
+    /// The single-component term (after [`Self::morphology`]); the rest of
+    /// the shape terms are [`Self::mask`]'s.
+    pub fn single_term(&mut self) {
+        let (h, w, _) = self.dims;
+        let npx = (h * w).max(1) as f64;
         self.connectivity = connectivity_values(&self.safe, h, w);
         self.single = self
             .union
@@ -309,29 +351,11 @@ impl ParticleObjective {
             .map(|(&a, &c)| f64::from(a * (1.0 - c)))
             .sum::<f64>()
             / npx;
-        self.areas = (0..k)
-            .map(|kk| {
-                alpha_k[kk * n..(kk + 1) * n]
-                    .iter()
-                    .map(|&v| f64::from(v))
-                    .sum::<f64>()
-                    / npx
-            })
-            .collect();
-        self.area_grad.clear();
-        let mut area = 0.0;
-        for (kk, &a) in self.areas.iter().enumerate() {
-            let reference = area0.get(kk).copied().filter(|v| *v > 0.0).unwrap_or(a).max(1e-9) as f32 as f64;
-            let short = (p.min_area_share - a / reference).max(0.0);
-            area += short * short;
-            self.area_grad.push(-2.0 * short / reference / k.max(1) as f64);
-        }
-        self.area = area / k.max(1) as f64;
     }
 
     /// The shape terms' weighted sum λ_ov·L_ov + λ_single·L_single + λ_area·L_area.
     pub fn weighted_shape(&self, p: &Stage1Params) -> f64 {
-        self.overlap * p.lambda_overlap + self.single * p.lambda_single + self.area * p.lambda_area
+        self.mask.overlap * p.lambda_overlap + self.single * p.lambda_single + self.mask.area * p.lambda_area
     }
 
     /// dL/da_k (`K × H × W`, into `g_alpha_k`) of L = Σ_px g_occ·occ +
@@ -350,7 +374,12 @@ impl ParticleObjective {
         let npx = n.max(1) as f32;
         g_alpha_k.clear();
         g_alpha_k.resize(k * n, 0.0);
-        if n == 0 || alpha_k.len() != k * n || g_occ.len() != n || band.len() != n || self.coverage.len() != n
+        if n == 0
+            || alpha_k.len() != k * n
+            || g_occ.len() != n
+            || band.len() != n
+            || self.mask.coverage.len() != n
+            || self.mask.area_grad.len() != k
         {
             return;
         }
@@ -388,6 +417,7 @@ impl ParticleObjective {
         // Through the union, plus overlap and area, per letter.
         let wo = p.lambda_overlap as f32 / npx;
         let area: Vec<f32> = self
+            .mask
             .area_grad
             .iter()
             .map(|g| (g * p.lambda_area) as f32 / npx)
@@ -403,6 +433,7 @@ impl ParticleObjective {
         }
         // Overlap: relu'(Σ_k a_k − 1), the same for every letter.
         let over: Vec<f32> = self
+            .mask
             .coverage
             .iter()
             .map(|&s| if s > 1.0 { wo } else { 0.0 })

@@ -12,7 +12,7 @@ use tch::{Device, Kind, Tensor};
 use super::arrangement::{self, letter_geoms, Arrangement, LetterStatic};
 use super::losses::particle_terms;
 use super::morphology::to_vec;
-use super::objective::ParticleObjective;
+use super::objective::{MaskTerms, ParticleObjective};
 use super::pose_limits::{self, PoseLimits};
 use super::projection::{affine_displacement, project_affine, Smoother};
 use super::read_term::{ReadInputs, ReadTerm};
@@ -21,7 +21,7 @@ use super::render_ref;
 use super::state::{
     LetterSnapshot, LetterState, Losses, ParticleSnapshot, ParticleState, Snapshot, State, Timings,
 };
-use super::threads::{for_each_split, in_parallel};
+use super::threads::{for_each_split, share_tasks, Task};
 use crate::error::{Error, Result};
 use crate::font::SkeletonFont;
 use crate::layout::{Layout, Pose};
@@ -503,33 +503,57 @@ impl Stage1 {
         let t_morph = Instant::now();
         let (fused, band) = (&self.fused, &self.band_px);
         let seed = self.state.seed;
+        let area0: Vec<Vec<f64>> = self.state.particles[..n_particles]
+            .iter()
+            .map(|part| part.letters.iter().map(|l| l.area0).collect())
+            .collect();
+        // The mask terms (overlap, area) need only the masks: they run beside
+        // the morphology, in their own values put back afterwards.
+        let mut masks: Vec<(MaskTerms, f64)> = self.objective[..n_particles]
+            .iter_mut()
+            .map(|o| (std::mem::take(&mut o.mask), 0.0))
+            .collect();
+        let mask_terms = |j: usize, (m, took): &mut (MaskTerms, f64)| {
+            let t = Instant::now();
+            m.compute(&fused[j].alpha, n, &p, &area0[j]);
+            *took = ms(t);
+        };
+        let objective = &mut self.objective[..n_particles];
+        // The noise, each particle's mask terms and, with several particles
+        // on two threads, their morphology: shared by the threads; otherwise
+        // the morphology (a single particle's longest part) stays here.
         let mut eps = Vec::new();
-        if by_particle {
-            for_each_split(&mut self.objective[..n_particles], true, |j, o| {
-                o.morphology(&fused[j].alpha, (res, res), band, &p);
+        {
+            let mut tasks: Vec<Task> = vec![Box::new(|| eps = noise_values(seed, it, n_particles, res))];
+            let mut here = Vec::new();
+            for (j, (o, m)) in objective.iter_mut().zip(masks.iter_mut()).enumerate() {
+                let (mask_terms, p) = (&mask_terms, &p);
+                if by_particle {
+                    tasks.push(Box::new(move || {
+                        o.morphology(&fused[j].alpha, (res, res), band, p);
+                        mask_terms(j, m);
+                    }));
+                } else {
+                    tasks.push(Box::new(move || mask_terms(j, m)));
+                    here.push((j, o));
+                }
+            }
+            share_tasks(two, tasks, || {
+                for (j, o) in here {
+                    o.morphology(&fused[j].alpha, (res, res), band, &p);
+                }
             });
-        } else {
-            let objective = &mut self.objective[..n_particles];
-            in_parallel(
-                two,
-                || eps = noise_values(seed, it, n_particles, res),
-                || {
-                    for (o, f) in objective.iter_mut().zip(fused) {
-                        o.morphology(&f.alpha, (res, res), band, &p);
-                    }
-                },
-            );
+        }
+        let mut shape_ms: f64 = masks.iter().map(|m| m.1).sum();
+        for (o, (m, _)) in objective.iter_mut().zip(masks) {
+            o.mask = m;
         }
         timings.morphology_ms = ms(t_morph);
 
         let t_prior = Instant::now();
-        let occ: Vec<f32> = self.objective[..n_particles]
+        let occ: Vec<f32> = objective
             .iter()
             .flat_map(|o| o.occupancy.iter().map(|v| 2.0 * v - 1.0))
-            .collect();
-        let area0: Vec<Vec<f64>> = self.state.particles[..n_particles]
-            .iter()
-            .map(|part| part.letters.iter().map(|l| l.area0).collect())
             .collect();
         let (prior, cond, temperature, device) = (
             self.prior.as_ref(),
@@ -537,32 +561,34 @@ impl Stage1 {
             self.spec.params.prior.temperature,
             self.device,
         );
-        let objective = &mut self.objective[..n_particles];
-        let mut shape_ms = 0.0;
-        let distilled = in_parallel(
-            two,
-            || {
-                let t = Instant::now();
-                for (j, o) in objective.iter_mut().enumerate() {
-                    o.shape_terms(&fused[j].alpha, &p, &area0[j]);
-                }
-                shape_ms = ms(t);
-            },
-            || {
-                if eps.is_empty() {
-                    eps = noise_values(seed, it, n_particles, res);
-                }
-                let shape = [n_particles as i64, 1, res as i64, res as i64];
-                let x = Tensor::from_slice(&occ).reshape(shape).to_device(device);
-                let eps = Tensor::from_slice(&eps).reshape(shape).to_device(device);
-                vsd_gradient(prior, cond, &x, &eps, alpha_bar, temperature)
-            },
-        )?;
+        // The single-component terms need the morphology, not the prior:
+        // they run beside it.
+        let mut single_ms = vec![0.0; n_particles];
+        let tasks: Vec<Task> = objective
+            .iter_mut()
+            .zip(single_ms.iter_mut())
+            .map(|(o, took)| {
+                Box::new(move || {
+                    let t = Instant::now();
+                    o.single_term();
+                    *took = ms(t);
+                }) as Task
+            })
+            .collect();
+        let distilled = share_tasks(two, tasks, || {
+            let shape = [n_particles as i64, 1, res as i64, res as i64];
+            let x = Tensor::from_slice(&occ).reshape(shape).to_device(device);
+            let eps = Tensor::from_slice(&eps).reshape(shape).to_device(device);
+            vsd_gradient(prior, cond, &x, &eps, alpha_bar, temperature)
+        })?;
+        shape_ms += single_ms.iter().sum::<f64>();
         let g_prior = to_vec(&distilled.grad);
         let x0 = x0_images(&distilled, n_particles);
         timings.prior_ms = ms(t_prior);
 
-        // The shape terms ran beside the prior; their own time is reported.
+        // The shape terms ran beside the morphology and the prior: their own
+        // time is reported as the loss's (the phases' times include them
+        // only where they were the longer side).
         let t_loss = Instant::now();
         let mut losses = Losses::default();
         let vsd = g_prior
@@ -573,9 +599,9 @@ impl Stage1 {
             / npx;
         let mut total = vsd * p.w_sem;
         for o in &self.objective[..n_particles] {
-            losses.overlap += o.overlap;
+            losses.overlap += o.mask.overlap;
             losses.single += o.single;
-            losses.area += o.area;
+            losses.area += o.mask.area;
             total += o.weighted_shape(&p);
         }
         losses.vsd = vsd;
@@ -618,7 +644,7 @@ impl Stage1 {
             x0,
             areas: self.objective[..n_particles]
                 .iter()
-                .map(|o| o.areas.clone())
+                .map(|o| o.mask.areas.clone())
                 .collect(),
         })
     }

@@ -65,7 +65,9 @@ pub struct Timings {
     /// The prior's query and the score-distillation gradient.
     #[serde(default)]
     pub prior_ms: f64,
-    /// The shape terms and the total.
+    /// The shape terms and the total. On the fused path with two threads the
+    /// shape terms run beside the morphology and the prior, so this is their
+    /// own time and overlaps those phases'.
     pub loss_ms: f64,
     pub backward_ms: f64,
     pub update_ms: f64,

@@ -39,6 +39,30 @@ pub(super) fn in_parallel<R>(two: bool, spare: impl FnOnce() + Send, here: impl 
     }
 }
 
+/// One piece of independent work for [`share_tasks`].
+pub(super) type Task<'a> = Box<dyn FnOnce() + Send + 'a>;
+
+/// Runs `here` on this thread and every task once, the two threads each
+/// taking the next task not yet taken (this one after `here`), and returns
+/// `here`'s result when all are done. Which thread runs a task varies; what
+/// it computes must not depend on that (each task writes its own outputs).
+pub(super) fn share_tasks<R>(two: bool, tasks: Vec<Task<'_>>, here: impl FnOnce() -> R) -> R {
+    let queue = std::sync::Mutex::new(tasks.into_iter());
+    let drain = || loop {
+        // A task that panicked poisons nothing the others share: go on.
+        let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
+        match next {
+            Some(task) => task(),
+            None => break,
+        }
+    };
+    in_parallel(two, drain, || {
+        let r = here();
+        drain();
+        r
+    })
+}
+
 /// Calls `f(index, item)` for every item, the second half of the items on a
 /// second thread when `two` and there are at least two.
 pub(super) fn for_each_split<T: Send>(items: &mut [T], two: bool, f: impl Fn(usize, &mut T) + Sync) {
@@ -71,6 +95,23 @@ mod tests {
                 let mut items = vec![0usize; n];
                 for_each_split(&mut items, two, |i, v| *v += i + 1);
                 assert_eq!(items, (1..=n).collect::<Vec<_>>(), "n {n}, two {two}");
+            }
+        }
+    }
+
+    #[test]
+    fn every_task_runs_once_and_here_returns() {
+        for n in 0..6 {
+            for two in [false, true] {
+                let mut done = vec![0usize; n];
+                let tasks: Vec<Task> = done
+                    .iter_mut()
+                    .enumerate()
+                    .map(|(i, d)| Box::new(move || *d += i + 1) as Task)
+                    .collect();
+                let r = share_tasks(two, tasks, || 7);
+                assert_eq!(r, 7);
+                assert_eq!(done, (1..=n).collect::<Vec<_>>(), "n {n}, two {two}");
             }
         }
     }

@@ -63,13 +63,13 @@ fn compare(alpha: &[f32], k: usize, n: usize, p: &Stage1Params, seed: u64) -> Ag
 
     let max_diff = |x: &[f32], y: &[f32]| x.iter().zip(y).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
     let scale = grad_ref.iter().map(|v| v.abs()).fold(0.0f32, f32::max).max(1e-12);
-    let terms = [o.overlap, o.single, o.area]
+    let terms = [o.mask.overlap, o.single, o.mask.area]
         .iter()
         .zip(terms_ref)
         .map(|(a, b)| (a - b).abs() / b.abs().max(1e-6))
         .fold(0.0, f64::max);
-    assert_eq!(o.areas.len(), k);
-    for (x, y) in o.areas.iter().zip(&t.areas) {
+    assert_eq!(o.mask.areas.len(), k);
+    for (x, y) in o.mask.areas.iter().zip(&t.areas) {
         crate::assert_close(*x, *y, 1e-6);
     }
     Agreement {
