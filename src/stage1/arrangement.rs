@@ -9,7 +9,7 @@
 use kurbo::Point;
 
 use super::morphology::border_band_values;
-use super::objective::ParticleObjective;
+use super::objective::{Masks, ParticleObjective};
 use super::projection::Smoother;
 use super::render_fused;
 use super::state::State;
@@ -199,7 +199,7 @@ pub(super) fn render_letters(
     res: usize,
 ) -> Vec<f32> {
     let geo = pixel_geometry(letters, state, j, res);
-    render_fused::render(&canvas(params, state, res), &letter_geoms(&geo, letters)).alpha
+    render_fused::render(&canvas(params, state, res), &letter_geoms(&geo, letters)).into_alpha()
 }
 
 pub(super) fn occupancy_at(
@@ -216,7 +216,7 @@ pub(super) fn occupancy_at(
     p.border_band = (p.border_band as f64 * scale).round() as usize;
     let band = border_band_values(res, res, p.border_band);
     let mut objective = ParticleObjective::default();
-    objective.morphology(&alpha, (res, res), &band, &p);
+    objective.morphology(Masks::dense(&alpha), (res, res), &band, &p);
     objective.occupancy
 }
 

@@ -133,7 +133,7 @@ fn render_crops(
             edges: l.edges,
         }];
         render_fused::render_into(&crop_canvas(radius, frame), &geom, render);
-        crops.extend_from_slice(&render.alpha);
+        crops.extend_from_slice(render.alpha());
         placed.push(Placed { frame, points });
     }
     (crops, placed)

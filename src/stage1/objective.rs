@@ -24,7 +24,7 @@
 //! reference on random and real layouts.
 
 use super::morphology::{connectivity_values, fill_sources, NONE};
-use super::render_fused::fast_exp;
+use super::render_fused::{fast_exp, Render};
 use crate::params::Stage1Params;
 
 /// One particle's forward results and what its backward pass needs.
@@ -51,6 +51,39 @@ pub struct ParticleObjective {
     pub grad_alpha: Vec<f32>,
 }
 
+/// The letters' masks `K × H × W` (letter-major) and, per letter, the rows
+/// outside which its mask is 0 ([`Render::rows`]): work per letter stays in
+/// its rows. No rows (as [`Masks::dense`] gives): every row.
+#[derive(Clone, Copy, Debug)]
+pub struct Masks<'a> {
+    pub alpha: &'a [f32],
+    pub rows: &'a [(usize, usize)],
+}
+
+impl<'a> Masks<'a> {
+    /// Masks with no row bounds.
+    pub fn dense(alpha: &'a [f32]) -> Self {
+        Masks { alpha, rows: &[] }
+    }
+
+    /// Letter `kk`'s pixel range within its own `n`-pixel image (`w` wide).
+    fn span(&self, kk: usize, k: usize, w: usize, n: usize) -> std::ops::Range<usize> {
+        match self.rows.get(kk) {
+            Some(&(r0, r1)) if self.rows.len() == k => (r0 * w).min(n)..(r1 * w).min(n).max((r0 * w).min(n)),
+            _ => 0..n,
+        }
+    }
+}
+
+impl<'a> From<&'a Render> for Masks<'a> {
+    fn from(r: &'a Render) -> Self {
+        Masks {
+            alpha: r.alpha(),
+            rows: r.rows(),
+        }
+    }
+}
+
 /// The terms of the letters' masks alone (overlap and area), apart from the
 /// morphology so that the two can run on different threads.
 #[derive(Clone, Debug, Default)]
@@ -66,24 +99,28 @@ pub struct MaskTerms {
 }
 
 impl MaskTerms {
-    /// Overlap and area of masks `alpha_k` (`K × n`, `n` pixels); `area0` is
+    /// Overlap and area of `masks` (`K` images of `h × w`); `area0` is
     /// each letter's reference area (empty or 0: the areas themselves).
-    pub fn compute(&mut self, alpha_k: &[f32], n: usize, p: &Stage1Params, area0: &[f64]) {
+    pub fn compute(&mut self, masks: Masks, (h, w): (usize, usize), p: &Stage1Params, area0: &[f64]) {
+        let n = h * w;
+        let alpha_k = masks.alpha;
         let k = alpha_k.len().checked_div(n).unwrap_or(0);
         let npx = n.max(1) as f64;
         let sum = &mut self.coverage;
         sum.clear();
         sum.resize(n, 0.0);
-        for a in alpha_k.chunks_exact(n.max(1)).take(k) {
-            for (s, &v) in sum.iter_mut().zip(a) {
+        for (kk, a) in alpha_k.chunks_exact(n.max(1)).take(k).enumerate() {
+            let span = masks.span(kk, k, w, n);
+            for (s, &v) in sum[span.clone()].iter_mut().zip(&a[span]) {
                 *s += v;
             }
         }
         let overlap: f64 = sum.iter().map(|&s| f64::from((s - 1.0).max(0.0))).sum();
         self.overlap = overlap / npx;
+        // Zeros outside a letter's rows add nothing: the sums are the same.
         self.areas = (0..k)
             .map(|kk| {
-                alpha_k[kk * n..(kk + 1) * n]
+                alpha_k[kk * n..(kk + 1) * n][masks.span(kk, k, w, n)]
                     .iter()
                     .map(|&v| f64::from(v))
                     .sum::<f64>()
@@ -267,31 +304,34 @@ impl Dilation {
 }
 
 impl ParticleObjective {
-    /// The forward pass for masks `alpha_k` (`K × H × W`), border band `band`
+    /// The forward pass for `masks` (`K × H × W`), border band `band`
     /// (`H × W`, 1 inside), `area0` each letter's reference area (empty or 0:
     /// the areas themselves).
     pub fn forward(
         &mut self,
-        alpha_k: &[f32],
+        masks: Masks,
         (h, w): (usize, usize),
         band: &[f32],
         p: &Stage1Params,
         area0: &[f64],
     ) {
-        self.morphology(alpha_k, (h, w), band, p);
-        self.shape_terms(alpha_k, p, area0);
+        self.morphology(masks, (h, w), band, p);
+        self.shape_terms(masks, p, area0);
     }
 
     /// The union, the border-safe close and the hole fill (sets `occupancy`).
-    pub fn morphology(&mut self, alpha_k: &[f32], (h, w): (usize, usize), band: &[f32], p: &Stage1Params) {
+    pub fn morphology(&mut self, masks: Masks, (h, w): (usize, usize), band: &[f32], p: &Stage1Params) {
         let n = h * w;
+        let alpha_k = masks.alpha;
         let k = alpha_k.len().checked_div(n).unwrap_or(0);
         self.dims = (h, w, k);
-        // 1 − Π_k (1 − a_k), letter by letter so the loops vectorise.
+        // 1 − Π_k (1 − a_k), letter by letter (in its rows: elsewhere the
+        // factor is 1) so the loops vectorise.
         self.union.clear();
         self.union.resize(n, 1.0);
-        for a in alpha_k.chunks_exact(n.max(1)).take(k) {
-            for (t, &v) in self.union.iter_mut().zip(a) {
+        for (kk, a) in alpha_k.chunks_exact(n.max(1)).take(k).enumerate() {
+            let span = masks.span(kk, k, w, n);
+            for (t, &v) in self.union[span.clone()].iter_mut().zip(&a[span]) {
                 *t *= 1.0 - v;
             }
         }
@@ -332,9 +372,9 @@ impl ParticleObjective {
     }
 
     /// Overlap, single-component and area terms (after [`Self::morphology`]).
-    pub fn shape_terms(&mut self, alpha_k: &[f32], p: &Stage1Params, area0: &[f64]) {
+    pub fn shape_terms(&mut self, masks: Masks, p: &Stage1Params, area0: &[f64]) {
         let (h, w, _) = self.dims;
-        self.mask.compute(alpha_k, h * w, p, area0);
+        self.mask.compute(masks, (h, w), p, area0);
         self.single_term();
     }
 
@@ -360,10 +400,12 @@ impl ParticleObjective {
 
     /// dL/da_k (`K × H × W`, into `g_alpha_k`) of L = Σ_px g_occ·occ +
     /// λ_ov·L_ov + λ_single·L_single + λ_area·L_area, after [`Self::forward`]
-    /// on the same `alpha_k`.
+    /// on the same `masks`. With row bounds, each letter's gradient is
+    /// computed in its rows (where its capsules can change its mask) and is
+    /// 0 outside them.
     pub fn backward(
         &mut self,
-        alpha_k: &[f32],
+        masks: Masks,
         band: &[f32],
         g_occ: &[f32],
         p: &Stage1Params,
@@ -372,8 +414,13 @@ impl ParticleObjective {
         let (h, w, k) = self.dims;
         let n = h * w;
         let npx = n.max(1) as f32;
-        g_alpha_k.clear();
+        let alpha_k = masks.alpha;
         g_alpha_k.resize(k * n, 0.0);
+        let spans: Vec<_> = (0..k).map(|kk| masks.span(kk, k, w, n)).collect();
+        for (g, span) in g_alpha_k.chunks_exact_mut(n.max(1)).zip(&spans) {
+            g[..span.start].fill(0.0);
+            g[span.end..].fill(0.0);
+        }
         if n == 0
             || alpha_k.len() != k * n
             || g_occ.len() != n
@@ -381,6 +428,7 @@ impl ParticleObjective {
             || self.mask.coverage.len() != n
             || self.mask.area_grad.len() != k
         {
+            g_alpha_k.fill(0.0);
             return;
         }
         // Through the fill: each pixel's gradient goes to its source.
@@ -425,9 +473,14 @@ impl ParticleObjective {
         // dα/da_k = Π_{l ≠ k} (1 − a_l): prefix products into the output,
         // then suffix products on the way back, letter by letter.
         let mut running = vec![1.0f32; n];
-        for (g, a) in g_alpha_k.chunks_exact_mut(n).zip(alpha_k.chunks_exact(n)) {
-            g.copy_from_slice(&running);
-            for (r, &v) in running.iter_mut().zip(a) {
+        for ((g, a), span) in g_alpha_k
+            .chunks_exact_mut(n)
+            .zip(alpha_k.chunks_exact(n))
+            .zip(&spans)
+        {
+            let span = span.clone();
+            g[span.clone()].copy_from_slice(&running[span.clone()]);
+            for (r, &v) in running[span.clone()].iter_mut().zip(&a[span]) {
                 *r *= 1.0 - v;
             }
         }
@@ -440,14 +493,15 @@ impl ParticleObjective {
             .collect();
         running.fill(1.0);
         for kk in (0..k).rev() {
-            let g = &mut g_alpha_k[kk * n..(kk + 1) * n];
-            let a = &alpha_k[kk * n..(kk + 1) * n];
+            let span = spans[kk].clone();
+            let g = &mut g_alpha_k[kk * n..(kk + 1) * n][span.clone()];
+            let a = &alpha_k[kk * n..(kk + 1) * n][span.clone()];
             for ((((gv, r), &v), &gu), &o) in g
                 .iter_mut()
-                .zip(running.iter_mut())
+                .zip(running[span.clone()].iter_mut())
                 .zip(a)
-                .zip(&g_union)
-                .zip(&over)
+                .zip(&g_union[span.clone()])
+                .zip(&over[span])
             {
                 *gv = gu * *gv * *r + o + area[kk];
                 *r *= 1.0 - v;

@@ -12,7 +12,7 @@ use tch::{Device, Kind, Tensor};
 use super::arrangement::{self, letter_geoms, Arrangement, LetterStatic};
 use super::losses::particle_terms;
 use super::morphology::to_vec;
-use super::objective::{MaskTerms, ParticleObjective};
+use super::objective::{MaskTerms, Masks, ParticleObjective};
 use super::pose_limits::{self, PoseLimits};
 use super::projection::{affine_displacement, project_affine, Smoother};
 use super::read_term::{ReadInputs, ReadTerm};
@@ -515,7 +515,7 @@ impl Stage1 {
             .collect();
         let mask_terms = |j: usize, (m, took): &mut (MaskTerms, f64)| {
             let t = Instant::now();
-            m.compute(&fused[j].alpha, n, &p, &area0[j]);
+            m.compute(Masks::from(&fused[j]), (res, res), &p, &area0[j]);
             *took = ms(t);
         };
         let objective = &mut self.objective[..n_particles];
@@ -530,7 +530,7 @@ impl Stage1 {
                 let (mask_terms, p) = (&mask_terms, &p);
                 if by_particle {
                     tasks.push(Box::new(move || {
-                        o.morphology(&fused[j].alpha, (res, res), band, p);
+                        o.morphology(Masks::from(&fused[j]), (res, res), band, p);
                         mask_terms(j, m);
                     }));
                 } else {
@@ -540,7 +540,7 @@ impl Stage1 {
             }
             share_tasks(two, tasks, || {
                 for (j, o) in here {
-                    o.morphology(&fused[j].alpha, (res, res), band, &p);
+                    o.morphology(Masks::from(&fused[j]), (res, res), band, &p);
                 }
             });
         }
@@ -621,7 +621,7 @@ impl Stage1 {
             // The buffer goes back into the particle's objective: one
             // allocation for the run, not one per iteration.
             let mut g_alpha = std::mem::take(&mut o.grad_alpha);
-            o.backward(&fused[j].alpha, band, &g_occ, &p, &mut g_alpha);
+            o.backward(Masks::from(&fused[j]), band, &g_occ, &p, &mut g_alpha);
             render_fused::backward_into_threads(
                 &canvas,
                 &letter_geoms(&geo[j], letters),

@@ -6,19 +6,22 @@
 //!
 //! ```text
 //! z_e   = (r - d_e) / s                       softness s > 0
-//! A_k   = sum_{e in letter k} softplus(z_e)
-//! α_k   = 1 - exp(-A_k) = 1 - prod_e σ(-z_e)  soft union of the letter's capsules
+//! φ(z)  = max(softplus(z) - softplus(-C), 0)  C = CUTOFF
+//! A_k   = sum_{e in letter k} φ(z_e)
+//! α_k   = 1 - exp(-A_k)                       soft union of the letter's capsules
 //! ```
 //!
-//! This is the same model as the dense libtorch reference renderer, but a
-//! capsule only touches pixels with `z_e > -CUTOFF` (softplus(-14) ≈ 8e-7),
-//! i.e. its bounding box grown by `r + CUTOFF·s`. That makes the cost
-//! proportional to stroke area rather than `edges × pixels`, which is what lets
-//! the optimiser call forward + backward every iteration.
+//! φ is softplus lowered by its value at `z = -C` (softplus(-10) ≈ 4.5e-5) and
+//! clipped there: continuous, with φ' = σ(z) inside, and exactly 0 for
+//! `z <= -C`. So a capsule has compact support, its bounding box grown by
+//! `r + C·s`, and skipping the pixels outside drops nothing: the cost is
+//! proportional to stroke area rather than `edges × pixels`, which is what
+//! lets the optimiser call forward + backward every iteration. The libtorch
+//! reference renderer computes the same φ densely.
 //!
-//! Why the product form: `exp(softplus(z)) = 1 + e^z`, so the forward pass
-//! multiplies `D_k = exp(A_k)` by `1 + e^z` per pixel-edge (one exp, no log, no
-//! division) and inverts once per pixel. `T_k = exp(-A_k) = 1/D_k` is kept for
+//! Why the product form: `exp(φ(z)) = max((1 + e^z) / (1 + e^-C), 1)`, so the
+//! forward pass multiplies `D_k = exp(A_k)` by that per pixel-edge (one exp, no
+//! log, no division, and the max is the support test) and inverts once per pixel. `T_k = exp(-A_k) = 1/D_k` is kept for
 //! the backward pass, where
 //!
 //! ```text
@@ -35,8 +38,8 @@
 //! thread on the 2-core target); each letter is still drawn by one thread
 //! into its own buffer, so the result does not depend on the split.
 //!
-//! Accuracy vs the dense f64 model: |Δα| < 1e-5 (the dropped tails beyond the
-//! cutoff dominate; ~7e-6 worst seen in the tests).
+//! Accuracy vs the dense f64 model: |Δα| < 1e-5 (f32 rounding and the
+//! polynomial exp; ~1e-6 seen in the tests).
 //!
 //! Layout: images are row-major, pixel `(i, j)` (column, row) has centre
 //! `(i + 0.5, j + 0.5)`, x right, y down; per-letter buffers are stacked
@@ -53,8 +56,16 @@
 
 use super::threads::in_parallel;
 
-/// A capsule only affects pixels with `z_e > -CUTOFF` (softplus(-14) ≈ 8.3e-7).
-pub const CUTOFF: f32 = 14.0;
+/// A capsule only affects pixels with `z_e > -CUTOFF`, where its φ is above 0.
+/// 10 rather than a larger value keeps the support small (render forward +
+/// backward ~25 % faster than 14) while the shift, softplus(-10) ≈ 4.5e-5 of
+/// A per capsule, stays far below anything visible in a mask.
+pub const CUTOFF: f32 = 10.0;
+
+/// `softplus(-CUTOFF)`, the amount φ lowers softplus by.
+pub fn tail_shift() -> f64 {
+    (-f64::from(CUTOFF)).exp().ln_1p()
+}
 
 /// Transmittance below this is flushed to 0 so the backward pass never works
 /// on denormals (slow on x86); α is 1 to f32 precision there anyway.
@@ -94,9 +105,13 @@ impl Canvas {
 #[derive(Clone, Debug, Default)]
 pub struct Render {
     /// α_k per pixel, `K × H × W`, letter-major, row-major within a letter.
-    pub alpha: Vec<f32>,
+    alpha: Vec<f32>,
     /// `exp(-A_k)`, same layout as `alpha`.
     transmittance: Vec<f32>,
+    /// Per letter, the rows `[first, end)` its capsules reach; outside them
+    /// its α is 0 and its T is 1 (kept so from one render to the next, so
+    /// only these rows are rewritten).
+    rows: Vec<(usize, usize)>,
     /// Pixel-centre x coordinates `i + 0.5`, a load instead of an int→float
     /// conversion in the inner loops.
     col_centres: Vec<f32>,
@@ -105,6 +120,21 @@ pub struct Render {
 }
 
 impl Render {
+    /// α_k per pixel, `K × H × W`, letter-major, row-major within a letter.
+    pub fn alpha(&self) -> &[f32] {
+        &self.alpha
+    }
+
+    /// The masks, taken out.
+    pub fn into_alpha(self) -> Vec<f32> {
+        self.alpha
+    }
+
+    /// Per letter, the rows `[first, end)` outside which its α is 0.
+    pub fn rows(&self) -> &[(usize, usize)] {
+        &self.rows
+    }
+
     /// `exp(-A_k)` per pixel, same layout as `alpha`.
     pub fn transmittance(&self) -> &[f32] {
         &self.transmittance
@@ -118,6 +148,8 @@ struct Kernel {
     inv_softness: f32,
     /// Support radius `r + CUTOFF·s` used for the pixel boxes.
     reach: f32,
+    /// `exp(-softplus(-CUTOFF)) = 1 / (1 + e^-CUTOFF)`.
+    tail: f32,
 }
 
 impl Kernel {
@@ -128,6 +160,7 @@ impl Kernel {
             radius: r,
             inv_softness: 1.0 / s,
             reach: r + CUTOFF * s,
+            tail: (-tail_shift()).exp() as f32,
         })
     }
 }
@@ -372,44 +405,60 @@ pub fn render_into(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render) {
 pub fn render_into_threads(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render, threads: usize) {
     let hw = canvas.pixels();
     let total = letters.len().saturating_mul(hw);
-    out.dims = (canvas.width, canvas.height, letters.len());
+    let dims = (canvas.width, canvas.height, letters.len());
+    if out.dims != dims || out.alpha.len() != total || out.transmittance.len() != total {
+        // Another size: every pixel starts blank, with no rows drawn.
+        out.transmittance.clear();
+        out.transmittance.resize(total, 1.0);
+        out.alpha.clear();
+        out.alpha.resize(total, 0.0);
+        out.rows.clear();
+    }
+    out.rows.resize(letters.len(), (0, 0));
+    out.dims = dims;
     out.col_centres.clear();
     out.col_centres.extend((0..canvas.width).map(|i| i as f32 + 0.5));
     if hw == 0 {
-        out.transmittance.clear();
-        out.alpha.clear();
         return;
     }
-    // Same-size buffers are not rewritten here: each letter's thread
-    // initialises and finishes its own part.
-    out.transmittance.resize(total, 1.0);
-    out.alpha.resize(total, 0.0);
     let kernel = Kernel::new(canvas);
-    let xs = &out.col_centres;
-    let draw_all = |letters: &[LetterGeom], trans: &mut [f32], alpha: &mut [f32]| {
-        for ((letter, trans), alpha) in letters
-            .iter()
-            .zip(trans.chunks_exact_mut(hw))
-            .zip(alpha.chunks_exact_mut(hw))
-        {
-            // Accumulate D = Π (1 + e^z) = exp(A) first: no division per
-            // pixel-edge, and D only grows, so it cannot go denormal
-            // (overflow to inf means α = 1).
-            trans.fill(1.0);
-            if let Some(kernel) = &kernel {
-                forward_letter(canvas, kernel, letter, trans, xs);
+    let (width, xs) = (canvas.width, &out.col_centres);
+    let draw_all =
+        |letters: &[LetterGeom], trans: &mut [f32], alpha: &mut [f32], rows: &mut [(usize, usize)]| {
+            let buffers = trans.chunks_exact_mut(hw).zip(alpha.chunks_exact_mut(hw));
+            for ((letter, (trans, alpha)), rows) in letters.iter().zip(buffers).zip(rows) {
+                // Blank the rows the last render drew, then draw this one's.
+                let old = rows.0 * width..rows.1 * width;
+                trans[old.clone()].fill(1.0);
+                alpha[old].fill(0.0);
+                *rows = kernel.as_ref().map_or((0, 0), |k| letter_rows(canvas, k, letter));
+                let new = rows.0 * width..rows.1 * width;
+                // Accumulate D = Π exp(φ) = exp(A) first: no division per
+                // pixel-edge, and D only grows, so it cannot go denormal
+                // (overflow to inf means α = 1).
+                if let Some(kernel) = &kernel {
+                    forward_letter(canvas, kernel, letter, trans, xs);
+                }
+                finish_letter(&mut trans[new.clone()], &mut alpha[new]);
             }
-            finish_letter(trans, alpha);
-        }
-    };
+        };
     let m = kernel.map_or(letters.len(), |k| split_point(canvas, &k, letters, threads));
     let (trans_a, trans_b) = out.transmittance.split_at_mut(m * hw);
     let (alpha_a, alpha_b) = out.alpha.split_at_mut(m * hw);
+    let (rows_a, rows_b) = out.rows.split_at_mut(m);
     in_parallel(
         m < letters.len(),
-        || draw_all(&letters[m..], trans_b, alpha_b),
-        || draw_all(&letters[..m], trans_a, alpha_a),
+        || draw_all(&letters[m..], trans_b, alpha_b, rows_b),
+        || draw_all(&letters[..m], trans_a, alpha_a, rows_a),
     );
+}
+
+/// The rows `[first, end)` a letter's capsules reach (`(0, 0)`: none).
+fn letter_rows(canvas: &Canvas, kernel: &Kernel, letter: &LetterGeom) -> (usize, usize) {
+    capsules(canvas, kernel, letter)
+        .map(|(_, _, c)| c.rows)
+        .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
+        .unwrap_or((0, 0))
 }
 
 avx2_dispatch! {
@@ -425,21 +474,22 @@ avx2_dispatch! {
     }
 }
 
-/// `e^z` inside the support, 0 outside: `1 + capsule_term` is `exp(softplus(z))`.
+/// `exp(φ(z)) = max((1 + e^z) · tail, 1)`: 1 outside the support.
 #[inline(always)]
-fn capsule_term(cap: &Capsule, k: &Kernel, x: f32, y: f32) -> f32 {
+fn capsule_factor(cap: &Capsule, k: &Kernel, x: f32, y: f32) -> f32 {
     let (_, qx, qy) = cap.offset(x, y);
     let z = (k.radius - (qx * qx + qy * qy).sqrt()) * k.inv_softness;
-    let e = fast_exp(z);
-    if z > -CUTOFF {
-        e
+    let f = (1.0 + fast_exp(z)) * k.tail;
+    // A select (maxps); also keeps rounding from taking D below 1.
+    if f > 1.0 {
+        f
     } else {
-        0.0
+        1.0
     }
 }
 
 avx2_dispatch! {
-    /// Multiplies each capsule's `exp(softplus(z)) = 1 + e^z` into the letter's `D = exp(A)`.
+    /// Multiplies each capsule's `exp(φ(z))` into the letter's `D = exp(A)`.
     fn forward_letter(
         canvas: &Canvas,
         k: &Kernel,
@@ -459,7 +509,7 @@ avx2_dispatch! {
                 let d = &mut dens[j * width + i0..][..n];
                 let x = &xs[i0..][..n];
                 for i in 0..n {
-                    d[i] *= 1.0 + capsule_term(&cap, k, x[i], y);
+                    d[i] *= capsule_factor(&cap, k, x[i], y);
                 }
             }
         }
@@ -796,7 +846,7 @@ mod tests {
         ((dx - t * ex).powi(2) + (dy - t * ey).powi(2)).sqrt()
     }
 
-    /// Every pixel × every edge, no cutoff, f64.
+    /// Every pixel × every edge, φ in f64.
     fn dense_alpha(c: &Canvas, letters: &[LetterGeom]) -> Vec<f64> {
         let (r, s) = (c.radius as f64, c.softness as f64);
         let mut out = Vec::new();
@@ -808,7 +858,7 @@ mod tests {
                     for &[ia, ib] in l.edges {
                         if let (Some(&pa), Some(&pb)) = (l.points.get(ia as usize), l.points.get(ib as usize))
                         {
-                            a += softplus64((r - seg_dist64(x, pa, pb)) / s);
+                            a += (softplus64((r - seg_dist64(x, pa, pb)) / s) - tail_shift()).max(0.0);
                         }
                     }
                     out.push(-(-a).exp_m1());
@@ -888,8 +938,8 @@ mod tests {
                 let g = geoms(&letters);
                 let fwd = render(&c, &g);
                 let dense = dense_alpha(&c, &g);
-                assert_eq!(fwd.alpha.len(), dense.len());
-                for (i, (&a, &b)) in fwd.alpha.iter().zip(&dense).enumerate() {
+                assert_eq!(fwd.alpha().len(), dense.len());
+                for (i, (&a, &b)) in fwd.alpha().iter().zip(&dense).enumerate() {
                     worst = worst.max((a as f64 - b).abs());
                     assert_close(a as f64, b, 1e-5, &format!("alpha[{i}] r={r} s={s}"));
                 }
@@ -901,7 +951,11 @@ mod tests {
     /// L = Σ w·α in f64 over the f32 forward.
     fn loss(c: &Canvas, letters: &[LetterGeom], w: &[f32]) -> f64 {
         let fwd = render(c, letters);
-        fwd.alpha.iter().zip(w).map(|(&a, &w)| a as f64 * w as f64).sum()
+        fwd.alpha()
+            .iter()
+            .zip(w)
+            .map(|(&a, &w)| a as f64 * w as f64)
+            .sum()
     }
 
     #[test]
@@ -969,8 +1023,8 @@ mod tests {
         let g = geoms(&letters);
         let fwd = render(&c, &g);
         let hw = c.pixels();
-        assert_eq!(fwd.alpha.len(), letters.len() * hw);
-        let letter = |k: usize| &fwd.alpha[k * hw..(k + 1) * hw];
+        assert_eq!(fwd.alpha().len(), letters.len() * hw);
+        let letter = |k: usize| &fwd.alpha()[k * hw..(k + 1) * hw];
         for k in [0, 2, 3, 4] {
             assert!(letter(k).iter().all(|&a| a == 0.0), "letter {k} should be blank");
         }
@@ -1003,8 +1057,8 @@ mod tests {
             canvas(10, 10, -1.0, 0.5),
         ] {
             let f = render(&c, &g);
-            assert_eq!(f.alpha.len(), letters.len() * c.pixels());
-            let _ = backward(&c, &g, &f, &vec![1.0; f.alpha.len()]);
+            assert_eq!(f.alpha().len(), letters.len() * c.pixels());
+            let _ = backward(&c, &g, &f, &vec![1.0; f.alpha().len()]);
         }
         // NaN inside an otherwise valid letter draws nothing for that edge only.
         let nan_pt = Letter {
@@ -1013,8 +1067,8 @@ mod tests {
         };
         let g = geoms(std::slice::from_ref(&nan_pt));
         let f = render(&c, &g);
-        assert!(f.alpha.iter().all(|a| a.is_finite()));
-        assert!(f.alpha.iter().any(|&a| a > 0.5));
+        assert!(f.alpha().iter().all(|a| a.is_finite()));
+        assert!(f.alpha().iter().any(|&a| a > 0.5));
     }
 
     #[test]
@@ -1035,11 +1089,11 @@ mod tests {
         let g = geoms(&letters);
         let fwd = render(&c, &g);
         let hw = c.pixels();
-        let at = |k: usize, i: usize, j: usize| fwd.alpha[k * hw + j * c.width + i] as f64;
-        let sp = softplus64((r / s) as f64);
-        // On the centre line d = 0, so A = softplus(r/s).
+        let at = |k: usize, i: usize, j: usize| fwd.alpha()[k * hw + j * c.width + i] as f64;
+        let sp = softplus64((r / s) as f64) - tail_shift();
+        // On the centre line d = 0, so A = φ(r/s).
         assert_close(at(0, 20, 24), 1.0 - (-sp).exp(), 1e-6, "centre");
-        // At the joint both edges have d = 0: A = 2·softplus(r/s).
+        // At the joint both edges have d = 0: A = 2·φ(r/s).
         assert_close(at(1, 30, 24), 1.0 - (-2.0 * sp).exp(), 1e-6, "joint");
         assert_close(at(1, 20, 24), at(0, 20, 24), 1e-6, "away from the joint");
         for i in 0..c.width {
@@ -1075,8 +1129,42 @@ mod tests {
         render_into(&c, &geoms(&a), &mut fwd);
         backward_into(&c, &geoms(&a), &fwd, &w, &mut grads);
         let fresh = render(&c, &geoms(&a));
-        assert_eq!(fwd.alpha, fresh.alpha);
+        assert_eq!(fwd.alpha(), fresh.alpha());
         assert_eq!(fwd.transmittance(), fresh.transmittance());
         assert_eq!(grads, backward(&c, &geoms(&a), &fresh, &w));
+    }
+
+    /// Letters that move between renders into the same buffers leave nothing
+    /// behind: only the rows each letter reaches are rewritten, and they are
+    /// always what a fresh render gives; α is 0 outside them.
+    #[test]
+    fn moving_letters_leave_no_trace() {
+        let mut rng = Rng(7);
+        let c = canvas(40, 60, 1.6, 0.5);
+        let mut fwd = Render::default();
+        for step in 0..6 {
+            // Small letters in a band that moves down and back up.
+            let mut letters = random_letters(&mut rng, 3, 8, 40.0, 12.0);
+            let dy = [0.0, 20.0, 45.0, 10.0, 50.0, 0.0][step];
+            for l in &mut letters {
+                for p in &mut l.points {
+                    p[1] += dy;
+                }
+            }
+            render_into(&c, &geoms(&letters), &mut fwd);
+            let fresh = render(&c, &geoms(&letters));
+            assert_eq!(fwd.alpha(), fresh.alpha(), "step {step}");
+            assert_eq!(fwd.transmittance(), fresh.transmittance(), "step {step}");
+            assert_eq!(fwd.rows(), fresh.rows());
+            let hw = c.pixels();
+            for (k, &(r0, r1)) in fwd.rows().iter().enumerate() {
+                assert!(r0 < r1 && r1 <= c.height, "letter {k}: rows {r0}..{r1}");
+                let letter = &fwd.alpha()[k * hw..(k + 1) * hw];
+                assert!(letter[..r0 * c.width]
+                    .iter()
+                    .chain(&letter[r1 * c.width..])
+                    .all(|&a| a == 0.0));
+            }
+        }
     }
 }

@@ -4,9 +4,15 @@
 //! renderer is tested against.
 //!
 //! Per pixel x and capsule e (segment a–b, radius r, softness s):
-//! z = (r − d(x, ab)) / s, A_k = Σ_e softplus(z), α_k = 1 − exp(−A_k).
+//! z = (r − d(x, ab)) / s, A_k = Σ_e φ(z), α_k = 1 − exp(−A_k), with
+//! φ(z) = max(softplus(z) − softplus(−C), 0) ([`CUTOFF`] C; see the fused
+//! renderer).
 
 use tch::{Device, Kind, Tensor};
+
+use super::render_fused::tail_shift;
+#[cfg(doc)]
+use super::render_fused::CUTOFF;
 
 /// Pixel centres of an `h × w` image as a `[h·w, 2]` tensor of (x, y).
 pub fn pixel_grid(h: usize, w: usize, device: Device) -> Tensor {
@@ -71,9 +77,11 @@ pub fn render(
         let diff = ap - t.unsqueeze(2) * ab.unsqueeze(0);
         let d = ((&diff * &diff).sum_dim_intlist([2i64].as_slice(), false, Kind::Float) + 1e-12).sqrt(); // [P, E]
         let z = (radius - d) / softness;
-        let a_sum = z
-            .softplus()
-            .sum_dim_intlist([1i64].as_slice(), false, Kind::Float);
+        let a_sum = (z.softplus() - tail_shift()).clamp_min(0.0).sum_dim_intlist(
+            [1i64].as_slice(),
+            false,
+            Kind::Float,
+        );
         out.push((-(-a_sum).exp() + 1.0).reshape([h as i64, w as i64]));
     }
     if out.is_empty() {

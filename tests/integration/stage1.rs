@@ -74,7 +74,7 @@ fn fused_renderer_matches_the_reference_in_value_and_gradient() {
         let reference = render_ref::render(&leaves, &edges, h, w, radius, softness);
         let ref_vals = Vec::<f32>::try_from(&reference.detach().reshape([-1])).unwrap();
         let max_err = fwd
-            .alpha
+            .alpha()
             .iter()
             .zip(&ref_vals)
             .map(|(a, b)| (a - b).abs())
@@ -123,7 +123,7 @@ fn fused_gradients_match_central_differences() {
             .map(|(p, e)| render_fused::LetterGeom { points: p, edges: e })
             .collect();
         render_fused::render(&canvas, &geo)
-            .alpha
+            .alpha()
             .iter()
             .zip(&weights)
             .map(|(a, w)| (*a as f64) * (*w as f64))
@@ -271,7 +271,7 @@ fn fused_and_reference_paths_reach_the_same_figure() {
         ious.push(run.best_iou(&occ).unwrap());
     }
     eprintln!(
-        "400 steps, camel/camel seed 3: IoU fused {:.4}, reference {:.4}",
+        "400 steps, cat/cat seed 0: IoU fused {:.4}, reference {:.4}",
         ious[0], ious[1]
     );
     crate::assert_close(ious[0], ious[1], 0.02);

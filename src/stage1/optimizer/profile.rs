@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use tch::{Kind, Tensor};
 
-use super::{to_vec, ParticleObjective, Stage1};
+use super::{to_vec, Masks, ParticleObjective, Stage1};
 use crate::error::Result;
 use crate::prior::schedule::{alpha_bar, annealed_t};
 use crate::stage1::arrangement::letter_geoms;
@@ -71,10 +71,12 @@ impl Stage1 {
         });
 
         // Morphology and shape terms, forward.
-        let alpha = fwd.alpha.clone();
+        let alpha = fwd.alpha().to_vec();
         let a = Tensor::from_slice(&alpha).reshape([k as i64, res as i64, res as i64]);
         let mut o = ParticleObjective::default();
-        let fused = per_call(reps, || o.morphology(&alpha, (res, res), &self.band_px, &p));
+        let fused = per_call(reps, || {
+            o.morphology(Masks::from(&fwd), (res, res), &self.band_px, &p)
+        });
         let reference = per_call(reps_ref, || {
             tch::no_grad(|| morphology_terms(&a, &self.band, &p));
         });
@@ -84,7 +86,7 @@ impl Stage1 {
             reference_ms: Some(reference),
         });
         let m = tch::no_grad(|| morphology_terms(&a, &self.band, &p));
-        let fused = per_call(reps, || o.shape_terms(&alpha, &p, &area0));
+        let fused = per_call(reps, || o.shape_terms(Masks::from(&fwd), &p, &area0));
         let reference = per_call(reps_ref, || {
             drop(tch::no_grad(|| shape_terms(&a, &m, &p, &area0)));
         });
@@ -98,7 +100,7 @@ impl Stage1 {
         let g_occ: Vec<f32> = (0..n).map(|i| ((i * 7919 % 101) as f32 / 101.0) - 0.5).collect();
         let mut g_alpha = Vec::new();
         let fused = per_call(reps, || {
-            o.backward(&alpha, &self.band_px, &g_occ, &p, &mut g_alpha)
+            o.backward(Masks::from(&fwd), &self.band_px, &g_occ, &p, &mut g_alpha)
         });
         let g = Tensor::from_slice(&g_occ).reshape([res as i64, res as i64]);
         let reference = per_call(reps_ref, || {
