@@ -250,10 +250,11 @@ fn reference_renderer_drives_the_same_optimisation() {
 }
 
 /// The fused CPU path and the libtorch reference, same seed, a whole 400-step
-/// run: the figures they reach agree. Measured on cat/cat, seeds 0–7: every
-/// seed within 0.006 of IoU, the means 0.6966 and 0.6968. The two renderers
-/// differ by ~1e-5 per pixel, and a run can amplify that: camel/camel seed 3
-/// ends 0.47 against 0.52, so the test keeps to a run measured as stable.
+/// run: the figures they reach agree. Measured 2026-12-16 on cat/cat, seeds
+/// 0–7: every seed within 0.0026 of IoU, the means 0.5432 (fused) and 0.5440.
+/// The two renderers differ by ~1e-6 per pixel, and a run can amplify that:
+/// camel/camel seed 3 ends 0.542 against 0.533, so the test keeps to a run
+/// measured as stable.
 #[test]
 fn fused_and_reference_paths_reach_the_same_figure() {
     let mut params = Params::default();
