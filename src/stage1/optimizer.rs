@@ -425,14 +425,29 @@ impl Stage1 {
         // Update (canvas units: dL/dp_canvas = res · dL/dp_px).
         let t_up = Instant::now();
         let before = self.state.clone();
-        for (j, gj) in grads.iter().enumerate() {
-            for (kk, g) in gj.iter().enumerate() {
+        {
+            // Every letter's update is its own: the letters of all particles
+            // are split between the two threads.
+            let (iteration, base_scale) = (self.state.iteration, self.state.base_scale);
+            let (statics, stage1) = (&self.letters, &self.spec.params.stage1);
+            let mut work: Vec<(usize, &mut LetterState, &Vec<[f32; 2]>)> = self
+                .state
+                .particles
+                .iter_mut()
+                .zip(&grads)
+                .flat_map(|(part, gj)| part.letters.iter_mut().enumerate().zip(gj))
+                .map(|((kk, l), g)| (kk, l, g))
+                .collect();
+            let two = self.threads >= 2 && work.len() >= MIN_LETTERS_TO_SPLIT_UPDATE;
+            for_each_split(&mut work, two, |_, (kk, letter, g)| {
                 let force: Vec<Vec2> = g
                     .iter()
                     .map(|v| Vec2::new(-(v[0] as f64) * res as f64, -(v[1] as f64) * res as f64))
                     .collect();
-                self.update_letter(j, kk, &force);
-            }
+                if let Some(st) = statics.get(*kk) {
+                    update_letter(stage1, st, letter, iteration, base_scale, &force);
+                }
+            });
         }
         if !self
             .state
@@ -755,88 +770,6 @@ impl Stage1 {
         arrangement::canvas(&self.spec.params, &self.state, res)
     }
 
-    /// Applies one letter's force under the selected update rule.
-    fn update_letter(&mut self, j: usize, k: usize, force: &[Vec2]) {
-        let p = &self.spec.params.stage1;
-        let st = &self.letters[k];
-        let letter = &mut self.state.particles[j].letters[k];
-        if letter.pinned || force.is_empty() {
-            return;
-        }
-        // One shared step normaliser for the whole force of the letter.
-        let ms_now = force.iter().map(|v| v.hypot2()).sum::<f64>() / force.len() as f64;
-        letter.force_ms = p.normaliser_decay * letter.force_ms + (1.0 - p.normaliser_decay) * ms_now;
-        let bias = 1.0 - p.normaliser_decay.powi(self.state.iteration as i32 + 1);
-        let rms = (letter.force_ms / bias.max(1e-12)).sqrt();
-        if rms <= 1e-20 {
-            return;
-        }
-        let progress = self.state.iteration as f64 / p.steps.max(1) as f64;
-        let eta = p.step_size * (1.0 - (1.0 - p.final_step_fraction) * progress.min(1.0));
-        let kstep = eta / rms;
-        let pose = letter.pose;
-        let to_canvas = pose.to_canvas(st.centre);
-        let world: Vec<Point> = letter
-            .joints
-            .iter()
-            .map(|q| to_canvas * Point::new(q[0], q[1]))
-            .collect();
-        let world_delta: Vec<Vec2> = match p.update {
-            UpdateRule::Direct => force.iter().map(|g| *g * kstep).collect(),
-            UpdateRule::Smoothed => st.smooth.smooth(force).into_iter().map(|g| g * kstep).collect(),
-            UpdateRule::Hierarchical => {
-                let c = Point::new(pose.tx, pose.ty);
-                let axis = Vec2::new(pose.rot.cos(), pose.rot.sin());
-                // Work in coordinates normalised by the letter's size so the
-                // ridge weight means the same for every basis direction.
-                let rho = (world.iter().map(|q| (*q - c).hypot2()).sum::<f64>() / world.len() as f64)
-                    .sqrt()
-                    .max(1e-9);
-                let local: Vec<Point> = world.iter().map(|q| Point::ORIGIN + (*q - c) / rho).collect();
-                let a = project_affine(
-                    &local,
-                    force,
-                    Point::ORIGIN,
-                    axis,
-                    p.lambda_aff * world.len() as f64,
-                );
-                let resid: Vec<Vec2> = local
-                    .iter()
-                    .zip(force)
-                    .map(|(q, g)| *g - affine_displacement(&a, *q, Point::ORIGIN, axis))
-                    .collect();
-                let pose = &mut letter.pose;
-                pose.tx += kstep * a.tx;
-                pose.ty += kstep * a.ty;
-                pose.rot += kstep * a.rot / rho;
-                pose.sx *= (kstep * (a.scale + a.aniso) / rho).clamp(-0.2, 0.2).exp();
-                pose.sy *= (kstep * (a.scale - a.aniso) / rho).clamp(-0.2, 0.2).exp();
-                let base = self.state.base_scale;
-                pose.sx = pose.sx.clamp(p.min_scale * base, p.max_scale * base);
-                pose.sy = pose.sy.clamp(p.min_scale * base, p.max_scale * base);
-                st.skel
-                    .smooth(&resid)
-                    .into_iter()
-                    .map(|g| g * (kstep * p.skeleton_step))
-                    .collect()
-            }
-        };
-        // Joint displacements go back into the letter's own frame (old pose).
-        let inv = pose.linear().inverse();
-        for (q, d) in letter.joints.iter_mut().zip(world_delta) {
-            let l = inv * d.to_point();
-            q[0] += l.x;
-            q[1] += l.y;
-        }
-        pose_limits::apply(
-            &limits_of(p),
-            &mut letter.pose,
-            &mut letter.joints,
-            &st.template,
-            st.thin,
-        );
-    }
-
     /// What the readability term's next evaluation needs: every particle's
     /// geometry at iteration `it` and the crop jitter's seeds.
     fn read_inputs(
@@ -938,10 +871,16 @@ fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
 
-/// The prior's x0 estimate of each of `n` particles as a [0, 1] image.
+/// The prior's x0 estimate of each of `n` particles as a [0, 1] image (one
+/// copy out of libtorch, the mapping in Rust: the same f32 operations).
 fn x0_images(distilled: &Distilled, n: usize) -> Vec<Vec<f32>> {
-    (0..n)
-        .map(|j| to_vec(&((distilled.x0_prior.get(j as i64) + 1.0) * 0.5)))
+    let all = to_vec(&distilled.x0_prior);
+    let per = all.len().checked_div(n).unwrap_or(0);
+    if per == 0 {
+        return vec![Vec::new(); n];
+    }
+    all.chunks(per)
+        .map(|c| c.iter().map(|v| (v + 1.0) * 0.5).collect())
         .collect()
 }
 
@@ -990,6 +929,95 @@ fn jitter(p: &mut ParticleState, rng: &mut ChaCha8Rng) {
         l.pose.sy *= s.exp();
     }
 }
+
+/// Applies one letter's force under the selected update rule.
+fn update_letter(
+    p: &crate::params::Stage1Params,
+    st: &LetterStatic,
+    letter: &mut LetterState,
+    iteration: usize,
+    base_scale: f64,
+    force: &[Vec2],
+) {
+    if letter.pinned || force.is_empty() {
+        return;
+    }
+    // One shared step normaliser for the whole force of the letter.
+    let ms_now = force.iter().map(|v| v.hypot2()).sum::<f64>() / force.len() as f64;
+    letter.force_ms = p.normaliser_decay * letter.force_ms + (1.0 - p.normaliser_decay) * ms_now;
+    let bias = 1.0 - p.normaliser_decay.powi(iteration as i32 + 1);
+    let rms = (letter.force_ms / bias.max(1e-12)).sqrt();
+    if rms <= 1e-20 {
+        return;
+    }
+    let progress = iteration as f64 / p.steps.max(1) as f64;
+    let eta = p.step_size * (1.0 - (1.0 - p.final_step_fraction) * progress.min(1.0));
+    let kstep = eta / rms;
+    let pose = letter.pose;
+    let to_canvas = pose.to_canvas(st.centre);
+    let world: Vec<Point> = letter
+        .joints
+        .iter()
+        .map(|q| to_canvas * Point::new(q[0], q[1]))
+        .collect();
+    let world_delta: Vec<Vec2> = match p.update {
+        UpdateRule::Direct => force.iter().map(|g| *g * kstep).collect(),
+        UpdateRule::Smoothed => st.smooth.smooth(force).into_iter().map(|g| g * kstep).collect(),
+        UpdateRule::Hierarchical => {
+            let c = Point::new(pose.tx, pose.ty);
+            let axis = Vec2::new(pose.rot.cos(), pose.rot.sin());
+            // Work in coordinates normalised by the letter's size so the
+            // ridge weight means the same for every basis direction.
+            let rho = (world.iter().map(|q| (*q - c).hypot2()).sum::<f64>() / world.len() as f64)
+                .sqrt()
+                .max(1e-9);
+            let local: Vec<Point> = world.iter().map(|q| Point::ORIGIN + (*q - c) / rho).collect();
+            let a = project_affine(
+                &local,
+                force,
+                Point::ORIGIN,
+                axis,
+                p.lambda_aff * world.len() as f64,
+            );
+            let resid: Vec<Vec2> = local
+                .iter()
+                .zip(force)
+                .map(|(q, g)| *g - affine_displacement(&a, *q, Point::ORIGIN, axis))
+                .collect();
+            let pose = &mut letter.pose;
+            pose.tx += kstep * a.tx;
+            pose.ty += kstep * a.ty;
+            pose.rot += kstep * a.rot / rho;
+            pose.sx *= (kstep * (a.scale + a.aniso) / rho).clamp(-0.2, 0.2).exp();
+            pose.sy *= (kstep * (a.scale - a.aniso) / rho).clamp(-0.2, 0.2).exp();
+            let base = base_scale;
+            pose.sx = pose.sx.clamp(p.min_scale * base, p.max_scale * base);
+            pose.sy = pose.sy.clamp(p.min_scale * base, p.max_scale * base);
+            st.skel
+                .smooth(&resid)
+                .into_iter()
+                .map(|g| g * (kstep * p.skeleton_step))
+                .collect()
+        }
+    };
+    // Joint displacements go back into the letter's own frame (old pose).
+    let inv = pose.linear().inverse();
+    for (q, d) in letter.joints.iter_mut().zip(world_delta) {
+        let l = inv * d.to_point();
+        q[0] += l.x;
+        q[1] += l.y;
+    }
+    pose_limits::apply(
+        &limits_of(p),
+        &mut letter.pose,
+        &mut letter.joints,
+        &st.template,
+        st.thin,
+    );
+}
+
+/// Below this many letters (all particles) the update stays on one thread.
+const MIN_LETTERS_TO_SPLIT_UPDATE: usize = 8;
 
 /// Standard normal noise `[n, 1, res, res]` for iteration `it`, from the run's seed.
 fn noise(seed: u64, it: usize, n: usize, res: usize) -> Tensor {

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use tch::{Kind, Tensor};
 
-use super::{to_vec, Masks, ParticleObjective, Stage1};
+use super::{to_vec, update_letter, Masks, ParticleObjective, Stage1};
 use crate::error::Result;
 use crate::prior::schedule::{alpha_bar, annealed_t};
 use crate::stage1::arrangement::letter_geoms;
@@ -150,8 +150,10 @@ impl Stage1 {
             .collect();
         let saved = self.state.clone();
         let update = per_call(reps, || {
-            for (kk, f) in force.iter().enumerate() {
-                self.update_letter(0, kk, f);
+            let (iteration, base_scale) = (self.state.iteration, self.state.base_scale);
+            let letters = &mut self.state.particles[0].letters;
+            for ((st, l), f) in self.letters.iter().zip(letters.iter_mut()).zip(&force) {
+                update_letter(&self.spec.params.stage1, st, l, iteration, base_scale, f);
             }
         });
         self.state = saved;
