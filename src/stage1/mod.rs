@@ -8,6 +8,7 @@ pub mod arrangement;
 pub mod legibility;
 pub mod losses;
 pub mod morphology;
+mod noise;
 pub mod objective;
 pub mod optimizer;
 pub mod pose_limits;

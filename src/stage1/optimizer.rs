@@ -1026,20 +1026,7 @@ fn noise(seed: u64, it: usize, n: usize, res: usize) -> Tensor {
 
 /// The values of [`noise`], row-major.
 fn noise_values(seed: u64, it: usize, n: usize, res: usize) -> Vec<f32> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ it as u64);
-    let count = n * res * res;
-    let mut v = Vec::with_capacity(count + 1);
-    while v.len() < count {
-        // Box–Muller: two normals from two uniforms.
-        let u1: f64 = rng.gen_range(f64::EPSILON..1.0);
-        let u2: f64 = rng.gen();
-        let r = (-2.0 * u1.ln()).sqrt();
-        let th = std::f64::consts::TAU * u2;
-        v.push((r * th.cos()) as f32);
-        v.push((r * th.sin()) as f32);
-    }
-    v.truncate(count);
-    v
+    super::noise::standard_normals(seed, it, n * res * res)
 }
 
 /// The letter's frame for Stage 2 crops: font units to canvas, as kurbo coefficients.

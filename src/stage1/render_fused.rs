@@ -385,6 +385,7 @@ macro_rules! avx2_dispatch {
         }
     };
 }
+pub(super) use avx2_dispatch;
 
 /// Forward pass into fresh buffers. See [`render_into`].
 pub fn render(canvas: &Canvas, letters: &[LetterGeom]) -> Render {
