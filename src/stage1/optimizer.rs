@@ -426,28 +426,19 @@ impl Stage1 {
         let t_up = Instant::now();
         let before = self.state.clone();
         {
-            // Every letter's update is its own: the letters of all particles
-            // are split between the two threads.
+            // Every letter's update is its own (a split between the threads
+            // was measured: its hand-over costs more than the ~4 µs a letter takes).
             let (iteration, base_scale) = (self.state.iteration, self.state.base_scale);
             let (statics, stage1) = (&self.letters, &self.spec.params.stage1);
-            let mut work: Vec<(usize, &mut LetterState, &Vec<[f32; 2]>)> = self
-                .state
-                .particles
-                .iter_mut()
-                .zip(&grads)
-                .flat_map(|(part, gj)| part.letters.iter_mut().enumerate().zip(gj))
-                .map(|((kk, l), g)| (kk, l, g))
-                .collect();
-            let two = self.threads >= 2 && work.len() >= MIN_LETTERS_TO_SPLIT_UPDATE;
-            for_each_split(&mut work, two, |_, (kk, letter, g)| {
-                let force: Vec<Vec2> = g
-                    .iter()
-                    .map(|v| Vec2::new(-(v[0] as f64) * res as f64, -(v[1] as f64) * res as f64))
-                    .collect();
-                if let Some(st) = statics.get(*kk) {
+            for (part, gj) in self.state.particles.iter_mut().zip(&grads) {
+                for ((st, letter), g) in statics.iter().zip(part.letters.iter_mut()).zip(gj) {
+                    let force: Vec<Vec2> = g
+                        .iter()
+                        .map(|v| Vec2::new(-(v[0] as f64) * res as f64, -(v[1] as f64) * res as f64))
+                        .collect();
                     update_letter(stage1, st, letter, iteration, base_scale, &force);
                 }
-            });
+            }
         }
         if !self
             .state
@@ -1015,9 +1006,6 @@ fn update_letter(
         st.thin,
     );
 }
-
-/// Below this many letters (all particles) the update stays on one thread.
-const MIN_LETTERS_TO_SPLIT_UPDATE: usize = 8;
 
 /// Standard normal noise `[n, 1, res, res]` for iteration `it`, from the run's seed.
 fn noise(seed: u64, it: usize, n: usize, res: usize) -> Tensor {
