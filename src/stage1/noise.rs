@@ -45,7 +45,7 @@ avx2_dispatch! {
 }
 
 /// ln 2 split so that `e · LN2_HI` is exact for any exponent `e` of an f64.
-const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
+const LN2_HI: f64 = 6.931_471_803_691_238e-1;
 const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 
 /// Natural logarithm of a positive, finite, normal `x`: `x = 2^e · m` with
