@@ -125,29 +125,25 @@ const fn factorial(n: usize) -> f64 {
     f
 }
 
-/// `(−1)^(j+1) / (2j + 3)!` for j = 8 down to 0: `sin r = r + r·z·Σ c_j z^j`.
-const SIN_C: [f64; 9] = {
+/// `(−1)^(j + shift) / (2j + offset)!` for j = 8 down to 0: a Taylor series'
+/// coefficients in Horner order.
+const fn taylor(offset: usize, shift: usize) -> [f64; 9] {
     let mut c = [0.0; 9];
     let mut i = 0;
     while i < 9 {
         let j = 8 - i;
-        c[i] = if j % 2 == 0 { -1.0 } else { 1.0 } / factorial(2 * j + 3);
+        let sign = if (j + shift).is_multiple_of(2) { 1.0 } else { -1.0 };
+        c[i] = sign / factorial(2 * j + offset);
         i += 1;
     }
     c
-};
+}
 
-/// `(−1)^j / (2j + 4)!` for j = 8 down to 0: `cos r = 1 − z/2 + z²·Σ c_j z^j`.
-const COS_C: [f64; 9] = {
-    let mut c = [0.0; 9];
-    let mut i = 0;
-    while i < 9 {
-        let j = 8 - i;
-        c[i] = if j % 2 == 0 { 1.0 } else { -1.0 } / factorial(2 * j + 4);
-        i += 1;
-    }
-    c
-};
+/// `sin r = r + r·z·Σ c_j z^j`, `c_j = (−1)^(j+1) / (2j + 3)!`.
+const SIN_C: [f64; 9] = taylor(3, 1);
+
+/// `cos r = 1 − z/2 + z²·Σ c_j z^j`, `c_j = (−1)^j / (2j + 4)!`.
+const COS_C: [f64; 9] = taylor(4, 0);
 
 #[cfg(test)]
 mod tests {
