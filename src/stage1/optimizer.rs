@@ -472,9 +472,11 @@ impl Stage1 {
     /// ([`super::objective`]) and the prior's gradient handed to it as pixels.
     ///
     /// The second core takes what does not depend on the critical path: the
-    /// iteration's noise while a single particle's morphology runs, and the
-    /// shape terms while the prior runs. Every value is computed by one
-    /// thread from the same inputs, so the result does not depend on it.
+    /// iteration's noise and the mask terms while a single particle's
+    /// morphology runs (several particles share their morphology too), and
+    /// the single-component terms while the prior runs. Every value is
+    /// computed by one thread from the same inputs, so the result does not
+    /// depend on it.
     fn evaluate_fused(
         &mut self,
         geo: &[Vec<Vec<[f32; 2]>>],
