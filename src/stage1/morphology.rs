@@ -136,8 +136,7 @@ fn reconstruct_raw(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32
                 &mut near_v[1..=w],
                 &mut near_s[1..=w],
             );
-            let (mrow, srow) = (&mut m[row + 1..][..w], &mut src[row + 1..][..w]);
-            let (frow, nv, ns) = (&fmask[row + 1..][..w], &near_v[1..=w], &near_s[1..=w]);
+            let (nv, ns) = (&near_v[1..=w], &near_s[1..=w]);
             let (mut prev_v, mut prev_s) = (0.0f32, NONE);
             for step in 0..w {
                 let x = if fwd { step } else { w - 1 - step };
@@ -147,17 +146,9 @@ fn reconstruct_raw(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32
                 } else {
                     (nv[x], ns[x])
                 };
-                // As `raise`, on the row's slices.
-                let fm = frow[x];
-                let v = best.min(fm);
-                let id = (row + 1 + x) as u32;
-                if v > mrow[x] {
-                    mrow[x] = v;
-                    srow[x] = if fm <= best { id } else { best_src };
-                } else if srow[x] == NONE && best > 0.0 && fm <= best {
-                    srow[x] = id;
-                }
-                (prev_v, prev_s) = (mrow[x], srow[x]);
+                let i = row + 1 + x;
+                raise(&mut m, &mut src, i, best, best_src);
+                (prev_v, prev_s) = (m[i], src[i]);
             }
             if !fwd {
                 // Seed the queue, in scan order, where a neighbour the

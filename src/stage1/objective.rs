@@ -69,7 +69,10 @@ impl<'a> Masks<'a> {
     /// Letter `kk`'s pixel range within its own `n`-pixel image (`w` wide).
     fn span(&self, kk: usize, k: usize, w: usize, n: usize) -> std::ops::Range<usize> {
         match self.rows.get(kk) {
-            Some(&(r0, r1)) if self.rows.len() == k => (r0 * w).min(n)..(r1 * w).min(n).max((r0 * w).min(n)),
+            Some(&(r0, r1)) if self.rows.len() == k => {
+                let start = (r0 * w).min(n);
+                start..(r1 * w).clamp(start, n)
+            }
             _ => 0..n,
         }
     }

@@ -21,8 +21,8 @@
 //!
 //! Why the product form: `exp(φ(z)) = max((1 + e^z) / (1 + e^-C), 1)`, so the
 //! forward pass multiplies `D_k = exp(A_k)` by that per pixel-edge (one exp, no
-//! log, no division, and the max is the support test) and inverts once per pixel. `T_k = exp(-A_k) = 1/D_k` is kept for
-//! the backward pass, where
+//! log, no division, and the max is the support test) and inverts once per
+//! pixel. `T_k = exp(-A_k) = 1/D_k` is kept for the backward pass, where
 //!
 //! ```text
 //! dL/dz_e = g_k · T_k · σ(z_e),   dz/dd = -1/s,

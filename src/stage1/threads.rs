@@ -49,7 +49,7 @@ pub(super) type Task<'a> = Box<dyn FnOnce() + Send + 'a>;
 pub(super) fn share_tasks<R>(two: bool, tasks: Vec<Task<'_>>, here: impl FnOnce() -> R) -> R {
     let queue = std::sync::Mutex::new(tasks.into_iter());
     let drain = || loop {
-        // A task that panicked poisons nothing the others share: go on.
+        // The lock is held only to take a task, never while one runs.
         let next = queue.lock().unwrap_or_else(|e| e.into_inner()).next();
         match next {
             Some(task) => task(),
