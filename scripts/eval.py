@@ -9,7 +9,13 @@ each seed, then measures
   `letters/NNN_C.png`, each cut to its ink and scaled to 28 px of ink height
   with a 10 px white border, compared case-insensitively),
 * per-letter readability by the product's own scorer (report.json),
-* the figure: IoU of the Stage 1 occupancy with the prompt's silhouette,
+* the figure of Stage 1: IoU of the occupancy with the prompt's silhouette,
+* the figure of the final calligram: its IoU with the prompt's silhouette seen
+  at the semantic resolution (report.json `calligram_iou`), its coverage of
+  the occupancy (`calligram_coverage`), and — a check nothing in the product
+  optimises — the rank of the prompt among every name of the silhouette
+  library by shape match (`telligram figure-rank`), for the calligram and for
+  the occupancy (top-5 share, median rank),
 * the max region ratio and the time per word,
 
 and writes `letters.csv` (one row per letter), `words.csv`, `summary.json`,
@@ -126,6 +132,49 @@ def letter_ok(want, read):
     return len(read) > 0 and set(read.lower()) == {want.lower()}
 
 
+def fmt(v):
+    return "n/a" if v is None else f"{v:.2f}"
+
+
+def figure_ranks(binary, dirs):
+    """`telligram figure-rank` over the job folders: {dir: its JSON line}."""
+    if not dirs:
+        return {}
+    run = subprocess.run([str(binary), "figure-rank", *dirs], capture_output=True, text=True)
+    if run.returncode != 0:
+        print(f"warning: figure-rank failed: {run.stderr.strip()}", file=sys.stderr)
+        return {}
+    return {line["dir"]: line for line in map(json.loads, run.stdout.splitlines()) if line}
+
+
+def median_of(rows, key):
+    vals = [r[key] for r in rows if r.get(key) is not None]
+    return statistics.median(vals) if vals else None
+
+
+def share_of(rows, key, pred):
+    vals = [r[key] for r in rows if r.get(key) is not None]
+    return sum(1 for v in vals if pred(v)) / len(vals) if vals else None
+
+
+def figure_summary(word_rows, letter_rows):
+    """The per-seed (or whole-set) numbers of both halves of a calligram."""
+    n = len(letter_rows)
+    return {
+        "words": len(word_rows),
+        "letters": n,
+        "tesseract_accuracy": sum(r["ocr_ok"] for r in letter_rows) / max(n, 1),
+        "scorer_mean": statistics.fmean([r["scorer"] for r in letter_rows]) if n else 0.0,
+        "iou_median": median_of(word_rows, "iou"),
+        "calligram_iou_median": median_of(word_rows, "calligram_iou"),
+        "calligram_coverage_median": median_of(word_rows, "calligram_coverage"),
+        "calligram_rank_median": median_of(word_rows, "calligram_rank"),
+        "calligram_top5": share_of(word_rows, "calligram_rank", lambda r: r <= 5),
+        "occupancy_rank_median": median_of(word_rows, "occupancy_rank"),
+        "occupancy_top5": share_of(word_rows, "occupancy_rank", lambda r: r <= 5),
+    }
+
+
 def contact_sheet(rows, out, cell=220):
     try:
         from PIL import Image, ImageDraw
@@ -143,8 +192,10 @@ def contact_sheet(rows, out, cell=220):
             img = Image.open(png).convert("RGB")
             img.thumbnail((cell - 8, cell - 8))
             sheet.paste(img, (x + 4, y + 4))
-        label = f"{r['text'].replace(chr(10), '/')} s{r['seed']}  ocr {r['ocr_read']}/{r['letters']}  iou {r['iou']:.2f}"
+        label = f"{r['text'].replace(chr(10), '/')} s{r['seed']}  ocr {r['ocr_read']}/{r['letters']}"
+        figure = f"iou {fmt(r['iou'])} / final {fmt(r['calligram_iou'])}  rank {r.get('calligram_rank') or '-'}"
         draw.text((x + 4, y + cell), label, fill="black")
+        draw.text((x + 4, y + cell + 12), figure, fill="black")
     sheet.save(out)
 
 
@@ -212,11 +263,20 @@ def main():
                 "seed": job["seed"],
                 "iou": rep["iou_final"],
                 "iou_initial": rep["iou_initial"],
+                "calligram_iou": rep.get("calligram_iou"),
+                "calligram_coverage": rep.get("calligram_coverage"),
                 "max_region_ratio": rep["max_region_ratio"],
                 "seconds": (rep["timings"]["stage1_ms"] + rep["timings"]["stage2_ms"]) / 1e3,
                 "ms_per_iteration": rep["timings"]["ms_per_iteration"],
             }
         )
+    ranks = figure_ranks(args.binary, [w["dir"] for w in word_rows])
+    for w in word_rows:
+        line = ranks.get(w["dir"], {})
+        for what in ("calligram", "occupancy"):
+            r = line.get(what) or {}
+            w[f"{what}_rank"] = r.get("rank")
+            w[f"{what}_best_name"] = r.get("best_name")
     reads = tesseract_read(crops, args.out / "ocr-input", args.workers)
     for row, read in zip(letter_rows, reads):
         row["tesseract"] = read
@@ -246,6 +306,13 @@ def main():
         "seconds_per_word_mean": statistics.fmean([w["seconds"] for w in word_rows]) if word_rows else 0.0,
         "ms_per_iteration_mean": statistics.fmean([w["ms_per_iteration"] for w in word_rows]) if word_rows else 0.0,
         "wall_seconds": wall,
+        **{k: v for k, v in figure_summary(word_rows, letter_rows).items() if k not in ("words", "letters")},
+        "per_seed": {
+            str(s): figure_summary(
+                [w for w in word_rows if w["seed"] == s], [r for r in letter_rows if r["seed"] == s]
+            )
+            for s in seeds
+        },
         "params": overlay,
         "seeds": seeds,
     }
@@ -255,23 +322,29 @@ def main():
         wr.writeheader()
         wr.writerows(letter_rows)
     with (args.out / "words.csv").open("w", newline="") as f:
-        cols = ["text", "prompt", "seed", "letters", "ocr_read", "scorer_mean", "iou_initial", "iou", "max_region_ratio", "seconds"]
+        cols = ["text", "prompt", "seed", "letters", "ocr_read", "scorer_mean", "iou_initial", "iou", "calligram_iou",
+                "calligram_coverage", "calligram_rank", "calligram_best_name", "occupancy_rank", "max_region_ratio", "seconds"]
         wr = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
         wr.writeheader()
         wr.writerows(word_rows)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     lines = [
-        "| word | prompt | seed | Tesseract | scorer (mean) | IoU | max region | s |",
-        "|---|---|---|---|---|---|---|---|",
+        "| word | prompt | seed | Tesseract | scorer (mean) | Stage 1 IoU | final IoU | final coverage "
+        "| final rank (best match) | occupancy rank | max region | s |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for w in word_rows:
         lines.append(
             f"| {w['text'].replace(chr(10), '/')} | {w['prompt']} | {w['seed']} | {w['ocr_read']}/{w['letters']} "
-            f"| {w['scorer_mean']:.2f} | {w['iou']:.2f} | {w['max_region_ratio']:.2f} | {w['seconds']:.1f} |"
+            f"| {w['scorer_mean']:.2f} | {fmt(w['iou'])} | {fmt(w['calligram_iou'])} | {fmt(w['calligram_coverage'])} "
+            f"| {w['calligram_rank'] or '-'} ({w['calligram_best_name'] or '-'}) | {w['occupancy_rank'] or '-'} "
+            f"| {w['max_region_ratio']:.2f} | {w['seconds']:.1f} |"
         )
     (args.out / "summary.md").write_text("\n".join(lines) + "\n")
     contact_sheet(word_rows, args.out / "contact_sheet.png")
-    print(json.dumps({k: v for k, v in summary.items() if k != "params"}, indent=2))
+    print(json.dumps({k: v for k, v in summary.items() if k not in ("params", "per_seed")}, indent=2))
+    for seed, per in summary["per_seed"].items():
+        print(f"seed {seed}: " + ", ".join(f"{k} {v:.3f}" if isinstance(v, float) else f"{k} {v}" for k, v in per.items()))
 
 
 if __name__ == "__main__":

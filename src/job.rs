@@ -9,6 +9,9 @@ use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::export;
+use crate::figure;
+use crate::library::Mask;
+use crate::pipeline;
 use crate::pipeline::Pipeline;
 use crate::project::Project;
 use crate::readability::Readability;
@@ -64,6 +67,7 @@ pub fn run(
     let last = arrangement.occupancy_at(0, run.params.stage1.resolution);
     let done = Stage1Done {
         iou_final: p.best_iou(&last),
+        silhouettes: p.silhouettes.clone(),
         arrangement,
         prior: p.stage1.prior_name(),
         iou_initial,
@@ -88,6 +92,7 @@ pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) 
         arrangement,
         prior: "none: Stage 2 from the saved Stage 1 state".into(),
         iou_final: project.iou,
+        silhouettes: Vec::new(),
         iou_initial: None,
         stage1_ms: 0.0,
     };
@@ -101,6 +106,8 @@ struct Stage1Done {
     /// Best IoU with the prompt's silhouettes before and after Stage 1.
     iou_initial: Option<f64>,
     iou_final: Option<f64>,
+    /// The prompt's silhouettes at the semantic resolution (empty: not measured).
+    silhouettes: Vec<Mask>,
     stage1_ms: f64,
 }
 
@@ -124,6 +131,12 @@ fn finish(
         let c = realize::realize(a, scorer)?;
         export::write_all(&c, &run.params.export, &run.title(), dir)?;
         add_stage2(&mut report, &c);
+        report.calligram_coverage = Some(c.coverage());
+        if !done.silhouettes.is_empty() {
+            let res = run.params.stage1.resolution;
+            let seen = figure::ink_at(&c.ink(), c.size, res);
+            report.calligram_iou = Some(pipeline::best_iou(&done.silhouettes, &seen.data));
+        }
     }
     // The pins are the state's (the letters pinned as the run ended).
     let mut saved = run.clone();
@@ -164,6 +177,8 @@ fn stage1_report(done: &Stage1Done, run: &Run) -> Report {
         },
         iou_initial: done.iou_initial,
         iou_final: done.iou_final,
+        calligram_iou: None,
+        calligram_coverage: None,
         letters: a
             .letters()
             .iter()
@@ -192,12 +207,8 @@ fn add_stage2(report: &mut Report, c: &Calligram) {
     for (r, l) in report.letters.iter_mut().zip(&c.output.letters) {
         r.area_ratio = l.area_ratio as f64;
         r.radius = l.radius as f64;
-        r.readability = l
-            .candidates
-            .iter()
-            .find(|c| c.radius == l.radius)
-            .map(|c| c.readability as f64)
-            .unwrap_or(0.0);
+        r.readability = l.readability as f64;
+        r.fill = l.fill as f64;
         r.warnings = l.warnings.clone();
         for w in &l.warnings {
             report

@@ -16,6 +16,7 @@
 
 pub mod error;
 pub mod export;
+pub mod figure;
 pub mod font;
 pub mod job;
 pub mod layout;

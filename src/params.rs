@@ -154,6 +154,11 @@ fields::params! {
             /// value, so the figure forms before legibility is asked for (0: full
             /// weight from the first iteration).
             read_ramp: f64 = 0.5, slider(0.0, 1.0);
+            /// Letters the scorer already reads with at least this probability get no
+            /// readability force, so the figure is not traded for legibility a letter
+            /// already has; below it the force rises to its full weight over 0.2 of
+            /// probability. 1 applies the term to every letter at full weight.
+            read_target: f64 = 1.0, slider(0.0, 1.0);
             /// Soft limit on a letter's rotation, degrees.
             max_rotation: f64 = 20.0, slider(0.0, 180.0);
             /// Soft limit on a letter's aspect ratio against its template (≥ 1; one-bar
@@ -223,6 +228,17 @@ fields::params! {
             fit_iterations: usize = 0, count(0, 1000);
             /// Smallest glyph height, fraction of the output size, for collapsed letters.
             min_glyph_height: f64 = 0.016, slider(0.0, 0.5);
+            /// How far each letter fills its region: 0 draws the letter as a thin
+            /// stroke, 1 fills the whole region except the letter's own counters
+            /// and the gaps between its strokes.
+            fill: f64 = 0.7, slider(0.0, 1.0);
+            /// Smallest gap kept open between parts of a letter that are far apart
+            /// along its skeleton (legs of `n`, arms of `E`, sides of a counter), in
+            /// multiples of the stroke radius.
+            min_gap: f64 = 2.0, drag(Range::NON_NEGATIVE, 0.1);
+            /// Growth of those gaps with the strokes' thickness: 1 keeps the white
+            /// between two filled strokes about as wide as half of each stroke.
+            gap_growth: f64 = 0.5, drag(Range::NON_NEGATIVE, 0.05);
         }
 
         /// How results are written.

@@ -21,6 +21,35 @@ pub struct Calligram {
     pub stage2_ms: f64,
 }
 
+impl Calligram {
+    /// The union of every glyph's ink, `size`×`size` row-major.
+    pub fn ink(&self) -> Vec<bool> {
+        let (w, h) = (self.output.width, self.output.height);
+        let mut ink = vec![false; w * h];
+        for l in &self.output.letters {
+            for (x, y) in l.glyph.pixels() {
+                if x < w && y < h {
+                    ink[y * w + x] = true;
+                }
+            }
+        }
+        ink
+    }
+
+    /// How much of the Stage 1 occupancy the glyphs' ink covers,
+    /// |ink ∩ M| / |M| (0 when nothing is occupied).
+    pub fn coverage(&self) -> f64 {
+        let ink = self.ink();
+        let occupied = self.output.occupied_area.max(1) as f64;
+        let both = ink
+            .iter()
+            .zip(&self.output.occupied)
+            .filter(|(a, b)| **a && **b)
+            .count();
+        both as f64 / occupied
+    }
+}
+
 /// The Stage 2 settings for `params` (see [`Stage2Config::from_params`]).
 pub fn stage2_config(params: &Params) -> Stage2Config {
     Stage2Config::from_params(&params.stage2)

@@ -19,6 +19,15 @@ pub struct Report {
     /// project saved (`None` when the project has none).
     pub iou_initial: Option<f64>,
     pub iou_final: Option<f64>,
+    /// The final calligram's figure: its ink averaged down to the semantic
+    /// resolution (`figure::ink_at`, the calligram seen from afar), best IoU
+    /// with the prompt's silhouettes. `None` without Stage 2 or without
+    /// silhouettes (`realize` never reads the library).
+    #[serde(default)]
+    pub calligram_iou: Option<f64>,
+    /// The share of the Stage 1 occupancy the final calligram's ink covers.
+    #[serde(default)]
+    pub calligram_coverage: Option<f64>,
     pub letters: Vec<ReportLetter>,
     /// Largest letter region over the occupancy (Stage 2), or over the letters'
     /// total area when Stage 2 did not run.
@@ -50,6 +59,9 @@ pub struct ReportLetter {
     pub radius: f64,
     /// Stage 2: the readability score of the chosen glyph.
     pub readability: f64,
+    /// Stage 2: how far the glyph fills its region (0: the thin stroke).
+    #[serde(default)]
+    pub fill: f64,
     pub warnings: Vec<String>,
 }
 

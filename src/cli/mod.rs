@@ -2,6 +2,7 @@
 
 mod batch;
 mod bench;
+mod figure_rank;
 mod generate;
 mod train;
 
@@ -48,6 +49,13 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Open the desktop app (the default with no command).
     Gui,
+    /// For finished job folders: where each final calligram and occupancy
+    /// ranks among every name of the silhouette library by shape (one JSON
+    /// line per folder; an evaluation, not part of a run).
+    FigureRank {
+        /// Job folders (each with report.json, calligram.png, occupancy.png).
+        dirs: Vec<PathBuf>,
+    },
 }
 
 /// Options shared by every command that runs the pipeline.
@@ -77,6 +85,10 @@ pub struct RunOptions {
     /// Where Stage 1 and the prior run.
     #[arg(long, value_name = "cpu|cuda|cuda:N")]
     pub device: Option<String>,
+    /// How far each letter fills its region, 0 (thin strokes) to 1 (filled,
+    /// its counters and the gaps between its strokes kept open): `stage2.fill`.
+    #[arg(long, value_name = "0..1")]
+    pub fill: Option<f64>,
 }
 
 impl RunOptions {
@@ -103,6 +115,9 @@ impl RunOptions {
         }
         if let Some(d) = &self.device {
             p.stage1.device = d.clone();
+        }
+        if let Some(f) = self.fill {
+            p.stage2.fill = f;
         }
         p.validate()?;
         Ok(p)
@@ -150,6 +165,7 @@ pub fn run() -> Result<()> {
         }) => prompts(query.as_deref(), limit),
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::TrainScorer(args)) => train::train_scorer(&args),
+        Some(Command::FigureRank { dirs }) => figure_rank::figure_rank(&dirs),
         Some(Command::Gui) | None => gui(),
     }
 }

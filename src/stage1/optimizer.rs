@@ -393,8 +393,12 @@ impl Stage1 {
         };
         if p.lambda_read > 0.0 && ramp > 0.0 {
             let w = (p.lambda_read * ramp) as f32;
-            for (gj, rj) in grads.iter_mut().zip(&self.read.grads) {
-                for (g, r) in gj.iter_mut().zip(rj) {
+            let target = p.read_target as f32;
+            let no_probs = Vec::new();
+            for (j, (gj, rj)) in grads.iter_mut().zip(&self.read.grads).enumerate() {
+                let probs = self.read.readability.get(j).unwrap_or(&no_probs);
+                for (k, (g, r)) in gj.iter_mut().zip(rj).enumerate() {
+                    let w = w * read_gate(target, probs.get(k).copied());
                     for (a, b) in g.iter_mut().zip(r) {
                         a[0] += w * b[0];
                         a[1] += w * b[1];
@@ -1022,4 +1026,17 @@ fn noise_values(seed: u64, it: usize, n: usize, res: usize) -> Vec<f32> {
 /// The letter's frame for Stage 2 crops: font units to canvas, as kurbo coefficients.
 pub fn frame_coeffs(pose: &Pose, centre: Point, res: f64) -> [f64; 6] {
     (Affine::scale(res) * pose.to_canvas(centre)).as_coeffs()
+}
+
+/// Width, in probability, over which the readability force of a letter rises
+/// from 0 (read with `read_target`) to its full weight.
+pub const READ_GATE_WIDTH: f32 = 0.2;
+
+/// The share of the readability force a letter read with probability `p` gets
+/// under `stage1.read_target` (1: always all of it; no reading yet: all of it).
+fn read_gate(target: f32, p: Option<f32>) -> f32 {
+    match p {
+        Some(p) if target < 1.0 && p.is_finite() => ((target - p) / READ_GATE_WIDTH).clamp(0.0, 1.0),
+        _ => 1.0,
+    }
 }

@@ -52,6 +52,12 @@ pub struct Stage2Config {
     pub min_glyph_extent: f32,
     /// Ramer–Douglas–Peucker tolerance for glyph contours (px).
     pub contour_tolerance: f32,
+    /// How far a letter fills its region, in [0, 1] (0: the thin stroke).
+    pub fill: f32,
+    /// Smallest gap between far parts of a letter, multiples of its stroke radius.
+    pub min_gap: f32,
+    /// Growth of those gaps with the distance to the nearer part.
+    pub gap_growth: f32,
 }
 
 impl Default for Stage2Config {
@@ -73,6 +79,9 @@ impl Default for Stage2Config {
             min_glyph_fraction: 0.2,
             min_glyph_extent: 16.0,
             contour_tolerance: 0.5,
+            fill: 0.7,
+            min_gap: 2.0,
+            gap_growth: 0.5,
         }
     }
 }
@@ -90,6 +99,9 @@ impl Stage2Config {
             readability_weight: p.readability_weight as f32,
             coverage_weight: p.coverage_weight as f32,
             fit_iterations: p.fit_iterations,
+            fill: p.fill as f32,
+            min_gap: p.min_gap as f32,
+            gap_growth: p.gap_growth as f32,
             min_glyph_extent: (p.min_glyph_height * f64::from(base.reference_size)) as f32,
             ..base
         }
@@ -121,6 +133,8 @@ impl Stage2Config {
             ("max_joint_shift", self.max_joint_shift),
             ("min_glyph_extent", self.min_glyph_extent),
             ("contour_tolerance", self.contour_tolerance),
+            ("min_gap", self.min_gap),
+            ("gap_growth", self.gap_growth),
         ];
         for (field, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -131,6 +145,7 @@ impl Stage2Config {
             ("fit_step", self.fit_step),
             ("fit_smoothing", self.fit_smoothing),
             ("min_glyph_fraction", self.min_glyph_fraction),
+            ("fill", self.fill),
         ];
         for (field, v) in unit {
             if !(0.0..=1.0).contains(&v) {

@@ -93,6 +93,7 @@ pub(super) fn apply(letters: &mut [LetterOutput], rescues: Vec<(usize, Rescue)>,
             out.fitted_frame.to_pixels = frame;
         }
         out.radius = r.r_min as f32;
+        out.fill = 0.0;
         out.fallback = true;
         paint(&mut owner, w, &out.glyph, k as i32);
     }

@@ -59,6 +59,7 @@ mod check;
 pub mod config;
 pub mod contour;
 mod fallback;
+pub(crate) mod fill;
 pub(crate) mod fit;
 pub(crate) mod geom;
 pub mod hull;
@@ -130,8 +131,13 @@ pub struct LetterOutput {
     /// Convex hull Π_k of the support, positive shoelace area in image
     /// coordinates (clockwise on screen).
     pub hull: Vec<Point>,
-    /// Chosen filling radius r_k, output pixels.
+    /// Chosen filling radius r_k of the thin stroke, output pixels.
     pub radius: f32,
+    /// How far the glyph fills its region beyond that stroke, in [0, the
+    /// requested `fill`] (less where more would read worse or close a counter).
+    pub fill: f32,
+    /// The scorer's P(ch | glyph) of the glyph kept.
+    pub readability: f32,
     /// Every candidate, ascending radius.
     pub candidates: Vec<CandidateScore>,
     /// The glyph Ĝ_k over its own bounding box (never empty while any part

@@ -7,6 +7,7 @@ use super::config::{Stage2Config, Stage2Error};
 use super::fit::{self, FitParams};
 use kurbo::{Affine, Point, Vec2};
 
+use super::fill::{self, GapRule, Skeleton};
 use super::geom::bounds;
 use super::hull;
 use super::radius::{self, Query, Region};
@@ -201,12 +202,33 @@ fn realise_glyphs(
             coverage_weight: f64::from(config.coverage_weight),
         };
         let selection = radius::select(&region, &radii, &query);
+        let chosen = selection.candidates[selection.chosen];
+        let rule = GapRule {
+            min_gap: f64::from(config.min_gap) * l.stroke,
+            growth: f64::from(config.gap_growth),
+            floor: l.stroke,
+        };
+        let skeleton = Skeleton {
+            joints: &l.joints,
+            segs: &l.segs,
+        };
+        let filled = fill::fill(
+            &region,
+            skeleton,
+            &rule,
+            &selection.glyph,
+            f64::from(chosen.radius),
+            f64::from(chosen.readability),
+            f64::from(config.fill),
+            l.stroke,
+            &query,
+        );
         let limits = fallback::Limits {
             r_min: radii[0],
             min_fraction: f64::from(config.min_glyph_fraction),
             min_extent: f64::from(config.min_glyph_extent) * ctx.scale,
         };
-        if let Some(rescue) = fallback::rescue(&l, selection.glyph.area(), &limits, ctx.image) {
+        if let Some(rescue) = fallback::rescue(&l, filled.glyph.area(), &limits, ctx.image) {
             rescues.push((k, rescue));
         }
         let mut warnings = l.warnings;
@@ -216,9 +238,11 @@ fn realise_glyphs(
             fitted_joints: l.joints,
             fitted_frame: frame,
             hull: l.hull,
-            radius: selection.candidates[selection.chosen].radius,
+            radius: chosen.radius,
+            fill: filled.fill as f32,
+            readability: filled.readability as f32,
             candidates: selection.candidates,
-            glyph: selection.glyph,
+            glyph: filled.glyph,
             path: String::new(),
             region_area: region_area[k],
             area_ratio: 0.0,

@@ -313,3 +313,163 @@ fn a_saved_project_realises_without_its_silhouette() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The undeformed layout of `text` in a solid occupancy (every letter's box
+/// and the space around it occupied, as a figure that fills the canvas) —
+/// realised with `fill` and everything else at the defaults.
+fn realized_in_solid(text: &str, fill: f64) -> telligram::stage2::Stage2Output {
+    let mut params = Params::default();
+    params.stage1.steps = 1;
+    params.stage2.output_size = 768;
+    params.stage2.fill = fill;
+    let run = Pipeline::new(text, "camel", params.clone(), 0).unwrap();
+    let mut input = realize::stage2_input(&run.stage1.arrangement(), 768);
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for l in &input.letters {
+        for p in &l.joints {
+            (x0, y0, x1, y1) = (x0.min(p.x), y0.min(p.y), x1.max(p.x), y1.max(p.y));
+        }
+    }
+    let pad = 3.0 * f64::from(input.letters[0].stroke_radius);
+    for (i, o) in input.occupancy.iter_mut().enumerate() {
+        let (x, y) = ((i % 768) as f64 + 0.5, (i / 768) as f64 + 0.5);
+        *o = if x > x0 - pad && x < x1 + pad && y > y0 - pad && y < y1 + pad {
+            1.0
+        } else {
+            0.0
+        };
+    }
+    let scorer = Scorer::embedded().unwrap();
+    let config = realize::stage2_config(&params);
+    telligram::stage2::realize(&input, &config, &scorer).unwrap()
+}
+
+/// The paper runs strictly between two ink runs along one line of a glyph
+/// (`row`: a row at `frac` of its box height, else a column at `frac` of its width).
+fn gaps(g: &telligram::stage2::BoxMask, row: bool, frac: f64) -> Vec<(usize, usize)> {
+    let (len, at) = if row {
+        (g.width, ((g.height as f64 * frac) as usize).min(g.height - 1))
+    } else {
+        (g.height, ((g.width as f64 * frac) as usize).min(g.width - 1))
+    };
+    let ink = |i: usize| {
+        if row {
+            g.ink[at * g.width + i]
+        } else {
+            g.ink[i * g.width + at]
+        }
+    };
+    let mut out = Vec::new();
+    let mut last_ink: Option<usize> = None;
+    for i in 0..len {
+        if ink(i) {
+            if let Some(l) = last_ink {
+                if i > l + 1 {
+                    out.push((l + 1, i));
+                }
+            }
+            last_ink = Some(i);
+        }
+    }
+    out
+}
+
+#[test]
+fn filled_glyphs_keep_their_counters_and_the_gaps_between_their_strokes() {
+    // Lines across each letter that cross its strokes where the paper
+    // between them is the letter's own negative space: legs of n and m, arms
+    // of E, the mouth of c (columns), the counters of e and B.
+    let lines: [(char, bool, f64); 8] = [
+        ('n', true, 0.6),
+        ('n', true, 0.85),
+        ('m', true, 0.6),
+        ('m', true, 0.85),
+        ('E', false, 0.5),
+        ('E', false, 0.8),
+        ('c', false, 0.75),
+        ('e', true, 0.3),
+    ];
+    let text = "nmEceB";
+    let thin = realized_in_solid(text, 0.0);
+    let filled = realized_in_solid(text, 1.0);
+    for (t, f) in thin.letters.iter().zip(&filled.letters) {
+        let (tc, fc) = (
+            t.glyph.counters(telligram::stage2::MIN_COUNTER_FRACTION),
+            f.glyph.counters(telligram::stage2::MIN_COUNTER_FRACTION),
+        );
+        assert!(fc >= tc, "'{}': {fc} open counters filled, {tc} thin", t.ch);
+        assert!(
+            f.glyph.area() as f64 >= 1.5 * t.glyph.area() as f64,
+            "'{}' did not fill: {} px against {} thin (fill {})",
+            t.ch,
+            f.glyph.area(),
+            t.glyph.area(),
+            f.fill
+        );
+        for &(ch, row, frac) in lines.iter().filter(|l| l.0 == t.ch) {
+            let want = gaps(&t.glyph, row, frac);
+            assert!(!want.is_empty(), "'{ch}': the thin glyph has no gap at {frac}");
+            for (a, b) in want {
+                // The same paper in image coordinates, looked for in the filled glyph.
+                let open = (a..b).any(|i| {
+                    let (x, y) = if row {
+                        (
+                            t.glyph.x0 + i,
+                            t.glyph.y0 + (t.glyph.height as f64 * frac) as usize,
+                        )
+                    } else {
+                        (
+                            t.glyph.x0 + (t.glyph.width as f64 * frac) as usize,
+                            t.glyph.y0 + i,
+                        )
+                    };
+                    !f.glyph.contains(x, y)
+                });
+                assert!(open, "'{ch}': the gap {a}..{b} at {frac} was filled");
+            }
+        }
+    }
+    let want_counters = [('e', 1), ('B', 2)];
+    for (ch, n) in want_counters {
+        let l = filled.letters.iter().find(|l| l.ch == ch).unwrap();
+        assert!(
+            l.glyph.counters(telligram::stage2::MIN_COUNTER_FRACTION) >= n,
+            "'{ch}' lost a counter"
+        );
+    }
+}
+
+#[test]
+fn the_fill_setting_moves_coverage_monotonically() {
+    let mut params = Params::default();
+    params.stage1.steps = 150;
+    params.stage2.output_size = 512;
+    let mut run = Pipeline::new("camel", "camel", params, 1).unwrap();
+    for _ in 0..150 {
+        run.stage1.step().unwrap();
+    }
+    let scorer = Scorer::embedded().unwrap();
+    let input = realize::stage2_input(&run.stage1.arrangement(), 512);
+    let mut last = 0.0;
+    let mut all = Vec::new();
+    for fill in [0.0, 0.25, 0.5, 0.75, 1.0] {
+        let mut p = Params::default();
+        p.stage2.fill = fill;
+        let out = telligram::stage2::realize(&input, &realize::stage2_config(&p), &scorer).unwrap();
+        let covered: usize = out
+            .letters
+            .iter()
+            .map(|l| {
+                l.glyph
+                    .pixels()
+                    .filter(|&(x, y)| out.occupied[y * 512 + x])
+                    .count()
+            })
+            .sum();
+        let cov = covered as f64 / out.occupied_area as f64;
+        all.push(cov);
+        assert!(cov >= last - 1e-9, "coverage fell: {all:?}");
+        last = cov;
+    }
+    assert!(all[4] > all[0] + 0.2, "fill did little: {all:?}");
+}

@@ -1,0 +1,434 @@
+//! Filling a letter's region: the letter grows from its thin stroke into its
+//! region M_k (the band C removed) the way the letters of a compact calligram
+//! fill their shape, while its own negative space stays open.
+//!
+//! The negative space is found on the skeleton graph, not on a template of
+//! holes: a pixel is kept open when two parts of the letter's skeleton that
+//! are *far apart along the skeleton* are both about as near to it — the legs
+//! of `n` and `m`, the arms of `E`, the two ends of `c`, the sides of a counter
+//! (`o`, `e`, `a`, `B`), a dot and its stem. Parts are far apart when the walk
+//! along the skeleton between their nearest points is longer than the straight
+//! line between them by more than [`DETOUR`] times the pixel's distance (the
+//! two sides of an `o`'s counter are; the two arms at the inner corner of an
+//! `L` are not, so corners fill). Such a pixel is open when
+//!
+//! ```text
+//! d_far − d_near < min_gap + gap_growth · d_near
+//! ```
+//!
+//! i.e. within a band around the medial line between the two parts whose width
+//! grows with the strokes' thickness: two parallel strokes D apart keep a gap
+//! of at least `min_gap`, and with `gap_growth` = 1 each stroke's half-width
+//! stops at (D − min_gap) / 3 — strokes and the white between them in the
+//! proportions of a bold typeface.
+//!
+//! The fill itself: the glyph is the thin stroke Stage 2's radius selection
+//! chose, united with the region's open pixels within radius
+//! r(f) = r_thin + f · (r_full − r_thin) of the skeleton, r_full the farthest
+//! open pixel of the region; f = 0 is the thin stroke, f = 1 the whole open
+//! region. The added part is opened morphologically (spikes and one-pixel
+//! necks go, outlines stay smooth). Each letter tries a few fills up to the
+//! requested one and keeps the fullest that the readability scorer still reads
+//! about as well as the thin stroke and that keeps every counter the thin
+//! stroke has.
+
+use kurbo::Point;
+
+use super::geom::project_on_segment;
+use super::radius::{Query, Region, MIN_COUNTER_FRACTION};
+use super::raster::{BoxMask, NONE};
+use super::regions::nearest_seed;
+
+/// Two skeleton points are "far apart along the skeleton" when the walk
+/// between them exceeds their straight distance by more than this times the
+/// pixel's distance to the skeleton (opposite sides of a round counter: ≈ 1.14;
+/// the inner corner of a right angle: ≈ 0.59).
+pub const DETOUR: f64 = 0.85;
+
+/// Fills tried per letter, as fractions of the requested fill, fullest first;
+/// the thin stroke (0) is always the last resort.
+pub const FILL_STEPS: [f64; 4] = [1.0, 0.75, 0.5, 0.25];
+
+/// A filled candidate counts as readable when the scorer's probability is at
+/// least the thin stroke's minus this.
+pub const READ_TOLERANCE: f64 = 0.15;
+
+/// The white kept between two letters' fills, as a fraction of `min_gap`
+/// (constant, as the white lines between a compact calligram's letters are).
+pub const LETTER_GAP: f64 = 0.5;
+
+/// Radius of the morphological opening of the added fill, as a fraction of
+/// the letter's stroke radius.
+pub const OPEN_FRACTION: f64 = 1.0;
+
+/// How a letter's negative space is kept open (output pixels).
+#[derive(Clone, Copy, Debug)]
+pub struct GapRule {
+    /// Smallest gap between far parts, px.
+    pub min_gap: f64,
+    /// Growth of the gap with the distance to the nearer part (γ above).
+    pub growth: f64,
+    /// Distances below this count as this in the detour test (the stroke
+    /// radius: parts meeting at a joint are never far at the joint).
+    pub floor: f64,
+}
+
+/// A letter's skeleton: joints and segments (joint index pairs).
+#[derive(Clone, Copy)]
+pub struct Skeleton<'a> {
+    pub joints: &'a [Point],
+    pub segs: &'a [[usize; 2]],
+}
+
+/// The result of filling one letter.
+pub struct Filled {
+    pub glyph: BoxMask,
+    /// The fill used, in [0, requested].
+    pub fill: f64,
+    /// The scorer's probability of the glyph kept.
+    pub readability: f64,
+}
+
+/// Shortest walks along the skeleton between joints (n × n, row-major;
+/// +∞ between disconnected parts).
+fn joint_geodesics(sk: Skeleton<'_>) -> Vec<f64> {
+    let n = sk.joints.len();
+    let mut g = vec![f64::INFINITY; n * n];
+    for i in 0..n {
+        g[i * n + i] = 0.0;
+    }
+    for &[a, b] in sk.segs {
+        if a < n && b < n {
+            let l = sk.joints[a].distance(sk.joints[b]);
+            g[a * n + b] = g[a * n + b].min(l);
+            g[b * n + a] = g[b * n + a].min(l);
+        }
+    }
+    // Floyd–Warshall: a letter has at most a few hundred joints.
+    for k in 0..n {
+        for i in 0..n {
+            let gik = g[i * n + k];
+            if gik.is_infinite() {
+                continue;
+            }
+            for j in 0..n {
+                let v = gik + g[k * n + j];
+                if v < g[i * n + j] {
+                    g[i * n + j] = v;
+                }
+            }
+        }
+    }
+    g
+}
+
+/// The nearest point of one segment to a pixel.
+#[derive(Clone, Copy)]
+struct Foot {
+    seg: usize,
+    /// Distance along the segment from its first joint.
+    along: f64,
+    point: Point,
+    dist: f64,
+}
+
+/// Walk along the skeleton between two feet.
+fn walk(sk: Skeleton<'_>, geo: &[f64], lens: &[f64], a: &Foot, b: &Foot) -> f64 {
+    if a.seg == b.seg {
+        return (a.along - b.along).abs();
+    }
+    let n = sk.joints.len();
+    let [a0, a1] = sk.segs[a.seg];
+    let [b0, b1] = sk.segs[b.seg];
+    let ends_a = [(a0, a.along), (a1, lens[a.seg] - a.along)];
+    let ends_b = [(b0, b.along), (b1, lens[b.seg] - b.along)];
+    let mut best = f64::INFINITY;
+    for (ja, da) in ends_a {
+        for (jb, db) in ends_b {
+            best = best.min(da + geo[ja * n + jb] + db);
+        }
+    }
+    best
+}
+
+/// For every pixel of the region's rectangle (row-major over `region.rect`):
+/// whether it lies in the letter's own negative space (see the module docs).
+/// Pixels outside M_k are false.
+pub fn negative_space(region: &Region<'_>, sk: Skeleton<'_>, rule: &GapRule) -> Vec<bool> {
+    let rect = region.rect;
+    let (rw, rh) = (rect.width(), rect.height());
+    let mut open = vec![false; rw * rh];
+    let segs: Vec<[usize; 2]> = sk
+        .segs
+        .iter()
+        .copied()
+        .filter(|&[a, b]| a < sk.joints.len() && b < sk.joints.len())
+        .collect();
+    if segs.len() < 2 {
+        return open;
+    }
+    let sk = Skeleton {
+        joints: sk.joints,
+        segs: &segs,
+    };
+    let geo = joint_geodesics(sk);
+    let lens: Vec<f64> = segs
+        .iter()
+        .map(|&[a, b]| sk.joints[a].distance(sk.joints[b]))
+        .collect();
+    let mut feet: Vec<Foot> = Vec::with_capacity(segs.len());
+    for y in rect.y0..rect.y1 {
+        for x in rect.x0..rect.x1 {
+            if region.labels[y * region.width + x] != region.letter {
+                continue;
+            }
+            let p = Point::new(x as f64 + 0.5, y as f64 + 0.5);
+            feet.clear();
+            for (s, &[a, b]) in segs.iter().enumerate() {
+                let (t, q) = project_on_segment(p, sk.joints[a], sk.joints[b]);
+                feet.push(Foot {
+                    seg: s,
+                    along: t * lens[s],
+                    point: q,
+                    dist: p.distance(q),
+                });
+            }
+            let Some(near) = feet.iter().min_by(|u, v| u.dist.total_cmp(&v.dist)).copied() else {
+                continue;
+            };
+            let limit = near.dist + rule.min_gap + rule.growth * near.dist;
+            let detour = DETOUR * near.dist.max(rule.floor);
+            open[(y - rect.y0) * rw + x - rect.x0] = feet.iter().any(|f| {
+                f.seg != near.seg
+                    && f.dist < limit
+                    && walk(sk, &geo, &lens, &near, f) - near.point.distance(f.point) > detour
+            });
+        }
+    }
+    open
+}
+
+/// For every pixel of the region's rectangle: whether it lies in the white
+/// kept between this letter and another one — the same rule as within a
+/// letter, with another letter's skeleton as the far part. Next to the border
+/// with a neighbour's region at distance b, that skeleton is about 2b farther
+/// than this letter's own, so the pixel is open when
+/// 2b < min_gap + growth · d_own. Borders with the paper around the figure
+/// do not count.
+pub fn between_letters(region: &Region<'_>, rule: &GapRule) -> Vec<bool> {
+    let rect = region.rect;
+    let (rw, rh) = (rect.width(), rect.height());
+    let mut open = vec![false; rw * rh];
+    let mut reach = 0.0f64;
+    for y in rect.y0..rect.y1 {
+        for x in rect.x0..rect.x1 {
+            let i = y * region.width + x;
+            if region.labels[i] == region.letter {
+                reach = reach.max(f64::from(region.dist[i]));
+            }
+        }
+    }
+    let _ = reach;
+    let margin = (LETTER_GAP * rule.min_gap / 2.0).ceil() as usize + 1;
+    let height = region.labels.len() / region.width.max(1);
+    let (ex0, ey0) = (rect.x0.saturating_sub(margin), rect.y0.saturating_sub(margin));
+    let (ex1, ey1) = (
+        (rect.x1 + margin).min(region.width),
+        (rect.y1 + margin).min(height),
+    );
+    let (ew, eh) = (ex1 - ex0, ey1 - ey0);
+    let mut seeds = vec![NONE; ew * eh];
+    let mut any = false;
+    for y in ey0..ey1 {
+        for x in ex0..ex1 {
+            let l = region.labels[y * region.width + x];
+            if l >= 0 && l != region.letter {
+                seeds[(y - ey0) * ew + x - ex0] = ((y - ey0) * ew + x - ex0) as u32;
+                any = true;
+            }
+        }
+    }
+    if !any {
+        return open;
+    }
+    let nearest = nearest_seed(ew, eh, &seeds);
+    for y in rect.y0..rect.y1 {
+        for x in rect.x0..rect.x1 {
+            let i = y * region.width + x;
+            if region.labels[i] != region.letter {
+                continue;
+            }
+            let j = (y - ey0) * ew + x - ex0;
+            let s = nearest[j];
+            if s == NONE {
+                continue;
+            }
+            let (sx, sy) = ((s as usize % ew) as f64, (s as usize / ew) as f64);
+            let b = ((sx - (x - ex0) as f64).powi(2) + (sy - (y - ey0) as f64).powi(2)).sqrt();
+            let d = f64::from(region.dist[i]);
+            let _ = d;
+            open[(y - rect.y0) * rw + x - rect.x0] = 2.0 * b < LETTER_GAP * rule.min_gap;
+        }
+    }
+    open
+}
+
+/// Morphological opening of `mask` (w × h) by a disc of radius `r` px.
+fn open_mask(mask: &[bool], w: usize, h: usize, r: f64) -> Vec<bool> {
+    if r <= 0.0 || w == 0 || h == 0 {
+        return mask.to_vec();
+    }
+    let dist2 = |from: &[u32], i: usize| -> f64 {
+        let s = from[i];
+        if s == NONE {
+            return f64::INFINITY;
+        }
+        let (sx, sy) = ((s as usize % w) as f64, (s as usize / w) as f64);
+        let (x, y) = ((i % w) as f64, (i / w) as f64);
+        (sx - x).powi(2) + (sy - y).powi(2)
+    };
+    // Erode: ink farther than r from any paper (outside the box is paper).
+    let paper: Vec<u32> = (0..w * h)
+        .map(|i| if mask[i] { NONE } else { i as u32 })
+        .collect();
+    let near_paper = nearest_seed(w, h, &paper);
+    let r2 = r * r;
+    let eroded: Vec<u32> = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            let edge = (x.min(w - 1 - x).min(y).min(h - 1 - y) + 1) as f64;
+            let inside = mask[i] && dist2(&near_paper, i) > r2 && edge > r;
+            if inside {
+                i as u32
+            } else {
+                NONE
+            }
+        })
+        .collect();
+    // Dilate the eroded ink back by r.
+    let near_core = nearest_seed(w, h, &eroded);
+    (0..w * h)
+        .map(|i| mask[i] && dist2(&near_core, i) <= r2)
+        .collect()
+}
+
+/// Fills letter k's region up to `fill` (see the module docs), starting from
+/// `thin`, the glyph the radius selection chose (read `thin_read` by the
+/// scorer, with `counters` open counters).
+#[allow(clippy::too_many_arguments)]
+pub fn fill(
+    region: &Region<'_>,
+    sk: Skeleton<'_>,
+    rule: &GapRule,
+    thin: &BoxMask,
+    thin_radius: f64,
+    thin_read: f64,
+    fill: f64,
+    stroke: f64,
+    q: &Query<'_>,
+) -> Filled {
+    let keep_thin = || Filled {
+        glyph: thin.clone(),
+        fill: 0.0,
+        readability: thin_read,
+    };
+    if !(fill > 0.0) || region.rect.is_empty() {
+        return keep_thin();
+    }
+    let rect = region.rect;
+    let (rw, rh) = (rect.width(), rect.height());
+    let mut open = negative_space(region, sk, rule);
+    let neighbours = between_letters(region, rule);
+    for (o, n) in open.iter_mut().zip(&neighbours) {
+        *o |= *n;
+    }
+    // The region's pixels that may take ink, with their distance.
+    let mut allowed = vec![f32::INFINITY; rw * rh];
+    let mut r_full = thin_radius;
+    for y in rect.y0..rect.y1 {
+        for x in rect.x0..rect.x1 {
+            let i = y * region.width + x;
+            let j = (y - rect.y0) * rw + x - rect.x0;
+            if region.labels[i] == region.letter && !region.band[i] && !open[j] {
+                allowed[j] = region.dist[i];
+                r_full = r_full.max(f64::from(region.dist[i]));
+            }
+        }
+    }
+    let thin_counters = thin.counters(MIN_COUNTER_FRACTION);
+    let mut masks = Vec::with_capacity(FILL_STEPS.len());
+    for step in FILL_STEPS {
+        let f = (fill * step).min(1.0);
+        let r = thin_radius + f * (r_full - thin_radius);
+        let added: Vec<bool> = allowed.iter().map(|&d| f64::from(d) <= r).collect();
+        let added = open_mask(&added, rw, rh, OPEN_FRACTION * stroke);
+        let mut m = BoxMask::empty_over(rect);
+        for (j, ink) in m.ink.iter_mut().enumerate() {
+            let (x, y) = (rect.x0 + j % rw, rect.y0 + j / rw);
+            *ink = added[j] || thin.contains(x, y);
+        }
+        let m = m.cropped();
+        if m.area() > 0 && m.counters(MIN_COUNTER_FRACTION) >= thin_counters {
+            masks.push((f, m));
+        }
+    }
+    if masks.is_empty() {
+        return keep_thin();
+    }
+    let rects: Vec<_> = masks.iter().map(|(_, m)| m.as_rect()).collect();
+    let probs = q.scorer.probabilities(&rects, q.frame, q.ch);
+    let floor = thin_read - READ_TOLERANCE;
+    for k in 0..masks.len() {
+        let p = probs.get(k).copied().map_or(0.0, f64::from);
+        if p.is_finite() && p >= floor {
+            let (f, glyph) = masks.swap_remove(k);
+            return Filled {
+                glyph,
+                fill: f,
+                readability: p,
+            };
+        }
+    }
+    keep_thin()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geodesics_follow_the_graph() {
+        let joints = [
+            Point::new(0.0, 0.0),
+            Point::new(3.0, 0.0),
+            Point::new(3.0, 4.0),
+            Point::new(9.0, 9.0),
+        ];
+        let segs = [[0, 1], [1, 2]];
+        let g = joint_geodesics(Skeleton {
+            joints: &joints,
+            segs: &segs,
+        });
+        assert_eq!(g[2], 7.0);
+        assert_eq!(g[4 + 2], 4.0);
+        assert!(g[3].is_infinite());
+    }
+
+    #[test]
+    fn opening_removes_spikes_and_keeps_bodies() {
+        let (w, h) = (40, 30);
+        let mut m = vec![false; w * h];
+        for y in 5..25 {
+            for x in 5..25 {
+                m[y * w + x] = true;
+            }
+        }
+        // A one-pixel spike out of the square.
+        for x in 25..38 {
+            m[15 * w + x] = true;
+        }
+        let o = open_mask(&m, w, h, 2.0);
+        assert!(!o[15 * w + 32], "the spike is gone");
+        assert!(o[15 * w + 15] && o[6 * w + 6], "the body stays");
+    }
+}
