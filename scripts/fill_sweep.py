@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """Readability against the final calligram's figure: sweep Stage 2's fill
-(and Stage 1's readability target) over the quality set and plot Tesseract
+over the quality set and plot Tesseract
 accuracy against the final calligram's median IoU with the prompt's
 silhouette, with its coverage of the occupancy and top-5 rank beside each
-point (the curve `stage2.fill` and `stage1.read_target` are chosen from).
+point (the curve `stage2.fill`'s default is chosen from).
 
     scripts/fill_sweep.py --out fill-sweep             # runs every point, then plots
     scripts/fill_sweep.py --out fill-sweep --plot-only
@@ -22,12 +22,9 @@ ROOT = Path(__file__).resolve().parent.parent
 
 POINTS = [
     ("fill-0", ["stage2.fill=0"]),
-    ("fill-0.25", ["stage2.fill=0.25"]),
     ("fill-0.5", ["stage2.fill=0.5"]),
     ("fill-0.75", ["stage2.fill=0.75"]),
     ("fill-1", ["stage2.fill=1"]),
-    ("fill-1-target-0.8", ["stage2.fill=1", "stage1.read_target=0.8"]),
-    ("fill-1-target-0.6", ["stage2.fill=1", "stage1.read_target=0.6"]),
 ]
 
 
@@ -84,7 +81,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", required=True, type=Path)
     ap.add_argument("--seeds", default="0")
-    ap.add_argument("--default", default="fill-1", help="the point the defaults sit on")
+    ap.add_argument("--default", default="fill-0.5", help="the point the defaults sit on")
     ap.add_argument("--plot-only", action="store_true")
     args = ap.parse_args()
     rows = []

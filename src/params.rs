@@ -229,9 +229,13 @@ fields::params! {
             /// Smallest glyph height, fraction of the output size, for collapsed letters.
             min_glyph_height: f64 = 0.016, slider(0.0, 0.5);
             /// How far each letter fills its region: 0 draws the letter as a thin
-            /// stroke, 1 fills the whole region except the letter's own counters
-            /// and the gaps between its strokes.
-            fill: f64 = 0.7, slider(0.0, 1.0);
+            /// stroke, 0.5 as a bold stroke whose width follows the room around it,
+            /// 1 fills the whole region except the letter's own counters and the
+            /// gaps between its strokes.
+            // Measured (README, "Letters that fill their region"): up to 0.5 an
+            // independent OCR still reads 55 % of the letters (59 % at 0); past it
+            // the figure grows fast and readability falls (0.75: 43 %).
+            fill: f64 = 0.5, slider(0.0, 1.0);
             /// Smallest gap kept open between parts of a letter that are far apart
             /// along its skeleton (legs of `n`, arms of `E`, sides of a counter), in
             /// multiples of the stroke radius.

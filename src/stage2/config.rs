@@ -79,7 +79,7 @@ impl Default for Stage2Config {
             min_glyph_fraction: 0.2,
             min_glyph_extent: 16.0,
             contour_tolerance: 0.5,
-            fill: 0.7,
+            fill: 0.5,
             min_gap: 2.0,
             gap_growth: 0.5,
         }

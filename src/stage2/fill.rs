@@ -23,11 +23,15 @@
 //! proportions of a bold typeface.
 //!
 //! The fill itself: the glyph is the thin stroke Stage 2's radius selection
-//! chose, united with the region's open pixels within radius
-//! r(f) = r_thin + f · (r_full − r_thin) of the skeleton, r_full the farthest
-//! open pixel of the region; f = 0 is the thin stroke, f = 1 the whole open
-//! region. The added part is opened morphologically (spikes and one-pixel
-//! necks go, outlines stay smooth). Each letter tries a few fills up to the
+//! chose, united with a variable-width stroke over the open pixels of the
+//! region: each joint gets a radius, and each segment is a capsule whose
+//! radius runs from one joint's to the other's. Up to f = [`STROKE_FILL`] a
+//! joint's radius grows from the thin radius to its clearance (its distance
+//! to the nearest pixel that may not take ink), smoothed along the skeleton
+//! so the width varies gently, as a typeface's does; beyond it the radii rise
+//! on towards the farthest open pixel of the region and the stroke is clipped
+//! by what may take ink, so at f = 1 the letter fills its whole open region.
+//! The added part is opened morphologically (spikes and one-pixel necks go). Each letter tries a few fills up to the
 //! requested one and keeps the fullest that the readability scorer still reads
 //! about as well as the thin stroke and that keeps every counter the thin
 //! stroke has.
@@ -59,7 +63,7 @@ pub const LETTER_GAP: f64 = 0.5;
 
 /// Radius of the morphological opening of the added fill, as a fraction of
 /// the letter's stroke radius.
-pub const OPEN_FRACTION: f64 = 1.0;
+pub const OPEN_FRACTION: f64 = 0.5;
 
 /// How a letter's negative space is kept open (output pixels).
 #[derive(Clone, Copy, Debug)]
@@ -273,6 +277,116 @@ pub fn between_letters(region: &Region<'_>, rule: &GapRule) -> Vec<bool> {
     open
 }
 
+/// Passes of the smoothing of the joints' radii along the skeleton.
+pub const RADIUS_SMOOTHING_PASSES: usize = 3;
+
+/// Each joint's clearance: its distance to the nearest pixel that may not
+/// take ink (outside M_k, the band, the letter's negative space, the white
+/// towards other letters; outside the region's box counts as such).
+fn joint_clearance(allowed: &[f32], rect: super::raster::PixRect, sk: Skeleton<'_>) -> Vec<f64> {
+    let (rw, rh) = (rect.width(), rect.height());
+    let seeds: Vec<u32> = (0..rw * rh)
+        .map(|j| if allowed[j].is_finite() { NONE } else { j as u32 })
+        .collect();
+    let near = nearest_seed(rw, rh, &seeds);
+    sk.joints
+        .iter()
+        .map(|p| {
+            let (x, y) = (p.x - rect.x0 as f64, p.y - rect.y0 as f64);
+            if !(x >= 0.0 && y >= 0.0 && x < rw as f64 && y < rh as f64) {
+                return 0.0;
+            }
+            let (px, py) = (x as usize, y as usize);
+            let edge = (x.min(rw as f64 - x)).min(y.min(rh as f64 - y));
+            let s = near[py * rw + px];
+            let to_forbidden = if s == NONE {
+                f64::INFINITY
+            } else {
+                let (sx, sy) = ((s as usize % rw) as f64 + 0.5, (s as usize / rw) as f64 + 0.5);
+                ((sx - x).powi(2) + (sy - y).powi(2)).sqrt() - 0.5
+            };
+            to_forbidden.min(edge).max(0.0)
+        })
+        .collect()
+}
+
+/// Each joint's radius at fill `f`: up to [`STROKE_FILL`] the variable-width
+/// stroke grows to the joints' clearance ([`joint_radii`]); beyond it every
+/// radius rises on towards `r_full` (the farthest open pixel), clipped by
+/// what may take ink, so the letter fills the rest of its region — more
+/// figure, less of a typeface's even stroke.
+fn fill_radii(clearance: &[f64], sk: Skeleton<'_>, thin: f64, r_full: f64, f: f64) -> Vec<f64> {
+    let stroke = joint_radii(clearance, sk, thin, (f / STROKE_FILL).min(1.0));
+    if f <= STROKE_FILL {
+        return stroke;
+    }
+    let u = (f - STROKE_FILL) / (1.0 - STROKE_FILL);
+    stroke.iter().map(|&r| r + u * (r_full - r).max(0.0)).collect()
+}
+
+/// The fill at which the variable-width stroke reaches its clearance.
+pub const STROKE_FILL: f64 = 0.5;
+
+/// Each joint's stroke radius at fill `f`: from `thin` towards its clearance,
+/// smoothed along the skeleton (a joint's radius moves towards its
+/// neighbours' mean) and never beyond its clearance, so the width varies
+/// gently along a stroke as a typeface's does.
+fn joint_radii(clearance: &[f64], sk: Skeleton<'_>, thin: f64, f: f64) -> Vec<f64> {
+    let n = clearance.len();
+    let cap: Vec<f64> = clearance
+        .iter()
+        .map(|&c| thin + f * (c - thin).max(0.0))
+        .collect();
+    let mut r = cap.clone();
+    let mut neighbours = vec![Vec::new(); n];
+    for &[a, b] in sk.segs {
+        if a < n && b < n && a != b {
+            neighbours[a].push(b);
+            neighbours[b].push(a);
+        }
+    }
+    for _ in 0..RADIUS_SMOOTHING_PASSES {
+        let prev = r.clone();
+        for j in 0..n {
+            if neighbours[j].is_empty() {
+                continue;
+            }
+            let mean = neighbours[j].iter().map(|&k| prev[k]).sum::<f64>() / neighbours[j].len() as f64;
+            r[j] = (0.5 * prev[j] + 0.5 * mean).min(cap[j]);
+        }
+    }
+    r
+}
+
+/// The allowed pixels within the variable-width stroke: each segment a
+/// capsule whose radius goes linearly from one joint's radius to the other's.
+fn variable_stroke(
+    allowed: &[f32],
+    rect: super::raster::PixRect,
+    sk: Skeleton<'_>,
+    radii: &[f64],
+) -> Vec<bool> {
+    let (rw, rh) = (rect.width(), rect.height());
+    let mut out = vec![false; rw * rh];
+    for (j, o) in out.iter_mut().enumerate() {
+        if !allowed[j].is_finite() {
+            continue;
+        }
+        let p = Point::new((rect.x0 + j % rw) as f64 + 0.5, (rect.y0 + j / rw) as f64 + 0.5);
+        *o = sk.segs.iter().any(|&[a, b]| {
+            let (Some(&pa), Some(&pb), Some(&ra), Some(&rb)) =
+                (sk.joints.get(a), sk.joints.get(b), radii.get(a), radii.get(b))
+            else {
+                return false;
+            };
+            let (t, q) = project_on_segment(p, pa, pb);
+            p.distance(q) <= ra + t * (rb - ra)
+        });
+    }
+    let _ = rh;
+    out
+}
+
 /// Morphological opening of `mask` (w × h) by a disc of radius `r` px.
 fn open_mask(mask: &[bool], w: usize, h: usize, r: f64) -> Vec<bool> {
     if r <= 0.0 || w == 0 || h == 0 {
@@ -355,12 +469,13 @@ pub fn fill(
             }
         }
     }
+    let clearance = joint_clearance(&allowed, rect, sk);
     let thin_counters = thin.counters(MIN_COUNTER_FRACTION);
     let mut masks = Vec::with_capacity(FILL_STEPS.len());
     for step in FILL_STEPS {
         let f = (fill * step).min(1.0);
-        let r = thin_radius + f * (r_full - thin_radius);
-        let added: Vec<bool> = allowed.iter().map(|&d| f64::from(d) <= r).collect();
+        let radii = fill_radii(&clearance, sk, thin_radius, r_full, f);
+        let added = variable_stroke(&allowed, rect, sk, &radii);
         let added = open_mask(&added, rw, rh, OPEN_FRACTION * stroke);
         let mut m = BoxMask::empty_over(rect);
         for (j, ink) in m.ink.iter_mut().enumerate() {

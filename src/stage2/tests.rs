@@ -314,8 +314,8 @@ fn thick_region_gets_a_larger_radius() {
     // The thin letter's region is its own capsules: at most the next radius
     // (the refitted skeleton sits a fraction of a pixel off the rim).
     assert!(f64::from(l.radius) <= 1.5 * r + 1e-3, "L: {:?}", l.candidates);
-    // One scorer call per letter, all candidates at once.
-    assert_eq!(scorer.calls.get(), 2);
+    // At most two scorer calls per letter: all radii at once, then all fills at once.
+    assert!(scorer.calls.get() <= 4, "{} calls", scorer.calls.get());
     assert_eq!(i.candidates.len(), Stage2Config::default().radius_factors.len());
     for l in &out.letters {
         assert!(
