@@ -446,7 +446,7 @@ pub fn fill(
         fill: 0.0,
         readability: thin_read,
     };
-    if !(fill > 0.0) || region.rect.is_empty() {
+    if fill.is_nan() || fill <= 0.0 || region.rect.is_empty() {
         return keep_thin();
     }
     let rect = region.rect;
