@@ -1,9 +1,13 @@
-//! UI frame time while Stage 1 runs on the worker with a 10-letter word.
+//! UI frame time while Stage 1 runs on the worker with a 10-letter word, with
+//! the live calligram (Stage 2 previews on `stage2-preview`) off and on.
 //!
 //! `cargo bench -p telligram-ui --bench frame [-- FRAMES [PARTICLES]]` runs the app's own
 //! frame (`ui_root` inside `Context::run_ui`, then tessellation) headless at a
-//! 60 Hz pace, and prints mean / p95 / max milliseconds. Presentation (the GPU
-//! upload and swap) is not included. Goal: at most 8 ms per frame on 2 cores.
+//! 60 Hz pace, FRAMES per mode in alternating blocks, and prints mean / p95 /
+//! max milliseconds and the worker's iterations per second for each mode.
+//! Presentation (the GPU upload and swap) is not included. Goals on 2 cores:
+//! at most 8 ms per frame (p95), and the live calligram costing Stage 1 at
+//! most 10 % of its iterations per second.
 
 use std::time::{Duration, Instant};
 
@@ -29,6 +33,41 @@ fn stats(name: &str, mut v: Vec<f64>) {
     let p95 = v[((v.len() as f64 * 0.95) as usize).min(v.len() - 1)];
     let max = v.last().copied().unwrap_or(0.0);
     println!("{name:<28} mean {mean:6.2} ms   p95 {p95:6.2} ms   max {max:6.2} ms");
+}
+
+/// Frames per block; blocks alternate between the live calligram off and on.
+const BLOCK: usize = 100;
+
+/// What one mode's blocks measured.
+#[derive(Default)]
+struct Mode {
+    ui_ms: Vec<f64>,
+    total_ms: Vec<f64>,
+    prims: usize,
+    secs: f64,
+    iterations: usize,
+    previews: usize,
+}
+
+impl Mode {
+    fn rate(&self) -> f64 {
+        self.iterations as f64 / self.secs.max(1e-9)
+    }
+
+    fn report(&self, name: &str, frames: usize) {
+        println!("{name}:");
+        stats("  ui (run_ui)", self.ui_ms.clone());
+        stats("  ui + tessellation", self.total_ms.clone());
+        println!(
+            "  worker: {} iterations in {:.1} s ({:.0} it/s); {} previews ({:.1}/s); {:.0} clipped primitives per frame",
+            self.iterations,
+            self.secs,
+            self.rate(),
+            self.previews,
+            self.previews as f64 / self.secs.max(1e-9),
+            self.prims as f64 / frames.max(1) as f64
+        );
+    }
 }
 
 fn main() {
@@ -64,34 +103,55 @@ fn main() {
         frame(&mut app);
         std::thread::sleep(FRAME);
     }
-    let it0 = app.latest_snapshot().map_or(0, |s| s.iteration);
-    let (mut ui_ms, mut total_ms) = (Vec::new(), Vec::new());
-    let mut prims = 0;
-    let run = Instant::now();
-    for _ in 0..frames {
-        let start = Instant::now();
-        let out = ctx.run_ui(input(t0.elapsed().as_secs_f64()), |ui| app.ui_root(ui));
-        let mid = Instant::now();
-        prims += ctx.tessellate(out.shapes, out.pixels_per_point).len();
-        let end = Instant::now();
-        ui_ms.push((mid - start).as_secs_f64() * 1e3);
-        total_ms.push((end - start).as_secs_f64() * 1e3);
-        if let Some(rest) = FRAME.checked_sub(start.elapsed()) {
-            std::thread::sleep(rest);
+    // Blocks of frames alternate between the live calligram off and on, so a
+    // drift of Stage 1's speed over the run falls on both alike.
+    let mut off = Mode::default();
+    let mut on = Mode::default();
+    let blocks = frames.div_ceil(BLOCK);
+    for b in 0..2 * blocks {
+        let preview = b % 2 == 1;
+        let mode = if preview { &mut on } else { &mut off };
+        let mut view = app.view().clone();
+        view.calligram = preview;
+        app.set_view(view);
+        if !preview {
+            // The preview in flight (if any) ends before the block starts.
+            while app.is_previewing() {
+                frame(&mut app);
+                std::thread::sleep(FRAME);
+            }
         }
+        let n = BLOCK.min(frames - (b / 2) * BLOCK);
+        let it0 = app.latest_snapshot().map_or(0, |s| s.iteration);
+        let previews0 = app.live_calligrams_received();
+        let run = Instant::now();
+        for _ in 0..n {
+            let start = Instant::now();
+            let out = ctx.run_ui(input(t0.elapsed().as_secs_f64()), |ui| app.ui_root(ui));
+            let mid = Instant::now();
+            mode.prims += ctx.tessellate(out.shapes, out.pixels_per_point).len();
+            let end = Instant::now();
+            mode.ui_ms.push((mid - start).as_secs_f64() * 1e3);
+            mode.total_ms.push((end - start).as_secs_f64() * 1e3);
+            if let Some(rest) = FRAME.checked_sub(start.elapsed()) {
+                std::thread::sleep(rest);
+            }
+        }
+        mode.secs += run.elapsed().as_secs_f64();
+        mode.iterations += app.latest_snapshot().map_or(0, |s| s.iteration) - it0;
+        mode.previews += app.live_calligrams_received() - previews0;
     }
-    let secs = run.elapsed().as_secs_f64();
-    let it1 = app.latest_snapshot().map_or(0, |s| s.iteration);
     println!(
-        "{frames} frames, \"{WORD}\" (10 letters), default params, {particles} particle(s), Stage 1 on the worker"
+        "{frames} frames per mode in blocks of {BLOCK}, \"{WORD}\" (10 letters), default params, {particles} particle(s), Stage 1 on the worker"
     );
-    stats("ui (run_ui)", ui_ms);
-    stats("ui + tessellation", total_ms);
-    println!(
-        "worker: {} iterations in {secs:.1} s ({:.0} it/s), {:.0} clipped primitives per frame",
-        it1 - it0,
-        (it1 - it0) as f64 / secs,
-        prims as f64 / frames as f64
-    );
+    off.report("live calligram off", frames);
+    on.report("live calligram on", frames);
+    if off.iterations > 0 {
+        let loss = 1.0 - on.rate() / off.rate();
+        println!(
+            "Stage 1 loses {:.1} % of its iterations/s to the live calligram",
+            loss * 100.0
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,8 +1,9 @@
 //! The canvas: the letters (thick skeletons), their skeleton lines, the
-//! occupancy and the prior's x0 estimate as textures; in the editor, letters
-//! are dragged to move them, shift-dragged (or by the corner handle) to scale,
-//! ctrl/alt-dragged (or by the round handle) to rotate. The paper zooms and
-//! pans (`zoom.rs`); everything here draws and picks in the zoomed paper rect.
+//! occupancy, the prior's x0 estimate and the live calligram as textures; in
+//! the editor, letters are dragged to move them, shift-dragged (or by the
+//! corner handle) to scale, ctrl/alt-dragged (or by the round handle) to
+//! rotate. The paper zooms and pans (`zoom.rs`); everything here draws and
+//! picks in the zoomed paper rect.
 
 mod zoom;
 
@@ -87,6 +88,10 @@ pub fn paint_scene(
             let color = if l.pinned { PINNED } else { letter_color(i) };
             stroke_letter(&painter, rect, l, r, color);
         }
+    }
+    // The live calligram covers the same paper square as the occupancy.
+    if let Some(t) = layers.calligram {
+        painter.image(t, rect, uv, Color32::WHITE);
     }
     if view.skeleton {
         let thin = Stroke::new(1.0, SKELETON);
@@ -482,6 +487,10 @@ pub fn view_toggles_ui(ui: &mut Ui, view: &mut View, zoom: Option<&mut CanvasSta
         changed |= ui.checkbox(&mut view.skeleton, "Skeleton").changed();
         changed |= ui.checkbox(&mut view.occupancy, "Occupancy").changed();
         changed |= ui.checkbox(&mut view.x0, "Prior x0").changed();
+        changed |= ui
+            .checkbox(&mut view.calligram, "Live calligram")
+            .on_hover_text("The final calligram, live: Stage 2 at preview size while Stage 1 runs")
+            .changed();
         if let Some(st) = zoom {
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 zoom::zoom_controls_ui(ui, &mut st.nav);

@@ -10,6 +10,8 @@
 //! [`autosave`]) is apart from the live state ([`live`]). Files are asked for
 //! through [`export::SaveDialog`]: the desktop portal when one answers, else
 //! the app's own [`file_dialog`]. [`targets`] shows the prompt's silhouettes.
+//! [`live_calligram`] realises the running state at preview size on a
+//! background thread for the canvas's Live calligram view.
 //!
 //! ```no_run
 //! use telligram_ui::{AppConfig, TelligramApp};
@@ -27,6 +29,7 @@ pub mod export;
 pub mod file_dialog;
 pub mod history;
 pub mod live;
+pub mod live_calligram;
 pub mod plot;
 pub mod portal;
 pub mod realize;

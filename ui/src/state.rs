@@ -127,6 +127,8 @@ pub struct View {
     pub x0: bool,
     pub skeleton: bool,
     pub letters: bool,
+    /// The live final calligram (Stage 2 at preview size while Stage 1 runs).
+    pub calligram: bool,
 }
 
 impl Default for View {
@@ -136,6 +138,7 @@ impl Default for View {
             x0: false,
             skeleton: true,
             letters: true,
+            calligram: false,
         }
     }
 }

@@ -66,6 +66,7 @@ impl CanvasTextures {
                 .and_then(Option::as_ref)
                 .filter(|_| view.x0)
                 .map(TextureHandle::id),
+            calligram: None,
         }
     }
 }
@@ -107,4 +108,6 @@ fn x0_image(res: usize, v: &[f32]) -> ColorImage {
 pub struct Layers {
     pub occupancy: Option<TextureId>,
     pub x0: Option<TextureId>,
+    /// The live calligram preview (drawn over the letters, under the skeleton lines).
+    pub calligram: Option<TextureId>,
 }

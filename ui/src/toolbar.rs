@@ -307,6 +307,8 @@ pub struct StatusInfo<'a> {
     pub path: Option<&'a std::path::Path>,
     pub dirty: bool,
     pub autosaved: Option<String>,
+    /// The live calligram's line while its view is on, and why its newest preview failed.
+    pub preview: Option<(String, Option<&'a str>)>,
     /// Timings change from run to run: image snapshot tests hide them.
     pub show_timings: bool,
 }
@@ -333,6 +335,13 @@ pub fn status_ui(ui: &mut Ui, s: &StatusInfo<'_>) {
             }
             if let Some(ms) = s.ms_per_iteration {
                 ui.label(format!("({ms:.1} ms/it)"));
+            }
+        }
+        if let Some((line, error)) = &s.preview {
+            ui.separator();
+            let r = ui.label(line);
+            if let Some(e) = error {
+                r.on_hover_text(*e);
             }
         }
         ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {

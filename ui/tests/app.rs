@@ -17,6 +17,8 @@ use telligram_ui::{Document, FixedDialog, TelligramApp};
 mod canvas_zoom;
 #[path = "app/controls_panel.rs"]
 mod controls_panel;
+#[path = "app/live_calligram.rs"]
+mod live_calligram;
 
 pub use common::*;
 

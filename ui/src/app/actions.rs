@@ -47,6 +47,29 @@ impl TelligramApp {
         }
     }
 
+    /// The live calligram: a preview of another text or of a cleared run is
+    /// dropped; while a run is active and the Calligram view is on, the newest
+    /// state is realised at preview size as the throttle allows (not while
+    /// Realize runs or its result covers the canvas). Never blocks.
+    pub(super) fn poll_live_calligram(&mut self, ctx: &egui::Context) {
+        let stale = self.live.latest.is_none() || self.live_calligram.is_stale(&self.doc.run.text);
+        if stale && !self.live_calligram.is_empty() {
+            self.live_calligram.clear();
+        }
+        let want = match &self.live.latest {
+            Some(p)
+                if self.data.view.calligram
+                    && self.live.is_active()
+                    && self.realizing.is_none()
+                    && !(self.show_calligram && self.realized.is_some()) =>
+            {
+                Some((&self.doc.run, &p.state))
+            }
+            _ => None,
+        };
+        self.live_calligram.update(ctx, want);
+    }
+
     pub(super) fn start(&mut self, ctx: &egui::Context) {
         if self.live.is_active() {
             return;
@@ -387,6 +410,7 @@ impl TelligramApp {
                 self.live.send(Command::Stop);
             }
             ToolbarAction::Reset => {
+                self.live_calligram.clear();
                 if !self.live.send(Command::Reset {
                     seed: Some(self.doc.run.seed),
                 }) {
@@ -515,6 +539,7 @@ impl TelligramApp {
 
     pub(super) fn apply_seed(&mut self, reset: bool) {
         if reset {
+            self.live_calligram.clear();
             self.live.send(Command::Reset {
                 seed: Some(self.doc.run.seed),
             });

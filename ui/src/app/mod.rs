@@ -23,6 +23,7 @@ use crate::export::{InAppDialog, NoDialog, RfdDialog, SaveDialog};
 use crate::file_dialog::FileDialog;
 use crate::history::History;
 use crate::live::Live;
+use crate::live_calligram::LiveCalligram;
 use crate::plot;
 use crate::realize::{RealizeJob, Realized};
 use crate::scene::Scene;
@@ -130,6 +131,8 @@ pub struct TelligramApp {
     realizing: Option<RealizeJob>,
     realized: Option<Realized>,
     show_calligram: bool,
+    /// Stage 2 at preview size on the newest Stage 1 state (the Calligram view).
+    live_calligram: LiveCalligram,
     /// The in-app file dialog while it is open, and what it is for.
     file_dialog: Option<(FileDialog, FilePurpose)>,
     /// The folder of the last file chosen (where the next dialog starts).
@@ -187,6 +190,7 @@ impl TelligramApp {
             realizing: None,
             realized: None,
             show_calligram: false,
+            live_calligram: LiveCalligram::default(),
             file_dialog: None,
             last_dir: None,
             targets: TargetsState::default(),
@@ -253,6 +257,39 @@ impl TelligramApp {
         self.realized.as_ref().map(|r| &r.calligram)
     }
 
+    /// The newest live calligram preview (Stage 2 at preview size), if any.
+    pub fn live_calligram(&self) -> Option<&telligram::realize::Calligram> {
+        self.live_calligram.calligram()
+    }
+
+    /// Live calligram previews received since the app started.
+    pub fn live_calligrams_received(&self) -> usize {
+        self.live_calligram.received
+    }
+
+    /// Whether a live calligram preview is being made now.
+    pub fn is_previewing(&self) -> bool {
+        self.live_calligram.is_busy()
+    }
+
+    /// The live calligram's thread, once started.
+    pub fn preview_thread_name(&self) -> Option<&str> {
+        self.live_calligram.thread_name()
+    }
+
+    /// The canvas's view toggles.
+    pub fn view(&self) -> &crate::state::View {
+        &self.data.view
+    }
+
+    /// Sets the view toggles as their checkboxes would (and saves them).
+    pub fn set_view(&mut self, view: crate::state::View) {
+        if view != self.data.view {
+            self.data.view = view;
+            self.save_app_data();
+        }
+    }
+
     /// Where the canvas's paper sits: its zoom and pan.
     pub fn canvas_view(&self) -> canvas::ZoomPan {
         self.canvas.view()
@@ -280,6 +317,7 @@ impl TelligramApp {
         let ctx = ui.ctx().clone();
         self.poll_worker(&ctx);
         self.poll_realize();
+        self.poll_live_calligram(&ctx);
         let mut tool_actions = self.shortcuts(ui);
         let mut editor_actions = Vec::new();
         let mut canvas_events = Vec::new();
@@ -509,6 +547,12 @@ impl TelligramApp {
             path: self.project_path.as_deref(),
             dirty: self.doc != self.saved_doc,
             autosaved: self.autosave.written_at.map(autosave::clock),
+            preview: self.data.view.calligram.then(|| {
+                (
+                    self.live_calligram.status_line(self.show_timings),
+                    self.live_calligram.error(),
+                )
+            }),
             show_timings: self.show_timings,
         }
     }

@@ -46,7 +46,12 @@ impl TelligramApp {
         let empty = Scene::default();
         let (scene, layers, overlay): (&Scene, Layers, Option<String>) =
             if let Some(s) = self.live.scenes.first() {
-                (s, self.live.textures.layers(0, &self.data.view), None)
+                let mut layers = self.live.textures.layers(0, &self.data.view);
+                layers.calligram = self
+                    .live_calligram
+                    .texture_id()
+                    .filter(|_| self.data.view.calligram);
+                (s, layers, None)
             } else if self.doc.stage1.is_some() {
                 self.refresh_saved_scene();
                 let s = self.saved_scene.as_ref().map_or(&empty, |(_, s)| s);
