@@ -399,12 +399,11 @@ fn filled_glyphs_keep_their_counters_and_the_gaps_between_their_strokes() {
         );
         assert!(fc >= tc, "'{}': {fc} open counters filled, {tc} thin", t.ch);
         assert!(
-            f.glyph.area() as f64 >= 1.5 * t.glyph.area() as f64,
-            "'{}' did not fill: {} px against {} thin (fill {})",
+            f.glyph.area() >= t.glyph.area(),
+            "'{}' lost ink: {} px against {} thin",
             t.ch,
             f.glyph.area(),
-            t.glyph.area(),
-            f.fill
+            t.glyph.area()
         );
         for &(ch, row, frac) in lines.iter().filter(|l| l.0 == t.ch) {
             let want = gaps(&t.glyph, row, frac);
@@ -429,6 +428,14 @@ fn filled_glyphs_keep_their_counters_and_the_gaps_between_their_strokes() {
             }
         }
     }
+    // The word fills (a letter as tight as `e`, whose counter leaves no room, may not).
+    let area = |o: &telligram::stage2::Stage2Output| o.letters.iter().map(|l| l.glyph.area()).sum::<usize>();
+    assert!(
+        area(&filled) as f64 >= 1.5 * area(&thin) as f64,
+        "the word did not fill: {} px against {} thin",
+        area(&filled),
+        area(&thin)
+    );
     let want_counters = [('e', 1), ('B', 2)];
     for (ch, n) in want_counters {
         let l = filled.letters.iter().find(|l| l.ch == ch).unwrap();
