@@ -1,7 +1,7 @@
 //! The final calligram, live: while Stage 1 runs, Stage 2 re-realises its
 //! newest state at preview resolution on one persistent named thread
-//! (`stage2-preview`), and the canvas can draw the result (the "Calligram"
-//! view) where the occupancy lies.
+//! (`stage2-preview`), and the canvas can draw the result (the "Live
+//! calligram" view) where the occupancy lies.
 //!
 //! Stage 2 runs exactly as the app's Realize does ([`Arrangement::from_run`],
 //! then [`telligram::realize::realize`] with the embedded scorer), on a clone

@@ -58,8 +58,9 @@ impl TelligramApp {
         }
         let want = match &self.live.latest {
             Some(p)
+                // Not only while running: a finished or stopped run gets one
+                // preview of its last state (the state check in `update`).
                 if self.data.view.calligram
-                    && self.live.is_active()
                     && self.realizing.is_none()
                     && !(self.show_calligram && self.realized.is_some()) =>
             {
