@@ -13,12 +13,11 @@ Each point is one `scripts/eval.py` run in `OUT/<name>`; the plot is
 """
 
 import argparse
-import json
-import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sweep import chart, dot, run_points  # noqa: E402
 
 POINTS = [
     ("fill-0", ["stage2.fill=0"]),
@@ -29,43 +28,21 @@ POINTS = [
 
 
 def plot(rows, out):
-    from PIL import Image, ImageDraw
-
-    w, h, m = 820, 540, 70
-    img = Image.new("RGB", (w, h), "white")
-    d = ImageDraw.Draw(img)
-    x0, x1, y0, y1 = 0.0, 0.9, 0.3, 0.8
-
-    def at(iou, acc):
-        return (m + (iou - x0) / (x1 - x0) * (w - 2 * m), h - m - (acc - y0) / (y1 - y0) * (h - 2 * m))
-
-    d.rectangle([m, m, w - m, h - m], outline="black")
-    for k in range(10):
-        v = x0 + k * (x1 - x0) / 9
-        px, _ = at(v, y0)
-        d.line([px, h - m, px, h - m + 5], fill="black")
-        d.text((px - 12, h - m + 8), f"{v:.2f}", fill="black")
-    for k in range(6):
-        v = y0 + k * (y1 - y0) / 5
-        _, py = at(x0, v)
-        d.line([m - 5, py, m, py], fill="black")
-        d.text((m - 40, py - 6), f"{v * 100:.0f}%", fill="black")
-    gx, _ = at(0.55, y0)
-    _, gy = at(x0, 0.55)
-    d.line([gx, m, gx, h - m], fill=(200, 200, 200))
-    d.line([m, gy, w - m, gy], fill=(200, 200, 200))
-    d.text((gx + 4, m + 4), "final IoU 0.55", fill=(120, 120, 120))
-    d.text((w - m - 90, gy - 14), "55 % goal", fill=(120, 120, 120))
+    img, d, at = chart(
+        (0.0, 0.9),
+        (0.3, 0.8),
+        (0.55, "final IoU 0.55"),
+        (0.55, "55 % goal"),
+        "median IoU of the final calligram (seen at 96 px) with the prompt's silhouette",
+        "per-letter Tesseract accuracy (case-insensitive)",
+        x_ticks=10,
+        y_ticks=6,
+        size=(820, 540),
+    )
     for r in rows:
-        if r.get("calligram_iou_median") is None:
-            continue
-        px, py = at(r["calligram_iou_median"], r["tesseract_accuracy"])
-        colour = (200, 40, 40) if r.get("default") else (30, 80, 180)
-        d.ellipse([px - 5, py - 5, px + 5, py + 5], fill=colour)
-        label = f"{r['name']}{' (default)' if r.get('default') else ''}  cov {r['calligram_coverage_median']:.2f}"
-        d.text((px + 8, py - 6), label, fill=colour)
-    d.text((w / 2 - 210, h - 30), "median IoU of the final calligram (seen at 96 px) with the prompt's silhouette", fill="black")
-    d.text((8, 20), "per-letter Tesseract accuracy (case-insensitive)", fill="black")
+        if r.get("calligram_iou_median") is not None:
+            label = f"{r['name']}  cov {r['calligram_coverage_median']:.2f}"
+            dot(d, at, r["calligram_iou_median"], r["tesseract_accuracy"], label, r.get("default"))
     img.save(out)
 
 
@@ -84,20 +61,7 @@ def main():
     ap.add_argument("--default", default="fill-0.5", help="the point the defaults sit on")
     ap.add_argument("--plot-only", action="store_true")
     args = ap.parse_args()
-    rows = []
-    for name, params in POINTS:
-        d = args.out / name
-        if not args.plot_only and not (d / "summary.json").exists():
-            cmd = [sys.executable, str(ROOT / "scripts/eval.py"), "--out", str(d), "--seeds", args.seeds]
-            for p in params:
-                cmd += ["--param", p]
-            print("running", name, file=sys.stderr)
-            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-        if (d / "summary.json").exists():
-            s = json.loads((d / "summary.json").read_text())
-            s["name"], s["settings"] = name, " ".join(params)
-            s["default"] = name == args.default
-            rows.append(s)
+    rows = run_points(POINTS, args.out, args.seeds, args.default, args.plot_only)
     lines = [
         "| point | settings | Tesseract | Stage 1 IoU | final IoU | final coverage | final top-5 | occupancy top-5 |",
         "|---|---|---|---|---|---|---|---|",

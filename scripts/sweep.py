@@ -29,42 +29,79 @@ POINTS = [
 ]
 
 
-def plot(rows, out):
+def chart(x_range, y_range, x_goal, y_goal, x_label, y_label, x_ticks=7, y_ticks=9, size=(760, 520)):
+    """A blank chart with ticks, axis labels and the two goal lines; returns
+    (image, draw, at) where at(x, y) gives the pixel of a data point."""
     from PIL import Image, ImageDraw
 
-    w, h, m = 760, 520, 70
+    (w, h), m = size, 70
     img = Image.new("RGB", (w, h), "white")
     d = ImageDraw.Draw(img)
-    x0, x1, y0, y1 = 0.3, 0.9, 0.0, 0.8
+    (x0, x1), (y0, y1) = x_range, y_range
 
-    def at(iou, acc):
-        return (m + (iou - x0) / (x1 - x0) * (w - 2 * m), h - m - (acc - y0) / (y1 - y0) * (h - 2 * m))
+    def at(x, y):
+        return (m + (x - x0) / (x1 - x0) * (w - 2 * m), h - m - (y - y0) / (y1 - y0) * (h - 2 * m))
 
     d.rectangle([m, m, w - m, h - m], outline="black")
-    for k in range(7):
-        v = x0 + k * (x1 - x0) / 6
+    for k in range(x_ticks):
+        v = x0 + k * (x1 - x0) / (x_ticks - 1)
         px, _ = at(v, y0)
         d.line([px, h - m, px, h - m + 5], fill="black")
         d.text((px - 12, h - m + 8), f"{v:.2f}", fill="black")
-    for k in range(9):
-        v = y0 + k * (y1 - y0) / 8
+    for k in range(y_ticks):
+        v = y0 + k * (y1 - y0) / (y_ticks - 1)
         _, py = at(x0, v)
         d.line([m - 5, py, m, py], fill="black")
         d.text((m - 40, py - 6), f"{v * 100:.0f}%", fill="black")
-    # The goals: accuracy >= 55 %, median IoU >= 0.60.
-    gx, _ = at(0.60, 0)
-    _, gy = at(0, 0.55)
+    gx, _ = at(x_goal[0], y0)
+    _, gy = at(x0, y_goal[0])
     d.line([gx, m, gx, h - m], fill=(200, 200, 200))
     d.line([m, gy, w - m, gy], fill=(200, 200, 200))
-    d.text((gx + 4, m + 4), "IoU 0.60", fill=(120, 120, 120))
-    d.text((w - m - 90, gy - 14), "55 % goal", fill=(120, 120, 120))
+    d.text((gx + 4, m + 4), x_goal[1], fill=(120, 120, 120))
+    d.text((w - m - 90, gy - 14), y_goal[1], fill=(120, 120, 120))
+    d.text((w / 2 - 3.5 * len(x_label), h - 30), x_label, fill="black")
+    d.text((8, 20), y_label, fill="black")
+    return img, d, at
+
+
+def dot(d, at, x, y, label, default):
+    colour = (200, 40, 40) if default else (30, 80, 180)
+    px, py = at(x, y)
+    d.ellipse([px - 5, py - 5, px + 5, py + 5], fill=colour)
+    d.text((px + 8, py - 6), label + (" (default)" if default else ""), fill=colour)
+
+
+def run_points(points, out, seeds, default, plot_only):
+    """Runs `scripts/eval.py` for every (name, params) point not finished in
+    `out/<name>` (unless plot_only) and returns the finished summaries."""
+    rows = []
+    for name, params in points:
+        d = out / name
+        if not plot_only and not (d / "summary.json").exists():
+            cmd = [sys.executable, str(ROOT / "scripts/eval.py"), "--out", str(d), "--seeds", seeds]
+            for p in params:
+                cmd += ["--param", p]
+            print("running", name, file=sys.stderr)
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        if (d / "summary.json").exists():
+            s = json.loads((d / "summary.json").read_text())
+            s["name"], s["settings"] = name, " ".join(params)
+            s["default"] = name == default
+            rows.append(s)
+    return rows
+
+
+def plot(rows, out):
+    img, d, at = chart(
+        (0.3, 0.9),
+        (0.0, 0.8),
+        (0.60, "IoU 0.60"),
+        (0.55, "55 % goal"),
+        "median Stage 1 IoU with the prompt's silhouette",
+        "per-letter Tesseract accuracy (case-insensitive)",
+    )
     for r in rows:
-        px, py = at(r["iou_median"], r["tesseract_accuracy"])
-        colour = (200, 40, 40) if r.get("default") else (30, 80, 180)
-        d.ellipse([px - 5, py - 5, px + 5, py + 5], fill=colour)
-        d.text((px + 8, py - 6), r["name"] + (" (default)" if r.get("default") else ""), fill=colour)
-    d.text((w / 2 - 150, h - 30), "median Stage 1 IoU with the prompt's silhouette", fill="black")
-    d.text((8, 20), "per-letter Tesseract accuracy (case-insensitive)", fill="black")
+        dot(d, at, r["iou_median"], r["tesseract_accuracy"], r["name"], r.get("default"))
     img.save(out)
 
 
@@ -75,24 +112,11 @@ def main():
     ap.add_argument("--default", default="read-20", help="the point the defaults sit on")
     ap.add_argument("--plot-only", action="store_true")
     args = ap.parse_args()
-    rows = []
-    for name, params in POINTS:
-        d = args.out / name
-        if not args.plot_only and not (d / "summary.json").exists():
-            cmd = [sys.executable, str(ROOT / "scripts/eval.py"), "--out", str(d), "--seeds", args.seeds]
-            for p in params:
-                cmd += ["--param", p]
-            print("running", name, file=sys.stderr)
-            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-        if (d / "summary.json").exists():
-            s = json.loads((d / "summary.json").read_text())
-            s["name"] = name
-            s["default"] = name == args.default
-            rows.append(s)
+    rows = run_points(POINTS, args.out, args.seeds, args.default, args.plot_only)
     lines = ["| point | settings | Tesseract | scorer (mean) | median IoU | max region |", "|---|---|---|---|---|---|"]
-    for (name, params), r in zip([p for p in POINTS if any(r["name"] == p[0] for r in rows)], rows):
+    for r in rows:
         lines.append(
-            f"| {name} | {' '.join(params)} | {r['tesseract_accuracy'] * 100:.1f} % | {r['scorer_mean']:.2f} "
+            f"| {r['name']} | {r['settings']} | {r['tesseract_accuracy'] * 100:.1f} % | {r['scorer_mean']:.2f} "
             f"| {r['iou_median']:.3f} | {r['max_region_ratio_mean']:.2f} |"
         )
     (args.out / "tradeoff.md").write_text("\n".join(lines) + "\n")

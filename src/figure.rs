@@ -44,37 +44,25 @@ pub fn ink_at(ink: &[bool], size: usize, res: usize) -> Mask {
 }
 
 /// The mask's pixels above one half, cropped to their box and scaled (aspect
-/// kept, centred, nearest sample) into a [`RANK_SIZE`] square; `None` when empty.
-pub fn normalised(m: &Mask) -> Option<Vec<bool>> {
+/// kept, centred, nearest sample) into a [`RANK_SIZE`] square of 0 and 1;
+/// `None` when empty.
+pub fn normalised(m: &Mask) -> Option<Mask> {
     let (x0, y0, x1, y1) = m.ink_box()?;
     let (bw, bh) = ((x1 - x0 + 1) as f64, (y1 - y0 + 1) as f64);
     let n = RANK_SIZE as f64;
     let scale = bw.max(bh) / n;
     let (ox, oy) = ((n - bw / scale) / 2.0, (n - bh / scale) / 2.0);
-    let mut out = vec![false; RANK_SIZE * RANK_SIZE];
-    for (j, row) in out.chunks_mut(RANK_SIZE).enumerate() {
+    let mut out = Mask::new(RANK_SIZE);
+    for (j, row) in out.data.chunks_mut(RANK_SIZE).enumerate() {
         for (i, v) in row.iter_mut().enumerate() {
             let sx = x0 as f64 + (i as f64 + 0.5 - ox) * scale;
             let sy = y0 as f64 + (j as f64 + 0.5 - oy) * scale;
             if sx >= x0 as f64 && sy >= y0 as f64 && sx < (x1 + 1) as f64 && sy < (y1 + 1) as f64 {
-                *v = m.data[sy as usize * m.size + sx as usize] > 0.5;
+                *v = f32::from(u8::from(m.data[sy as usize * m.size + sx as usize] > 0.5));
             }
         }
     }
     Some(out)
-}
-
-fn iou(a: &[bool], b: &[bool]) -> f64 {
-    let (mut i, mut u) = (0usize, 0usize);
-    for (&p, &q) in a.iter().zip(b) {
-        i += usize::from(p && q);
-        u += usize::from(p || q);
-    }
-    if u == 0 {
-        0.0
-    } else {
-        i as f64 / u as f64
-    }
 }
 
 /// Where a shape ranks among the library's names.
@@ -95,7 +83,7 @@ pub struct Rank {
 pub struct Ranker<'a> {
     lib: &'a Library,
     /// (record index, normalised shape).
-    shapes: Vec<(usize, Vec<bool>)>,
+    shapes: Vec<(usize, Mask)>,
 }
 
 impl<'a> Ranker<'a> {
@@ -123,7 +111,7 @@ impl<'a> Ranker<'a> {
         let mut best: HashMap<&str, f64> = HashMap::new();
         let mut own_iou: Option<f64> = None;
         for (i, s) in &self.shapes {
-            let v = iou(&shape, s);
+            let v = shape.iou(s);
             if own.entries.contains(i) {
                 own_iou = Some(own_iou.map_or(v, |o| o.max(v)));
             } else if !own_names.contains(&records[*i].name.as_str()) {
@@ -174,7 +162,7 @@ mod tests {
         };
         let a = normalised(&square(64, 3, 10)).unwrap();
         let b = normalised(&square(96, 40, 30)).unwrap();
-        assert_eq!(iou(&a, &b), 1.0);
+        assert_eq!(a.iou(&b), 1.0);
         assert!(normalised(&Mask::new(8)).is_none());
     }
 }

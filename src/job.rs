@@ -131,10 +131,11 @@ fn finish(
         let c = realize::realize(a, scorer)?;
         export::write_all(&c, &run.params.export, &run.title(), dir)?;
         add_stage2(&mut report, &c);
-        report.calligram_coverage = Some(c.coverage());
+        let ink = c.ink();
+        report.calligram_coverage = Some(c.coverage(&ink));
         if !done.silhouettes.is_empty() {
             let res = run.params.stage1.resolution;
-            let seen = figure::ink_at(&c.ink(), c.size, res);
+            let seen = figure::ink_at(&ink, c.size, res);
             report.calligram_iou = Some(pipeline::best_iou(&done.silhouettes, &seen.data));
         }
     }

@@ -36,10 +36,9 @@ impl Calligram {
         ink
     }
 
-    /// How much of the Stage 1 occupancy the glyphs' ink covers,
-    /// |ink ∩ M| / |M| (0 when nothing is occupied).
-    pub fn coverage(&self) -> f64 {
-        let ink = self.ink();
+    /// How much of the Stage 1 occupancy `ink` (this calligram's [`ink`](Self::ink))
+    /// covers, |ink ∩ M| / |M| (0 when nothing is occupied).
+    pub fn coverage(&self, ink: &[bool]) -> f64 {
         let occupied = self.output.occupied_area.max(1) as f64;
         let both = ink
             .iter()

@@ -213,26 +213,14 @@ pub fn negative_space(region: &Region<'_>, sk: Skeleton<'_>, rule: &GapRule) -> 
 }
 
 /// For every pixel of the region's rectangle: whether it lies in the white
-/// kept between this letter and another one — the same rule as within a
-/// letter, with another letter's skeleton as the far part. Next to the border
-/// with a neighbour's region at distance b, that skeleton is about 2b farther
-/// than this letter's own, so the pixel is open when
-/// 2b < min_gap + growth · d_own. Borders with the paper around the figure
-/// do not count.
+/// kept between this letter and another one — within [`LETTER_GAP`] ·
+/// `min_gap` / 2 of a neighbouring letter's region (a constant white, as
+/// between a compact calligram's letters). Borders with the paper around the
+/// figure do not count.
 pub fn between_letters(region: &Region<'_>, rule: &GapRule) -> Vec<bool> {
     let rect = region.rect;
     let (rw, rh) = (rect.width(), rect.height());
     let mut open = vec![false; rw * rh];
-    let mut reach = 0.0f64;
-    for y in rect.y0..rect.y1 {
-        for x in rect.x0..rect.x1 {
-            let i = y * region.width + x;
-            if region.labels[i] == region.letter {
-                reach = reach.max(f64::from(region.dist[i]));
-            }
-        }
-    }
-    let _ = reach;
     let margin = (LETTER_GAP * rule.min_gap / 2.0).ceil() as usize + 1;
     let height = region.labels.len() / region.width.max(1);
     let (ex0, ey0) = (rect.x0.saturating_sub(margin), rect.y0.saturating_sub(margin));
@@ -269,8 +257,6 @@ pub fn between_letters(region: &Region<'_>, rule: &GapRule) -> Vec<bool> {
             }
             let (sx, sy) = ((s as usize % ew) as f64, (s as usize / ew) as f64);
             let b = ((sx - (x - ex0) as f64).powi(2) + (sy - (y - ey0) as f64).powi(2)).sqrt();
-            let d = f64::from(region.dist[i]);
-            let _ = d;
             open[(y - rect.y0) * rw + x - rect.x0] = 2.0 * b < LETTER_GAP * rule.min_gap;
         }
     }
@@ -283,10 +269,10 @@ pub const RADIUS_SMOOTHING_PASSES: usize = 3;
 /// Each joint's clearance: its distance to the nearest pixel that may not
 /// take ink (outside M_k, the band, the letter's negative space, the white
 /// towards other letters; outside the region's box counts as such).
-fn joint_clearance(allowed: &[f32], rect: super::raster::PixRect, sk: Skeleton<'_>) -> Vec<f64> {
+fn joint_clearance(allowed: &[bool], rect: super::raster::PixRect, sk: Skeleton<'_>) -> Vec<f64> {
     let (rw, rh) = (rect.width(), rect.height());
     let seeds: Vec<u32> = (0..rw * rh)
-        .map(|j| if allowed[j].is_finite() { NONE } else { j as u32 })
+        .map(|j| if allowed[j] { NONE } else { j as u32 })
         .collect();
     let near = nearest_seed(rw, rh, &seeds);
     sk.joints
@@ -361,15 +347,15 @@ fn joint_radii(clearance: &[f64], sk: Skeleton<'_>, thin: f64, f: f64) -> Vec<f6
 /// The allowed pixels within the variable-width stroke: each segment a
 /// capsule whose radius goes linearly from one joint's radius to the other's.
 fn variable_stroke(
-    allowed: &[f32],
+    allowed: &[bool],
     rect: super::raster::PixRect,
     sk: Skeleton<'_>,
     radii: &[f64],
 ) -> Vec<bool> {
-    let (rw, rh) = (rect.width(), rect.height());
-    let mut out = vec![false; rw * rh];
+    let rw = rect.width();
+    let mut out = vec![false; rw * rect.height()];
     for (j, o) in out.iter_mut().enumerate() {
-        if !allowed[j].is_finite() {
+        if !allowed[j] {
             continue;
         }
         let p = Point::new((rect.x0 + j % rw) as f64 + 0.5, (rect.y0 + j / rw) as f64 + 0.5);
@@ -383,7 +369,6 @@ fn variable_stroke(
             p.distance(q) <= ra + t * (rb - ra)
         });
     }
-    let _ = rh;
     out
 }
 
@@ -456,15 +441,15 @@ pub fn fill(
     for (o, n) in open.iter_mut().zip(&neighbours) {
         *o |= *n;
     }
-    // The region's pixels that may take ink, with their distance.
-    let mut allowed = vec![f32::INFINITY; rw * rh];
+    // The region's pixels that may take ink, and the farthest of them.
+    let mut allowed = vec![false; rw * rh];
     let mut r_full = thin_radius;
     for y in rect.y0..rect.y1 {
         for x in rect.x0..rect.x1 {
             let i = y * region.width + x;
             let j = (y - rect.y0) * rw + x - rect.x0;
             if region.labels[i] == region.letter && !region.band[i] && !open[j] {
-                allowed[j] = region.dist[i];
+                allowed[j] = true;
                 r_full = r_full.max(f64::from(region.dist[i]));
             }
         }
