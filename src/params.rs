@@ -69,8 +69,12 @@ fields::params! {
             line_spacing: f64 = 1.0, slider(0.5, 4.0);
             /// Empty border kept around the initial layout, as a fraction of the canvas side.
             margin: f64 = 0.12, slider(0.0, 0.4);
-            /// Stroke radius of the skeleton letters, font units (fixed during Stage 1).
-            stroke_radius: f64 = 1.6, slider(0.2, 8.0);
+            /// Stroke radius of the skeleton letters, font units (fixed during Stage 1):
+            /// the width Stage 1 forms the figure with. Stage 2 draws the letters at
+            /// `stage2.radius_factors` of it, then fills (README, "Quality": 3 with
+            /// factors 0.6–0.8 keeps more figure than 1.6 drawn at 1–1.25, at the same
+            /// readability).
+            stroke_radius: f64 = 3.0, slider(0.2, 8.0);
             /// Largest distance between neighbouring skeleton joints, font units
             /// (applies at the next start).
             joint_spacing: f64 = 1.6, slider(0.5, 20.0);
@@ -86,6 +90,14 @@ fields::params! {
             resolution: usize = 96, count(16, MAX_RESOLUTION);
             /// VSD particles (layouts from different seeds); 1 is SDS.
             particles: usize = 1, count_slider(1, 16);
+            /// Starts an SDS run (one particle) explores: the first `start_fraction`
+            /// of the run optimises this many starts side by side (the layout and
+            /// jittered copies, each with its own noise, independent of each other)
+            /// and then keeps the one the prior finds nearest its figure. 1 explores
+            /// nothing; ignored with several particles (VSD explores by itself).
+            starts: usize = 3, count_slider(1, 8);
+            /// Share of the run the starts are explored for, in (0, 0.9].
+            start_fraction: f64 = 0.2, slider(0.01, 0.9);
             /// The update rule (paper §5): hierarchical (affine projection, then the
             /// smoothed residual: the paper's method), smoothed ((I + λL)⁻¹ G into
             /// the joints) or direct (the full force into the joints).
@@ -177,8 +189,9 @@ fields::params! {
             /// −‖x_t − √ᾱ x_i‖² / (2(1 − ᾱ)) multiplied by this.
             temperature: f64 = 0.02, drag(Range::POSITIVE, 0.001);
             /// Augmented copies per library silhouette (shift, scale, flip; applies at
-            /// the next start).
-            augmentations: usize = 8, count(1, 256);
+            /// the next start). 1 is the silhouettes as drawn: copies blur the prior's
+            /// target (README, "Quality": 8 copies cost Stage 1 0.07 of median IoU).
+            augmentations: usize = 1, count(1, 256);
             /// Largest augmentation shift, fraction of the canvas side.
             max_shift: f64 = 0.03, slider(0.0, 0.3);
             /// Largest augmentation scale change (0.1 = ±10%).
@@ -214,8 +227,10 @@ fields::params! {
             // strokes of the skeleton font best; thick radii read worse and close
             // counters. The scorer chooses between two light weights by
             // readability alone (52.1 % → 55.3 % Tesseract against
-            // [1, 1.25, 1.5, 2] with coverage 0.1, 3 seeds, same figure).
-            radius_factors: Vec<f64> = vec![1.0, 1.25],
+            // [1, 1.25, 1.5, 2] with coverage 0.1, 3 seeds, same figure). With
+            // Stage 1 at stroke radius 3 the letters are drawn thinner than it
+            // (0.6–0.8: 55.6 % against 53.5 % at 1–1.25 with fill 0.25).
+            radius_factors: Vec<f64> = vec![0.6, 0.8],
                 Kind::Numbers { item: Range::POSITIVE, what: "candidate" };
             /// Weight of readability in the radius score.
             readability_weight: f64 = 1.0, drag(Range::NON_NEGATIVE, 0.05);

@@ -34,19 +34,24 @@ pub fn particle_eps(x_t: &Tensor, x: &Tensor, alpha_bar: f64, temperature: f64) 
 
 /// The VSD gradient for clean renders `x` (diffusion space, `[N, 1, H, W]`,
 /// detached) with noise `eps` of the same shape. w(t) = 1 − ᾱ (DreamFusion).
+/// `temperature` is the particles' closed-form score's; `None` treats every
+/// particle as its own SDS run (ε̂_q = ε: independent starts, no repulsion).
 pub fn vsd_gradient(
     prior: &dyn ScorePrior,
     cond: &Condition,
     x: &Tensor,
     eps: &Tensor,
     alpha_bar: f64,
-    temperature: f64,
+    temperature: Option<f64>,
 ) -> Result<Distilled> {
     let x = x.detach();
     let x_t = &x * alpha_bar.sqrt() + eps * (1.0 - alpha_bar).sqrt();
     let x0_prior = prior.predict_x0(&x_t, alpha_bar, cond)?;
     let eps_prior = (&x_t - &x0_prior * alpha_bar.sqrt()) / (1.0 - alpha_bar).sqrt();
-    let eps_q = particle_eps(&x_t, &x, alpha_bar, temperature);
+    let eps_q = match temperature {
+        Some(temperature) => particle_eps(&x_t, &x, alpha_bar, temperature),
+        None => eps.shallow_clone(),
+    };
     let grad = (eps_prior - eps_q) * (1.0 - alpha_bar);
     Ok(Distilled { grad, x0_prior })
 }

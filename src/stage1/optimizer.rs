@@ -101,7 +101,7 @@ impl Stage1 {
             )));
         }
         let (font, lay, letters) = arrangement::lay_out(&spec.text, &spec.params, &spec.overrides)?;
-        let state = initial_state(&lay, &letters, &spec.params, spec.seed);
+        let state = initial_state(&lay, &letters, &spec.params, spec.seed, &spec.pins);
         let band = super::morphology::border_band(res, res, spec.params.stage1.border_band, device);
         let band_px = super::morphology::border_band_values(res, res, spec.params.stage1.border_band);
         let cond = Condition {
@@ -209,16 +209,22 @@ impl Stage1 {
                 l.smooth = Smoother::new(l.template.len(), &l.edges, params.stage1.lambda_smooth);
             }
         }
-        let want = params.stage1.particles;
+        let want = particles_at(&params.stage1, self.state.iteration);
+        let explored =
+            self.state.particles.len() > want && exploring(&self.spec.params.stage1, self.state.iteration);
         let mut rng = ChaCha8Rng::seed_from_u64(self.state.seed ^ 0x5eed ^ self.state.iteration as u64);
         while self.state.particles.len() < want {
             let mut p = self.state.particles[0].clone();
             jitter(&mut p, &mut rng);
             self.state.particles.push(p);
         }
-        self.state.particles.truncate(want);
         self.cond.guidance_scale = params.prior.guidance_scale;
         self.spec.params = params;
+        if explored {
+            // The exploration ends early: the best starts stay, not the first.
+            self.keep_best_starts(want)?;
+        }
+        self.state.particles.truncate(want);
         Ok(())
     }
 
@@ -246,6 +252,14 @@ impl Stage1 {
         }
         for p in &mut self.state.particles {
             p.letters[index].pinned = pinned;
+        }
+        if pinned && exploring(&self.spec.params.stage1, self.state.iteration) {
+            // The explored starts are one run: the letter stays where the
+            // designer saw it (particle 0), whichever start is kept.
+            let held = self.state.particles[0].letters[index].clone();
+            for p in &mut self.state.particles[1..] {
+                p.letters[index] = held.clone();
+            }
         }
         Ok(())
     }
@@ -282,7 +296,7 @@ impl Stage1 {
             arrangement::lay_out(&self.spec.text, &self.spec.params, &self.spec.overrides)?;
         self.font = font;
         self.letters = letters;
-        self.state = initial_state(&lay, &self.letters, &self.spec.params, self.spec.seed);
+        self.state = initial_state(&lay, &self.letters, &self.spec.params, self.spec.seed, &pins);
         for p in &mut self.state.particles {
             for (l, pin) in p.letters.iter_mut().zip(&pins) {
                 l.pinned = *pin;
@@ -297,7 +311,10 @@ impl Stage1 {
     pub fn load_state(&mut self, state: State) -> Result<()> {
         arrangement::check_state(&self.letters, &state)?;
         self.state = state;
-        self.spec.params.stage1.particles = self.state.particles.len();
+        let held = self.state.particles.len();
+        if held != particles_at(&self.spec.params.stage1, self.state.iteration) {
+            self.spec.params.stage1.particles = held;
+        }
         self.last = None;
         self.read.discard();
         Ok(())
@@ -469,7 +486,65 @@ impl Stage1 {
             x0,
             areas,
         });
+        if exploration_end(&p) == Some(self.state.iteration) && self.state.particles.len() > p.particles {
+            self.keep_best_starts(p.particles)?;
+            self.state.particles.truncate(p.particles);
+        }
         Ok(())
+    }
+
+    /// Puts the `keep` explored starts the prior finds nearest its figure
+    /// first (the best one as particle 0), by the last iteration's
+    /// occupancies: each is noised to the run's final level `t_min` without
+    /// noise, and the prior's clean estimate is compared with it (the mean
+    /// squared difference, in diffusion space). Any prior can answer this.
+    fn keep_best_starts(&mut self, keep: usize) -> Result<()> {
+        let Some(last) = &self.last else {
+            return Ok(());
+        };
+        let n = last.occupancy.len().min(self.state.particles.len());
+        if n <= keep.max(1) || last.occupancy[..n].iter().any(|o| o.is_empty()) {
+            return Ok(());
+        }
+        let res = self.spec.params.stage1.resolution as i64;
+        let ab = alpha_bar(self.spec.params.stage1.t_min);
+        let flat: Vec<f32> = last.occupancy[..n]
+            .iter()
+            .flatten()
+            .map(|v| 2.0 * v - 1.0)
+            .collect();
+        let x = Tensor::from_slice(&flat)
+            .reshape([n as i64, 1, res, res])
+            .to_device(self.device);
+        let x0 = tch::no_grad(|| self.prior.predict_x0(&(&x * ab.sqrt()), ab, &self.cond))?;
+        let dist = to_vec(
+            &(x0 - &x)
+                .square()
+                .mean_dim([1i64, 2, 3].as_slice(), false, Kind::Float),
+        );
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]));
+        // Swaps into place one by one: particle 0 first, then the rest.
+        let mut at: Vec<usize> = (0..n).collect();
+        for (slot, &want) in order.iter().take(keep.max(1)).enumerate() {
+            let from = at.iter().position(|&p| p == want).unwrap_or(slot);
+            if from != slot {
+                self.swap_particles(slot, from)?;
+                at.swap(slot, from);
+            }
+        }
+        Ok(())
+    }
+
+    /// Swaps particles `a` and `b` with everything that follows them.
+    fn swap_particles(&mut self, a: usize, b: usize) -> Result<()> {
+        if a == 0 {
+            return self.pick_particle(b);
+        }
+        // Through particle 0: (0 b)(0 a)(0 b) swaps a and b.
+        self.pick_particle(b)?;
+        self.pick_particle(a)?;
+        self.pick_particle(b)
     }
 
     /// The fused CPU path: the fused renderer, the fused objective
@@ -570,7 +645,7 @@ impl Stage1 {
         let (prior, cond, temperature, device) = (
             self.prior.as_ref(),
             &self.cond,
-            self.spec.params.prior.temperature,
+            particle_temperature(&self.spec.params, it),
             self.device,
         );
         // The single-component terms need the morphology, not the prior:
@@ -704,7 +779,7 @@ impl Stage1 {
         )
         .unsqueeze(1); // [N,1,H,W]
         let x = &occ * 2.0 - 1.0;
-        let distilled = self.distil(&x, eps, alpha_bar)?;
+        let distilled = self.distil(&x, eps, alpha_bar, self.state.iteration)?;
         timings.prior_ms = ms(t_prior);
         let t_loss = Instant::now();
         let npx = (res * res) as f64;
@@ -751,14 +826,14 @@ impl Stage1 {
 
     /// The prior's score-distillation gradient for the particles' clean images
     /// `x` (diffusion space, `[N, 1, H, W]`) at noise `eps` and level `alpha_bar`.
-    fn distil(&self, x: &Tensor, eps: &Tensor, alpha_bar: f64) -> Result<Distilled> {
+    fn distil(&self, x: &Tensor, eps: &Tensor, alpha_bar: f64, it: usize) -> Result<Distilled> {
         vsd_gradient(
             self.prior.as_ref(),
             &self.cond,
             x,
             eps,
             alpha_bar,
-            self.spec.params.prior.temperature,
+            particle_temperature(&self.spec.params, it),
         )
     }
 
@@ -881,17 +956,20 @@ fn x0_images(distilled: &Distilled, n: usize) -> Vec<Vec<f32>> {
         .collect()
 }
 
-fn initial_state(lay: &Layout, letters: &[LetterStatic], params: &Params, seed: u64) -> State {
+/// The state a run starts from: the layout, and for every further particle a
+/// jittered copy (letters pinned in `pins` stay where the layout put them).
+fn initial_state(lay: &Layout, letters: &[LetterStatic], params: &Params, seed: u64, pins: &[bool]) -> State {
     let base = ParticleState {
         letters: lay
             .letters
             .iter()
             .zip(letters)
-            .map(|(pl, st)| LetterState {
+            .enumerate()
+            .map(|(k, (pl, st))| LetterState {
                 ch: pl.ch,
                 pose: pl.pose,
                 joints: st.template.iter().map(|p| [p.x, p.y]).collect(),
-                pinned: false,
+                pinned: pins.get(k).copied().unwrap_or(false),
                 force_ms: 0.0,
                 area0: 0.0,
             })
@@ -899,7 +977,7 @@ fn initial_state(lay: &Layout, letters: &[LetterStatic], params: &Params, seed: 
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut particles = vec![base.clone()];
-    for _ in 1..params.stage1.particles {
+    for _ in 1..particles_at(&params.stage1, 0) {
         let mut p = base.clone();
         jitter(&mut p, &mut rng);
         particles.push(p);
@@ -910,6 +988,32 @@ fn initial_state(lay: &Layout, letters: &[LetterStatic], params: &Params, seed: 
         base_scale: lay.base_scale,
         particles,
     }
+}
+
+/// The iteration an SDS run's exploration of starts ends at (`None`: it
+/// explores none).
+fn exploration_end(p: &crate::params::Stage1Params) -> Option<usize> {
+    (p.particles == 1 && p.starts > 1).then(|| ((p.start_fraction * p.steps as f64).round() as usize).max(1))
+}
+
+/// Whether iteration `it` is in the exploration of starts.
+fn exploring(p: &crate::params::Stage1Params, it: usize) -> bool {
+    exploration_end(p).is_some_and(|end| it < end)
+}
+
+/// How many particles the run holds at iteration `it`.
+fn particles_at(p: &crate::params::Stage1Params, it: usize) -> usize {
+    if exploring(p, it) {
+        p.starts
+    } else {
+        p.particles
+    }
+}
+
+/// The temperature of the particles' own score at iteration `it`; `None`
+/// while starts are explored (each is its own SDS run).
+fn particle_temperature(params: &Params, it: usize) -> Option<f64> {
+    (!exploring(&params.stage1, it)).then_some(params.prior.temperature)
 }
 
 /// A different starting layout for another particle: small moves, turns and scalings.

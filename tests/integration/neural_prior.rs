@@ -227,13 +227,20 @@ fn stage1_runs_with_the_tiny_prior_on_its_schedule_and_guidance() {
         .iter()
         .flat_map(|l| &l.joints)
         .all(|j| j[0].is_finite() && j[1].is_finite()));
-    // One query per iteration at the annealed noise level, with the run's prompt and guidance.
+    // One query per iteration at the annealed noise level, with the run's
+    // prompt and guidance, and one more where the explored starts end (the
+    // choice of the start, at the final level ᾱ(t_min)).
     let seen = seen.lock().unwrap();
-    assert_eq!(seen.len(), steps);
+    assert_eq!(seen.len(), steps + 1);
     let p = s1.params().stage1.clone();
-    for (it, (ab, c)) in seen.iter().enumerate() {
-        let want = alpha_bar(annealed_t(it, steps, p.t_max, p.t_min));
-        assert!((ab - want).abs() < 1e-12, "iteration {it}: ᾱ {ab} vs {want}");
+    let end_of_starts = (p.start_fraction * steps as f64).round() as usize;
+    for (i, (ab, c)) in seen.iter().enumerate() {
+        let want = match i.cmp(&end_of_starts) {
+            std::cmp::Ordering::Less => alpha_bar(annealed_t(i, steps, p.t_max, p.t_min)),
+            std::cmp::Ordering::Equal => alpha_bar(p.t_min),
+            std::cmp::Ordering::Greater => alpha_bar(annealed_t(i - 1, steps, p.t_max, p.t_min)),
+        };
+        assert!((ab - want).abs() < 1e-12, "query {i}: ᾱ {ab} vs {want}");
         assert_eq!(c, &cond("merlion", 7.5));
     }
     assert!(seen.last().unwrap().0 > seen[0].0, "noise does not anneal");

@@ -126,7 +126,7 @@ impl Stage1 {
         let x = Tensor::from_slice(&occ).reshape([1, 1, res as i64, res as i64]);
         let eps = super::noise(self.state.seed, it, 1, res);
         let mut failed = None;
-        let prior = per_call(reps, || match self.distil(&x, &eps, ab) {
+        let prior = per_call(reps, || match self.distil(&x, &eps, ab, it) {
             Ok(d) => drop(to_vec(&d.grad)),
             Err(e) => failed = Some(e),
         });
