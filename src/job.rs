@@ -21,34 +21,22 @@ use crate::run::Run;
 use crate::stage1::{Arrangement, Stage1};
 use crate::stage2;
 
-/// Checks early that results can be written, before minutes of work.
-pub fn ensure_writable(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::OutputFolder {
-        what: "create",
-        path: dir.to_owned(),
-        source,
-    })?;
-    let probe = dir.join(".telligram-write-test");
-    std::fs::write(&probe, b"").map_err(|source| Error::OutputFolder {
-        what: "write to",
-        path: dir.to_owned(),
-        source,
-    })?;
-    let _ = std::fs::remove_file(probe);
-    Ok(())
-}
+pub mod folder;
+use folder::Staging;
 
-/// Builds the run, checks `dir` can be written, and measures the initial IoU.
-fn prepare(run: &Run, dir: &Path) -> Result<(Pipeline, Option<f64>)> {
+/// Builds the run, makes `dir`'s staging folder (so an unwritable folder
+/// fails before minutes of work), and measures the initial IoU.
+fn prepare(run: &Run, dir: &Path) -> Result<(Pipeline, Staging, Option<f64>)> {
     let p = Pipeline::from_run(run.clone())?;
-    ensure_writable(dir)?;
+    let staging = Staging::new(dir)?;
     let initial = p.stage1.occupancy_at(0, run.params.stage1.resolution);
     let iou = p.best_iou(&initial);
-    Ok((p, iou))
+    Ok((p, staging, iou))
 }
 
 /// Runs Stage 1 to its end (calling `progress` after each iteration), then
-/// Stage 2 unless `stage1_only`, writing every file of DESIGN.md §5 into `dir`.
+/// Stage 2 unless `stage1_only`, writing every file of DESIGN.md §5 into `dir`
+/// (replacing whatever an earlier job wrote there, see [`folder`]).
 pub fn run(
     run: &Run,
     stage1_only: bool,
@@ -56,7 +44,7 @@ pub fn run(
     scorer: &dyn Readability,
     progress: &mut dyn FnMut(&Stage1),
 ) -> Result<Report> {
-    let (mut p, iou_initial) = prepare(run, dir)?;
+    let (mut p, staging, iou_initial) = prepare(run, dir)?;
     let start = Instant::now();
     while !p.stage1.is_done() {
         p.stage1.step()?;
@@ -72,8 +60,11 @@ pub fn run(
         prior: p.stage1.prior_name(),
         iou_initial,
         stage1_ms,
+        saves_project: true,
     };
-    finish(&done, run, stage1_only, dir, scorer)
+    let report = finish(&done, run, stage1_only, staging.path(), scorer)?;
+    staging.commit(false)?;
+    Ok(report)
 }
 
 /// Realises a saved project's Stage 1 state into `dir`. Stage 1 does not run,
@@ -81,13 +72,36 @@ pub fn run(
 /// from the project's plain data, and the final IoU reported is the one the
 /// job that saved the state measured (`None` when the project has none, e.g.
 /// one saved by the app). A project whose silhouette file is gone realises.
-pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) -> Result<Report> {
+///
+/// No project file is written: the folder gets the calligram's files and
+/// `report.json`. `input` is the file the project was read from; a
+/// `project.json` in `dir` that is not that file (another run's) is refused
+/// up front, since the folder would then hold two runs.
+pub fn realize_project(
+    project: &Project,
+    input: Option<&Path>,
+    dir: &Path,
+    scorer: &dyn Readability,
+) -> Result<Report> {
     let state = project.state.clone().ok_or_else(|| {
         Error::Project("the project has no Stage 1 state to realise; run generate first".into())
     })?;
     let run = &project.run;
     let arrangement = Arrangement::from_run(run, state)?;
-    ensure_writable(dir)?;
+    let existing = dir.join(folder::PROJECT);
+    if existing.exists() {
+        let same = match (input.and_then(|p| p.canonicalize().ok()), existing.canonicalize()) {
+            (Some(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        if !same {
+            return Err(Error::Project(format!(
+                "{} holds another project; realise into a folder of its own (--out-dir) so its files stay one run's",
+                existing.display()
+            )));
+        }
+    }
+    let staging = Staging::new(dir)?;
     let done = Stage1Done {
         arrangement,
         prior: "none: Stage 2 from the saved Stage 1 state".into(),
@@ -95,8 +109,11 @@ pub fn realize_project(project: &Project, dir: &Path, scorer: &dyn Readability) 
         silhouettes: Vec::new(),
         iou_initial: None,
         stage1_ms: 0.0,
+        saves_project: false,
     };
-    finish(&done, run, false, dir, scorer)
+    let report = finish(&done, run, false, staging.path(), scorer)?;
+    staging.commit(true)?;
+    Ok(report)
 }
 
 /// What a job knows once Stage 1 is over.
@@ -109,10 +126,13 @@ struct Stage1Done {
     /// The prompt's silhouettes at the semantic resolution (empty: not measured).
     silhouettes: Vec<Mask>,
     stage1_ms: f64,
+    /// Whether the job writes `project.json` (not `realize`, whose input it is).
+    saves_project: bool,
 }
 
-/// Stage 2 (unless `stage1_only`) and every file of DESIGN.md §5 into `dir`;
-/// the report is written last.
+/// Stage 2 (unless `stage1_only`) and every file of DESIGN.md §5 into the
+/// staging folder `dir`; the project only for a job that ran Stage 1
+/// (`done.saves_project`), the report last.
 fn finish(
     done: &Stage1Done,
     run: &Run,
@@ -139,6 +159,16 @@ fn finish(
             report.calligram_iou = Some(pipeline::best_iou(&done.silhouettes, &seen.data));
         }
     }
+    if done.saves_project {
+        save_project(done, run, dir)?;
+    }
+    export::write_json(&dir.join(folder::REPORT), &report)?;
+    Ok(report)
+}
+
+/// The run with the state it ended in, as `project.json`.
+fn save_project(done: &Stage1Done, run: &Run, dir: &Path) -> Result<()> {
+    let a = &done.arrangement;
     // The pins are the state's (the letters pinned as the run ended).
     let mut saved = run.clone();
     saved.pins = a.state().particles[0].letters.iter().map(|l| l.pinned).collect();
@@ -147,12 +177,7 @@ fn finish(
         state: Some(a.state().clone()),
         iou: done.iou_final,
     };
-    project.save(&dir.join("project.json"))?;
-    // The report is written last: its presence marks a finished job (batch resumes on it).
-    let tmp = dir.join("report.json.tmp");
-    export::write_json(&tmp, &report)?;
-    std::fs::rename(&tmp, dir.join("report.json")).map_err(|e| Error::io(dir.join("report.json"), e))?;
-    Ok(report)
+    project.save(&dir.join(folder::PROJECT))
 }
 
 /// The report as Stage 1 leaves it: region ratios are the letters' area shares.

@@ -80,6 +80,7 @@ pub fn shard_from(arg: Option<&str>, env: &dyn Fn(&str) -> Option<String>) -> Re
     Ok((i, n))
 }
 
+/// A job's folder: its `name`, or `job-NNNNN` by its index among the jobs.
 fn folder_name(index: usize, name: Option<&str>) -> Result<String> {
     match name {
         Some(n)
@@ -89,10 +90,7 @@ fn folder_name(index: usize, name: Option<&str>) -> Result<String> {
         {
             Ok(n.to_owned())
         }
-        Some(n) => bail!(
-            "line {}: the name \"{n}\" may only use letters, digits, '-', '_' and '.'",
-            index + 1
-        ),
+        Some(n) => bail!("the name \"{n}\" may only use letters, digits, '-', '_' and '.'"),
         None => Ok(format!("job-{index:05}")),
     }
 }
@@ -103,6 +101,7 @@ pub fn batch(args: &BatchArgs) -> Result<()> {
         .with_context(|| format!("cannot read {}", args.jobs.display()))?;
     // Parse every line first: a typo on line 900 should not surface after hours.
     let mut jobs = Vec::new();
+    let mut folders = std::collections::HashMap::new();
     for (i, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
@@ -113,14 +112,25 @@ pub fn batch(args: &BatchArgs) -> Result<()> {
         params
             .validate()
             .with_context(|| format!("{} line {}", args.jobs.display(), i + 1))?;
-        jobs.push((jobs.len(), folder_name(jobs.len(), j.name.as_deref())?, j, params));
+        let folder = folder_name(jobs.len(), j.name.as_deref())
+            .with_context(|| format!("{} line {}", args.jobs.display(), i + 1))?;
+        // One folder per job: a second job into the same folder would read as
+        // finished. Compared without case, as some file systems do.
+        if let Some(first) = folders.insert(folder.to_ascii_lowercase(), i + 1) {
+            bail!(
+                "{}: lines {first} and {} both write the folder \"{folder}\"; give each line its own \"name\"",
+                args.jobs.display(),
+                i + 1
+            );
+        }
+        jobs.push((jobs.len(), folder, j, params));
     }
     let scorer = scorer()?;
     let mine: Vec<_> = jobs.iter().filter(|(i, ..)| i % shards == shard).collect();
     let (mut done, mut skipped, mut failed) = (0, 0, 0);
     for (i, folder, j, params) in mine {
         let dir = args.out_dir.join(folder);
-        if dir.join("report.json").is_file() {
+        if job::folder::is_finished(&dir) {
             skipped += 1;
             continue;
         }

@@ -107,7 +107,8 @@ fn print_summary(dir: &std::path::Path, r: &telligram::report::Report, quiet: bo
 pub struct RealizeArgs {
     /// A project.json written by `generate` (or saved by the app).
     pub project: PathBuf,
-    /// Where to write the results (default: the project's folder).
+    /// Where to write the results (default: the project's folder). The project
+    /// file itself is never written; a folder holding another project.json is refused.
     #[arg(long)]
     pub out_dir: Option<PathBuf>,
     #[arg(long)]
@@ -121,7 +122,7 @@ pub fn realize(args: &RealizeArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| args.project.parent().map(|p| p.to_path_buf()).unwrap_or_default());
     let scorer = scorer()?;
-    let report = job::realize_project(&project, &dir, scorer.as_ref())?;
+    let report = job::realize_project(&project, Some(&args.project), &dir, scorer.as_ref())?;
     print_summary(&dir, &report, args.quiet);
     Ok(())
 }

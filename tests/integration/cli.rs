@@ -337,7 +337,7 @@ fn realize_never_reads_the_silhouette_library() {
         "the saved IoU is reported"
     );
     assert!(report["iou_initial"].is_null(), "{}", report["iou_initial"]);
-    // The project realize writes back keeps the IoU of its (unchanged) state.
+    // realize writes no project: its input keeps the IoU of its state.
     let again = telligram::project::Project::load(&project).unwrap();
     assert_eq!((again.iou, again.state), (Some(iou), saved.state));
 
@@ -361,4 +361,167 @@ fn oversized_outputs_are_refused_with_the_limit() {
     let mut args = gen("camel", "camel", d.to_str().unwrap());
     args.extend(["--params", p.to_str().unwrap()]);
     fails_with(&telligram(&args), &["stage2.output_size", "8192"]);
+}
+
+/// Every file in `dir` and below, relative, sorted.
+fn files_in(dir: &std::path::Path) -> Vec<String> {
+    fn walk(root: &std::path::Path, d: &std::path::Path, out: &mut Vec<String>) {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                out.push(p.strip_prefix(root).unwrap().to_string_lossy().into_owned());
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// Issue 20, case 1: `realize` writes no file the user did not name. Its
+/// input stays byte for byte (a version 1 project is not upgraded in place),
+/// and a folder holding another project is refused rather than overwritten.
+#[test]
+fn realize_never_writes_a_project_file() {
+    let d = tmp("realize-writes");
+    let (a, b) = (d.join("a"), d.join("b"));
+    for (dir, text) in [(&a, "ox"), (&b, "cat")] {
+        let mut args = gen(text, text, dir.to_str().unwrap());
+        args.push("--stage1-only");
+        let out = telligram(&args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    // A version 1 project, realised in its own folder.
+    let y = d.join("y");
+    std::fs::create_dir_all(&y).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("project.json")).unwrap()).unwrap();
+    v["version"] = 1.into();
+    v.as_object_mut().unwrap().remove("silhouette");
+    v["prompt"] = "ox".into();
+    let v1 = serde_json::to_string(&v).unwrap();
+    std::fs::write(y.join("project.json"), &v1).unwrap();
+    let out = telligram(&["realize", y.join("project.json").to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        std::fs::read_to_string(y.join("project.json")).unwrap(),
+        v1,
+        "realize rewrote its input"
+    );
+    assert!(y.join("calligram.svg").is_file() && y.join("report.json").is_file());
+
+    // X holds a's project; realising b's copy beside it must not replace it.
+    let x = d.join("x");
+    std::fs::create_dir_all(&x).unwrap();
+    std::fs::copy(a.join("project.json"), x.join("project.json")).unwrap();
+    std::fs::copy(b.join("project.json"), x.join("variant.json")).unwrap();
+    let before = files_in(&x);
+    let a_bytes = std::fs::read(x.join("project.json")).unwrap();
+    fails_with(
+        &telligram(&["realize", x.join("variant.json").to_str().unwrap(), "--quiet"]),
+        &["project.json", "another project", "--out-dir"],
+    );
+    assert_eq!(std::fs::read(x.join("project.json")).unwrap(), a_bytes);
+    assert_eq!(files_in(&x), before, "a refused realize wrote something");
+    // Into a folder of its own it realises, and writes no project there.
+    let z = d.join("z");
+    let out = telligram(&[
+        "realize",
+        x.join("variant.json").to_str().unwrap(),
+        "--out-dir",
+        z.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(z.join("calligram.svg").is_file() && !z.join("project.json").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Issue 20, case 2: two jobs of one batch file that would share a folder are
+/// refused before any work, naming both lines.
+#[test]
+fn batch_folder_clashes_are_refused_up_front() {
+    let d = tmp("batch-clash");
+    std::fs::create_dir_all(&d).unwrap();
+    let line = |name: &str| {
+        let name = if name.is_empty() {
+            String::new()
+        } else {
+            format!(", \"name\": \"{name}\"")
+        };
+        format!(
+            "{{\"text\": \"ox\", \"prompt\": \"ox\", \"params\": {{\"stage1\": {{\"steps\": 2}}}}{name}}}\n"
+        )
+    };
+    for (file, lines, needles) in [
+        (
+            "same.jsonl",
+            [line("same"), line("other"), line("same")],
+            ["lines 1 and 3", "\"same\""],
+        ),
+        (
+            "default.jsonl",
+            [line("job-00001"), line(""), line("x")],
+            ["lines 1 and 2", "\"job-00001\""],
+        ),
+        (
+            "case.jsonl",
+            [line("Fox"), line("fox"), line("x")],
+            ["lines 1 and 2", "\"fox\""],
+        ),
+    ] {
+        let jobs = d.join(file);
+        std::fs::write(&jobs, lines.concat()).unwrap();
+        let out = d.join(format!("out-{file}"));
+        fails_with(
+            &telligram(&[
+                "batch",
+                jobs.to_str().unwrap(),
+                "--out-dir",
+                out.to_str().unwrap(),
+            ]),
+            &needles,
+        );
+        assert!(!out.exists(), "work started before the clash was found");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Issue 20, case 3: a rerun into a used folder leaves nothing of the
+/// previous run — a shorter word's crops alone in `letters/`, no calligram
+/// beside a Stage 1-only rerun — and no staging folder.
+#[test]
+fn a_rerun_leaves_nothing_of_the_previous_run() {
+    let d = tmp("rerun");
+    let dir = d.to_str().unwrap();
+    let out = telligram(&gen("camels", "camel", dir));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::write(d.join("notes.txt"), "mine").unwrap();
+    let out = telligram(&gen("ox", "ox", dir));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        files_in(&d),
+        [
+            "calligram.png",
+            "calligram.svg",
+            "letters/000_o.png",
+            "letters/001_x.png",
+            "notes.txt",
+            "occupancy.png",
+            "project.json",
+            "report.json"
+        ]
+    );
+    let mut args = gen("ox", "ox", dir);
+    args.push("--stage1-only");
+    let out = telligram(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        files_in(&d),
+        ["notes.txt", "occupancy.png", "project.json", "report.json"]
+    );
+    let _ = std::fs::remove_dir_all(&d);
 }

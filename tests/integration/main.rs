@@ -7,6 +7,7 @@
 
 mod architecture;
 mod cli;
+mod crash;
 mod deps;
 mod font;
 mod layout;

@@ -291,7 +291,7 @@ fn a_saved_project_realises_without_its_silhouette() {
     std::fs::remove_file(&shape).unwrap();
     let project = telligram::project::Project::load(&generated.join("project.json")).unwrap();
     let again = dir.join("realized");
-    let second = telligram::job::realize_project(&project, &again, &scorer).unwrap();
+    let second = telligram::job::realize_project(&project, None, &again, &scorer).unwrap();
     assert!(second.realized);
     assert_eq!(
         second.iou_final, first.iou_final,

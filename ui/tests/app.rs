@@ -394,7 +394,7 @@ fn realize_then_export_svg_and_png_through_the_dialog() {
     let project = h.state().document().to_project();
     let scorer = telligram::scorer::Scorer::embedded().unwrap();
     let cli = dir.path().join("cli");
-    telligram::job::realize_project(&project, &cli, &scorer).unwrap();
+    telligram::job::realize_project(&project, None, &cli, &scorer).unwrap();
     let cli_svg = std::fs::read_to_string(cli.join("calligram.svg")).unwrap();
     assert!(cli_svg == svg, "the app's SVG differs from telligram realize's");
 
