@@ -21,6 +21,7 @@ pub mod font;
 pub mod job;
 pub mod layout;
 pub mod library;
+pub mod limits;
 pub mod params;
 pub mod pipeline;
 pub mod prior;

@@ -67,6 +67,12 @@ pub struct ConditionSpec {
     pub prompts: BTreeMap<String, String>,
 }
 
+/// The most text tokens, token width and timesteps a manifest may declare
+/// (DeepFloyd IF: 77 tokens of 4096, 1000 timesteps).
+const MAX_TOKENS: usize = 1024;
+const MAX_DIM: usize = 16384;
+const MAX_TIMESTEPS: usize = 100_000;
+
 /// `manifest.json`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -115,15 +121,13 @@ impl Manifest {
     /// Reads and checks `DIR/manifest.json`.
     pub fn load(dir: &Path) -> Result<Self> {
         let path = dir.join("manifest.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            err(
-                dir,
-                format!(
-                    "cannot read {}: {e} (export a prior with scripts/export_prior.py)",
-                    path.display()
-                ),
-            )
-        })?;
+        let text = crate::limits::read_text_capped(&path, crate::limits::MAX_MANIFEST_BYTES, "manifest.json")
+            .map_err(|e| {
+                err(
+                    dir,
+                    format!("cannot read {e} (export a prior with scripts/export_prior.py)"),
+                )
+            })?;
         let m: Manifest =
             serde_json::from_str(&text).map_err(|e| err(dir, format!("manifest.json is not valid: {e}")))?;
         m.check(dir)?;
@@ -184,6 +188,29 @@ impl Manifest {
         if c.tokens == 0 || c.dim == 0 {
             return Err(err(dir, "condition tokens and dim must be positive"));
         }
+        if c.tokens > MAX_TOKENS || c.dim > MAX_DIM {
+            return Err(err(
+                dir,
+                format!(
+                    "condition tokens {} / dim {}: at most {MAX_TOKENS} tokens of {MAX_DIM}",
+                    c.tokens, c.dim
+                ),
+            ));
+        }
+        if a.len() > MAX_TIMESTEPS {
+            return Err(err(
+                dir,
+                format!(
+                    "alphas_cumprod holds {} values, more than {MAX_TIMESTEPS}",
+                    a.len()
+                ),
+            ));
+        }
+        // Every file the manifest names stays in the folder.
+        for (what, rel) in [("module", &self.module), ("condition.file", &c.file)] {
+            crate::limits::confined(dir, rel)
+                .map_err(|e| err(dir, format!("manifest.json's {what}: {e}")))?;
+        }
         Ok(())
     }
 
@@ -225,11 +252,12 @@ impl TorchScriptPrior {
     /// guidance is on) have embeddings.
     pub fn load(dir: &Path, work: usize, device: Device, cond: &Condition) -> Result<Self> {
         let manifest = Manifest::load(dir)?;
-        let module_path = dir.join(&manifest.module);
+        let module_path = crate::limits::confined(dir, &manifest.module)
+            .map_err(|e| err(dir, format!("manifest.json's module: {e}")))?;
         if !module_path.is_file() {
             return Err(err(
                 dir,
-                format!("the module {} does not exist", module_path.display()),
+                format!("the module {} is not a file", module_path.display()),
             ));
         }
         let mut module = CModule::load_on_device(&module_path, device).map_err(|e| {
@@ -414,7 +442,8 @@ fn list(prompts: &[String]) -> String {
 
 fn load_embeddings(dir: &Path, m: &Manifest, device: Device, kind: Kind) -> Result<BTreeMap<String, Tensor>> {
     let c = &m.condition;
-    let path = dir.join(&c.file);
+    let path = crate::limits::confined(dir, &c.file)
+        .map_err(|e| err(dir, format!("manifest.json's condition.file: {e}")))?;
     let tensors = Tensor::read_safetensors(&path).map_err(|e| {
         err(
             dir,

@@ -464,3 +464,49 @@ fn the_diffusers_export_runs_offline_on_a_tiny_pipeline_folder() {
     assert!(max_abs(&a, &b) > 1e-4, "the prompts' embeddings are the same");
     let _ = std::fs::remove_dir_all(&tmp);
 }
+
+/// Issue 20, case 7: every file a prior's manifest names stays in its folder
+/// — a module or embeddings reached with `..`, an absolute path or a
+/// symbolic link that leads out are refused by name, though the file they
+/// reach is a good one.
+#[test]
+fn a_prior_folder_cannot_point_outside_itself() {
+    let c = cond("camel", 7.5);
+    let elsewhere = copy_prior("elsewhere");
+    let abs_module = elsewhere.join("unet.pt").to_string_lossy().into_owned();
+    let up_module = format!("../{}/unet.pt", elsewhere.file_name().unwrap().to_string_lossy());
+    let up_file = format!(
+        "../{}/embeddings.safetensors",
+        elsewhere.file_name().unwrap().to_string_lossy()
+    );
+    let cases: [(&str, &str, String, &str); 3] = [
+        ("up", "module", up_module, "\"..\""),
+        ("abs", "module", abs_module, "absolute"),
+        ("upfile", "file", up_file, "\"..\""),
+    ];
+    for (name, key, value, needle) in cases {
+        let dir = copy_prior(name);
+        edit_manifest(&dir, |m| {
+            if key == "module" {
+                m["module"] = value.clone().into();
+            } else {
+                m["condition"]["file"] = value.clone().into();
+            }
+        });
+        let e = load_err(&dir, &c);
+        assert!(
+            e.contains(needle) && e.contains("inside the folder"),
+            "{name}: {e}"
+        );
+    }
+    #[cfg(unix)]
+    {
+        let dir = copy_prior("link");
+        std::fs::remove_file(dir.join("unet.pt")).unwrap();
+        std::os::unix::fs::symlink(elsewhere.join("unet.pt"), dir.join("unet.pt")).unwrap();
+        let e = load_err(&dir, &c);
+        assert!(e.contains("outside the folder"), "{e}");
+    }
+    // The untouched copy still loads.
+    assert!(TorchScriptPrior::load(&elsewhere, 96, Device::Cpu, &c).is_ok());
+}
