@@ -18,6 +18,10 @@ pub enum Error {
     UnknownPrompt { prompt: String, suggestions: String },
     #[error("the prompt is empty: name a figure such as \"camel\", or give a silhouette file")]
     EmptyPrompt,
+    #[error(
+        "the prompt has {count} characters, more than the limit of {limit}: name the figure in a few words"
+    )]
+    PromptTooLong { count: usize, limit: usize },
     #[error("cannot read silhouette file {path}: {reason}")]
     Silhouette { path: PathBuf, reason: String },
     #[error("invalid parameter {field}: {reason}")]

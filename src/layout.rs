@@ -23,6 +23,16 @@ pub struct Pose {
     pub rot: f64,
 }
 
+/// Bounds of a pose ([`Pose::out_of_bounds`]): canvas units for the
+/// translation, canvas units per font unit for the scales (the layout's are
+/// about 0.02).
+pub const MAX_POSE_TRANSLATION: f64 = 10.0;
+pub const MAX_POSE_SCALE: f64 = 1.0;
+pub const MAX_POSE_ROTATION: f64 = 1000.0;
+/// The largest local joint coordinate a saved state may hold (font units;
+/// glyphs span about 30).
+pub const MAX_JOINT: f64 = 1000.0;
+
 impl Pose {
     pub fn new(tx: f64, ty: f64, sx: f64, sy: f64, rot: f64) -> Self {
         Pose { tx, ty, sx, sy, rot }
@@ -32,6 +42,36 @@ impl Pose {
         [self.tx, self.ty, self.sx, self.sy, self.rot]
             .iter()
             .all(|v| v.is_finite())
+    }
+
+    /// Why the pose is out of bounds, if it is: finite, translation within
+    /// [`MAX_POSE_TRANSLATION`] of the canvas, scales at most
+    /// [`MAX_POSE_SCALE`] (a letter some twenty canvases tall), rotation at
+    /// most [`MAX_POSE_ROTATION`] radians. Saved files can say anything;
+    /// beyond these the work to draw a letter grows without a use.
+    pub fn out_of_bounds(&self) -> Option<String> {
+        if !self.is_finite() {
+            return Some("every value must be finite".into());
+        }
+        if self.tx.abs() > MAX_POSE_TRANSLATION || self.ty.abs() > MAX_POSE_TRANSLATION {
+            return Some(format!(
+                "tx and ty must be within ±{MAX_POSE_TRANSLATION}, got {} and {}",
+                self.tx, self.ty
+            ));
+        }
+        if self.sx.abs() > MAX_POSE_SCALE || self.sy.abs() > MAX_POSE_SCALE {
+            return Some(format!(
+                "sx and sy must be within ±{MAX_POSE_SCALE}, got {} and {}",
+                self.sx, self.sy
+            ));
+        }
+        if self.rot.abs() > MAX_POSE_ROTATION {
+            return Some(format!(
+                "rot must be within ±{MAX_POSE_ROTATION} radians, got {}",
+                self.rot
+            ));
+        }
+        None
     }
 
     /// The linear part R(θ)·diag(sx, sy) as kurbo coefficients without translation.
@@ -167,6 +207,12 @@ pub fn layout(
             if !p.is_finite() || p.sx <= 0.0 || p.sy <= 0.0 {
                 return Err(Error::Layout(format!(
                     "letter {index} ('{}') has an invalid pose: scales must be positive and every value finite",
+                    s.ch
+                )));
+            }
+            if let Some(why) = p.out_of_bounds() {
+                return Err(Error::Layout(format!(
+                    "letter {index} ('{}') has an invalid pose: {why}",
                     s.ch
                 )));
             }

@@ -21,7 +21,7 @@ pub const MAX_SILHOUETTE_BYTES: u64 = 16 << 20;
 pub const MAX_MANIFEST_BYTES: u64 = 16 << 20;
 /// A silhouette library file as stored (gzip) and once decompressed (the
 /// built-in one is 4.2 MB and 27 MB).
-pub const MAX_LIBRARY_BYTES: u64 = 256 << 20;
+pub const MAX_LIBRARY_BYTES: u64 = 64 << 20;
 pub const MAX_LIBRARY_TEXT_BYTES: u64 = 1 << 30;
 
 fn mib(bytes: u64) -> String {

@@ -199,7 +199,7 @@ fields::params! {
             /// Library silhouettes switched off (ids `set:name`, as `telligram prompts`
             /// lists them): the prior leaves them out and takes the next ones. Ids
             /// that are not among the prompt's silhouettes are ignored.
-            exclude: Vec<String> = Vec::new(), Kind::Strings { what: "silhouette id" };
+            exclude: Vec<String> = Vec::new(), Kind::Strings { what: "silhouette id", max: 100_000 };
         }
 
         /// Stage 2: readable glyph realisation.
@@ -216,7 +216,8 @@ fields::params! {
             // readability alone (52.1 % → 55.3 % Tesseract against
             // [1, 1.25, 1.5, 2] with coverage 0.1, 3 seeds, same figure).
             radius_factors: Vec<f64> = vec![1.0, 1.25],
-                Kind::Numbers { item: Range::POSITIVE, what: "candidate" };
+                // Each candidate is one more realisation of every letter.
+                Kind::Numbers { item: Range::POSITIVE, what: "candidate", max: 16 };
             /// Weight of readability in the radius score.
             readability_weight: f64 = 1.0, drag(Range::NON_NEGATIVE, 0.05);
             /// Weight of region coverage in the radius score.
@@ -293,7 +294,7 @@ impl Params {
 
     /// Loads a `.toml` or `.json` file (by extension; TOML otherwise).
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::limits::read_text_capped(path, crate::limits::MAX_PARAMS_BYTES, "a params file")?;
         let parsed = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
             Self::from_json_str(&text)
         } else {
@@ -530,6 +531,10 @@ mod tests {
             (
                 |p| p.stage2.radius_factors.clear(),
                 "stage2.radius_factors: needs at least one candidate",
+            ),
+            (
+                |p| p.stage2.radius_factors = vec![1.0; 5000],
+                "stage2.radius_factors: has 5000 entries, more than the limit of 16 (candidates)",
             ),
             (
                 |p| p.stage2.radius_factors = vec![1.0, -2.0],

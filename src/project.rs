@@ -132,7 +132,7 @@ impl Project {
 
     /// Reads a project file; the file is never modified.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::limits::read_text_capped(path, crate::limits::MAX_PROJECT_BYTES, "a project file")?;
         Self::from_json(&text).map_err(|e| match e {
             Error::Project(m) => Error::Project(format!("{}: {m}", path.display())),
             other => other,

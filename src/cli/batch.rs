@@ -97,8 +97,9 @@ fn folder_name(index: usize, name: Option<&str>) -> Result<String> {
 
 pub fn batch(args: &BatchArgs) -> Result<()> {
     let (shard, shards) = shard_from(args.shard.as_deref(), &|k| std::env::var(k).ok())?;
-    let text = std::fs::read_to_string(&args.jobs)
-        .with_context(|| format!("cannot read {}", args.jobs.display()))?;
+    let text =
+        telligram::limits::read_text_capped(&args.jobs, telligram::limits::MAX_BATCH_BYTES, "a jobs file")
+            .with_context(|| format!("cannot read {}", args.jobs.display()))?;
     // Parse every line first: a typo on line 900 should not surface after hours.
     let mut jobs = Vec::new();
     let mut folders = std::collections::HashMap::new();

@@ -133,6 +133,13 @@ impl NameIndex {
 /// When no tier of any set matches, WordNet leads from the prompt to the
 /// nearest word the library names (by its names, not its keywords).
 pub fn resolve(lib: &Library, prompt: &str) -> Result<PromptMatch> {
+    let count = prompt.chars().count();
+    if count > MAX_PROMPT_CHARS {
+        return Err(Error::PromptTooLong {
+            count,
+            limit: MAX_PROMPT_CHARS,
+        });
+    }
     let words = normalise(prompt);
     if words.is_empty() {
         return Err(Error::EmptyPrompt);
@@ -305,9 +312,18 @@ fn set_rank(set: &str) -> u8 {
     u8::from(set != "game-icons")
 }
 
+/// The longest prompt [`resolve`] takes: the lookup's work grows with the
+/// prompt (edit distances against every name), and a figure is named in a few words.
+pub const MAX_PROMPT_CHARS: usize = 200;
+
+/// At most [`MAX_PROMPT_CHARS`] characters of `s`.
+fn capped(s: &str) -> &str {
+    s.char_indices().nth(MAX_PROMPT_CHARS).map_or(s, |(i, _)| &s[..i])
+}
+
 /// Entries whose name contains the query (or all entries for an empty query).
 pub fn search<'a>(lib: &'a Library, query: &str, limit: usize) -> Vec<&'a Record> {
-    let q = query.trim().to_lowercase();
+    let q = capped(query).trim().to_lowercase();
     let mut hits: Vec<&Record> = lib
         .records()
         .iter()
@@ -321,7 +337,7 @@ pub fn search<'a>(lib: &'a Library, query: &str, limit: usize) -> Vec<&'a Record
 
 /// The library names closest to `prompt` by edit distance.
 pub fn suggest(lib: &Library, prompt: &str, n: usize) -> Vec<String> {
-    let q = normalise(prompt).join("-");
+    let q = normalise(capped(prompt)).join("-");
     let mut scored: Vec<(usize, &str)> = lib
         .records()
         .iter()

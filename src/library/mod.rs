@@ -120,15 +120,25 @@ fn load() -> Result<Library> {
             path.display()
         ))
     };
-    let bytes = std::fs::read(&path).map_err(|e| named(e.to_string()))?;
+    let bytes = crate::limits::read_capped(&path, crate::limits::MAX_LIBRARY_BYTES, "the file")
+        .map_err(|e| named(crate::error::one_line(&e)))?;
     Library::from_gzip_json(&bytes).map_err(|e| named(e.to_string()))
 }
 
 /// A gzipped asset (`what` names it in errors) as text.
 pub(crate) fn gunzip(bytes: &[u8], what: &str) -> Result<String> {
     let mut text = String::new();
+    let max = crate::limits::MAX_LIBRARY_TEXT_BYTES;
+    // A small gzip can inflate to any size: cut it at the cap.
     flate2::read::GzDecoder::new(bytes)
+        .take(max + 1)
         .read_to_string(&mut text)
         .map_err(|e| Error::Other(format!("{what}: {e}")))?;
+    if text.len() as u64 > max {
+        return Err(Error::Other(format!(
+            "{what}: it inflates to more than {} MiB, the limit",
+            max >> 20
+        )));
+    }
     Ok(text)
 }

@@ -165,35 +165,27 @@ impl SilhouetteSource {
                 }
             }
             SilhouetteSource::File(path) => {
-                let bytes = std::fs::read(path).map_err(|e| Error::Silhouette {
+                let bad = |reason: String| Error::Silhouette {
                     path: path.clone(),
-                    reason: e.to_string(),
-                })?;
-                let is_png = bytes.starts_with(b"\x89PNG");
+                    reason,
+                };
+                let bytes = crate::limits::read_capped(path, crate::limits::MAX_SILHOUETTE_BYTES, "the file")
+                    .map_err(|e| bad(crate::error::one_line(&e)))?;
+                // Decoded or parsed once, drawn under every augmentation.
+                let shape = if bytes.starts_with(b"\x89PNG") {
+                    UserShape::Png(PngInk::new(&decode_png(&bytes).map_err(bad)?))
+                } else {
+                    let text = std::str::from_utf8(&bytes)
+                        .map_err(|_| bad("neither a PNG nor a UTF-8 SVG file".into()))?;
+                    UserShape::Svg(Box::new(parse_user_svg(text).map_err(bad)?))
+                };
                 for a in augments {
-                    let m = if is_png {
-                        png_mask(&bytes, size, margin, *a).map_err(|reason| Error::Silhouette {
-                            path: path.clone(),
-                            reason,
-                        })?
-                    } else {
-                        let text = std::str::from_utf8(&bytes).map_err(|_| Error::Silhouette {
-                            path: path.clone(),
-                            reason: "neither a PNG nor a UTF-8 SVG file".into(),
-                        })?;
-                        let tree = usvg::Tree::from_str(text, &usvg::Options::default()).map_err(|e| {
-                            Error::Silhouette {
-                                path: path.clone(),
-                                reason: format!("not a valid SVG: {e}"),
-                            }
-                        })?;
-                        render_tree(&tree, size, margin, *a)
+                    let m = match &shape {
+                        UserShape::Png(img) => png_mask(img, size, margin, *a),
+                        UserShape::Svg(tree) => render_tree(tree, size, margin, *a),
                     };
                     if m.coverage() == 0.0 {
-                        return Err(Error::Silhouette {
-                            path: path.clone(),
-                            reason: "the image has no shape (nothing dark or opaque)".into(),
-                        });
+                        return Err(bad("the image has no shape (nothing dark or opaque)".into()));
                     }
                     out.push(m);
                 }
@@ -248,44 +240,127 @@ fn render_tree(tree: &usvg::Tree, size: usize, margin: f64, a: Augment) -> Mask 
     mask
 }
 
-/// A PNG's shape: its alpha where it has transparency, else its dark pixels.
-fn png_mask(bytes: &[u8], size: usize, margin: f64, a: Augment) -> std::result::Result<Mask, String> {
-    let img = image::load_from_memory(bytes).map_err(|e| format!("not a readable PNG: {e}"))?;
-    let rgba = img.to_rgba8();
-    let (w, h) = rgba.dimensions();
+/// The most pixels a user's PNG may decode to (a 6000×4000 photo fits).
+pub const MAX_PNG_PIXELS: u64 = 25_000_000;
+/// The most elements a user's SVG may hold, before and after `<use>` is expanded.
+pub const MAX_SVG_ELEMENTS: usize = 20_000;
+
+/// A user's silhouette file, decoded.
+enum UserShape {
+    Png(PngInk),
+    Svg(Box<usvg::Tree>),
+}
+
+/// Decodes a PNG after checking its size in its header: a small file can
+/// declare a huge image.
+fn decode_png(bytes: &[u8]) -> std::result::Result<image::RgbaImage, String> {
+    let reader = || image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Png);
+    let (w, h) = reader()
+        .into_dimensions()
+        .map_err(|e| format!("not a readable PNG: {e}"))?;
     if w == 0 || h == 0 {
         return Err("the image is empty".into());
     }
-    let has_alpha = rgba.pixels().any(|p| p[3] < 250);
-    let ink = |x: u32, y: u32| -> f32 {
-        let p = rgba.get_pixel(x, y);
-        if has_alpha {
-            p[3] as f32 / 255.0
-        } else {
-            let l = (0.299 * p[0] as f32 + 0.587 * p[1] as f32 + 0.114 * p[2] as f32) / 255.0;
-            1.0 - l
-        }
+    if u64::from(w) * u64::from(h) > MAX_PNG_PIXELS {
+        return Err(format!(
+            "the image is {w}×{h} pixels, more than the limit of {} megapixels; scale it down",
+            MAX_PNG_PIXELS / 1_000_000
+        ));
+    }
+    let img = reader()
+        .decode()
+        .map_err(|e| format!("not a readable PNG: {e}"))?;
+    Ok(img.to_rgba8())
+}
+
+/// Parses a user's SVG, refusing one with more than [`MAX_SVG_ELEMENTS`]
+/// elements (counted in the text first, so a huge one is not even parsed).
+fn parse_user_svg(text: &str) -> std::result::Result<usvg::Tree, String> {
+    let too_many = |n: usize| {
+        format!("the SVG has {n} elements or more, more than the limit of {MAX_SVG_ELEMENTS}; simplify it")
     };
-    // The ink box in image pixels.
-    let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
-    for y in 0..h {
-        for x in 0..w {
-            if ink(x, y) > 0.5 {
-                x0 = x0.min(x);
-                y0 = y0.min(y);
-                x1 = x1.max(x);
-                y1 = y1.max(y);
+    let tags = text
+        .as_bytes()
+        .windows(2)
+        .filter(|w| w[0] == b'<' && w[1].is_ascii_alphabetic())
+        .count();
+    if tags > MAX_SVG_ELEMENTS {
+        return Err(too_many(tags));
+    }
+    let tree =
+        usvg::Tree::from_str(text, &usvg::Options::default()).map_err(|e| format!("not a valid SVG: {e}"))?;
+    let nodes = count_nodes(tree.root());
+    if nodes > MAX_SVG_ELEMENTS {
+        return Err(too_many(nodes));
+    }
+    Ok(tree)
+}
+
+/// The nodes of a group and below.
+fn count_nodes(g: &usvg::Group) -> usize {
+    g.children()
+        .iter()
+        .map(|n| match n {
+            usvg::Node::Group(g) => 1 + count_nodes(g),
+            _ => 1,
+        })
+        .sum()
+}
+
+/// A decoded PNG's ink (its alpha where it has transparency, else its
+/// darkness) and the box of its inked pixels, found once for every augmentation.
+struct PngInk {
+    w: u32,
+    h: u32,
+    ink: Vec<f32>,
+    /// x0, y0, x1, y1 (inclusive); `None`: nothing inked.
+    bounds: Option<(u32, u32, u32, u32)>,
+}
+
+impl PngInk {
+    fn new(rgba: &image::RgbaImage) -> Self {
+        let (w, h) = rgba.dimensions();
+        let has_alpha = rgba.pixels().any(|p| p[3] < 250);
+        let ink: Vec<f32> = rgba
+            .pixels()
+            .map(|p| {
+                if has_alpha {
+                    p[3] as f32 / 255.0
+                } else {
+                    let l = (0.299 * p[0] as f32 + 0.587 * p[1] as f32 + 0.114 * p[2] as f32) / 255.0;
+                    1.0 - l
+                }
+            })
+            .collect();
+        let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
+        for y in 0..h {
+            for x in 0..w {
+                if ink[(y * w + x) as usize] > 0.5 {
+                    x0 = x0.min(x);
+                    y0 = y0.min(y);
+                    x1 = x1.max(x);
+                    y1 = y1.max(y);
+                }
             }
         }
+        let bounds = (x0 != u32::MAX).then_some((x0, y0, x1, y1));
+        PngInk { w, h, ink, bounds }
     }
+}
+
+/// A PNG's shape: its alpha where it has transparency, else its dark pixels.
+fn png_mask(img: &PngInk, size: usize, margin: f64, a: Augment) -> Mask {
+    let (w, h) = (img.w, img.h);
+    let ink = |x: u32, y: u32| img.ink[(y as usize) * (w as usize) + x as usize];
+    let (x0, y0, x1, y1) = img.bounds.unwrap_or((u32::MAX, 0, 0, 0));
     let mut mask = Mask::new(size);
     if x0 == u32::MAX {
-        return Ok(mask);
+        return mask;
     }
     let bx = (x0 as f64, y0 as f64, (x1 - x0 + 1) as f64, (y1 - y0 + 1) as f64);
     let t = fit_transform(bx, size, margin, a);
     let Some(inv) = t.invert() else {
-        return Ok(mask);
+        return mask;
     };
     // Nearest-neighbour sampling with 2×2 supersampling per canvas pixel.
     for py in 0..size {
@@ -303,7 +378,7 @@ fn png_mask(bytes: &[u8], size: usize, margin: f64, a: Augment) -> std::result::
         }
     }
     fill_holes(&mut mask);
-    Ok(mask)
+    mask
 }
 
 /// Fills every background region (value ≤ 0.5) that the image border cannot

@@ -47,11 +47,19 @@ pub enum Kind {
     Prior,
     /// A libtorch device: `cpu`, `cuda` or `cuda:N` ([`super::DeviceChoice`]).
     Device,
-    /// A non-empty list of numbers, each in `item`; `what` names one entry.
-    Numbers { item: Range, what: &'static str },
-    /// A list of non-empty strings; `what` names one entry.
-    Strings { what: &'static str },
+    /// A non-empty list of at most `max` numbers, each in `item`; `what` names one entry.
+    Numbers {
+        item: Range,
+        what: &'static str,
+        max: usize,
+    },
+    /// A list of at most `max` non-empty strings (each at most
+    /// [`MAX_STRING_LEN`] bytes); `what` names one entry.
+    Strings { what: &'static str, max: usize },
 }
+
+/// The longest entry of a list of strings.
+pub const MAX_STRING_LEN: usize = 256;
 
 /// How a count is edited.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -390,15 +398,31 @@ impl FieldSpec {
             (Kind::Device, Value::Text(s)) => super::DeviceChoice::parse(s)
                 .map(|_| ())
                 .map_err(|reason| Error::param(field, reason)),
-            (Kind::Numbers { item, what }, Value::Numbers(v)) => {
+            (Kind::Numbers { item, what, max }, Value::Numbers(v)) => {
                 if v.is_empty() {
                     return Err(Error::param(field, format!("needs at least one {what}")));
                 }
+                if v.len() > max {
+                    return Err(Error::param(
+                        field,
+                        format!("has {} entries, more than the limit of {max} ({what}s)", v.len()),
+                    ));
+                }
                 v.iter().try_for_each(|x| item.check(field, *x))
             }
-            (Kind::Strings { what }, Value::Strings(v)) => {
-                if v.iter().any(|s| s.trim().is_empty()) {
+            (Kind::Strings { what, max }, Value::Strings(v)) => {
+                if v.len() > max {
+                    Err(Error::param(
+                        field,
+                        format!("has {} entries, more than the limit of {max} ({what}s)", v.len()),
+                    ))
+                } else if v.iter().any(|s| s.trim().is_empty()) {
                     Err(Error::param(field, format!("has an empty {what}")))
+                } else if v.iter().any(|s| s.len() > MAX_STRING_LEN) {
+                    Err(Error::param(
+                        field,
+                        format!("has a {what} longer than {MAX_STRING_LEN} bytes"),
+                    ))
                 } else {
                     Ok(())
                 }

@@ -15,7 +15,7 @@ use super::render_fused;
 use super::state::State;
 use crate::error::{Error, Result};
 use crate::font::SkeletonFont;
-use crate::layout::{self, Layout, Pose};
+use crate::layout::{self, Layout, Pose, MAX_JOINT, MAX_POSE_SCALE};
 use crate::params::Params;
 use crate::run::Run;
 
@@ -144,14 +144,35 @@ pub(super) fn check_state(letters: &[LetterStatic], state: &State) -> Result<()>
                         && a.joints.iter().all(|j| j[0].is_finite() && j[1].is_finite())
                 })
         });
-    if ok {
-        Ok(())
-    } else {
-        Err(Error::Project(
+    if !ok {
+        return Err(Error::Project(
             "the saved Stage 1 state does not match the text (letters or joints differ, or values are not finite)"
                 .into(),
-        ))
+        ));
     }
+    if !(state.base_scale > 0.0 && state.base_scale <= MAX_POSE_SCALE) {
+        return Err(Error::Project(format!(
+            "the saved Stage 1 state's base_scale must be in (0, {MAX_POSE_SCALE}], got {}",
+            state.base_scale
+        )));
+    }
+    for (j, p) in state.particles.iter().enumerate() {
+        for (k, l) in p.letters.iter().enumerate() {
+            if let Some(why) = l.pose.out_of_bounds() {
+                return Err(Error::Project(format!(
+                    "the saved Stage 1 state: letter {k} ('{}') of particle {j} has a pose out of bounds: {why}",
+                    l.ch
+                )));
+            }
+            if l.joints.iter().flatten().any(|v| v.abs() > MAX_JOINT) {
+                return Err(Error::Project(format!(
+                    "the saved Stage 1 state: letter {k} ('{}') of particle {j} has a joint beyond ±{MAX_JOINT} font units",
+                    l.ch
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 pub(super) fn canvas_joints(letters: &[LetterStatic], state: &State, j: usize, k: usize) -> Vec<Point> {

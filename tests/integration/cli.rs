@@ -525,3 +525,137 @@ fn a_rerun_leaves_nothing_of_the_previous_run() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A PNG of `w`×`h` 1-bit pixels, all black, written by hand (a few KB for
+/// any size: the rows compress to nothing).
+fn one_bit_png(w: u32, h: u32) -> Vec<u8> {
+    use std::io::Write;
+    let chunk = |out: &mut Vec<u8>, kind: &[u8], data: &[u8]| {
+        out.extend((data.len() as u32).to_be_bytes());
+        let mut crc = flate2::Crc::new();
+        crc.update(kind);
+        crc.update(data);
+        out.extend(kind);
+        out.extend(data);
+        out.extend(crc.sum().to_be_bytes());
+    };
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::best());
+    let row = vec![0u8; 1 + w.div_ceil(8) as usize];
+    for _ in 0..h {
+        z.write_all(&row).unwrap();
+    }
+    let idat = z.finish().unwrap();
+    let mut ihdr = Vec::new();
+    ihdr.extend(w.to_be_bytes());
+    ihdr.extend(h.to_be_bytes());
+    ihdr.extend([1, 0, 0, 0, 0]);
+    let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
+    chunk(&mut out, b"IHDR", &ihdr);
+    chunk(&mut out, b"IDAT", &idat);
+    chunk(&mut out, b"IEND", &[]);
+    out
+}
+
+/// Issue 20, case 6: small or endless inputs that ask for unbounded work are
+/// refused quickly, by name: a long list of radii, a PNG that decodes to
+/// 400 megapixels, an SVG of 200,000 circles, an endless file as params,
+/// silhouette, project or library, a 10,000-character prompt and a saved
+/// pose of scale 1e19.
+#[test]
+fn inputs_that_ask_for_unbounded_work_are_refused_quickly() {
+    use telligram::library::LIBRARY_ENV;
+    let d = tmp("unbounded");
+    std::fs::create_dir_all(&d).unwrap();
+    let out_dir = d.join("out");
+    let o = out_dir.to_str().unwrap();
+    let quick = |args: &[&str], env: &[(&str, &std::path::Path)], needles: &[&str]| {
+        let start = std::time::Instant::now();
+        let out = telligram_with(args, env);
+        let took = start.elapsed();
+        fails_with(&out, needles);
+        assert!(took.as_secs_f64() < 10.0, "{args:?} took {took:?}");
+    };
+    let radii = d.join("radii.toml");
+    let list = vec!["1.0"; 5000].join(", ");
+    std::fs::write(&radii, format!("[stage2]\nradius_factors = [{list}]\n")).unwrap();
+    let mut args = gen("ox", "ox", o);
+    args.extend(["--params", radii.to_str().unwrap()]);
+    quick(
+        &args,
+        &[],
+        &["stage2.radius_factors", "5000 entries", "limit of 16"],
+    );
+
+    let png = d.join("huge.png");
+    std::fs::write(&png, one_bit_png(20000, 20000)).unwrap();
+    assert!(std::fs::metadata(&png).unwrap().len() < 1 << 20);
+    let svg = d.join("many.svg");
+    let mut text = String::from(r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 1000 1000">"#);
+    for i in 0..200_000 {
+        text.push_str(&format!(r#"<circle cx="{}" cy="{}" r="2"/>"#, i % 1000, i / 200));
+    }
+    text.push_str("</svg>");
+    std::fs::write(&svg, text).unwrap();
+    let with_silhouette = |file: &'static str| -> Vec<&str> {
+        vec![
+            "generate",
+            "--text",
+            "ox",
+            "--silhouette",
+            file,
+            "--out-dir",
+            o,
+            "--quiet",
+            "--steps",
+            "2",
+        ]
+    };
+    let (png, svg) = (png.to_string_lossy(), svg.to_string_lossy());
+    let (png, svg): (&'static str, &'static str) = (png.into_owned().leak(), svg.into_owned().leak());
+    quick(&with_silhouette(png), &[], &["20000×20000", "megapixels"]);
+    quick(&with_silhouette(svg), &[], &["elements", "limit of 20000"]);
+    quick(&with_silhouette("/dev/zero"), &[], &["/dev/zero", "larger than"]);
+
+    let mut args = gen("ox", "ox", o);
+    args.extend(["--params", "/dev/zero"]);
+    quick(&args, &[], &["/dev/zero", "larger than"]);
+    quick(
+        &["realize", "/dev/zero", "--out-dir", o],
+        &[],
+        &["/dev/zero", "larger than"],
+    );
+    let zero = std::path::Path::new("/dev/zero");
+    quick(
+        &gen("ox", "ox", o),
+        &[(LIBRARY_ENV, zero)],
+        &["/dev/zero", LIBRARY_ENV, "larger than"],
+    );
+
+    let long = "camel ".repeat(1700);
+    quick(
+        &gen("ox", &long, o),
+        &[],
+        &["prompt has", "characters, more than the limit of 200"],
+    );
+
+    let mut args = gen("ox", "ox", o);
+    args.push("--stage1-only");
+    assert!(telligram(&args).status.success());
+    let mut p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("project.json")).unwrap()).unwrap();
+    p["state"]["particles"][0]["letters"][0]["pose"]["sx"] = 1e19.into();
+    let big = d.join("big-pose.json");
+    std::fs::write(&big, serde_json::to_string(&p).unwrap()).unwrap();
+    let elsewhere = d.join("elsewhere");
+    quick(
+        &[
+            "realize",
+            big.to_str().unwrap(),
+            "--out-dir",
+            elsewhere.to_str().unwrap(),
+        ],
+        &[],
+        &["pose out of bounds", "sx and sy"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
