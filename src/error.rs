@@ -63,6 +63,8 @@ pub enum Error {
     Prior { dir: PathBuf, reason: String },
     #[error("device {device}: {reason}")]
     Device { device: String, reason: String },
+    #[error("not enough memory: {0}")]
+    Budget(String),
     #[error("{0}")]
     Other(String),
 }

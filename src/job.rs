@@ -7,6 +7,7 @@
 use std::path::Path;
 use std::time::Instant;
 
+use crate::budget;
 use crate::error::{Error, Result};
 use crate::export;
 use crate::figure;
@@ -26,7 +27,15 @@ use folder::Staging;
 
 /// Builds the run, makes `dir`'s staging folder (so an unwritable folder
 /// fails before minutes of work), and measures the initial IoU.
-fn prepare(run: &Run, dir: &Path) -> Result<(Pipeline, Staging, Option<f64>)> {
+fn prepare(run: &Run, stage1_only: bool, dir: &Path) -> Result<(Pipeline, Staging, Option<f64>)> {
+    // Stage 1 and Stage 2 checked against the memory free before anything
+    // runs (the prior's own part as it is built).
+    let letters = run.text.chars().filter(|c| !c.is_whitespace()).count();
+    let mut parts = vec![budget::stage1(&run.params, letters)];
+    if !stage1_only {
+        parts.push(budget::stage2(&run.params, letters));
+    }
+    budget::check(&parts)?;
     let p = Pipeline::from_run(run.clone())?;
     let staging = Staging::new(dir)?;
     let initial = p.stage1.occupancy_at(0, run.params.stage1.resolution);
@@ -44,7 +53,7 @@ pub fn run(
     scorer: &dyn Readability,
     progress: &mut dyn FnMut(&Stage1),
 ) -> Result<Report> {
-    let (mut p, staging, iou_initial) = prepare(run, dir)?;
+    let (mut p, staging, iou_initial) = prepare(run, stage1_only, dir)?;
     let start = Instant::now();
     while !p.stage1.is_done() {
         p.stage1.step()?;

@@ -14,6 +14,7 @@
 //! let run = pipeline::Pipeline::new("camel", "camel", params, 7).unwrap();
 //! ```
 
+pub mod budget;
 pub mod error;
 pub mod export;
 pub mod figure;

@@ -125,6 +125,12 @@ pub fn build_prior(
             let lib = Library::embedded()?;
             let source =
                 source.ok_or_else(|| Error::Other("the embedded prior needs a silhouette source".into()))?;
+            let count = match source {
+                SilhouetteSource::Library(m) => m.entries.len().min(pp.max_silhouettes.max(1)),
+                SilhouetteSource::File(_) => 1,
+            };
+            // Before the masks are drawn: they are most of the prior's memory.
+            crate::budget::check(&[crate::budget::prior(params, count)])?;
             let (kept, silhouettes) = base(lib, source)?;
             let augs = augmentations(pp.augmentations, pp.max_shift, pp.max_scale, pp.flip, seed);
             let masks = kept.rasterise_augmented(lib, res, pp.margin, pp.max_silhouettes, &augs)?;

@@ -91,6 +91,7 @@ pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
 /// the one way a calligram is made (the CLI's jobs, the app's Realize, the
 /// bench). Plain data in, plain data out: no prior, no library.
 pub fn realize(a: &Arrangement, scorer: &dyn Readability) -> Result<Calligram> {
+    crate::budget::check(&[crate::budget::stage2(a.params(), a.letters().len())])?;
     let input = stage2_input(a, a.params().stage2.output_size);
     let start = Instant::now();
     let output = stage2::realize(&input, &stage2_config(a.params()), scorer).map_err(Error::Stage2)?;

@@ -32,14 +32,24 @@ impl SilhouettePrior {
         if masks.iter().any(|m| m.size != size) {
             return Err(Error::Other("prior silhouettes differ in size".into()));
         }
-        let flat: Vec<f32> = masks
-            .iter()
-            .flat_map(|m| m.data.iter().map(|v| 2.0 * v - 1.0))
-            .collect();
-        let library = Tensor::from_slice(&flat)
-            .reshape([masks.len() as i64, (size * size) as i64])
-            .to_device(device);
-        let norms = (&library * &library).sum_dim_intlist([1i64].as_slice(), false, Kind::Float);
+        // Fallible all the way: an allocation libtorch cannot make is an
+        // error, never a panic (the budget should have refused it first).
+        let total = masks.len() * size * size;
+        let mut flat: Vec<f32> = Vec::new();
+        flat.try_reserve_exact(total).map_err(|_| {
+            Error::Budget(format!(
+                "cannot allocate the prior's {} silhouettes of {size}×{size}; lower prior.augmentations, \
+                 prior.max_silhouettes or stage1.resolution",
+                masks.len()
+            ))
+        })?;
+        flat.extend(masks.iter().flat_map(|m| m.data.iter().map(|v| 2.0 * v - 1.0)));
+        let library = Tensor::f_from_slice(&flat)?
+            .f_reshape([masks.len() as i64, (size * size) as i64])?
+            .f_to_device(device)?;
+        let norms = library
+            .f_mul(&library)?
+            .f_sum_dim_intlist([1i64].as_slice(), false, Kind::Float)?;
         Ok(SilhouettePrior {
             label: label.to_owned(),
             size,
@@ -55,7 +65,7 @@ impl SilhouettePrior {
     }
 
     /// Posterior weights `[N, M]` for flattened `x_t` `[N, H·W]`.
-    pub fn weights(&self, x_t: &Tensor, alpha_bar: f64) -> Tensor {
+    pub fn weights(&self, x_t: &Tensor, alpha_bar: f64) -> Result<Tensor> {
         posterior_weights(x_t, &self.library, &self.norms, alpha_bar, self.temperature)
     }
 }
@@ -68,13 +78,17 @@ pub fn posterior_weights(
     norms: &Tensor,
     alpha_bar: f64,
     temperature: f64,
-) -> Tensor {
+) -> Result<Tensor> {
     let sa = alpha_bar.sqrt();
-    let xt2 = (x_t * x_t).sum_dim_intlist([1i64].as_slice(), true, Kind::Float); // [N, 1]
-    let cross = x_t.matmul(&entries.transpose(0, 1)); // [N, M]
-    let d2 = xt2 - cross * (2.0 * sa) + norms.unsqueeze(0) * alpha_bar;
-    let logits = d2 * (-temperature / (2.0 * (1.0 - alpha_bar)));
-    logits.softmax(1, Kind::Float)
+    let xt2 = x_t
+        .f_mul(x_t)?
+        .f_sum_dim_intlist([1i64].as_slice(), true, Kind::Float)?; // [N, 1]
+    let cross = x_t.f_matmul(&entries.f_transpose(0, 1)?)?; // [N, M]
+    let d2 = xt2
+        .f_sub(&cross.f_mul_scalar(2.0 * sa)?)?
+        .f_add(&norms.f_unsqueeze(0)?.f_mul_scalar(alpha_bar)?)?;
+    let logits = d2.f_mul_scalar(-temperature / (2.0 * (1.0 - alpha_bar)))?;
+    Ok(logits.f_softmax(1, Kind::Float)?)
 }
 
 impl ScorePrior for SilhouettePrior {
@@ -95,7 +109,7 @@ impl ScorePrior for SilhouettePrior {
         let n = shape.first().copied().unwrap_or(0);
         let d = (self.size * self.size) as i64;
         let flat = x_t.f_reshape([n, d])?;
-        let w = self.weights(&flat, alpha_bar);
-        Ok(w.matmul(&self.library).reshape(shape))
+        let w = self.weights(&flat, alpha_bar)?;
+        Ok(w.f_matmul(&self.library)?.f_reshape(shape)?)
     }
 }

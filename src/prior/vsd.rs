@@ -21,15 +21,19 @@ pub struct Distilled {
 }
 
 /// ε̂_q for `x_t` `[N, 1, H, W]`: the particles' closed-form score.
-pub fn particle_eps(x_t: &Tensor, x: &Tensor, alpha_bar: f64, temperature: f64) -> Tensor {
+pub fn particle_eps(x_t: &Tensor, x: &Tensor, alpha_bar: f64, temperature: f64) -> Result<Tensor> {
     let shape = x_t.size();
-    let n = shape[0];
-    let flat_t = x_t.reshape([n, -1]);
-    let flat_x = x.reshape([n, -1]);
-    let norms = (&flat_x * &flat_x).sum_dim_intlist([1i64].as_slice(), false, Kind::Float);
-    let w = posterior_weights(&flat_t, &flat_x, &norms, alpha_bar, temperature);
-    let x0_q = w.matmul(&flat_x).reshape(shape.as_slice());
-    (x_t - x0_q * alpha_bar.sqrt()) / (1.0 - alpha_bar).sqrt()
+    let n = shape.first().copied().unwrap_or(0);
+    let flat_t = x_t.f_reshape([n, -1])?;
+    let flat_x = x.f_reshape([n, -1])?;
+    let norms = flat_x
+        .f_mul(&flat_x)?
+        .f_sum_dim_intlist([1i64].as_slice(), false, Kind::Float)?;
+    let w = posterior_weights(&flat_t, &flat_x, &norms, alpha_bar, temperature)?;
+    let x0_q = w.f_matmul(&flat_x)?.f_reshape(shape.as_slice())?;
+    Ok(x_t
+        .f_sub(&x0_q.f_mul_scalar(alpha_bar.sqrt())?)?
+        .f_div_scalar((1.0 - alpha_bar).sqrt())?)
 }
 
 /// The VSD gradient for clean renders `x` (diffusion space, `[N, 1, H, W]`,
@@ -42,12 +46,14 @@ pub fn vsd_gradient(
     alpha_bar: f64,
     temperature: f64,
 ) -> Result<Distilled> {
+    // Fallible ops: an allocation that fails is an error, not a panic.
     let x = x.detach();
-    let x_t = &x * alpha_bar.sqrt() + eps * (1.0 - alpha_bar).sqrt();
+    let (sa, s1) = (alpha_bar.sqrt(), (1.0 - alpha_bar).sqrt());
+    let x_t = x.f_mul_scalar(sa)?.f_add(&eps.f_mul_scalar(s1)?)?;
     let x0_prior = prior.predict_x0(&x_t, alpha_bar, cond)?;
-    let eps_prior = (&x_t - &x0_prior * alpha_bar.sqrt()) / (1.0 - alpha_bar).sqrt();
-    let eps_q = particle_eps(&x_t, &x, alpha_bar, temperature);
-    let grad = (eps_prior - eps_q) * (1.0 - alpha_bar);
+    let eps_prior = x_t.f_sub(&x0_prior.f_mul_scalar(sa)?)?.f_div_scalar(s1)?;
+    let eps_q = particle_eps(&x_t, &x, alpha_bar, temperature)?;
+    let grad = eps_prior.f_sub(&eps_q)?.f_mul_scalar(1.0 - alpha_bar)?;
     Ok(Distilled { grad, x0_prior })
 }
 
@@ -61,7 +67,7 @@ mod tests {
         let eps = Tensor::randn([1, 1, 8, 8], (Kind::Float, tch::Device::Cpu));
         let ab: f64 = 0.3;
         let x_t = &x * ab.sqrt() + &eps * (1.0 - ab).sqrt();
-        let q = particle_eps(&x_t, &x, ab, 0.02);
+        let q = particle_eps(&x_t, &x, ab, 0.02).unwrap();
         let err = (q - &eps).abs().max().double_value(&[]);
         assert!(err < 1e-4, "max |eps_q - eps| = {err}");
     }

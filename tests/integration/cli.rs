@@ -659,3 +659,67 @@ fn inputs_that_ask_for_unbounded_work_are_refused_quickly() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Issue 20, case 5: params within their ranges that need more memory than
+/// is free are refused before the work, with a message naming what to lower
+/// (the memory free set by `TELLIGRAM_MEMORY_BUDGET`, as on a small machine),
+/// never a panic inside libtorch or an abort.
+#[test]
+fn runs_larger_than_the_memory_free_are_refused_up_front() {
+    use telligram::budget::BUDGET_ENV;
+    let d = tmp("budget");
+    std::fs::create_dir_all(&d).unwrap();
+    let o = d.join("out");
+    let prior = d.join("prior.toml");
+    std::fs::write(
+        &prior,
+        "[prior]\naugmentations = 256\nmax_silhouettes = 256\n[stage1]\nresolution = 512\n",
+    )
+    .unwrap();
+    let big = d.join("big.toml");
+    std::fs::write(&big, "[stage2]\noutput_size = 8192\n").unwrap();
+    let small = std::path::Path::new("2G");
+    for (params, needles) in [
+        (&prior, ["prior.augmentations", "the prior's silhouettes"]),
+        (&big, ["stage2.output_size", "Stage 2 and its files"]),
+    ] {
+        let mut args = gen("camel", "camel", o.to_str().unwrap());
+        args.extend(["--params", params.to_str().unwrap()]);
+        let start = std::time::Instant::now();
+        let out = telligram_with(&args, &[(BUDGET_ENV, small)]);
+        fails_with(&out, &needles);
+        fails_with(
+            &out,
+            &["not enough memory", "is free (TELLIGRAM_MEMORY_BUDGET=2G)"],
+        );
+        assert!(
+            start.elapsed().as_secs() < 10,
+            "refused only after {:?}",
+            start.elapsed()
+        );
+        assert!(!o.join("report.json").exists());
+    }
+    // realize checks Stage 2 too, from a saved state.
+    let mut args = gen("ox", "ox", o.to_str().unwrap());
+    args.push("--stage1-only");
+    assert!(telligram(&args).status.success());
+    let mut p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(o.join("project.json")).unwrap()).unwrap();
+    p["params"]["stage2"]["output_size"] = 8192.into();
+    let project = d.join("big-output.json");
+    std::fs::write(&project, serde_json::to_string(&p).unwrap()).unwrap();
+    let elsewhere = d.join("realized");
+    fails_with(
+        &telligram_with(
+            &[
+                "realize",
+                project.to_str().unwrap(),
+                "--out-dir",
+                elsewhere.to_str().unwrap(),
+            ],
+            &[(BUDGET_ENV, small)],
+        ),
+        &["not enough memory", "stage2.output_size"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
