@@ -78,6 +78,16 @@ impl Autosave {
                 .is_none_or(|t| now.duration_since(t) >= self.interval)
     }
 
+    /// How long until a pending write falls due (`None`: nothing pending).
+    pub fn wait(&self, now: Instant) -> Option<Duration> {
+        if !self.dirty {
+            return None;
+        }
+        Some(self.last_write.map_or(Duration::ZERO, |t| {
+            self.interval.saturating_sub(now.duration_since(t))
+        }))
+    }
+
     /// Writes `project` (atomically) and clears the dirty flag.
     pub fn write(&mut self, project: &Project, now: Instant) -> anyhow::Result<()> {
         self.last_write = Some(now);

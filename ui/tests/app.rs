@@ -183,6 +183,67 @@ fn autosave_is_offered_back_and_restores() {
     assert!(h.query_by_label("Restore autosave").is_none());
 }
 
+/// Issue 20, case 4: the state a run finishes or pauses in is autosaved at
+/// once, not on the next timer tick. With an interval far longer than the
+/// run, a finished run is in the autosave one frame later, and an app
+/// started afresh (as after `kill -9`: no exit hook runs) restores it.
+#[test]
+fn a_finished_or_paused_run_is_autosaved_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut doc = Document::default();
+    doc.run.params = fast_params(12);
+    let mut cfg = config(dir.path(), doc);
+    cfg.autosave_interval = Duration::from_secs(3600);
+    let mut h = harness(TelligramApp::new(cfg));
+    type_into(&mut h, "Text", "OX");
+    type_into(&mut h, "Prompt", "ox");
+    let autosave = h.state().autosave_path().to_owned();
+    let saved_iteration = || {
+        let p = telligram::project::Project::load(&autosave).expect("an autosave");
+        p.state.map(|s| s.iteration)
+    };
+    assert_eq!(saved_iteration(), None, "the first autosave holds no run yet");
+    h.get_by_label("Start").click();
+    h.step();
+    wait_for(&mut h, "the run's end", 60, |a| {
+        a.status() == Some(RunStatus::Finished)
+    });
+    assert_eq!(saved_iteration(), Some(12), "the finished run was not autosaved");
+    // No exit hook: the process is gone as after kill -9.
+    std::mem::forget(h);
+    let mut h = harness(TelligramApp::new(config(dir.path(), Document::default())));
+    h.get_by_label("Restore autosave").click();
+    h.step();
+    let restored = h.state().document();
+    assert_eq!(restored.run.text, "OX");
+    assert_eq!(restored.stage1.as_ref().map(|s| s.iteration), Some(12));
+    drop(h);
+
+    // A pause is saved at once too.
+    let dir = tempfile::tempdir().unwrap();
+    let mut doc = Document::default();
+    doc.run.params = fast_params(100_000);
+    let mut cfg = config(dir.path(), doc);
+    cfg.autosave_interval = Duration::from_secs(3600);
+    let mut h = harness(TelligramApp::new(cfg));
+    type_into(&mut h, "Text", "OX");
+    type_into(&mut h, "Prompt", "ox");
+    start_run(&mut h);
+    h.get_by_label("Pause").click();
+    h.step();
+    wait_for(&mut h, "the pause", 10, |a| a.status() == Some(RunStatus::Paused));
+    let paused_at = h.state().document().stage1.as_ref().map(|s| s.iteration);
+    let autosave = h.state().autosave_path().to_owned();
+    let p = telligram::project::Project::load(&autosave).expect("an autosave");
+    assert!(paused_at.is_some());
+    assert_eq!(
+        p.state.map(|s| s.iteration),
+        paused_at,
+        "the paused state was not autosaved"
+    );
+    std::mem::forget(h);
+}
+
 #[test]
 fn saved_project_opens_and_continues() {
     let dir = tempfile::tempdir().unwrap();

@@ -30,7 +30,14 @@ impl TelligramApp {
                     self.controls.reset_to(&self.doc.run.params);
                     self.controls.error = Some(error);
                 }
-                Event::Status(_) | Event::Progress(_) => {}
+                Event::Status(s) => {
+                    // The state a run stops in is saved at once, not on the
+                    // next timer tick (which may never come while the app idles).
+                    if matches!(s, RunStatus::Paused | RunStatus::Finished | RunStatus::Stopped) {
+                        self.autosave_now = true;
+                    }
+                }
+                Event::Progress(_) => {}
             }
         }
         if std::mem::take(&mut self.live.fresh) {
@@ -142,6 +149,7 @@ impl TelligramApp {
                 });
                 let title = self.doc.run.title();
                 self.realized = Some(Realized::new(c, title));
+                self.autosave_now = true;
                 self.show_calligram = true;
             }
             Err(e) => self.banner = Some(Banner::error(format!("Stage 2 failed: {e}"))),

@@ -87,7 +87,12 @@ impl TelligramApp {
         }
     }
 
-    pub(super) fn autosave_tick(&mut self) {
+    /// Autosaves a changed document when the interval has passed, or at once
+    /// after a change that matters (`autosave_now`: a run's end or pause,
+    /// Stage 2's result). A change not yet written asks for a frame when it
+    /// falls due, so the timer fires even while nothing else repaints.
+    pub(super) fn autosave_tick(&mut self, ctx: &egui::Context) {
+        let urgent = std::mem::take(&mut self.autosave_now);
         if self.recovery.is_some() {
             return; // do not overwrite what the user may still restore
         }
@@ -95,11 +100,13 @@ impl TelligramApp {
             self.autosave.mark_dirty();
         }
         let now = Instant::now();
-        if self.autosave.due(now) {
+        if self.autosave.is_dirty() && (urgent || self.autosave.due(now)) {
             self.autosaved_doc = self.doc.clone();
             if let Err(e) = self.autosave.write(&self.doc.to_project(), now) {
                 self.banner = Some(Banner::error(format!("{e:#}")));
             }
+        } else if let Some(wait) = self.autosave.wait(now) {
+            ctx.request_repaint_after(wait);
         }
     }
 

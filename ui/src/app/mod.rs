@@ -113,6 +113,9 @@ pub struct TelligramApp {
     /// The document as last autosaved.
     autosaved_doc: Document,
     autosave: Autosave,
+    /// A change that matters happened (a run ended or paused, Stage 2
+    /// finished): the next tick autosaves without waiting for the interval.
+    autosave_now: bool,
     recovery: Option<Recovery>,
     history: History<LayoutDoc>,
     editor: EditorState,
@@ -166,6 +169,7 @@ impl TelligramApp {
         let doc = config.document;
         let mut app = TelligramApp {
             autosave: Autosave::new(&config.data_dir, config.autosave_interval),
+            autosave_now: false,
             data_dir: config.data_dir,
             dialog: config.dialog,
             show_timings: config.show_timings,
@@ -427,7 +431,7 @@ impl TelligramApp {
         }
         drop_hint_ui(&ctx);
         self.file_dialog_ui(&ctx);
-        self.autosave_tick();
+        self.autosave_tick(&ctx);
         self.log_banner();
     }
 
