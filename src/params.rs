@@ -85,7 +85,7 @@ fields::params! {
             /// Semantic resolution: the occupancy is rendered at this many pixels square.
             resolution: usize = 96, count(16, MAX_RESOLUTION);
             /// VSD particles (layouts from different seeds); 1 is SDS.
-            particles: usize = 1, count_slider(1, 16);
+            particles: usize = 1, count_slider(1, MAX_PARTICLES);
             /// The update rule (paper §5): hierarchical (affine projection, then the
             /// smoothed residual: the paper's method), smoothed ((I + λL)⁻¹ G into
             /// the joints) or direct (the full force into the joints).
@@ -267,6 +267,8 @@ fields::params! {
 pub const MAX_OUTPUT_SIZE: usize = crate::stage2::MAX_SIDE;
 /// The largest semantic resolution accepted, pixels.
 pub const MAX_RESOLUTION: usize = 512;
+/// The most VSD particles (`stage1.particles`, and a saved state's).
+pub const MAX_PARTICLES: usize = 16;
 
 impl Params {
     /// Parses TOML; unknown keys and wrong types are errors naming the key.

@@ -31,7 +31,7 @@ pub struct BatchArgs {
 /// One line of the jobs file.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct JobLine {
+pub struct JobLine {
     text: String,
     prompt: String,
     #[serde(default)]
@@ -95,12 +95,13 @@ fn folder_name(index: usize, name: Option<&str>) -> Result<String> {
     }
 }
 
-pub fn batch(args: &BatchArgs) -> Result<()> {
-    let (shard, shards) = shard_from(args.shard.as_deref(), &|k| std::env::var(k).ok())?;
-    let text =
-        telligram::limits::read_text_capped(&args.jobs, telligram::limits::MAX_BATCH_BYTES, "a jobs file")
-            .with_context(|| format!("cannot read {}", args.jobs.display()))?;
-    // Parse every line first: a typo on line 900 should not surface after hours.
+/// One job: its index, folder, line and params.
+pub type Job = (usize, String, JobLine, Params);
+
+/// Parses and checks every line of a jobs file (`file` names it in errors)
+/// before any work: a typo on line 900 should not surface after hours, nor
+/// two jobs that share a folder.
+pub fn parse_jobs(text: &str, file: &Path) -> Result<Vec<Job>> {
     let mut jobs = Vec::new();
     let mut folders = std::collections::HashMap::new();
     for (i, line) in text.lines().enumerate() {
@@ -108,24 +109,33 @@ pub fn batch(args: &BatchArgs) -> Result<()> {
             continue;
         }
         let j: JobLine =
-            serde_json::from_str(line).with_context(|| format!("{} line {}", args.jobs.display(), i + 1))?;
+            serde_json::from_str(line).with_context(|| format!("{} line {}", file.display(), i + 1))?;
         let params = j.params.clone().unwrap_or_default();
         params
             .validate()
-            .with_context(|| format!("{} line {}", args.jobs.display(), i + 1))?;
+            .with_context(|| format!("{} line {}", file.display(), i + 1))?;
         let folder = folder_name(jobs.len(), j.name.as_deref())
-            .with_context(|| format!("{} line {}", args.jobs.display(), i + 1))?;
+            .with_context(|| format!("{} line {}", file.display(), i + 1))?;
         // One folder per job: a second job into the same folder would read as
         // finished. Compared without case, as some file systems do.
         if let Some(first) = folders.insert(folder.to_ascii_lowercase(), i + 1) {
             bail!(
                 "{}: lines {first} and {} both write the folder \"{folder}\"; give each line its own \"name\"",
-                args.jobs.display(),
+                file.display(),
                 i + 1
             );
         }
         jobs.push((jobs.len(), folder, j, params));
     }
+    Ok(jobs)
+}
+
+pub fn batch(args: &BatchArgs) -> Result<()> {
+    let (shard, shards) = shard_from(args.shard.as_deref(), &|k| std::env::var(k).ok())?;
+    let text =
+        telligram::limits::read_text_capped(&args.jobs, telligram::limits::MAX_BATCH_BYTES, "a jobs file")
+            .with_context(|| format!("cannot read {}", args.jobs.display()))?;
+    let jobs = parse_jobs(&text, &args.jobs)?;
     let scorer = scorer()?;
     let mine: Vec<_> = jobs.iter().filter(|(i, ..)| i % shards == shard).collect();
     let (mut done, mut skipped, mut failed) = (0, 0, 0);

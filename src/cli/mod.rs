@@ -3,6 +3,7 @@
 mod batch;
 mod bench;
 mod figure_rank;
+mod fuzz;
 mod generate;
 mod train;
 
@@ -49,6 +50,9 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Open the desktop app (the default with no command).
     Gui,
+    /// Throw mutated inputs at every file loader (project, params, batch,
+    /// manifest, silhouette): none may panic or hang.
+    Fuzz(fuzz::FuzzArgs),
     /// For finished job folders: where each final calligram and occupancy
     /// ranks among every name of the silhouette library by shape (one JSON
     /// line per folder; an evaluation, not part of a run).
@@ -166,6 +170,7 @@ pub fn run() -> Result<()> {
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::TrainScorer(args)) => train::train_scorer(&args),
         Some(Command::FigureRank { dirs }) => figure_rank::figure_rank(&dirs),
+        Some(Command::Fuzz(args)) => fuzz::fuzz(&args),
         Some(Command::Gui) | None => gui(),
     }
 }

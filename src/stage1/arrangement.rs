@@ -150,6 +150,13 @@ pub(super) fn check_state(letters: &[LetterStatic], state: &State) -> Result<()>
                 .into(),
         ));
     }
+    if state.particles.len() > crate::params::MAX_PARTICLES {
+        return Err(Error::Project(format!(
+            "the saved Stage 1 state has {} particles, more than the limit of {}",
+            state.particles.len(),
+            crate::params::MAX_PARTICLES
+        )));
+    }
     if !(state.base_scale > 0.0 && state.base_scale <= MAX_POSE_SCALE) {
         return Err(Error::Project(format!(
             "the saved Stage 1 state's base_scale must be in (0, {MAX_POSE_SCALE}], got {}",

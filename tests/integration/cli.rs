@@ -723,3 +723,24 @@ fn runs_larger_than_the_memory_free_are_refused_up_front() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The fuzz harness's short run (README, "Fuzzing" for the long one): every
+/// loader a user's file reaches, 150 mutated inputs each, no panic, none
+/// slower than 5 s.
+#[test]
+fn fuzzed_inputs_never_panic_or_hang() {
+    let out = telligram(&["fuzz", "--cases", "150", "--seed", "3"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for loader in ["project", "params", "batch", "manifest", "silhouette"] {
+        assert!(
+            stdout.contains(&format!("{loader:<10} 150 cases")),
+            "{loader} did not run: {stdout}"
+        );
+    }
+    assert!(stdout.contains("0 panics, 0 cases over 5000 ms"), "{stdout}");
+}
