@@ -6,7 +6,8 @@
 //! The estimates are per part, in bytes, measured on the release build
 //! (peak resident memory, README "Limits"):
 //! - the embedded prior's silhouettes: three f32 copies of each mask while
-//!   the prior is built (`12 · M · resolution²`, M = silhouettes ×
+//!   the prior is built and the square of one for the norms
+//!   (`16 · M · resolution²`, M = silhouettes ×
 //!   augmentations);
 //! - Stage 1's buffers: per particle and letter a few f32 rasters at the
 //!   semantic resolution;
@@ -42,7 +43,7 @@ pub fn prior(params: &Params, silhouettes: usize) -> Part {
     let res = params.stage1.resolution as u64;
     Part {
         what: "the prior's silhouettes",
-        bytes: 12u64.saturating_mul(m).saturating_mul(res * res),
+        bytes: 16u64.saturating_mul(m).saturating_mul(res * res),
         lower: "prior.augmentations, prior.max_silhouettes or stage1.resolution",
     }
 }

@@ -244,8 +244,11 @@ fn mutate(rng: &mut Rng, seed: &[u8], cap: usize) -> Vec<u8> {
 struct Target {
     name: &'static str,
     seeds: Vec<Vec<u8>>,
-    run: Box<dyn Fn(&[u8]) -> bool>,
+    run: Loader,
 }
+
+/// A loader's call on one input.
+type Loader = Box<dyn Fn(&[u8]) -> bool>;
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
