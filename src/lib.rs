@@ -14,6 +14,7 @@
 //! let run = pipeline::Pipeline::new("camel", "camel", params, 7).unwrap();
 //! ```
 
+pub mod budget;
 pub mod error;
 pub mod export;
 pub mod figure;
@@ -21,6 +22,7 @@ pub mod font;
 pub mod job;
 pub mod layout;
 pub mod library;
+pub mod limits;
 pub mod params;
 pub mod pipeline;
 pub mod prior;

@@ -89,7 +89,7 @@ fields::params! {
             /// Semantic resolution: the occupancy is rendered at this many pixels square.
             resolution: usize = 96, count(16, MAX_RESOLUTION);
             /// VSD particles (layouts from different seeds); 1 is SDS.
-            particles: usize = 1, count_slider(1, 16);
+            particles: usize = 1, count_slider(1, MAX_PARTICLES);
             /// Starts an SDS run (one particle) explores: the first `start_fraction`
             /// of the run optimises this many starts side by side (the layout and
             /// jittered copies, each with its own noise, independent of each other)
@@ -212,7 +212,7 @@ fields::params! {
             /// Library silhouettes switched off (ids `set:name`, as `telligram prompts`
             /// lists them): the prior leaves them out and takes the next ones. Ids
             /// that are not among the prompt's silhouettes are ignored.
-            exclude: Vec<String> = Vec::new(), Kind::Strings { what: "silhouette id" };
+            exclude: Vec<String> = Vec::new(), Kind::Strings { what: "silhouette id", max: 100_000 };
         }
 
         /// Stage 2: readable glyph realisation.
@@ -231,7 +231,8 @@ fields::params! {
             // Stage 1 at stroke radius 3 the letters are drawn thinner than it
             // (0.6–0.8: 55.6 % against 53.5 % at 1–1.25 with fill 0.25).
             radius_factors: Vec<f64> = vec![0.6, 0.8],
-                Kind::Numbers { item: Range::POSITIVE, what: "candidate" };
+                // Each candidate is one more realisation of every letter.
+                Kind::Numbers { item: Range::POSITIVE, what: "candidate", max: 16 };
             /// Weight of readability in the radius score.
             readability_weight: f64 = 1.0, drag(Range::NON_NEGATIVE, 0.05);
             /// Weight of region coverage in the radius score.
@@ -281,6 +282,8 @@ fields::params! {
 pub const MAX_OUTPUT_SIZE: usize = crate::stage2::MAX_SIDE;
 /// The largest semantic resolution accepted, pixels.
 pub const MAX_RESOLUTION: usize = 512;
+/// The most VSD particles (`stage1.particles`, and a saved state's).
+pub const MAX_PARTICLES: usize = 16;
 
 impl Params {
     /// Parses TOML; unknown keys and wrong types are errors naming the key.
@@ -308,7 +311,7 @@ impl Params {
 
     /// Loads a `.toml` or `.json` file (by extension; TOML otherwise).
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::limits::read_text_capped(path, crate::limits::MAX_PARAMS_BYTES, "a params file")?;
         let parsed = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
             Self::from_json_str(&text)
         } else {
@@ -545,6 +548,10 @@ mod tests {
             (
                 |p| p.stage2.radius_factors.clear(),
                 "stage2.radius_factors: needs at least one candidate",
+            ),
+            (
+                |p| p.stage2.radius_factors = vec![1.0; 5000],
+                "stage2.radius_factors: has 5000 entries, more than the limit of 16 (candidates)",
             ),
             (
                 |p| p.stage2.radius_factors = vec![1.0, -2.0],
