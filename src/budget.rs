@@ -53,7 +53,11 @@ pub fn stage1(params: &Params, letters: usize) -> Part {
     let res = params.stage1.resolution as u64;
     // An SDS run holds its explored starts side by side at first.
     let s = &params.stage1;
-    let p = if s.particles == 1 { s.starts.max(1) } else { s.particles } as u64;
+    let p = if s.particles == 1 {
+        s.starts.max(1)
+    } else {
+        s.particles
+    } as u64;
     Part {
         what: "Stage 1's rasters",
         bytes: p * (letters as u64 * 16 + 64) * res * res,

@@ -413,3 +413,47 @@ fn a_prompt_resolved_through_wordnet_forms_its_figure() {
 // coverage"): IoU 0.25 -> 0.57 with the horse's silhouettes (0.66 with the
 // first two sets' horse alone); the threshold leaves a margin of about 0.1.
 const WORDNET_IOU_MIN: f64 = 0.45;
+
+#[test]
+fn an_sds_run_explores_its_starts_then_keeps_one() {
+    let mut params = Params::default();
+    params.stage1.steps = 20;
+    params.stage1.starts = 3;
+    params.stage1.start_fraction = 0.25; // 5 iterations
+    let run_once = |params: &Params| {
+        let mut run = Pipeline::new("camel", "camel", params.clone(), 4).unwrap();
+        run.stage1.set_pinned(1, true).unwrap();
+        let s = run.stage1.state();
+        assert_eq!(s.particles.len(), 3, "the layout and two jittered starts");
+        assert_ne!(s.particles[1].letters[0].pose, s.particles[0].letters[0].pose);
+        let pinned = s.particles[0].letters[1].clone();
+        for p in &s.particles {
+            assert_eq!(
+                p.letters[1].pose, pinned.pose,
+                "a pinned letter is the same in every start"
+            );
+        }
+        for it in 0..5 {
+            assert_eq!(run.stage1.state().particles.len(), 3, "iteration {it}");
+            run.stage1.step().unwrap();
+        }
+        assert_eq!(run.stage1.state().particles.len(), 1, "one start is kept");
+        while !run.stage1.is_done() {
+            run.stage1.step().unwrap();
+        }
+        let end = run.stage1.state().clone();
+        assert_eq!(end.particles.len(), 1);
+        assert_eq!(end.particles[0].letters[1].pose, pinned.pose);
+        assert_eq!(end.particles[0].letters[1].joints, pinned.joints);
+        end
+    };
+    let a = run_once(&params);
+    let b = run_once(&params);
+    assert_eq!(a.particles, b.particles, "the same seed keeps the same start");
+    // One start: one particle all along.
+    params.stage1.starts = 1;
+    let mut one = Pipeline::new("camel", "camel", params, 4).unwrap();
+    assert_eq!(one.stage1.state().particles.len(), 1);
+    one.stage1.step().unwrap();
+    assert_eq!(one.stage1.state().particles.len(), 1);
+}
