@@ -264,8 +264,20 @@ impl Stage1 {
         Ok(())
     }
 
-    /// Makes particle `j` the first (the one Stage 2 realises and the UI follows).
+    /// Makes particle `j` the first (the one Stage 2 realises and the UI
+    /// follows). While an SDS run explores its starts, picking one ends the
+    /// exploration with that start: the designer's choice, not the prior's.
     pub fn pick_particle(&mut self, j: usize) -> Result<()> {
+        self.swap_first(j)?;
+        let keep = self.spec.params.stage1.particles;
+        if exploring(&self.spec.params.stage1, self.state.iteration) && self.state.particles.len() > keep {
+            self.state.particles.truncate(keep);
+        }
+        Ok(())
+    }
+
+    /// Swaps particles 0 and `j` with everything that follows them.
+    fn swap_first(&mut self, j: usize) -> Result<()> {
         if j >= self.state.particles.len() {
             return Err(Error::Other(format!("there is no particle {j}")));
         }
@@ -427,9 +439,25 @@ impl Stage1 {
             .read
             .readability
             .iter()
+            .take(n_particles)
             .flatten()
             .map(|&v| -f64::from(v.max(1e-6)).ln())
             .sum();
+        if exploring(&p, it) && n_particles > 1 {
+            // Explored starts are one run: its losses are their mean, so the
+            // curve does not jump when one start is kept.
+            let n = n_particles as f64;
+            for v in [
+                &mut losses.total,
+                &mut losses.vsd,
+                &mut losses.overlap,
+                &mut losses.single,
+                &mut losses.area,
+                &mut losses.read,
+            ] {
+                *v /= n;
+            }
+        }
         timings.read_ms = ms(t_read);
         if grads
             .iter()
@@ -539,12 +567,12 @@ impl Stage1 {
     /// Swaps particles `a` and `b` with everything that follows them.
     fn swap_particles(&mut self, a: usize, b: usize) -> Result<()> {
         if a == 0 {
-            return self.pick_particle(b);
+            return self.swap_first(b);
         }
         // Through particle 0: (0 b)(0 a)(0 b) swaps a and b.
-        self.pick_particle(b)?;
-        self.pick_particle(a)?;
-        self.pick_particle(b)
+        self.swap_first(b)?;
+        self.swap_first(a)?;
+        self.swap_first(b)
     }
 
     /// The fused CPU path: the fused renderer, the fused objective

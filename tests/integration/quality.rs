@@ -9,8 +9,8 @@ use std::process::Command;
 /// Measured on the short set, seed 0 (README, "Quality"): Tesseract reads
 /// `SHORT_OCR_MEASURED` of the letters; the median Stage 1 IoU is
 /// `SHORT_IOU_MEASURED`.
-const SHORT_OCR_MEASURED: f64 = 0.545;
-const SHORT_IOU_MEASURED: f64 = 0.705;
+const SHORT_OCR_MEASURED: f64 = 0.591;
+const SHORT_IOU_MEASURED: f64 = 0.781;
 
 #[test]
 fn short_quality_benchmark_reads_and_keeps_the_figure() {

@@ -348,8 +348,10 @@ fn end_to_end_occupancy_takes_the_prompts_shape() {
 // Measured on the defaults (README, "Stage 1 quality"), with the readability
 // term and pose limits on: final IoU 0.64 (camel), 0.70 (elephant), 0.40
 // (violin, whose thin figure needs long stretched letters the limits hold
-// back) from 0.17-0.23. The thresholds leave room for platform noise while
-// failing if no figure forms.
+// back) from 0.17-0.23; with the figure settings of 2026-12-17 (stroke 3,
+// silhouettes as drawn, explored starts) camel 0.32 -> 0.78, elephant
+// 0.20 -> 0.78, turtle 0.42 -> 0.94. The thresholds leave room for platform
+// noise while failing if no figure forms.
 const IOU_FINAL_MIN: f64 = 0.35;
 const IOU_GAIN_MIN: f64 = 0.12;
 // A letter shrunk to a dot keeps a few percent of its area; the area floor
@@ -411,7 +413,8 @@ fn a_prompt_resolved_through_wordnet_forms_its_figure() {
 
 // Measured for stallion/stallion, seed 0, on the defaults (README, "Prompt
 // coverage"): IoU 0.25 -> 0.57 with the horse's silhouettes (0.66 with the
-// first two sets' horse alone); the threshold leaves a margin of about 0.1.
+// first two sets' horse alone), 0.28 -> 0.71 with the figure settings of
+// 2026-12-17; the threshold leaves a margin of about 0.1.
 const WORDNET_IOU_MIN: f64 = 0.45;
 
 #[test]
@@ -450,6 +453,17 @@ fn an_sds_run_explores_its_starts_then_keeps_one() {
     let a = run_once(&params);
     let b = run_once(&params);
     assert_eq!(a.particles, b.particles, "the same seed keeps the same start");
+    // A designer who picks a start while they run keeps that one.
+    let mut picked = Pipeline::new("camel", "camel", params.clone(), 4).unwrap();
+    picked.stage1.step().unwrap();
+    picked.stage1.step().unwrap();
+    let third = picked.stage1.state().particles[2].clone();
+    picked.stage1.pick_particle(2).unwrap();
+    assert_eq!(picked.stage1.state().particles, vec![third]);
+    while !picked.stage1.is_done() {
+        picked.stage1.step().unwrap();
+        assert_eq!(picked.stage1.state().particles.len(), 1);
+    }
     // One start: one particle all along.
     params.stage1.starts = 1;
     let mut one = Pipeline::new("camel", "camel", params, 4).unwrap();
