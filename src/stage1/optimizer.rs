@@ -221,8 +221,8 @@ impl Stage1 {
         self.cond.guidance_scale = params.prior.guidance_scale;
         self.spec.params = params;
         if explored {
-            // The exploration ends early: the best starts stay, not the first.
-            self.keep_best_starts(want)?;
+            // The exploration ends early: the best start stays, not the first.
+            self.best_start_first()?;
         }
         self.state.particles.truncate(want);
         Ok(())
@@ -309,11 +309,6 @@ impl Stage1 {
         self.font = font;
         self.letters = letters;
         self.state = initial_state(&lay, &self.letters, &self.spec.params, self.spec.seed, &pins);
-        for p in &mut self.state.particles {
-            for (l, pin) in p.letters.iter_mut().zip(&pins) {
-                l.pinned = *pin;
-            }
-        }
         self.last = None;
         self.read.discard();
         Ok(())
@@ -515,23 +510,23 @@ impl Stage1 {
             areas,
         });
         if exploration_end(&p) == Some(self.state.iteration) && self.state.particles.len() > p.particles {
-            self.keep_best_starts(p.particles)?;
+            self.best_start_first()?;
             self.state.particles.truncate(p.particles);
         }
         Ok(())
     }
 
-    /// Puts the `keep` explored starts the prior finds nearest its figure
-    /// first (the best one as particle 0), by the last iteration's
-    /// occupancies: each is noised to the run's final level `t_min` without
-    /// noise, and the prior's clean estimate is compared with it (the mean
-    /// squared difference, in diffusion space). Any prior can answer this.
-    fn keep_best_starts(&mut self, keep: usize) -> Result<()> {
+    /// Makes the explored start the prior finds nearest its figure particle
+    /// 0, by the last iteration's occupancies: each is noised to the run's
+    /// final level `t_min` without noise, and the prior's clean estimate is
+    /// compared with it (the mean squared difference, in diffusion space).
+    /// Any prior can answer this.
+    fn best_start_first(&mut self) -> Result<()> {
         let Some(last) = &self.last else {
             return Ok(());
         };
         let n = last.occupancy.len().min(self.state.particles.len());
-        if n <= keep.max(1) || last.occupancy[..n].iter().any(|o| o.is_empty()) {
+        if n <= 1 || last.occupancy[..n].iter().any(|o| o.is_empty()) {
             return Ok(());
         }
         let res = self.spec.params.stage1.resolution as i64;
@@ -550,29 +545,8 @@ impl Stage1 {
                 .square()
                 .mean_dim([1i64, 2, 3].as_slice(), false, Kind::Float),
         );
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]));
-        // Swaps into place one by one: particle 0 first, then the rest.
-        let mut at: Vec<usize> = (0..n).collect();
-        for (slot, &want) in order.iter().take(keep.max(1)).enumerate() {
-            let from = at.iter().position(|&p| p == want).unwrap_or(slot);
-            if from != slot {
-                self.swap_particles(slot, from)?;
-                at.swap(slot, from);
-            }
-        }
-        Ok(())
-    }
-
-    /// Swaps particles `a` and `b` with everything that follows them.
-    fn swap_particles(&mut self, a: usize, b: usize) -> Result<()> {
-        if a == 0 {
-            return self.swap_first(b);
-        }
-        // Through particle 0: (0 b)(0 a)(0 b) swaps a and b.
-        self.swap_first(b)?;
-        self.swap_first(a)?;
-        self.swap_first(b)
+        let best = (0..n).min_by(|&a, &b| dist[a].total_cmp(&dist[b])).unwrap_or(0);
+        self.swap_first(best)
     }
 
     /// The fused CPU path: the fused renderer, the fused objective

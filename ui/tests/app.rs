@@ -183,6 +183,19 @@ fn autosave_is_offered_back_and_restores() {
     assert!(h.query_by_label("Restore autosave").is_none());
 }
 
+/// An app editing OX/ox with `steps` Stage 1 steps whose autosave timer is
+/// an hour: any autosave seen sooner was made by a state change.
+fn ox_with_an_hourly_autosave(dir: &std::path::Path, steps: usize) -> Harness<'static, TelligramApp> {
+    let mut doc = Document::default();
+    doc.run.params = fast_params(steps);
+    let mut cfg = config(dir, doc);
+    cfg.autosave_interval = Duration::from_secs(3600);
+    let mut h = harness(TelligramApp::new(cfg));
+    type_into(&mut h, "Text", "OX");
+    type_into(&mut h, "Prompt", "ox");
+    h
+}
+
 /// Issue 20, case 4: the state a run finishes or pauses in is autosaved at
 /// once, not on the next timer tick. With an interval far longer than the
 /// run, a finished run is in the autosave one frame later, and an app
@@ -190,13 +203,7 @@ fn autosave_is_offered_back_and_restores() {
 #[test]
 fn a_finished_or_paused_run_is_autosaved_at_once() {
     let dir = tempfile::tempdir().unwrap();
-    let mut doc = Document::default();
-    doc.run.params = fast_params(12);
-    let mut cfg = config(dir.path(), doc);
-    cfg.autosave_interval = Duration::from_secs(3600);
-    let mut h = harness(TelligramApp::new(cfg));
-    type_into(&mut h, "Text", "OX");
-    type_into(&mut h, "Prompt", "ox");
+    let mut h = ox_with_an_hourly_autosave(dir.path(), 12);
     let autosave = h.state().autosave_path().to_owned();
     let saved_iteration = || {
         let p = telligram::project::Project::load(&autosave).expect("an autosave");
@@ -221,13 +228,7 @@ fn a_finished_or_paused_run_is_autosaved_at_once() {
 
     // A pause is saved at once too.
     let dir = tempfile::tempdir().unwrap();
-    let mut doc = Document::default();
-    doc.run.params = fast_params(100_000);
-    let mut cfg = config(dir.path(), doc);
-    cfg.autosave_interval = Duration::from_secs(3600);
-    let mut h = harness(TelligramApp::new(cfg));
-    type_into(&mut h, "Text", "OX");
-    type_into(&mut h, "Prompt", "ox");
+    let mut h = ox_with_an_hourly_autosave(dir.path(), 100_000);
     start_run(&mut h);
     h.get_by_label("Pause").click();
     h.step();
