@@ -546,6 +546,11 @@ impl Stage1 {
                 .mean_dim([1i64, 2, 3].as_slice(), false, Kind::Float),
         );
         let best = (0..n).min_by(|&a, &b| dist[a].total_cmp(&dist[b])).unwrap_or(0);
+        // Particle 0 kept: nothing to swap (a swap collects the readability
+        // evaluation in flight early, which would change the run).
+        if best == 0 {
+            return Ok(());
+        }
         self.swap_first(best)
     }
 
