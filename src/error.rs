@@ -35,7 +35,7 @@ pub enum Error {
     #[error("the optimisation stopped at iteration {iteration}: {what} became non-finite; the last finite state is kept")]
     NonFinite { iteration: usize, what: String },
     #[error("Stage 2: {0}")]
-    Stage2(crate::stage2::Stage2Error),
+    Stage2(#[from] Stage2Error),
     #[error("readability scorer: {0}")]
     Scorer(#[from] crate::scorer::ScorerError),
     #[error("libtorch: {0}")]
@@ -86,6 +86,35 @@ pub fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
     out
 }
 
+/// Why Stage 2 refused its input (its settings are checked where they are
+/// made, `Stage2Config::from_params`).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Stage2Error {
+    /// Width or height is 0.
+    #[error("output image is empty ({width}×{height})")]
+    EmptyImage { width: usize, height: usize },
+    /// Width or height exceeds [`crate::params::MAX_OUTPUT_SIZE`].
+    #[error("output image {width}×{height} is too large: each side must be at most {limit} px")]
+    TooLarge {
+        width: usize,
+        height: usize,
+        limit: usize,
+    },
+    /// A buffer's length differs from what the image size asks for.
+    #[error("{what} has {got} values, expected {expected}")]
+    SizeMismatch {
+        what: String,
+        expected: usize,
+        got: usize,
+    },
+    /// The input has no letters.
+    #[error("no letters to realise")]
+    NoLetters,
+    /// A letter's geometry is unusable (no joints, bad edge, NaN, ...).
+    #[error("letter {letter}: {reason}")]
+    InvalidLetter { letter: usize, reason: String },
+}
+
 /// The engine's result alias.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -133,5 +162,15 @@ mod tests {
         let enc = std::io::Error::other("disk full");
         let w = Error::write("/x/a.png", enc);
         assert_eq!(one_line(&w), "cannot write /x/a.png: disk full");
+    }
+
+    #[test]
+    fn too_large_names_the_limit() {
+        let e = Stage2Error::TooLarge {
+            width: 9000,
+            height: 10,
+            limit: crate::params::MAX_OUTPUT_SIZE,
+        };
+        assert!(e.to_string().contains("8192"), "{e}");
     }
 }

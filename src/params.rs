@@ -278,8 +278,9 @@ fields::params! {
     }
 }
 
-/// The largest output image side accepted, pixels (Stage 2's own limit).
-pub const MAX_OUTPUT_SIZE: usize = crate::stage2::MAX_SIDE;
+/// The largest output image side accepted, pixels (Stage 2's and the
+/// exports' limit).
+pub const MAX_OUTPUT_SIZE: usize = 8192;
 /// The largest semantic resolution accepted, pixels.
 pub const MAX_RESOLUTION: usize = 512;
 /// The most VSD particles (`stage1.particles`, and a saved state's).
@@ -336,6 +337,28 @@ impl Params {
         let s = &self.stage1;
         fields::check_count("stage1.border_band", s.border_band, 0, s.resolution / 4)?;
         Range::new(0.001, s.t_max).check("stage1.t_min", s.t_min)?;
+        self.stage2.check_weights()
+    }
+
+    /// Checks the `stage2` section alone, as [`validate`](Self::validate)
+    /// does: what Stage 2's settings are made from.
+    pub(crate) fn validate_stage2(&self) -> Result<()> {
+        for f in FIELDS.iter().filter(|f| f.section() == "stage2") {
+            f.check(self)?;
+        }
+        self.stage2.check_weights()
+    }
+}
+
+impl Stage2Params {
+    /// A candidate's score needs one of its two weights.
+    fn check_weights(&self) -> Result<()> {
+        if self.readability_weight + self.coverage_weight <= 0.0 {
+            return Err(Error::param(
+                "stage2.readability_weight",
+                "cannot be 0 while stage2.coverage_weight is 0 too",
+            ));
+        }
         Ok(())
     }
 }

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use kurbo::{Affine, Point};
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::params::Params;
 use crate::readability::{FontFrame, Readability};
 use crate::stage1::optimizer::frame_coeffs;
@@ -50,8 +50,8 @@ impl Calligram {
 }
 
 /// The Stage 2 settings for `params` (see [`Stage2Config::from_params`]).
-pub fn stage2_config(params: &Params) -> Stage2Config {
-    Stage2Config::from_params(&params.stage2)
+pub fn stage2_config(params: &Params) -> Result<Stage2Config> {
+    Stage2Config::from_params(params)
 }
 
 /// Stage 2's input at `size` pixels from particle 0 of an arrangement: a pure
@@ -92,9 +92,10 @@ pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
 /// bench). Plain data in, plain data out: no prior, no library.
 pub fn realize(a: &Arrangement, scorer: &dyn Readability) -> Result<Calligram> {
     crate::budget::check(&[crate::budget::stage2(a.params(), a.letters().len())])?;
+    let config = stage2_config(a.params())?;
     let input = stage2_input(a, a.params().stage2.output_size);
     let start = Instant::now();
-    let output = stage2::realize(&input, &stage2_config(a.params()), scorer).map_err(Error::Stage2)?;
+    let output = stage2::realize(&input, &config, scorer)?;
     Ok(Calligram {
         size: input.width,
         output,

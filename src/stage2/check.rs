@@ -3,8 +3,9 @@
 
 use kurbo::Point;
 
-use super::config::{Stage2Error, MAX_SIDE};
 use super::Stage2Input;
+use crate::error::Stage2Error;
+use crate::params::MAX_OUTPUT_SIZE;
 
 /// Checks sizes and geometry; returns each letter's segments (an edgeless
 /// letter's joints become zero-length segments, i.e. dots).
@@ -13,11 +14,11 @@ pub(super) fn check_input(input: &Stage2Input) -> Result<Vec<Vec<[usize; 2]>>, S
     if w == 0 || h == 0 {
         return Err(Stage2Error::EmptyImage { width: w, height: h });
     }
-    if w > MAX_SIDE || h > MAX_SIDE {
+    if w > MAX_OUTPUT_SIZE || h > MAX_OUTPUT_SIZE {
         return Err(Stage2Error::TooLarge {
             width: w,
             height: h,
-            limit: MAX_SIDE,
+            limit: MAX_OUTPUT_SIZE,
         });
     }
     let n = w * h;

@@ -1,356 +1,204 @@
-//! Stage 2 settings and errors.
+//! Stage 2's settings: the `stage2` section of [`Params`] as Stage 2 reads it,
+//! made in one place ([`Stage2Config::from_params`]), and the few constants
+//! Stage 2 keeps for itself. There is no other source of Stage 2 settings:
+//! the product's defaults are `Params::default()`'s.
 
-use std::fmt;
+use crate::error::Result;
+use crate::params::Params;
 
-use crate::params::Stage2Params;
+/// Resolution (long side, px) at which the pixel lengths of Stage 2's
+/// settings are given; they are scaled by max(width, height) / this, so one
+/// config serves every output resolution.
+pub const REFERENCE_SIZE: f32 = 1024.0;
+/// Spacing of Voronoi sites along the fitted skeletons (px at
+/// [`REFERENCE_SIZE`]): smaller follows the skeletons more closely, and the
+/// cost grows as 1 / spacing.
+pub const SITE_SPACING: f32 = 2.0;
+/// Lower bound on any candidate radius (px at [`REFERENCE_SIZE`]).
+pub const MIN_RADIUS: f32 = 1.0;
+/// Fraction of the mean support offset a joint moves per refinement
+/// iteration (`stage2.fit_iterations`), in [0, 1].
+pub const FIT_STEP: f32 = 0.5;
+/// Laplacian smoothing of the joints' displacements over the edge graph per
+/// refinement iteration, in [0, 1]: 0 moves joints independently, 1 replaces
+/// each displacement by its neighbours' mean (keeps strokes from crossing).
+pub const FIT_SMOOTHING: f32 = 0.5;
+/// Largest scale change of the affine template fit along any axis (≥ 1): the
+/// template is stretched by at most this factor and shrunk by at most its
+/// inverse, so a stray support cannot squash a letter flat.
+pub const MAX_FIT_SCALE: f32 = 3.0;
+/// Largest distance a joint may move during refinement, away from its
+/// affine-fitted position, in multiples of the stroke radius (bounds distortion).
+pub const MAX_JOINT_SHIFT: f32 = 1.0;
+/// A glyph smaller than this fraction of Dilate(S_k, r_min) (the letter's
+/// thinnest unconstrained rendering) counts as erased and is rescued.
+pub const MIN_GLYPH_FRACTION: f32 = 0.2;
+/// Ramer–Douglas–Peucker tolerance of the glyph contours, output pixels.
+pub const CONTOUR_TOLERANCE: f32 = 0.5;
 
-/// Largest accepted output width or height, in pixels.
-pub const MAX_SIDE: usize = 8192;
-
-/// Stage 2 settings. Lengths marked "px at `reference_size`" are scaled by
-/// max(width, height) / `reference_size`, so one config serves every output
-/// resolution.
+/// Everything Stage 2 reads, in the units and the precision it computes
+/// with (f32; lengths in px at [`REFERENCE_SIZE`]). Made only by
+/// [`from_params`](Self::from_params): each field is a `stage2` setting of
+/// [`Params`] or one of the constants above, and a config is valid once made.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Stage2Config {
-    /// Resolution (long side, px) at which the px lengths below are given.
-    pub reference_size: f32,
-    /// Full width of the protection band C around Voronoi separators
-    /// (px at `reference_size`); 0 disables the Voronoi band (the one-pixel
-    /// seam between regions is always kept).
-    pub band_width: f32,
-    /// Spacing of Voronoi sites along fitted skeletons (px at `reference_size`).
-    /// Smaller follows the skeletons more closely; cost grows as 1/spacing.
-    pub site_spacing: f32,
-    /// Candidate filling radii as multiples of the letter's Stage 1 stroke
-    /// radius; each becomes one candidate glyph G_k(r). Must be non-empty.
-    pub radius_factors: Vec<f32>,
-    /// Lower bound on any candidate radius (px at `reference_size`).
-    pub min_radius: f32,
-    /// Weight of readability in a candidate's score.
-    pub readability_weight: f32,
-    /// Weight of coverage |G_k(r)| / |M_k| in a candidate's score.
-    pub coverage_weight: f32,
-    /// Local refinement iterations after the affine fit (0: affine only).
-    pub fit_iterations: usize,
-    /// Fraction of the mean support offset applied to joints per iteration, in [0, 1].
-    pub fit_step: f32,
-    /// Laplacian smoothing of joint displacements over the edge graph per
-    /// iteration, in [0, 1]: 0 moves joints independently, 1 replaces each
-    /// displacement by its neighbours' mean (keeps strokes from crossing).
-    pub fit_smoothing: f32,
-    /// Largest scale change of the affine fit along any axis (>= 1): the
-    /// template is stretched by at most this factor and shrunk by at most its inverse.
-    pub max_fit_scale: f32,
-    /// Largest distance a joint may move during refinement, away from its
-    /// affine-fitted position, in multiples of the stroke radius (bounds distortion).
-    pub max_joint_shift: f32,
-    /// A glyph smaller than this fraction of Dilate(S_k, r_min) (the letter's
-    /// thinnest unconstrained rendering) counts as erased, in [0, 1].
-    pub min_glyph_fraction: f32,
-    /// Minimum extent (longer side of the skeleton's bbox) of a fallback glyph
-    /// whose skeleton collapsed (px at `reference_size`).
-    pub min_glyph_extent: f32,
-    /// Ramer–Douglas–Peucker tolerance for glyph contours (px).
-    pub contour_tolerance: f32,
-    /// How far a letter fills its region, in [0, 1] (0: the thin stroke).
-    pub fill: f32,
-    /// Smallest gap between far parts of a letter, multiples of its stroke radius.
-    pub min_gap: f32,
-    /// Growth of those gaps with the distance to the nearer part.
-    pub gap_growth: f32,
-}
-
-impl Default for Stage2Config {
-    fn default() -> Self {
-        Stage2Config {
-            reference_size: 1024.0,
-            band_width: 3.0,
-            site_spacing: 2.0,
-            radius_factors: vec![1.0, 1.5, 2.0, 3.0, 4.0, 6.0],
-            min_radius: 1.0,
-            // Readability leads; coverage decides among readable candidates.
-            readability_weight: 1.0,
-            coverage_weight: 0.5,
-            fit_iterations: 6,
-            fit_step: 0.5,
-            fit_smoothing: 0.5,
-            max_fit_scale: 3.0,
-            max_joint_shift: 1.0,
-            min_glyph_fraction: 0.2,
-            min_glyph_extent: 16.0,
-            contour_tolerance: 0.5,
-            fill: 0.5,
-            min_gap: 2.0,
-            gap_growth: 0.5,
-        }
-    }
+    /// [`REFERENCE_SIZE`].
+    pub(crate) reference_size: f32,
+    /// `stage2.band_width`: full width of the protection band C around the
+    /// Voronoi separators (px at `reference_size`); 0 disables the Voronoi
+    /// band (the one-pixel seam between regions is always kept).
+    pub(crate) band_width: f32,
+    /// [`SITE_SPACING`].
+    pub(crate) site_spacing: f32,
+    /// `stage2.radius_factors`: candidate radii as multiples of the letter's
+    /// Stage 1 stroke radius; each becomes one candidate glyph G_k(r).
+    pub(crate) radius_factors: Vec<f32>,
+    /// [`MIN_RADIUS`].
+    pub(crate) min_radius: f32,
+    /// `stage2.readability_weight`: weight of readability in a candidate's score.
+    pub(crate) readability_weight: f32,
+    /// `stage2.coverage_weight`: weight of coverage |G_k(r)| / |M_k| in a
+    /// candidate's score.
+    pub(crate) coverage_weight: f32,
+    /// `stage2.fit_iterations`: refinement iterations after the affine fit
+    /// (0: affine only).
+    pub(crate) fit_iterations: usize,
+    /// [`FIT_STEP`].
+    pub(crate) fit_step: f32,
+    /// [`FIT_SMOOTHING`].
+    pub(crate) fit_smoothing: f32,
+    /// [`MAX_FIT_SCALE`].
+    pub(crate) max_fit_scale: f32,
+    /// [`MAX_JOINT_SHIFT`].
+    pub(crate) max_joint_shift: f32,
+    /// [`MIN_GLYPH_FRACTION`].
+    pub(crate) min_glyph_fraction: f32,
+    /// `stage2.min_glyph_height` as px at `reference_size`: the smallest
+    /// extent (longer side of the skeleton's box) of a fallback glyph whose
+    /// skeleton collapsed.
+    pub(crate) min_glyph_extent: f32,
+    /// [`CONTOUR_TOLERANCE`].
+    pub(crate) contour_tolerance: f32,
+    /// `stage2.fill`: how far a letter fills its region, in [0, 1] (0: the thin stroke).
+    pub(crate) fill: f32,
+    /// `stage2.min_gap`: smallest gap between far parts of a letter, multiples
+    /// of its stroke radius.
+    pub(crate) min_gap: f32,
+    /// `stage2.gap_growth`: growth of those gaps with the distance to the nearer part.
+    pub(crate) gap_growth: f32,
 }
 
 impl Stage2Config {
-    /// The config for the user's Stage 2 settings: their fields, converted to
-    /// f32; lengths the params give as fractions of the output size become px
-    /// at [`reference_size`](Self::reference_size); every other field keeps
-    /// its default.
-    pub fn from_params(p: &Stage2Params) -> Self {
-        let base = Stage2Config::default();
-        Stage2Config {
+    /// Stage 2's settings for `params`: the `stage2` section checked (the
+    /// error names the first bad setting, as `Params::validate` does) and
+    /// converted to f32, the fractions of the output size it gives as lengths
+    /// made px at [`REFERENCE_SIZE`], the rest the constants of this module.
+    pub fn from_params(params: &Params) -> Result<Self> {
+        params.validate_stage2()?;
+        let p = &params.stage2;
+        Ok(Stage2Config {
+            reference_size: REFERENCE_SIZE,
             band_width: p.band_width as f32,
+            site_spacing: SITE_SPACING,
             radius_factors: p.radius_factors.iter().map(|v| *v as f32).collect(),
+            min_radius: MIN_RADIUS,
             readability_weight: p.readability_weight as f32,
             coverage_weight: p.coverage_weight as f32,
             fit_iterations: p.fit_iterations,
+            fit_step: FIT_STEP,
+            fit_smoothing: FIT_SMOOTHING,
+            max_fit_scale: MAX_FIT_SCALE,
+            max_joint_shift: MAX_JOINT_SHIFT,
+            min_glyph_fraction: MIN_GLYPH_FRACTION,
+            min_glyph_extent: (p.min_glyph_height * f64::from(REFERENCE_SIZE)) as f32,
+            contour_tolerance: CONTOUR_TOLERANCE,
             fill: p.fill as f32,
             min_gap: p.min_gap as f32,
             gap_growth: p.gap_growth as f32,
-            min_glyph_extent: (p.min_glyph_height * f64::from(base.reference_size)) as f32,
-            ..base
-        }
-    }
-
-    /// Checks every field; the error names the first bad one.
-    pub fn validate(&self) -> Result<(), Stage2Error> {
-        let bad = |field: &'static str, reason: &str| {
-            Err(Stage2Error::InvalidConfig {
-                field,
-                reason: reason.to_string(),
-            })
-        };
-        let positive = [
-            ("reference_size", self.reference_size),
-            ("site_spacing", self.site_spacing),
-            ("max_fit_scale", self.max_fit_scale),
-        ];
-        for (field, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(field, &format!("must be finite and > 0, got {v}"));
-            }
-        }
-        let non_negative = [
-            ("band_width", self.band_width),
-            ("min_radius", self.min_radius),
-            ("readability_weight", self.readability_weight),
-            ("coverage_weight", self.coverage_weight),
-            ("max_joint_shift", self.max_joint_shift),
-            ("min_glyph_extent", self.min_glyph_extent),
-            ("contour_tolerance", self.contour_tolerance),
-            ("min_gap", self.min_gap),
-            ("gap_growth", self.gap_growth),
-        ];
-        for (field, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(field, &format!("must be finite and >= 0, got {v}"));
-            }
-        }
-        let unit = [
-            ("fit_step", self.fit_step),
-            ("fit_smoothing", self.fit_smoothing),
-            ("min_glyph_fraction", self.min_glyph_fraction),
-            ("fill", self.fill),
-        ];
-        for (field, v) in unit {
-            if !(0.0..=1.0).contains(&v) {
-                return bad(field, &format!("must be in [0, 1], got {v}"));
-            }
-        }
-        if self.max_fit_scale < 1.0 {
-            return bad(
-                "max_fit_scale",
-                &format!("must be >= 1, got {}", self.max_fit_scale),
-            );
-        }
-        if self.readability_weight + self.coverage_weight <= 0.0 {
-            return bad(
-                "readability_weight",
-                "readability_weight and coverage_weight cannot both be 0",
-            );
-        }
-        if self.radius_factors.is_empty() {
-            return bad("radius_factors", "needs at least one candidate");
-        }
-        if let Some(v) = self.radius_factors.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-            return bad(
-                "radius_factors",
-                &format!("every factor must be finite and > 0, got {v}"),
-            );
-        }
-        if self.fit_iterations > 1000 {
-            return bad(
-                "fit_iterations",
-                &format!("at most 1000, got {}", self.fit_iterations),
-            );
-        }
-        Ok(())
+        })
     }
 }
-
-/// Why Stage 2 refused its input.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Stage2Error {
-    /// A config field is NaN, out of range or empty.
-    InvalidConfig { field: &'static str, reason: String },
-    /// Width or height is 0.
-    EmptyImage { width: usize, height: usize },
-    /// Width or height exceeds [`MAX_SIDE`].
-    TooLarge {
-        width: usize,
-        height: usize,
-        limit: usize,
-    },
-    /// A buffer's length differs from what the image size asks for.
-    SizeMismatch {
-        what: String,
-        expected: usize,
-        got: usize,
-    },
-    /// The input has no letters.
-    NoLetters,
-    /// A letter's geometry is unusable (no joints, bad edge, NaN, ...).
-    InvalidLetter { letter: usize, reason: String },
-}
-
-impl fmt::Display for Stage2Error {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Stage2Error::InvalidConfig { field, reason } => {
-                write!(f, "invalid Stage 2 config: {field} {reason}")
-            }
-            Stage2Error::EmptyImage { width, height } => {
-                write!(f, "output image is empty ({width}×{height})")
-            }
-            Stage2Error::TooLarge { width, height, limit } => {
-                write!(
-                    f,
-                    "output image {width}×{height} is too large: each side must be at most {limit} px"
-                )
-            }
-            Stage2Error::SizeMismatch { what, expected, got } => {
-                write!(f, "{what} has {got} values, expected {expected}")
-            }
-            Stage2Error::NoLetters => write!(f, "no letters to realise"),
-            Stage2Error::InvalidLetter { letter, reason } => write!(f, "letter {letter}: {reason}"),
-        }
-    }
-}
-
-impl std::error::Error for Stage2Error {}
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn default_is_valid() {
-        assert_eq!(Stage2Config::default().validate(), Ok(()));
-    }
-
-    #[test]
-    fn from_params_keeps_the_old_mapping() {
-        let p = Stage2Params {
-            band_width: 2.5,
-            radius_factors: vec![1.0, 1.25, 3.0],
-            readability_weight: 0.75,
-            coverage_weight: 0.1,
-            fit_iterations: 3,
-            min_glyph_height: 0.016,
-            ..Stage2Params::default()
-        };
-        let c = Stage2Config::from_params(&p);
-        // The hand mapping this replaces, field by field.
-        let old = Stage2Config {
-            band_width: 2.5,
-            radius_factors: vec![1.0, 1.25, 3.0],
-            readability_weight: 0.75_f64 as f32,
-            coverage_weight: 0.1_f64 as f32,
-            fit_iterations: 3,
-            min_glyph_extent: (0.016 * 1024.0) as f32,
-            ..Stage2Config::default()
-        };
-        assert_eq!(c, old);
+    fn the_product_defaults_make_stage2_settings() {
+        let params = Params::default();
+        let c = Stage2Config::from_params(&params).unwrap();
+        let p = &params.stage2;
+        assert_eq!(c.band_width, p.band_width as f32);
+        let factors: Vec<f32> = p.radius_factors.iter().map(|v| *v as f32).collect();
+        assert_eq!(c.radius_factors, factors);
+        assert_eq!(c.readability_weight, p.readability_weight as f32);
+        assert_eq!(c.coverage_weight, p.coverage_weight as f32);
+        assert_eq!(c.fit_iterations, p.fit_iterations);
+        assert_eq!(c.fill, p.fill as f32);
+        assert_eq!(c.min_gap, p.min_gap as f32);
+        assert_eq!(c.gap_growth, p.gap_growth as f32);
+        assert_eq!(c.min_glyph_extent, (p.min_glyph_height * 1024.0) as f32);
         assert_eq!(
-            Stage2Config::from_params(&Stage2Params::default()).validate(),
-            Ok(())
+            (
+                c.reference_size,
+                c.site_spacing,
+                c.min_radius,
+                c.contour_tolerance
+            ),
+            (REFERENCE_SIZE, SITE_SPACING, MIN_RADIUS, CONTOUR_TOLERANCE)
+        );
+        assert_eq!(
+            (
+                c.fit_step,
+                c.fit_smoothing,
+                c.max_fit_scale,
+                c.max_joint_shift,
+                c.min_glyph_fraction
+            ),
+            (
+                FIT_STEP,
+                FIT_SMOOTHING,
+                MAX_FIT_SCALE,
+                MAX_JOINT_SHIFT,
+                MIN_GLYPH_FRACTION
+            )
         );
     }
 
     #[test]
-    fn bad_values_name_their_field() {
-        let cases: Vec<(Stage2Config, &str)> = vec![
+    fn bad_settings_name_their_field() {
+        type Edit = fn(&mut Params);
+        let cases: Vec<(Edit, &str)> = vec![
+            (|p| p.stage2.band_width = f64::NAN, "stage2.band_width"),
+            (|p| p.stage2.radius_factors.clear(), "stage2.radius_factors"),
             (
-                Stage2Config {
-                    band_width: f32::NAN,
-                    ..Default::default()
-                },
-                "band_width",
+                |p| p.stage2.radius_factors = vec![1.0, -2.0],
+                "stage2.radius_factors",
             ),
+            (|p| p.stage2.coverage_weight = -1.0, "stage2.coverage_weight"),
+            (|p| p.stage2.fill = 1.5, "stage2.fill"),
+            (|p| p.stage2.fit_iterations = 5000, "stage2.fit_iterations"),
             (
-                Stage2Config {
-                    site_spacing: 0.0,
-                    ..Default::default()
+                |p| {
+                    p.stage2.readability_weight = 0.0;
+                    p.stage2.coverage_weight = 0.0;
                 },
-                "site_spacing",
-            ),
-            (
-                Stage2Config {
-                    radius_factors: vec![],
-                    ..Default::default()
-                },
-                "radius_factors",
-            ),
-            (
-                Stage2Config {
-                    radius_factors: vec![1.0, -2.0],
-                    ..Default::default()
-                },
-                "radius_factors",
-            ),
-            (
-                Stage2Config {
-                    fit_step: 1.5,
-                    ..Default::default()
-                },
-                "fit_step",
-            ),
-            (
-                Stage2Config {
-                    max_fit_scale: 0.5,
-                    ..Default::default()
-                },
-                "max_fit_scale",
-            ),
-            (
-                Stage2Config {
-                    coverage_weight: -1.0,
-                    ..Default::default()
-                },
-                "coverage_weight",
-            ),
-            (
-                Stage2Config {
-                    readability_weight: 0.0,
-                    coverage_weight: 0.0,
-                    ..Default::default()
-                },
-                "readability_weight",
+                "stage2.readability_weight",
             ),
         ];
-        for (config, field) in cases {
-            match config.validate() {
-                Err(Stage2Error::InvalidConfig { field: f, reason }) => {
-                    assert_eq!(f, field, "{reason}");
-                    assert!(!reason.is_empty());
-                }
-                other => panic!("{field}: expected an error, got {other:?}"),
-            }
+        for (edit, field) in cases {
+            let mut p = Params::default();
+            edit(&mut p);
+            let e = Stage2Config::from_params(&p).unwrap_err().to_string();
+            assert!(e.contains(field), "{field}: {e}");
+            assert!(p.validate().is_err(), "{field}: Params::validate agrees");
         }
     }
 
     #[test]
-    fn too_large_names_the_limit() {
-        let e = Stage2Error::TooLarge {
-            width: 9000,
-            height: 10,
-            limit: MAX_SIDE,
-        };
-        assert!(e.to_string().contains("8192"), "{e}");
+    fn other_sections_do_not_concern_stage2() {
+        let mut p = Params::default();
+        p.stage1.steps = 0;
+        assert!(Stage2Config::from_params(&p).is_ok());
     }
 }

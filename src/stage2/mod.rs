@@ -17,6 +17,7 @@
 //!
 //! ```
 //! use kurbo::{Affine, Point};
+//! use telligram::params::Params;
 //! use telligram::readability::{FontFrame, MaskRect, Readability};
 //! use telligram::stage2::{realize, LetterInput, Stage2Config, Stage2Input};
 //!
@@ -48,11 +49,13 @@
 //!     pinned: false,
 //! };
 //! let input = Stage2Input { width: w, height: h, occupancy, letters: vec![letter] };
-//! let out = realize(&input, &Stage2Config::default(), &Any)?;
+//! // The product's Stage 2 settings.
+//! let config = Stage2Config::from_params(&Params::default())?;
+//! let out = realize(&input, &config, &Any)?;
 //! let glyph = &out.letters[0];
 //! assert!(glyph.glyph.area() > 0 && glyph.path.starts_with('M'));
 //! assert_eq!(out.max_region_ratio, 1.0);
-//! # Ok::<(), telligram::stage2::Stage2Error>(())
+//! # Ok::<(), telligram::Error>(())
 //! ```
 
 mod check;
@@ -71,7 +74,8 @@ pub(crate) mod voronoi;
 mod pipeline;
 mod work;
 
-pub use config::{Stage2Config, Stage2Error, MAX_SIDE};
+pub use crate::error::Stage2Error;
+pub use config::Stage2Config;
 pub use contour::Polygon;
 pub use pipeline::realize;
 pub use radius::{CandidateScore, MIN_COUNTER_FRACTION};
@@ -110,7 +114,7 @@ pub struct LetterInput {
 /// Everything Stage 2 needs.
 #[derive(Clone, Debug)]
 pub struct Stage2Input {
-    /// Output image size in pixels, each side in 1..=[`MAX_SIDE`].
+    /// Output image size in pixels, each side in 1..=[`MAX_OUTPUT_SIZE`](crate::params::MAX_OUTPUT_SIZE).
     pub width: usize,
     pub height: usize,
     /// Stage 1 filled occupancy M at output resolution, W·H row-major, in

@@ -3,8 +3,9 @@
 use crate::readability::{FontFrame, Readability};
 
 use super::check::check_input;
-use super::config::{Stage2Config, Stage2Error};
+use super::config::Stage2Config;
 use super::fit::{self, FitParams};
+use crate::error::Stage2Error;
 use kurbo::{Affine, Point, Vec2};
 
 use super::fill::{self, GapRule, Skeleton};
@@ -29,15 +30,14 @@ struct Ctx<'a> {
     occupied: Vec<bool>,
 }
 
-/// Runs Stage 2. Errors only for unusable input or config; per-letter
-/// trouble (no support, collapsed skeleton, erased glyph) is repaired and
-/// reported in that letter's `warnings`.
+/// Runs Stage 2. Errors only for unusable input (a config is valid once
+/// made); per-letter trouble (no support, collapsed skeleton, erased glyph)
+/// is repaired and reported in that letter's `warnings`.
 pub fn realize(
     input: &Stage2Input,
     config: &Stage2Config,
     scorer: &dyn Readability,
 ) -> Result<Stage2Output, Stage2Error> {
-    config.validate()?;
     let segs = check_input(input)?;
     let (w, h) = (input.width, input.height);
     let scale = w.max(h) as f64 / f64::from(config.reference_size);

@@ -9,6 +9,7 @@ use kurbo::{Affine, Point, Vec2};
 use super::geom::{segment_distance, tests::assert_approx};
 use super::raster::{skeleton_mask, PixRect};
 use super::*;
+use crate::params::Params;
 use crate::readability::{FontFrame, MaskRect, Readability};
 
 /// Stroke radius of the test font, font units.
@@ -173,8 +174,18 @@ impl Readability for SkeletonScorer {
     }
 }
 
+/// The product's Stage 2 settings (`Params::default()`).
+fn product() -> Stage2Config {
+    settings(&Params::default())
+}
+
+/// Stage 2's settings for `params`.
+fn settings(params: &Params) -> Stage2Config {
+    Stage2Config::from_params(params).expect("valid Stage 2 settings")
+}
+
 fn run(input: &Stage2Input) -> Stage2Output {
-    match realize(input, &Stage2Config::default(), &SkeletonScorer::new()) {
+    match realize(input, &product(), &SkeletonScorer::new()) {
         Ok(out) => out,
         Err(e) => panic!("realize failed: {e}"),
     }
@@ -296,8 +307,14 @@ fn thick_region_gets_a_larger_radius() {
     let inp = input(320, 180, letters, |x, y| {
         (x as f64 + 0.5 - ix).abs() <= 5.0 * r && (26.0..152.0).contains(&(y as f64))
     });
+    // Radii scored by coverage too, over a wide range of candidates (the
+    // product reads two thin ones by readability alone).
+    let mut params = Params::default();
+    params.stage2.radius_factors = vec![1.0, 1.5, 2.0, 3.0, 4.0, 6.0];
+    params.stage2.coverage_weight = 0.5;
+    let config = settings(&params);
     let scorer = SkeletonScorer::new();
-    let out = realize(&inp, &Stage2Config::default(), &scorer).expect("valid input");
+    let out = realize(&inp, &config, &scorer).expect("valid input");
     let (l, i) = (&out.letters[0], &out.letters[1]);
     assert!(
         i.radius > i.candidates[0].radius,
@@ -316,7 +333,7 @@ fn thick_region_gets_a_larger_radius() {
     assert!(f64::from(l.radius) <= 1.5 * r + 1e-3, "L: {:?}", l.candidates);
     // At most two scorer calls per letter: all radii at once, then all fills at once.
     assert!(scorer.calls.get() <= 4, "{} calls", scorer.calls.get());
-    assert_eq!(i.candidates.len(), Stage2Config::default().radius_factors.len());
+    assert_eq!(i.candidates.len(), params.stage2.radius_factors.len());
     for l in &out.letters {
         assert!(
             l.glyph.area() > 0 && l.warnings.is_empty(),
@@ -392,7 +409,7 @@ fn collapsed_and_outside_letters_come_back() {
     let outside = letter('I', s, (-500.0, 20.0), |p| p);
     let inp = input(200, 180, vec![collapsed, outside], |_, _| false);
     let out = run(&inp);
-    let min_extent = f64::from(Stage2Config::default().min_glyph_extent) * 200.0 / 1024.0;
+    let min_extent = f64::from(product().min_glyph_extent) * 200.0 / 1024.0;
     for l in &out.letters {
         let rect = l.glyph.rect();
         assert!(l.glyph.area() > 0, "{}: {:?}", l.ch, l.warnings);
@@ -485,7 +502,7 @@ fn pinned_and_matching_letters_stay_put() {
 #[test]
 fn bad_input_is_refused_not_panicked_on() {
     let scorer = SkeletonScorer::new();
-    let config = Stage2Config::default();
+    let config = product();
     let good = lio(260, 180);
     let err = |inp: &Stage2Input| realize(inp, &config, &scorer).err();
     let with = |f: &dyn Fn(&mut Stage2Input)| {
@@ -549,17 +566,6 @@ fn bad_input_is_refused_not_panicked_on() {
         })),
         Some(Stage2Error::InvalidLetter { .. })
     ));
-    let bad_config = Stage2Config {
-        band_width: f32::NAN,
-        ..Default::default()
-    };
-    assert!(matches!(
-        realize(&good, &bad_config, &scorer),
-        Err(Stage2Error::InvalidConfig {
-            field: "band_width",
-            ..
-        })
-    ));
     // NaN occupancy is simply unoccupied; a zero stroke radius and an edgeless letter are fine.
     let odd = with(&|i| {
         i.occupancy[0] = f32::NAN;
@@ -619,7 +625,7 @@ fn time_realize(side: usize, runs: usize) -> f64 {
         m.pixels().for_each(|(x, y)| alpha[y * side + x] = 1.0);
         l.support = alpha;
     }
-    let config = Stage2Config::default();
+    let config = product();
     let start = std::time::Instant::now();
     for _ in 0..runs {
         let out = realize(&inp, &config, &Flat).expect("valid input");

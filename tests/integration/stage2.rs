@@ -340,7 +340,7 @@ fn realized_in_solid(text: &str, fill: f64) -> telligram::stage2::Stage2Output {
         };
     }
     let scorer = Scorer::embedded().unwrap();
-    let config = realize::stage2_config(&params);
+    let config = realize::stage2_config(&params).unwrap();
     telligram::stage2::realize(&input, &config, &scorer).unwrap()
 }
 
@@ -463,7 +463,7 @@ fn the_fill_setting_moves_coverage_monotonically() {
     for fill in [0.0, 0.25, 0.5, 0.75, 1.0] {
         let mut p = Params::default();
         p.stage2.fill = fill;
-        let out = telligram::stage2::realize(&input, &realize::stage2_config(&p), &scorer).unwrap();
+        let out = telligram::stage2::realize(&input, &realize::stage2_config(&p).unwrap(), &scorer).unwrap();
         let covered: usize = out
             .letters
             .iter()
