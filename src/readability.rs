@@ -31,6 +31,17 @@ pub struct FontFrame {
     pub advance: f32,
 }
 
+impl FontFrame {
+    /// The frame of a letter placed on the canvas by `to_canvas` (font units
+    /// to canvas units, [0, 1]²), in an output image `res` pixels square.
+    pub fn on_canvas(to_canvas: Affine, res: f64, advance: f32) -> Self {
+        FontFrame {
+            to_pixels: Affine::new((Affine::scale(res) * to_canvas).as_coeffs()),
+            advance,
+        }
+    }
+}
+
 /// A binary mask over a rectangle of the output image.
 #[derive(Clone, Debug)]
 pub struct MaskRect<'a> {

@@ -4,12 +4,11 @@
 
 use std::time::Instant;
 
-use kurbo::{Affine, Point};
+use kurbo::Point;
 
 use crate::error::Result;
 use crate::params::Params;
 use crate::readability::{FontFrame, Readability};
-use crate::stage1::optimizer::frame_coeffs;
 use crate::stage1::Arrangement;
 use crate::stage2::{self, LetterInput, Stage2Config, Stage2Input, Stage2Output};
 
@@ -70,10 +69,7 @@ pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
             joints: a.canvas_joints(0, k).into_iter().map(px).collect(),
             template: st.template.iter().map(|p| px(to_canvas * *p)).collect(),
             edges: st.edges.clone(),
-            frame: FontFrame {
-                to_pixels: Affine::new(frame_coeffs(&l.pose, st.centre, s)),
-                advance: st.advance as f32,
-            },
+            frame: FontFrame::on_canvas(to_canvas, s, st.advance as f32),
             support: Vec::new(),
             stroke_radius: radius,
             pinned: l.pinned,

@@ -16,6 +16,7 @@ pub mod projection;
 pub mod read_term;
 pub mod render_fused;
 pub mod render_ref;
+mod simd;
 pub mod state;
 mod threads;
 

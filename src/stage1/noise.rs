@@ -12,7 +12,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::render_fused::avx2_dispatch;
+use super::simd::avx2_dispatch;
 
 /// `count` standard normals for iteration `it` of the run with `seed`.
 pub(super) fn standard_normals(seed: u64, it: usize, count: usize) -> Vec<f32> {

@@ -54,6 +54,7 @@
 //! are treated as absent (zero gradient), never indexed out of bounds.
 //! Needs Rust 1.88+ (`slice::as_chunks`).
 
+use super::simd::avx2_dispatch;
 use super::threads::in_parallel;
 
 /// A capsule only affects pixels with `z_e > -CUTOFF`, where its φ is above 0.
@@ -358,34 +359,6 @@ pub(super) fn fast_exp(x: f32) -> f32 {
     let k = shifted.to_bits().wrapping_sub(ROUND.to_bits()) as i32;
     p * f32::from_bits(((k + 127) as u32) << 23)
 }
-
-/// Defines `fn $name` running `$body` compiled for AVX2 when the CPU has it
-/// (8-wide instead of 4-wide vectors; ~1.3x on these loops) and for the
-/// baseline target otherwise, so the engine needs no `target-cpu` flags.
-/// Results are bit-identical: without fast-math LLVM never contracts to FMA.
-macro_rules! avx2_dispatch {
-    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
-        $(#[$doc])*
-        fn $name($($arg: $ty),*) {
-            #[inline(always)]
-            fn body($($arg: $ty),*) $body
-
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2")]
-            fn avx2($($arg: $ty),*) {
-                body($($arg),*)
-            }
-
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2, checked just above.
-                return unsafe { avx2($($arg),*) };
-            }
-            body($($arg),*)
-        }
-    };
-}
-pub(super) use avx2_dispatch;
 
 /// Forward pass into fresh buffers. See [`render_into`].
 pub fn render(canvas: &Canvas, letters: &[LetterGeom]) -> Render {

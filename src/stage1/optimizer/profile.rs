@@ -5,11 +5,14 @@ use std::time::Instant;
 
 use tch::{Kind, Tensor};
 
-use super::{to_vec, update_letter, Masks, ParticleObjective, Stage1};
+use super::step::update_letter;
+use super::Stage1;
 use crate::error::Result;
 use crate::prior::schedule::{alpha_bar, annealed_t};
 use crate::stage1::arrangement::letter_geoms;
 use crate::stage1::losses::{morphology_terms, shape_terms};
+use crate::stage1::morphology::to_vec;
+use crate::stage1::objective::{Masks, ParticleObjective};
 use crate::stage1::{render_fused, render_ref};
 
 /// One part's time per call, milliseconds (`None`: that path has no own version).
@@ -124,7 +127,7 @@ impl Stage1 {
         let ab = alpha_bar(annealed_t(it, p.steps, p.t_max, p.t_min));
         let occ: Vec<f32> = o.occupancy.iter().map(|v| 2.0 * v - 1.0).collect();
         let x = Tensor::from_slice(&occ).reshape([1, 1, res as i64, res as i64]);
-        let eps = super::noise(self.state.seed, it, 1, res);
+        let eps = super::evaluate::noise(self.state.seed, it, 1, res);
         let mut failed = None;
         let prior = per_call(reps, || match self.distil(&x, &eps, ab, it) {
             Ok(d) => drop(to_vec(&d.grad)),
