@@ -22,6 +22,8 @@ from sweep import chart, dot, run_points  # noqa: E402
 POINTS = [
     ("fill-0", ["stage2.fill=0"]),
     ("fill-0.5", ["stage2.fill=0.5"]),
+    ("fill-0.55", ["stage2.fill=0.55"]),
+    ("fill-0.625", ["stage2.fill=0.625"]),
     ("fill-0.75", ["stage2.fill=0.75"]),
     ("fill-1", ["stage2.fill=1"]),
 ]
@@ -39,10 +41,18 @@ def plot(rows, out):
         y_ticks=6,
         size=(820, 540),
     )
+    placed = []
     for r in rows:
         if r.get("calligram_iou_median") is not None:
             label = f"{r['name']}  cov {r['calligram_coverage_median']:.2f}"
-            dot(d, at, r["calligram_iou_median"], r["tesseract_accuracy"], label, r.get("default"))
+            x, y = r["calligram_iou_median"], r["tesseract_accuracy"]
+            px, py = at(x, y)
+            dy = 0
+            # Points close together (same readability): labels one under another.
+            while any(abs(px - qx) < 160 and abs(py + dy - qy) < 13 for qx, qy in placed):
+                dy += 13
+            placed.append((px, py + dy))
+            dot(d, at, x, y, label, r.get("default"), dy)
     img.save(out)
 
 

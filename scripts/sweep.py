@@ -64,11 +64,12 @@ def chart(x_range, y_range, x_goal, y_goal, x_label, y_label, x_ticks=7, y_ticks
     return img, d, at
 
 
-def dot(d, at, x, y, label, default):
+def dot(d, at, x, y, label, default, dy=0):
+    """A point with its label beside it (`dy` px lower, to step clear of another label)."""
     colour = (200, 40, 40) if default else (30, 80, 180)
     px, py = at(x, y)
     d.ellipse([px - 5, py - 5, px + 5, py + 5], fill=colour)
-    d.text((px + 8, py - 6), label + (" (default)" if default else ""), fill=colour)
+    d.text((px + 8, py - 6 + dy), label + (" (default)" if default else ""), fill=colour)
 
 
 def run_points(points, out, seeds, default, plot_only):

@@ -246,12 +246,14 @@ fields::params! {
             min_glyph_height: f64 = 0.016, slider(0.0, 0.5);
             /// How far each letter fills its region: 0 draws the letter as a thin
             /// stroke, 0.5 as a bold stroke whose width follows the room around it,
-            /// 1 fills the whole region except the letter's own counters and the
+            /// 0.75 with its strokes moved to the middle of that room and as wide as
+            /// it, 1 fills the whole region except the letter's own counters and the
             /// gaps between its strokes.
-            // Measured (README, "Letters that fill their region"): up to 0.5 an
-            // independent OCR still reads 55 % of the letters (59 % at 0); past it
-            // the figure grows fast and readability falls (0.75: 43 %).
-            fill: f64 = 0.5, slider(0.0, 1.0);
+            // Measured (README, "Letters that fill their region"; full set, 3 seeds,
+            // the same Stage 1 states): 0.55 (strokes centred a fifth of the way)
+            // reads 56.8 % with coverage 0.47 against 55.6 % and 0.46 for the
+            // uncentred stroke at 0.5; 0.6 and 0.625 cover 0.49-0.50 but read 54.9 %.
+            fill: f64 = 0.55, slider(0.0, 1.0);
             /// Smallest gap kept open between parts of a letter that are far apart
             /// along its skeleton (legs of `n`, arms of `E`, sides of a counter), in
             /// multiples of the stroke radius.

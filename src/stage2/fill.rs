@@ -10,7 +10,11 @@
 //! along the skeleton between their nearest points is longer than the straight
 //! line between them by more than [`DETOUR`] times the pixel's distance (the
 //! two sides of an `o`'s counter are; the two arms at the inner corner of an
-//! `L` are not, so corners fill). Such a pixel is open when
+//! `L` are not, so corners fill), and when the pixel lies *between* them (the
+//! two feet on opposite sides of it) — or both feet are free ends of the
+//! skeleton (the mouth of `c`, the ends of `s`): outside a letter's arch, beyond
+//! two strokes that merely point the same way, there is no negative space to
+//! keep. Such a pixel is open when
 //!
 //! ```text
 //! d_far − d_near < min_gap + gap_growth · d_near
@@ -28,19 +32,23 @@
 //! radius runs from one joint's to the other's. Up to f = [`STROKE_FILL`] a
 //! joint's radius grows from the thin radius to its clearance (its distance
 //! to the nearest pixel that may not take ink), smoothed along the skeleton
-//! so the width varies gently, as a typeface's does; beyond it the radii rise
-//! on towards the farthest open pixel of the region and the stroke is clipped
-//! by what may take ink, so at f = 1 the letter fills its whole open region.
-//! The added part is opened morphologically (spikes and one-pixel necks go). Each letter tries a few fills up to the
-//! requested one and keeps the fullest that the readability scorer still reads
-//! about as well as the thin stroke and that keeps every counter the thin
-//! stroke has.
+//! so the width varies gently, as a typeface's does. From there to
+//! [`CENTRED_FILL`] the strokes move across themselves towards the middle of
+//! the room they stand in and widen to the clearance they find there: a
+//! stroke that Stage 1 left beside the figure's edge grows into the room on
+//! its other side, and the letter keeps even, smooth strokes. Beyond it the
+//! radii rise on towards the farthest open pixel of the region and the stroke
+//! is clipped by what may take ink, so at f = 1 the letter fills its whole
+//! open region. The added part is opened morphologically (spikes and
+//! one-pixel necks go). Each letter tries a few fills up to the requested one
+//! and keeps the fullest that the readability scorer still reads about as
+//! well as the thin stroke and that keeps every counter the thin stroke has.
 
 use kurbo::Point;
 
 use super::geom::project_on_segment;
 use super::radius::{Query, Region, MIN_COUNTER_FRACTION};
-use super::raster::{BoxMask, NONE};
+use super::raster::{BoxMask, PixRect, NONE};
 use super::regions::nearest_seed;
 
 /// Two skeleton points are "far apart along the skeleton" when the walk
@@ -134,6 +142,8 @@ struct Foot {
     along: f64,
     point: Point,
     dist: f64,
+    /// The foot is a free end of the skeleton (a joint with one segment).
+    end: bool,
 }
 
 /// Walk along the skeleton between two feet.
@@ -180,6 +190,11 @@ pub fn negative_space(region: &Region<'_>, sk: Skeleton<'_>, rule: &GapRule) -> 
         .iter()
         .map(|&[a, b]| sk.joints[a].distance(sk.joints[b]))
         .collect();
+    let mut degree = vec![0usize; sk.joints.len()];
+    for &[a, b] in &segs {
+        degree[a] += 1;
+        degree[b] += 1;
+    }
     let mut feet: Vec<Foot> = Vec::with_capacity(segs.len());
     for y in rect.y0..rect.y1 {
         for x in rect.x0..rect.x1 {
@@ -190,11 +205,13 @@ pub fn negative_space(region: &Region<'_>, sk: Skeleton<'_>, rule: &GapRule) -> 
             feet.clear();
             for (s, &[a, b]) in segs.iter().enumerate() {
                 let (t, q) = project_on_segment(p, sk.joints[a], sk.joints[b]);
+                let end = (t <= 0.0 && degree[a] == 1) || (t >= 1.0 && degree[b] == 1);
                 feet.push(Foot {
                     seg: s,
                     along: t * lens[s],
                     point: q,
                     dist: p.distance(q),
+                    end,
                 });
             }
             let Some(near) = feet.iter().min_by(|u, v| u.dist.total_cmp(&v.dist)).copied() else {
@@ -202,9 +219,11 @@ pub fn negative_space(region: &Region<'_>, sk: Skeleton<'_>, rule: &GapRule) -> 
             };
             let limit = near.dist + rule.min_gap + rule.growth * near.dist;
             let detour = DETOUR * near.dist.max(rule.floor);
+            let to_near = near.point - p;
             open[(y - rect.y0) * rw + x - rect.x0] = feet.iter().any(|f| {
                 f.seg != near.seg
                     && f.dist < limit
+                    && ((near.end && f.end) || to_near.dot(f.point - p) < 0.0)
                     && walk(sk, &geo, &lens, &near, f) - near.point.distance(f.point) > detour
             });
         }
@@ -269,7 +288,7 @@ pub const RADIUS_SMOOTHING_PASSES: usize = 3;
 /// Each joint's clearance: its distance to the nearest pixel that may not
 /// take ink (outside M_k, the band, the letter's negative space, the white
 /// towards other letters; outside the region's box counts as such).
-fn joint_clearance(allowed: &[bool], rect: super::raster::PixRect, sk: Skeleton<'_>) -> Vec<f64> {
+fn joint_clearance(allowed: &[bool], rect: PixRect, sk: Skeleton<'_>) -> Vec<f64> {
     let (rw, rh) = (rect.width(), rect.height());
     let seeds: Vec<u32> = (0..rw * rh)
         .map(|j| if allowed[j] { NONE } else { j as u32 })
@@ -296,22 +315,54 @@ fn joint_clearance(allowed: &[bool], rect: super::raster::PixRect, sk: Skeleton<
         .collect()
 }
 
-/// Each joint's radius at fill `f`: up to [`STROKE_FILL`] the variable-width
-/// stroke grows to the joints' clearance ([`joint_radii`]); beyond it every
-/// radius rises on towards `r_full` (the farthest open pixel), clipped by
-/// what may take ink, so the letter fills the rest of its region — more
-/// figure, less of a typeface's even stroke.
-fn fill_radii(clearance: &[f64], sk: Skeleton<'_>, thin: f64, r_full: f64, f: f64) -> Vec<f64> {
-    let stroke = joint_radii(clearance, sk, thin, (f / STROKE_FILL).min(1.0));
-    if f <= STROKE_FILL {
-        return stroke;
-    }
-    let u = (f - STROKE_FILL) / (1.0 - STROKE_FILL);
-    stroke.iter().map(|&r| r + u * (r_full - r).max(0.0)).collect()
-}
-
 /// The fill at which the variable-width stroke reaches its clearance.
 pub const STROKE_FILL: f64 = 0.5;
+
+/// The fill at which the strokes stand in the middle of their room.
+// Measured (README, "Letters that fill their region"): centring the strokes
+// before widening them reads as well as the variable-width stroke at 0.5 or
+// better, with more figure; past this fill the radii grow on into the region.
+pub const CENTRED_FILL: f64 = 0.75;
+
+/// The variable-width stroke at fill `f` (the allowed pixels it covers).
+///
+/// Up to [`STROKE_FILL`] each joint's radius grows from `thin` to its
+/// clearance ([`joint_radii`]). From there to [`CENTRED_FILL`] the joints move
+/// across their strokes towards the middle of the room ([`centred`]) and each
+/// takes the clearance it has there, so a stroke beside the figure's edge
+/// becomes as wide as the room on both of its sides. Beyond it every radius
+/// rises on towards `r_full` (the farthest open pixel), clipped by what may
+/// take ink, so at 1 the letter fills its whole open region — more figure,
+/// less of a typeface's even stroke.
+#[allow(clippy::too_many_arguments)]
+fn fill_stroke(
+    allowed: &[bool],
+    rect: PixRect,
+    sk: Skeleton<'_>,
+    clearance: &[f64],
+    thin: f64,
+    r_full: f64,
+    f: f64,
+) -> Vec<bool> {
+    if f <= STROKE_FILL {
+        let radii = joint_radii(clearance, sk, thin, f / STROKE_FILL);
+        return variable_stroke(allowed, rect, sk, &radii);
+    }
+    let u = ((f - STROKE_FILL) / (CENTRED_FILL - STROKE_FILL)).min(1.0);
+    let moved = centred(allowed, rect, sk, u);
+    let sk = Skeleton {
+        joints: &moved,
+        segs: sk.segs,
+    };
+    let mut radii = joint_radii(&joint_clearance(allowed, rect, sk), sk, thin, 1.0);
+    if f > CENTRED_FILL {
+        let v = ((f - CENTRED_FILL) / (1.0 - CENTRED_FILL)).min(1.0);
+        for r in &mut radii {
+            *r += v * (r_full - *r).max(0.0);
+        }
+    }
+    variable_stroke(allowed, rect, sk, &radii)
+}
 
 /// Each joint's stroke radius at fill `f`: from `thin` towards its clearance,
 /// smoothed along the skeleton (a joint's radius moves towards its
@@ -344,14 +395,81 @@ fn joint_radii(clearance: &[f64], sk: Skeleton<'_>, thin: f64, f: f64) -> Vec<f6
     r
 }
 
+/// How far the allowed room reaches from `p` along `u` (px, half-pixel steps).
+fn room_reach(allowed: &[bool], rect: PixRect, p: Point, u: kurbo::Vec2) -> f64 {
+    let rw = rect.width();
+    let inside = |q: Point| {
+        let (x, y) = (q.x - rect.x0 as f64, q.y - rect.y0 as f64);
+        x >= 0.0
+            && y >= 0.0
+            && x < rw as f64
+            && y < rect.height() as f64
+            && allowed[y as usize * rw + x as usize]
+    };
+    if !inside(p) {
+        return 0.0;
+    }
+    let mut t = 0.0;
+    let limit = (rw + rect.height()) as f64;
+    while t < limit && inside(p + u * (t + 0.5)) {
+        t += 0.5;
+    }
+    t
+}
+
+/// The joints moved, by `u` in [0, 1] of the way, to the middle of the room
+/// across their stroke (the allowed pixels along the stroke's normal): a
+/// stroke beside the figure's edge moves towards the open side, so that
+/// growing it to its clearance fills the room on both sides. Junctions and
+/// isolated joints stay; the offsets are smoothed along the skeleton.
+fn centred(allowed: &[bool], rect: PixRect, sk: Skeleton<'_>, u: f64) -> Vec<Point> {
+    let n = sk.joints.len();
+    let mut neighbours = vec![Vec::new(); n];
+    for &[a, b] in sk.segs {
+        if a < n && b < n && a != b {
+            neighbours[a].push(b);
+            neighbours[b].push(a);
+        }
+    }
+    let mut offset: Vec<kurbo::Vec2> = (0..n)
+        .map(|j| {
+            let p = sk.joints[j];
+            let t = match neighbours[j].as_slice() {
+                [a] => sk.joints[*a] - p,
+                [a, b] => sk.joints[*b] - sk.joints[*a],
+                _ => return kurbo::Vec2::ZERO,
+            };
+            let len = t.hypot();
+            if len < 1e-9 {
+                return kurbo::Vec2::ZERO;
+            }
+            let normal = kurbo::Vec2::new(-t.y, t.x) / len;
+            let (a, b) = (
+                room_reach(allowed, rect, p, normal),
+                room_reach(allowed, rect, p, -normal),
+            );
+            normal * (0.5 * (a - b) * u)
+        })
+        .collect();
+    for _ in 0..RADIUS_SMOOTHING_PASSES {
+        let prev = offset.clone();
+        for j in 0..n {
+            if !(1..=2).contains(&neighbours[j].len()) {
+                continue;
+            }
+            let mean = neighbours[j]
+                .iter()
+                .fold(kurbo::Vec2::ZERO, |acc, &k| acc + prev[k])
+                / neighbours[j].len() as f64;
+            offset[j] = prev[j] * 0.5 + mean * 0.5;
+        }
+    }
+    sk.joints.iter().zip(&offset).map(|(&p, &o)| p + o).collect()
+}
+
 /// The allowed pixels within the variable-width stroke: each segment a
 /// capsule whose radius goes linearly from one joint's radius to the other's.
-fn variable_stroke(
-    allowed: &[bool],
-    rect: super::raster::PixRect,
-    sk: Skeleton<'_>,
-    radii: &[f64],
-) -> Vec<bool> {
+fn variable_stroke(allowed: &[bool], rect: PixRect, sk: Skeleton<'_>, radii: &[f64]) -> Vec<bool> {
     let rw = rect.width();
     let mut out = vec![false; rw * rect.height()];
     for (j, o) in out.iter_mut().enumerate() {
@@ -459,8 +577,7 @@ pub fn fill(
     let mut masks = Vec::with_capacity(FILL_STEPS.len());
     for step in FILL_STEPS {
         let f = (fill * step).min(1.0);
-        let radii = fill_radii(&clearance, sk, thin_radius, r_full, f);
-        let added = variable_stroke(&allowed, rect, sk, &radii);
+        let added = fill_stroke(&allowed, rect, sk, &clearance, thin_radius, r_full, f);
         let added = open_mask(&added, rw, rh, OPEN_FRACTION * stroke);
         let mut m = BoxMask::empty_over(rect);
         for (j, ink) in m.ink.iter_mut().enumerate() {
@@ -530,5 +647,39 @@ mod tests {
         let o = open_mask(&m, w, h, 2.0);
         assert!(!o[15 * w + 32], "the spike is gone");
         assert!(o[15 * w + 15] && o[6 * w + 6], "the body stays");
+    }
+
+    #[test]
+    fn a_stroke_beside_the_edge_moves_to_the_middle_of_its_room() {
+        // A room 40 px wide; a vertical stroke 5 px from its left side.
+        let rect = PixRect {
+            x0: 0,
+            y0: 0,
+            x1: 40,
+            y1: 60,
+        };
+        let allowed = vec![true; 40 * 60];
+        let joints: Vec<Point> = (0..6).map(|k| Point::new(5.5, 5.0 + 10.0 * k as f64)).collect();
+        let segs: Vec<[usize; 2]> = (0..5).map(|k| [k, k + 1]).collect();
+        let sk = Skeleton {
+            joints: &joints,
+            segs: &segs,
+        };
+        let half = centred(&allowed, rect, sk, 0.5);
+        let full = centred(&allowed, rect, sk, 1.0);
+        // The middle joints: halfway, then all the way to x = 20.
+        for j in 1..5 {
+            assert!((half[j].x - 12.75).abs() < 1.5, "joint {j} at {:?}", half[j]);
+            assert!((full[j].x - 20.0).abs() < 1.5, "joint {j} at {:?}", full[j]);
+            assert!((full[j].y - joints[j].y).abs() < 1e-9, "moved along the stroke");
+        }
+        // Wider there than beside the edge: the room on both sides.
+        let before = joint_clearance(&allowed, rect, sk);
+        let moved = Skeleton {
+            joints: &full,
+            segs: &segs,
+        };
+        let after = joint_clearance(&allowed, rect, moved);
+        assert!(after[2] > 3.0 * before[2], "{} against {}", after[2], before[2]);
     }
 }
