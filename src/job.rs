@@ -14,7 +14,7 @@ use crate::figure;
 use crate::library::Mask;
 use crate::pipeline;
 use crate::pipeline::Pipeline;
-use crate::project::Project;
+use crate::project::{Project, ProjectFile};
 use crate::readability::Readability;
 use crate::realize::{self, Calligram};
 use crate::report::{mean_variance, Report, ReportLetter, ReportTimings};
@@ -87,11 +87,12 @@ pub fn run(
 /// `project.json` in `dir` that is not that file (another run's) is refused
 /// up front, since the folder would then hold two runs.
 pub fn realize_project(
-    project: &Project,
+    file: &ProjectFile,
     input: Option<&Path>,
     dir: &Path,
     scorer: &dyn Readability,
 ) -> Result<Report> {
+    let project = &file.project;
     let state = project.state.clone().ok_or_else(|| {
         Error::Project("the project has no Stage 1 state to realise; run generate first".into())
     })?;
@@ -114,7 +115,7 @@ pub fn realize_project(
     let done = Stage1Done {
         arrangement,
         prior: "none: Stage 2 from the saved Stage 1 state".into(),
-        iou_final: project.iou,
+        iou_final: file.iou,
         silhouettes: Vec::new(),
         iou_initial: None,
         stage1_ms: 0.0,
@@ -177,16 +178,11 @@ fn finish(
 
 /// The run with the state it ended in, as `project.json`.
 fn save_project(done: &Stage1Done, run: &Run, dir: &Path) -> Result<()> {
-    let a = &done.arrangement;
-    // The pins are the state's (the letters pinned as the run ended).
-    let mut saved = run.clone();
-    saved.pins = a.state().particles[0].letters.iter().map(|l| l.pinned).collect();
-    let project = Project {
-        run: saved,
-        state: Some(a.state().clone()),
+    let file = ProjectFile {
+        project: Project::ended(run.clone(), done.arrangement.state().clone()),
         iou: done.iou_final,
     };
-    project.save(&dir.join(folder::PROJECT))
+    file.save(&dir.join(folder::PROJECT))
 }
 
 /// The report as Stage 1 leaves it: region ratios are the letters' area shares.

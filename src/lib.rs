@@ -11,7 +11,7 @@
 //! use telligram::{params::Params, pipeline};
 //! let mut params = Params::default();
 //! params.stage1.steps = 100;
-//! let run = pipeline::Pipeline::new("camel", "camel", params, 7).unwrap();
+//! let run = pipeline::Pipeline::new("camel", "camel", 7, params).unwrap();
 //! ```
 
 pub mod budget;

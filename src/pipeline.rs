@@ -26,8 +26,9 @@ pub struct Pipeline {
 }
 
 impl Pipeline {
-    /// A run of `text` towards `prompt` (a library word or a silhouette file).
-    pub fn new(text: &str, prompt: &str, params: Params, seed: u64) -> Result<Self> {
+    /// A run of `text` towards `prompt` (a library word or a silhouette
+    /// file), in [`Run::new`]'s order.
+    pub fn new(text: &str, prompt: &str, seed: u64, params: Params) -> Result<Self> {
         Self::from_run(Run::new(text, prompt, seed, params))
     }
 

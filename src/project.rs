@@ -1,13 +1,14 @@
-//! The project file (`project.json`): what the CLI writes and the app opens —
-//! a [`Run`] (text, silhouette, seed, params, hand-placed poses, pins) and the
-//! Stage 1 state.
+//! The project file (`project.json`) and what it holds: a [`Project`], a
+//! [`Run`] (text, silhouette, seed, params, hand-placed poses, pins) with its
+//! Stage 1 state — the one type the CLI's jobs, the app's document and the
+//! app's worker and Stage 2 requests all hold.
 //!
 //! Version 2 names the silhouette as `"silhouette": {"prompt": "camel"}` or
 //! `{"file": "shape.svg"}`; version 1 files (a `"prompt"` string that was a
 //! library word or a path) still open. A job also writes `"iou"`: the state's
 //! IoU with the prompt's silhouettes as it measured it, so `telligram realize`
 //! reports it without reading the silhouette library (optional: files without
-//! it, such as the app's, open as before).
+//! it, such as the app's, open as before); [`ProjectFile`] is the file with it.
 
 use std::path::Path;
 
@@ -22,12 +23,21 @@ use crate::stage1::State;
 /// The current project file version.
 pub const VERSION: u32 = 2;
 
-/// An editable project: a run and, once Stage 1 ran, its state.
+/// A run and, once Stage 1 ran, its state: an editable project.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Project {
+    /// The run (its pins are the ones chosen before a run starts; a run's
+    /// pins live in its state, and [`set_pinned`](Self::set_pinned) keeps the
+    /// two alike).
     pub run: Run,
-    /// The Stage 1 state, once it has run.
+    /// The Stage 1 state, once it has run (a run continues from it).
     pub state: Option<State>,
+}
+
+/// A project as its file holds it: with the IoU the job that saved it measured.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ProjectFile {
+    pub project: Project,
     /// Best IoU of the state's occupancy (particle 0, semantic resolution)
     /// with the prompt's silhouettes, measured by the job that saved it;
     /// `None` where nobody measured it (the app does not) or without a state.
@@ -37,7 +47,7 @@ pub struct Project {
 /// The file as written (version 2) or read (1 or 2).
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ProjectFile {
+struct FileJson {
     version: u32,
     text: String,
     /// Version 1: a library prompt, or the path of a silhouette file.
@@ -59,17 +69,82 @@ struct ProjectFile {
 }
 
 impl Project {
+    /// A run that has not started.
     pub fn new(run: Run) -> Self {
+        Project { run, state: None }
+    }
+
+    /// A run and the state it ended in; the run's pins become the state's
+    /// (the letters pinned as it ended).
+    pub fn ended(mut run: Run, state: State) -> Self {
+        run.pins = state.pins();
         Project {
             run,
-            state: None,
-            iou: None,
+            state: Some(state),
         }
     }
 
-    /// Parses and checks a project; the message says what is wrong.
+    /// Parses and checks a project file (see [`ProjectFile::from_json`]).
     pub fn from_json(text: &str) -> Result<Self> {
-        let f: ProjectFile = serde_json::from_str(text)
+        ProjectFile::from_json(text).map(|f| f.project)
+    }
+
+    /// The file's text (version 2), with no IoU.
+    pub fn to_json(&self) -> Result<String> {
+        ProjectFile::new(self.clone()).to_json()
+    }
+
+    /// Reads a project file (see [`ProjectFile::load`]).
+    pub fn load(path: &Path) -> Result<Self> {
+        ProjectFile::load(path).map(|f| f.project)
+    }
+
+    /// Writes the project atomically, with no IoU (see [`ProjectFile::save`]).
+    pub fn save(&self, path: &Path) -> Result<()> {
+        ProjectFile::new(self.clone()).save(path)
+    }
+
+    /// Whether letter `i` (reading order) is pinned.
+    pub fn is_pinned(&self, i: usize) -> bool {
+        self.run.pins.get(i).copied().unwrap_or(false)
+    }
+
+    /// Pins or unpins letter `i`, in the run and in every particle of its state.
+    pub fn set_pinned(&mut self, i: usize, pinned: bool) {
+        if self.run.pins.len() <= i {
+            self.run.pins.resize(i + 1, false);
+        }
+        self.run.pins[i] = pinned;
+        if let Some(s) = &mut self.state {
+            for p in &mut s.particles {
+                if let Some(l) = p.letters.get_mut(i) {
+                    l.pinned = pinned;
+                }
+            }
+        }
+    }
+
+    /// Sets letter `i`'s hand pose, growing the override list as needed; the
+    /// state, which started from another layout, is dropped.
+    pub fn set_override(&mut self, i: usize, pose: Pose) {
+        if self.run.overrides.len() <= i {
+            self.run.overrides.resize(i + 1, None);
+        }
+        self.run.overrides[i] = Some(pose);
+        self.state = None;
+    }
+}
+
+impl ProjectFile {
+    /// The file of a project nobody measured.
+    pub fn new(project: Project) -> Self {
+        ProjectFile { project, iou: None }
+    }
+
+    /// Parses and checks a project file; the message says what is wrong. A
+    /// file that names no pins (older ones) takes its state's.
+    pub fn from_json(text: &str) -> Result<Self> {
+        let f: FileJson = serde_json::from_str(text)
             .map_err(|e| Error::Project(format!("not a Telligram project file: {e}")))?;
         let silhouette = match (f.version, f.silhouette, f.prompt) {
             (1, None, Some(p)) => Silhouette::from_typed(&p),
@@ -97,25 +172,31 @@ impl Project {
                 "\"iou\" must be between 0 and 1, got {iou}"
             )));
         }
-        Ok(Project {
-            run: Run {
-                text: f.text,
-                silhouette,
-                seed: f.seed,
-                params: f.params,
-                overrides: f.overrides,
-                pins: f.pins,
+        let mut pins = f.pins;
+        if pins.is_empty() {
+            pins = f.state.as_ref().map(State::pins).unwrap_or_default();
+        }
+        Ok(ProjectFile {
+            project: Project {
+                run: Run {
+                    text: f.text,
+                    silhouette,
+                    seed: f.seed,
+                    params: f.params,
+                    overrides: f.overrides,
+                    pins,
+                },
+                state: f.state.clone(),
             },
             // An IoU describes a state: without one it means nothing.
-            iou: f.state.as_ref().and(f.iou),
-            state: f.state,
+            iou: f.state.and(f.iou),
         })
     }
 
     /// The file's text (version 2).
     pub fn to_json(&self) -> Result<String> {
-        let r = &self.run;
-        let f = ProjectFile {
+        let (r, state) = (&self.project.run, &self.project.state);
+        let f = FileJson {
             version: VERSION,
             text: r.text.clone(),
             prompt: None,
@@ -124,8 +205,8 @@ impl Project {
             params: r.params.clone(),
             overrides: r.overrides.clone(),
             pins: r.pins.clone(),
-            state: self.state.clone(),
-            iou: self.state.as_ref().and(self.iou),
+            state: state.clone(),
+            iou: state.as_ref().and(self.iou),
         };
         serde_json::to_string_pretty(&f).map_err(|e| Error::Other(format!("cannot write the project: {e}")))
     }
@@ -139,7 +220,7 @@ impl Project {
         })
     }
 
-    /// Writes the project atomically (a temporary file, then a rename), so a
+    /// Writes the file atomically (a temporary file, then a rename), so a
     /// crash mid-write never leaves a half-written project behind.
     pub fn save(&self, path: &Path) -> Result<()> {
         let text = self.to_json()?;

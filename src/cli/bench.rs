@@ -24,7 +24,7 @@ const WORDS: [(&str, usize); 3] = [("camel", 5), ("CALLIGRAMS", 10), ("PACIFIC\n
 pub fn bench(args: &BenchArgs) -> Result<()> {
     println!("each part of an iteration alone, fused against the libtorch reference (ms per call):");
     for (word, letters) in WORDS {
-        let mut run = Pipeline::new(word, "camel", Params::default(), 1)?;
+        let mut run = Pipeline::new(word, "camel", 1, Params::default())?;
         for _ in 0..3 {
             run.stage1.step()?;
         }
@@ -72,7 +72,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
                 params.stage1.lambda_read = 0.0;
                 params.stage1.read_every = 1000;
             }
-            let mut run = Pipeline::new(word, "camel", params, 1)?;
+            let mut run = Pipeline::new(word, "camel", 1, params)?;
             for _ in 0..3 {
                 run.stage1.step()?;
             }
@@ -127,7 +127,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     let mut params = Params::default();
     params.stage1.steps = 400;
     let start = Instant::now();
-    let mut run = Pipeline::new("camel", "camel", params, 1)?;
+    let mut run = Pipeline::new("camel", "camel", 1, params)?;
     while !run.stage1.is_done() {
         run.stage1.step()?;
     }
@@ -142,7 +142,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
 fn stage2_times() -> Result<()> {
     let scorer = telligram::scorer::Scorer::embedded()?;
     for (word, prompt) in [("camel", "camel"), ("CALLIGRAMS", "elephant")] {
-        let mut run = Pipeline::new(word, prompt, Params::default(), 1)?;
+        let mut run = Pipeline::new(word, prompt, 1, Params::default())?;
         while !run.stage1.is_done() {
             run.stage1.step()?;
         }

@@ -16,7 +16,7 @@ use anyhow::{bail, Context, Result};
 
 use telligram::library::{Library, SilhouetteSource};
 use telligram::params::Params;
-use telligram::project::Project;
+use telligram::project::{Project, ProjectFile};
 use telligram::run::{Run, Silhouette};
 
 #[derive(clap::Args)]
@@ -268,9 +268,8 @@ fn project_seeds() -> Result<Vec<Vec<u8>>> {
     };
     let mut p = telligram::pipeline::Pipeline::from_run(run.clone())?;
     p.stage1.step()?;
-    let project = Project {
-        run,
-        state: Some(p.stage1.state().clone()),
+    let project = ProjectFile {
+        project: Project::ended(run, p.stage1.state().clone()),
         iou: Some(0.5),
     };
     let v2 = project.to_json()?;

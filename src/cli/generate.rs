@@ -7,7 +7,7 @@ use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use telligram::job;
-use telligram::project::Project;
+use telligram::project::ProjectFile;
 use telligram::run::{Run, Silhouette};
 
 use super::{scorer, GenerateArgs};
@@ -116,7 +116,7 @@ pub struct RealizeArgs {
 }
 
 pub fn realize(args: &RealizeArgs) -> Result<()> {
-    let project = Project::load(&args.project)?;
+    let project = ProjectFile::load(&args.project)?;
     let dir = args
         .out_dir
         .clone()

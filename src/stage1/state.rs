@@ -41,6 +41,17 @@ pub struct State {
     pub particles: Vec<ParticleState>,
 }
 
+impl State {
+    /// Which letters are pinned, in reading order (particle 0's: a pin holds
+    /// a letter in every particle).
+    pub fn pins(&self) -> Vec<bool> {
+        self.particles
+            .first()
+            .map(|p| p.letters.iter().map(|l| l.pinned).collect())
+            .unwrap_or_default()
+    }
+}
+
 /// Per-term losses of one iteration, summed over particles.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Losses {

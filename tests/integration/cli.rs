@@ -317,7 +317,7 @@ fn realize_never_reads_the_silhouette_library() {
     let out = telligram(&args);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let project = d.join("project.json");
-    let saved = telligram::project::Project::load(&project).unwrap();
+    let saved = telligram::project::ProjectFile::load(&project).unwrap();
     let iou = saved.iou.expect("generate saves the IoU it measured");
     let stage1: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
@@ -338,8 +338,8 @@ fn realize_never_reads_the_silhouette_library() {
     );
     assert!(report["iou_initial"].is_null(), "{}", report["iou_initial"]);
     // realize writes no project: its input keeps the IoU of its state.
-    let again = telligram::project::Project::load(&project).unwrap();
-    assert_eq!((again.iou, again.state), (Some(iou), saved.state));
+    let again = telligram::project::ProjectFile::load(&project).unwrap();
+    assert_eq!((again.iou, again.project.state), (Some(iou), saved.project.state));
 
     let elsewhere = tmp("no-library-generate");
     fails_with(

@@ -147,7 +147,7 @@ fn fused_objective_matches_the_reference_on_real_layouts() {
     for (text, seed) in [("camel", 1), ("BOB\n80", 2), ("a e o", 3)] {
         let params = Params::default();
         let n = params.stage1.resolution;
-        let mut run = Pipeline::new(text, "camel", params.clone(), seed).unwrap();
+        let mut run = Pipeline::new(text, "camel", seed, params.clone()).unwrap();
         for _ in 0..20 {
             run.stage1.step().unwrap();
         }

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use telligram::project::Project;
+use telligram::project::{Project, ProjectFile};
 use telligram::run::Silhouette;
 use telligram::stage1::Arrangement;
 
@@ -52,19 +52,19 @@ fn saved_projects_name_the_silhouette_and_round_trip() {
 
 #[test]
 fn the_saved_iou_belongs_to_the_state() {
-    let mut p = Project::from_json(&fixture()).unwrap();
+    let mut p = ProjectFile::from_json(&fixture()).unwrap();
     assert_eq!(p.iou, None, "the previous version wrote none");
     p.iou = Some(0.625);
     let json = p.to_json().unwrap();
-    assert_eq!(Project::from_json(&json).unwrap().iou, Some(0.625));
+    assert_eq!(ProjectFile::from_json(&json).unwrap().iou, Some(0.625));
     // Without a state an IoU describes nothing: neither written nor read.
     let mut bare = p.clone();
-    bare.state = None;
+    bare.project.state = None;
     let v: serde_json::Value = serde_json::from_str(&bare.to_json().unwrap()).unwrap();
     assert!(v.get("iou").is_none(), "{v}");
     let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
     v["state"] = serde_json::Value::Null;
-    assert_eq!(Project::from_json(&v.to_string()).unwrap().iou, None);
+    assert_eq!(ProjectFile::from_json(&v.to_string()).unwrap().iou, None);
     let bad = json.replace("\"iou\": 0.625", "\"iou\": 1.5");
     let e = Project::from_json(&bad).unwrap_err().to_string();
     assert!(e.contains("\"iou\" must be between 0 and 1, got 1.5"), "{e}");

@@ -186,7 +186,7 @@ fn posterior_mean_at_small_t_is_the_silhouette() {
 fn pinned_letters_do_not_move() {
     let mut params = Params::default();
     params.stage1.steps = 30;
-    let mut run = Pipeline::new("camel", "camel", params, 3).unwrap();
+    let mut run = Pipeline::new("camel", "camel", 3, params).unwrap();
     run.stage1.set_pinned(2, true).unwrap();
     let before = run.stage1.state().particles[0].letters.clone();
     for _ in 0..30 {
@@ -209,7 +209,7 @@ fn every_update_rule_runs_and_the_state_round_trips() {
         params.stage1.steps = 10;
         params.stage1.update = rule;
         params.stage1.particles = 2;
-        let mut run = Pipeline::new("ab", "camel", params, 1).unwrap();
+        let mut run = Pipeline::new("ab", "camel", 1, params).unwrap();
         for _ in 0..5 {
             run.stage1.step().unwrap();
         }
@@ -232,9 +232,9 @@ fn every_update_rule_runs_and_the_state_round_trips() {
 fn reference_renderer_drives_the_same_optimisation() {
     let mut params = Params::default();
     params.stage1.steps = 4;
-    let mut a = Pipeline::new("ab", "camel", params.clone(), 5).unwrap();
+    let mut a = Pipeline::new("ab", "camel", 5, params.clone()).unwrap();
     params.stage1.renderer = RendererKind::Reference;
-    let mut b = Pipeline::new("ab", "camel", params, 5).unwrap();
+    let mut b = Pipeline::new("ab", "camel", 5, params).unwrap();
     for _ in 0..4 {
         a.stage1.step().unwrap();
         b.stage1.step().unwrap();
@@ -264,7 +264,7 @@ fn fused_and_reference_paths_reach_the_same_figure() {
     for renderer in [RendererKind::Fused, RendererKind::Reference] {
         let mut p = params.clone();
         p.stage1.renderer = renderer;
-        let mut run = Pipeline::new("cat", "cat", p, 0).unwrap();
+        let mut run = Pipeline::new("cat", "cat", 0, p).unwrap();
         while !run.stage1.is_done() {
             run.stage1.step().unwrap();
         }
@@ -289,7 +289,7 @@ fn one_thread_or_two_give_the_same_run() {
         params.stage1.particles = particles;
         let mut states = Vec::new();
         for threads in [1, 2] {
-            let mut run = Pipeline::new("CALLIGRAMS", "camel", params.clone(), 4).unwrap();
+            let mut run = Pipeline::new("CALLIGRAMS", "camel", 4, params.clone()).unwrap();
             run.stage1.set_threads(threads);
             for _ in 0..13 {
                 run.stage1.step().unwrap();
@@ -308,7 +308,7 @@ fn one_thread_or_two_give_the_same_run() {
 fn run_pair(text: &str, prompt: &str, seed: u64) -> (f64, f64, f64) {
     let params = Params::default();
     let res = params.stage1.resolution;
-    let mut run = Pipeline::new(text, prompt, params, seed).unwrap();
+    let mut run = Pipeline::new(text, prompt, seed, params).unwrap();
     let occ = run.stage1.occupancy_at(0, res);
     let initial = run.best_iou(&occ).unwrap();
     while !run.stage1.is_done() {
@@ -424,7 +424,7 @@ fn an_sds_run_explores_its_starts_then_keeps_one() {
     params.stage1.starts = 3;
     params.stage1.start_fraction = 0.25; // 5 iterations
     let run_once = |params: &Params| {
-        let mut run = Pipeline::new("camel", "camel", params.clone(), 4).unwrap();
+        let mut run = Pipeline::new("camel", "camel", 4, params.clone()).unwrap();
         run.stage1.set_pinned(1, true).unwrap();
         let s = run.stage1.state();
         assert_eq!(s.particles.len(), 3, "the layout and two jittered starts");
@@ -454,7 +454,7 @@ fn an_sds_run_explores_its_starts_then_keeps_one() {
     let b = run_once(&params);
     assert_eq!(a.particles, b.particles, "the same seed keeps the same start");
     // A designer who picks a start while they run keeps that one.
-    let mut picked = Pipeline::new("camel", "camel", params.clone(), 4).unwrap();
+    let mut picked = Pipeline::new("camel", "camel", 4, params.clone()).unwrap();
     picked.stage1.step().unwrap();
     picked.stage1.step().unwrap();
     let third = picked.stage1.state().particles[2].clone();
@@ -466,7 +466,7 @@ fn an_sds_run_explores_its_starts_then_keeps_one() {
     }
     // One start: one particle all along.
     params.stage1.starts = 1;
-    let mut one = Pipeline::new("camel", "camel", params, 4).unwrap();
+    let mut one = Pipeline::new("camel", "camel", 4, params).unwrap();
     assert_eq!(one.stage1.state().particles.len(), 1);
     one.stage1.step().unwrap();
     assert_eq!(one.stage1.state().particles.len(), 1);

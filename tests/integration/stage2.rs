@@ -12,7 +12,7 @@ fn realized(text: &str, prompt: &str, steps: usize, size: usize) -> (Pipeline, C
     let mut params = Params::default();
     params.stage1.steps = steps.max(1);
     params.stage2.output_size = size;
-    let mut run = Pipeline::new(text, prompt, params, 11).unwrap();
+    let mut run = Pipeline::new(text, prompt, 11, params).unwrap();
     for _ in 0..steps {
         run.stage1.step().unwrap();
     }
@@ -289,7 +289,7 @@ fn a_saved_project_realises_without_its_silhouette() {
     assert!(first.iou_final.is_some());
 
     std::fs::remove_file(&shape).unwrap();
-    let project = telligram::project::Project::load(&generated.join("project.json")).unwrap();
+    let project = telligram::project::ProjectFile::load(&generated.join("project.json")).unwrap();
     let again = dir.join("realized");
     let second = telligram::job::realize_project(&project, None, &again, &scorer).unwrap();
     assert!(second.realized);
@@ -322,7 +322,7 @@ fn realized_in_solid(text: &str, fill: f64) -> telligram::stage2::Stage2Output {
     params.stage1.steps = 1;
     params.stage2.output_size = 768;
     params.stage2.fill = fill;
-    let run = Pipeline::new(text, "camel", params.clone(), 0).unwrap();
+    let run = Pipeline::new(text, "camel", 0, params.clone()).unwrap();
     let mut input = realize::stage2_input(&run.stage1.arrangement(), 768);
     let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
     for l in &input.letters {
@@ -452,7 +452,7 @@ fn the_fill_setting_moves_coverage_monotonically() {
     let mut params = Params::default();
     params.stage1.steps = 150;
     params.stage2.output_size = 512;
-    let mut run = Pipeline::new("camel", "camel", params, 1).unwrap();
+    let mut run = Pipeline::new("camel", "camel", 1, params).unwrap();
     for _ in 0..150 {
         run.stage1.step().unwrap();
     }

@@ -13,8 +13,10 @@ use std::time::{Duration, Instant};
 
 use egui::{Pos2, RawInput, Rect, Vec2};
 use telligram::params::Params;
+use telligram::project::Project;
+use telligram::run::Run;
 use telligram_ui::toolbar::ToolbarAction;
-use telligram_ui::{AppConfig, Document, TelligramApp};
+use telligram_ui::{AppConfig, TelligramApp};
 
 const WORD: &str = "CALLIGRAMS";
 const FRAME: Duration = Duration::from_micros(16_667);
@@ -79,7 +81,7 @@ fn main() {
     let mut params = Params::default();
     params.stage1.steps = 1_000_000;
     params.stage1.particles = particles;
-    let mut cfg = AppConfig::new(&dir).with_document(Document::new(WORD, "camel", 0, params));
+    let mut cfg = AppConfig::new(&dir).with_document(Project::new(Run::new(WORD, "camel", 0, params)));
     cfg.offer_recovery = false;
     cfg.autosave_interval = Duration::from_secs(5);
     let mut app = TelligramApp::new(cfg);

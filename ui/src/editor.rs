@@ -10,7 +10,8 @@ use telligram::library::Library;
 use telligram::params::{self, LayoutParams};
 use telligram::run::Silhouette;
 
-use crate::state::{Document, LayoutDoc};
+use crate::state::LayoutDoc;
+use telligram::project::Project;
 
 const ERROR: Color32 = Color32::from_rgb(200, 60, 50);
 const OK: Color32 = Color32::from_rgb(40, 140, 70);
@@ -199,7 +200,7 @@ pub struct EditorInfo<'a> {
 pub fn editor_ui(
     ui: &mut Ui,
     st: &mut EditorState,
-    doc: &mut Document,
+    doc: &mut Project,
     info: &EditorInfo<'_>,
 ) -> Vec<EditorAction> {
     let mut actions = Vec::new();
@@ -221,12 +222,12 @@ pub fn editor_ui(
 fn text_ui(
     ui: &mut Ui,
     st: &mut EditorState,
-    doc: &mut Document,
+    doc: &mut Project,
     info: &EditorInfo<'_>,
     actions: &mut Vec<EditorAction>,
 ) {
     let label = ui.strong("Text");
-    let before = doc.layout_doc();
+    let before = LayoutDoc::of(doc);
     let out = TextEdit::multiline(&mut doc.run.text)
         .hint_text("Type a word, e.g. CAMEL (Enter for a new line)")
         .desired_rows(3)
@@ -248,7 +249,7 @@ fn text_ui(
     }
 }
 
-fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Document, actions: &mut Vec<EditorAction>) {
+fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Project, actions: &mut Vec<EditorAction>) {
     if st.prompt_synced.as_ref() != Some(&doc.run.silhouette) {
         st.prompt_text = doc.run.silhouette.typed();
         st.prompt_synced = Some(doc.run.silhouette.clone());

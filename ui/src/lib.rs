@@ -43,4 +43,3 @@ pub mod worker;
 
 pub use app::{AppConfig, TelligramApp};
 pub use export::{Answer, FixedDialog, InAppDialog, NoDialog, RfdDialog, SaveDialog};
-pub use state::Document;

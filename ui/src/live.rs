@@ -37,7 +37,7 @@ pub struct Live {
 impl Live {
     /// Spawns the worker; `ctx` is woken after every event it sends.
     pub fn start(&mut self, req: RunRequest, ctx: &egui::Context) -> std::io::Result<()> {
-        let continuing = req.state.is_some();
+        let continuing = req.project.state.is_some();
         let ctx = ctx.clone();
         let worker = Worker::spawn(req, move || ctx.request_repaint())?;
         self.retire();

@@ -13,23 +13,15 @@ use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::time::Instant;
 
 use telligram::params::ExportParams;
+use telligram::project::Project;
 use telligram::realize::Calligram;
-use telligram::run::Run;
 use telligram::scorer::Scorer;
-use telligram::stage1::{Arrangement, State};
+use telligram::stage1::Arrangement;
 
 /// The thread's name.
 pub const THREAD_NAME: &str = "stage2-realize";
 /// Side of the preview texture, pixels.
 const PREVIEW_PX: usize = 768;
-
-/// What Stage 2 realises: a run's letters (text, params, hand-set poses) and
-/// their Stage 1 state. Its silhouette is not needed.
-#[derive(Clone, Debug)]
-pub struct RealizeRequest {
-    pub run: Run,
-    pub state: State,
-}
 
 /// A running Stage 2.
 pub struct RealizeJob {
@@ -38,8 +30,10 @@ pub struct RealizeJob {
 }
 
 impl RealizeJob {
-    /// Starts Stage 2; `repaint` wakes the UI when it is done.
-    pub fn spawn(req: RealizeRequest, repaint: impl Fn() + Send + 'static) -> std::io::Result<Self> {
+    /// Starts Stage 2 on a project's letters (text, params, hand-set poses)
+    /// and its Stage 1 state (its silhouette is not needed); `repaint` wakes
+    /// the UI when it is done.
+    pub fn spawn(req: Project, repaint: impl Fn() + Send + 'static) -> std::io::Result<Self> {
         let (tx, rx) = mpsc::channel();
         std::thread::Builder::new()
             .name(THREAD_NAME.into())
@@ -63,9 +57,13 @@ impl RealizeJob {
     }
 }
 
-fn run(req: &RealizeRequest) -> Result<Calligram, String> {
+fn run(req: &Project) -> Result<Calligram, String> {
     // Plain data only: no prior and no silhouette library.
-    let a = Arrangement::from_run(&req.run, req.state.clone()).map_err(|e| e.to_string())?;
+    let state = req
+        .state
+        .clone()
+        .ok_or("run Stage 1 first: there is nothing to realise yet")?;
+    let a = Arrangement::from_run(&req.run, state).map_err(|e| e.to_string())?;
     let scorer = Scorer::embedded().map_err(|e| e.to_string())?;
     telligram::realize::realize(&a, &scorer).map_err(|e| e.to_string())
 }

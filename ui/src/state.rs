@@ -1,7 +1,8 @@
 //! Saved state, apart from live state (threads, channels, textures, caches):
-//! the [`Document`] being edited (what a project file holds) and the app's own
-//! [`AppData`] (recent files, the last explicit save, view toggles), both serde
-//! with `#[serde(default)]` so older files keep loading.
+//! the document being edited is a [`Project`] (what a project file holds; its
+//! undo steps are [`LayoutDoc`]s) and the app's own [`AppData`] (recent
+//! files, the last explicit save, view toggles) is serde with
+//! `#[serde(default)]` so older files keep loading.
 
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
@@ -9,103 +10,18 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use anyhow::Context as _;
 use serde::{Deserialize, Serialize};
 use telligram::layout::Pose;
-use telligram::params::Params;
 use telligram::project::Project;
-use telligram::run::Run;
-use telligram::stage1::State;
 
-/// The project being edited: a run and the state of its last Stage 1.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Document {
-    /// The run (its pins are the ones chosen before a run starts; a run's
-    /// pins live in its state).
-    pub run: Run,
-    /// The Stage 1 state of the last run, if any (continues on Start).
-    pub stage1: Option<State>,
+/// The project file for the app's document: the same format the CLI writes,
+/// with trailing automatic poses left out (the file stays small and equal
+/// layouts compare equal). The app measures no IoU.
+pub fn for_file(doc: &Project) -> Project {
+    let mut p = doc.clone();
+    p.run.overrides = trim_overrides(&p.run.overrides);
+    p
 }
 
-impl Document {
-    pub fn new(text: &str, prompt: &str, seed: u64, params: Params) -> Self {
-        Document {
-            run: Run::new(text, prompt, seed, params),
-            stage1: None,
-        }
-    }
-
-    /// The project file for this document (the same format the CLI writes).
-    pub fn to_project(&self) -> Project {
-        let mut run = self.run.clone();
-        run.overrides = trim_overrides(&run.overrides);
-        Project {
-            run,
-            state: self.stage1.clone(),
-            // The app does not measure the IoU; a value carried over from an
-            // opened file would not describe a state changed since.
-            iou: None,
-        }
-    }
-
-    pub fn from_project(p: Project) -> Self {
-        let mut run = p.run;
-        if run.pins.is_empty() {
-            run.pins = p
-                .state
-                .as_ref()
-                .and_then(|s| s.particles.first())
-                .map(|part| part.letters.iter().map(|l| l.pinned).collect())
-                .unwrap_or_default();
-        }
-        Document { run, stage1: p.state }
-    }
-
-    /// The layout part that undo/redo tracks.
-    pub fn layout_doc(&self) -> LayoutDoc {
-        LayoutDoc {
-            text: self.run.text.clone(),
-            overrides: self.run.overrides.clone(),
-            pins: self.run.pins.clone(),
-        }
-    }
-
-    /// Restores an undo/redo step. A changed layout invalidates the last run.
-    pub fn set_layout_doc(&mut self, l: LayoutDoc) {
-        if l.text != self.run.text || l.overrides != self.run.overrides {
-            self.stage1 = None;
-        }
-        self.run.text = l.text;
-        self.run.overrides = l.overrides;
-        self.run.pins = l.pins;
-    }
-
-    pub fn is_pinned(&self, i: usize) -> bool {
-        self.run.pins.get(i).copied().unwrap_or(false)
-    }
-
-    pub fn set_pinned(&mut self, i: usize, pinned: bool) {
-        if self.run.pins.len() <= i {
-            self.run.pins.resize(i + 1, false);
-        }
-        self.run.pins[i] = pinned;
-        if let Some(s) = &mut self.stage1 {
-            for p in &mut s.particles {
-                if let Some(l) = p.letters.get_mut(i) {
-                    l.pinned = pinned;
-                }
-            }
-        }
-    }
-
-    /// Sets letter `i`'s hand pose, growing the override list as needed.
-    pub fn set_override(&mut self, i: usize, pose: Pose) {
-        if self.run.overrides.len() <= i {
-            self.run.overrides.resize(i + 1, None);
-        }
-        self.run.overrides[i] = Some(pose);
-        self.stage1 = None;
-    }
-}
-
-/// Drops trailing `None`s: the file stays small and equal layouts compare equal.
+/// Drops trailing `None`s.
 fn trim_overrides(o: &[Option<Pose>]) -> Vec<Option<Pose>> {
     let end = o.iter().rposition(Option::is_some).map_or(0, |i| i + 1);
     o[..end].to_vec()
@@ -117,6 +33,27 @@ pub struct LayoutDoc {
     pub text: String,
     pub overrides: Vec<Option<Pose>>,
     pub pins: Vec<bool>,
+}
+
+impl LayoutDoc {
+    /// The layout part of a document that undo/redo tracks.
+    pub fn of(doc: &Project) -> Self {
+        LayoutDoc {
+            text: doc.run.text.clone(),
+            overrides: doc.run.overrides.clone(),
+            pins: doc.run.pins.clone(),
+        }
+    }
+
+    /// Restores this step into `doc`. A changed layout invalidates the last run.
+    pub fn restore(self, doc: &mut Project) {
+        if self.text != doc.run.text || self.overrides != doc.run.overrides {
+            doc.state = None;
+        }
+        doc.run.text = self.text;
+        doc.run.overrides = self.overrides;
+        doc.run.pins = self.pins;
+    }
 }
 
 /// What the canvas shows on top of the letters.
@@ -203,13 +140,16 @@ mod tests {
 
     #[test]
     fn document_round_trips_through_project() {
-        let mut d = Document::new("CA\nMEL", "camel", 3, Params::default());
+        use telligram::params::Params;
+        use telligram::run::Run;
+        let mut d = Project::new(Run::new("CA\nMEL", "camel", 3, Params::default()));
         d.set_override(1, Pose::new(0.4, 0.5, 0.02, 0.02, 0.1));
-        let p = d.to_project();
+        d.run.overrides.push(None);
+        let p = for_file(&d);
         assert_eq!(p.run.overrides.len(), 2);
-        let back = Document::from_project(p);
+        let back = Project::from_json(&p.to_json().unwrap()).unwrap();
         assert_eq!(back.run.text, d.run.text);
-        assert_eq!(back.run.overrides, d.run.overrides);
+        assert_eq!(back.run.overrides, p.run.overrides);
     }
 
     #[test]

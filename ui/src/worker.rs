@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use telligram::library::SilhouetteSource;
 use telligram::params::Params;
 use telligram::pipeline::{self, Pipeline};
-use telligram::run::Run;
+use telligram::project::Project;
 use telligram::stage1::{Losses, Snapshot, Stage1, State};
 
 /// The thread's name (shows up in debuggers and `top -H`).
@@ -28,9 +28,9 @@ const CHANNEL_CAPACITY: usize = 8;
 /// Everything a run starts from.
 #[derive(Clone, Debug)]
 pub struct RunRequest {
-    pub run: Run,
-    /// A saved state to continue from instead of the initial layout.
-    pub state: Option<State>,
+    /// The run, and a saved state to continue from instead of the initial
+    /// layout (`None`: start from the layout).
+    pub project: Project,
     /// Build the run but wait for [`Command::Resume`].
     pub start_paused: bool,
 }
@@ -371,16 +371,16 @@ fn run(req: RunRequest, commands: &Receiver<Command>, out: &mut Outbox) {
 }
 
 fn prepare(req: &RunRequest) -> Result<(Stage1, Option<SilhouetteSource>), String> {
-    let pipeline = Pipeline::from_run(req.run.clone()).map_err(|e| e.to_string())?;
+    let pipeline = Pipeline::from_run(req.project.run.clone()).map_err(|e| e.to_string())?;
     let mut s1 = pipeline.stage1;
-    if let Some(state) = &req.state {
+    if let Some(state) = &req.project.state {
         s1.load_state(state.clone()).map_err(|e| e.to_string())?;
         // The saved particle count wins; the rest of the params are the request's.
-        let mut p = req.run.params.clone();
+        let mut p = req.project.run.params.clone();
         p.stage1.particles = s1.params().stage1.particles;
         s1.set_params(p).map_err(|e| e.to_string())?;
         // The document's pins win over the saved state's.
-        for (i, pinned) in req.run.pins.iter().enumerate() {
+        for (i, pinned) in req.project.run.pins.iter().enumerate() {
             if *pinned && i < s1.letters().len() {
                 s1.set_pinned(i, true).map_err(|e| e.to_string())?;
             }

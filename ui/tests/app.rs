@@ -9,8 +9,10 @@ use egui::accesskit::Role;
 use egui_kittest::kittest::{NodeT as _, Queryable};
 use egui_kittest::Harness;
 use telligram::params::Params;
+use telligram::project::{Project, ProjectFile};
+use telligram::run::Run;
 use telligram_ui::worker::RunStatus;
-use telligram_ui::{Document, FixedDialog, TelligramApp};
+use telligram_ui::{FixedDialog, TelligramApp};
 
 // In `app/` so cargo does not build it as a test binary of its own.
 #[path = "app/canvas_zoom.rs"]
@@ -41,7 +43,7 @@ fn shown_iteration(h: &Harness<'_, TelligramApp>) -> usize {
 #[test]
 fn typed_text_runs_and_pauses() {
     let dir = tempfile::tempdir().unwrap();
-    let mut doc = Document::default();
+    let mut doc = Project::default();
     doc.run.params = fast_params(100_000);
     let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
     type_into(&mut h, "Text", "CAMEL");
@@ -74,7 +76,7 @@ fn typed_text_runs_and_pauses() {
 #[test]
 fn pinned_letter_stays_while_others_move() {
     let dir = tempfile::tempdir().unwrap();
-    let doc = Document::new("CAMEL", "camel", 3, fast_params(100_000));
+    let doc = Project::new(Run::new("CAMEL", "camel", 3, fast_params(100_000)));
     let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
     start_run(&mut h);
     h.get_by_label("Pin A (2)").click();
@@ -99,7 +101,7 @@ fn pinned_letter_stays_while_others_move() {
 #[test]
 fn parameter_edit_reaches_the_worker() {
     let dir = tempfile::tempdir().unwrap();
-    let doc = Document::new("CAMEL", "camel", 1, fast_params(100_000));
+    let doc = Project::new(Run::new("CAMEL", "camel", 1, fast_params(100_000)));
     let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
     start_run(&mut h);
     h.get_by_label("w_sem").set_value_accesskit(33.0);
@@ -125,7 +127,7 @@ fn corrupt_project_shows_an_error_and_stays_untouched() {
     std::fs::write(&bad, &bytes).unwrap();
     let cfg = config(
         &dir.path().join("data"),
-        Document::new("CAMEL", "camel", 0, fast_params(50)),
+        Project::new(Run::new("CAMEL", "camel", 0, fast_params(50))),
     )
     .with_dialog(FixedDialog(bad.clone()));
     let mut h = harness(TelligramApp::new(cfg));
@@ -152,7 +154,7 @@ fn corrupt_project_shows_an_error_and_stays_untouched() {
 #[test]
 fn autosave_is_offered_back_and_restores() {
     let dir = tempfile::tempdir().unwrap();
-    let mut cfg = config(dir.path(), Document::default());
+    let mut cfg = config(dir.path(), Project::default());
     cfg.autosave_interval = Duration::ZERO;
     let mut h = harness(TelligramApp::new(cfg));
     type_into(&mut h, "Text", "ELEPHANT");
@@ -163,7 +165,7 @@ fn autosave_is_offered_back_and_restores() {
     assert!(saved.contains("ELEPHANT"), "{saved}");
     drop(h);
 
-    let mut h = harness(TelligramApp::new(config(dir.path(), Document::default())));
+    let mut h = harness(TelligramApp::new(config(dir.path(), Project::default())));
     assert!(h.state().has_recovery_offer());
     h.get_by_label("Restore autosave").click();
     h.step();
@@ -178,7 +180,7 @@ fn autosave_is_offered_back_and_restores() {
     h.step();
     assert!(project.is_file());
     drop(h);
-    let h = harness(TelligramApp::new(config(dir.path(), Document::default())));
+    let h = harness(TelligramApp::new(config(dir.path(), Project::default())));
     assert!(!h.state().has_recovery_offer());
     assert!(h.query_by_label("Restore autosave").is_none());
 }
@@ -186,7 +188,7 @@ fn autosave_is_offered_back_and_restores() {
 /// An app editing OX/ox with `steps` Stage 1 steps whose autosave timer is
 /// an hour: any autosave seen sooner was made by a state change.
 fn ox_with_an_hourly_autosave(dir: &std::path::Path, steps: usize) -> Harness<'static, TelligramApp> {
-    let mut doc = Document::default();
+    let mut doc = Project::default();
     doc.run.params = fast_params(steps);
     let mut cfg = config(dir, doc);
     cfg.autosave_interval = Duration::from_secs(3600);
@@ -218,12 +220,12 @@ fn a_finished_or_paused_run_is_autosaved_at_once() {
     assert_eq!(saved_iteration(), Some(12), "the finished run was not autosaved");
     // No exit hook: the process is gone as after kill -9.
     std::mem::forget(h);
-    let mut h = harness(TelligramApp::new(config(dir.path(), Document::default())));
+    let mut h = harness(TelligramApp::new(config(dir.path(), Project::default())));
     h.get_by_label("Restore autosave").click();
     h.step();
     let restored = h.state().document();
     assert_eq!(restored.run.text, "OX");
-    assert_eq!(restored.stage1.as_ref().map(|s| s.iteration), Some(12));
+    assert_eq!(restored.state.as_ref().map(|s| s.iteration), Some(12));
     drop(h);
 
     // A pause is saved at once too.
@@ -233,7 +235,7 @@ fn a_finished_or_paused_run_is_autosaved_at_once() {
     h.get_by_label("Pause").click();
     h.step();
     wait_for(&mut h, "the pause", 10, |a| a.status() == Some(RunStatus::Paused));
-    let paused_at = h.state().document().stage1.as_ref().map(|s| s.iteration);
+    let paused_at = h.state().document().state.as_ref().map(|s| s.iteration);
     let autosave = h.state().autosave_path().to_owned();
     let p = telligram::project::Project::load(&autosave).expect("an autosave");
     assert!(paused_at.is_some());
@@ -251,7 +253,7 @@ fn saved_project_opens_and_continues() {
     let project = dir.path().join("camel.json");
     let cfg = config(
         &dir.path().join("data"),
-        Document::new("CAMEL", "camel", 5, fast_params(100_000)),
+        Project::new(Run::new("CAMEL", "camel", 5, fast_params(100_000))),
     )
     .with_dialog(FixedDialog(project.clone()));
     let mut h = harness(TelligramApp::new(cfg));
@@ -259,22 +261,18 @@ fn saved_project_opens_and_continues() {
     h.get_by_label("Stop").click();
     h.step();
     wait_for(&mut h, "the stop", 20, |a| a.status() == Some(RunStatus::Stopped));
-    let stopped_at = h.state().document().stage1.as_ref().unwrap().iteration;
+    let stopped_at = h.state().document().state.as_ref().unwrap().iteration;
     h.get_by_label("Save").click();
     h.step();
     let p = telligram::project::Project::load(&project).unwrap();
     assert_eq!(p.state.as_ref().unwrap().iteration, stopped_at);
 
-    let cfg =
-        config(&dir.path().join("data2"), Document::default()).with_dialog(FixedDialog(project.clone()));
+    let cfg = config(&dir.path().join("data2"), Project::default()).with_dialog(FixedDialog(project.clone()));
     let mut h = harness(TelligramApp::new(cfg));
     h.get_by_label("Open").click();
     h.step();
     assert_eq!(h.state().document().run.text, "CAMEL");
-    assert_eq!(
-        h.state().document().stage1.as_ref().unwrap().iteration,
-        stopped_at
-    );
+    assert_eq!(h.state().document().state.as_ref().unwrap().iteration, stopped_at);
     h.get_by_label("Start").click();
     h.step();
     wait_for(&mut h, "the continued run", 60, |a| iteration(a) > stopped_at);
@@ -285,7 +283,7 @@ fn line_moves_and_canvas_drags_undo_and_redo() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(TelligramApp::new(config(
         dir.path(),
-        Document::new("AB\nCD", "camel", 0, fast_params(50)),
+        Project::new(Run::new("AB\nCD", "camel", 0, fast_params(50))),
     )));
     h.get_all_by_label("Down").next().unwrap().click();
     h.step();
@@ -347,7 +345,7 @@ fn variants_side_by_side_and_pick() {
     p.stage1.particles = 3;
     let mut h = harness(TelligramApp::new(config(
         dir.path(),
-        Document::new("CAMEL", "camel", 2, p),
+        Project::new(Run::new("CAMEL", "camel", 2, p)),
     )));
     start_run(&mut h);
     h.get_by_label("Pause").click();
@@ -380,7 +378,7 @@ fn unknown_prompt_explains_and_suggests() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(TelligramApp::new(config(
         dir.path(),
-        Document::new("CAMEL", "", 0, fast_params(50)),
+        Project::new(Run::new("CAMEL", "", 0, fast_params(50))),
     )));
     type_into(&mut h, "Prompt", "camell");
     h.step();
@@ -397,7 +395,7 @@ fn unknown_prompt_explains_and_suggests() {
 #[test]
 fn a_run_that_cannot_start_explains_why() {
     let dir = tempfile::tempdir().unwrap();
-    let doc = Document::new("CAMEL", "no-such-figure-xyz", 0, fast_params(50));
+    let doc = Project::new(Run::new("CAMEL", "no-such-figure-xyz", 0, fast_params(50)));
     let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
     h.get_by_label("Start").click();
     h.step();
@@ -427,7 +425,7 @@ fn realize_then_export_svg_and_png_through_the_dialog() {
     params.export.png_size = 256;
     let cfg = config(
         &dir.path().join("data"),
-        Document::new("CAMEL", "camel", 0, params),
+        Project::new(Run::new("CAMEL", "camel", 0, params)),
     )
     .with_dialog(FixedDialog(svg_path.clone()));
     let mut h = harness(TelligramApp::new(cfg));
@@ -453,7 +451,7 @@ fn realize_then_export_svg_and_png_through_the_dialog() {
     assert!(tree.root().has_children(), "the SVG draws nothing");
     // The app's Stage 2 and writers are `telligram realize`'s: the project it
     // would save realises headless into the same SVG, byte for byte.
-    let project = h.state().document().to_project();
+    let project = ProjectFile::new(telligram_ui::state::for_file(h.state().document()));
     let scorer = telligram::scorer::Scorer::embedded().unwrap();
     let cli = dir.path().join("cli");
     telligram::job::realize_project(&project, None, &cli, &scorer).unwrap();

@@ -13,16 +13,20 @@ use egui_kittest::Harness;
 use telligram::library::{Library, SilhouetteSource};
 use telligram::params::Params;
 use telligram::project::Project;
+use telligram::run::Run;
 use telligram_ui::worker::RunStatus;
-use telligram_ui::{Document, FixedDialog, InAppDialog, TelligramApp};
+use telligram_ui::{FixedDialog, InAppDialog, TelligramApp};
 
 pub use common::*;
 
 const CMD: Modifiers = Modifiers::COMMAND;
 
 fn finished_run(dir: &Path, params: Params, dialog: PathBuf) -> Harness<'static, TelligramApp> {
-    let cfg = config(&dir.join("data"), Document::new("CAMEL", "camel", 0, params))
-        .with_dialog(FixedDialog(dialog));
+    let cfg = config(
+        &dir.join("data"),
+        Project::new(Run::new("CAMEL", "camel", 0, params)),
+    )
+    .with_dialog(FixedDialog(dialog));
     let mut h = harness(TelligramApp::new(cfg));
     h.key_press(Key::Space);
     h.step();
@@ -80,8 +84,7 @@ fn shortcuts_run_realize_save_open_and_export() {
     assert_eq!(saved.run.text, "CAMEL");
 
     // Ctrl+O opens it in a fresh window.
-    let cfg =
-        config(&dir.path().join("data2"), Document::default()).with_dialog(FixedDialog(project.clone()));
+    let cfg = config(&dir.path().join("data2"), Project::default()).with_dialog(FixedDialog(project.clone()));
     let mut h2 = harness(TelligramApp::new(cfg));
     h2.key_press_modifiers(CMD, Key::O);
     h2.step();
@@ -92,7 +95,10 @@ fn shortcuts_run_realize_save_open_and_export() {
 #[test]
 fn space_starts_pauses_and_resumes() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = config(dir.path(), Document::new("OX", "ox", 0, fast_params(100_000)));
+    let cfg = config(
+        dir.path(),
+        Project::new(Run::new("OX", "ox", 0, fast_params(100_000))),
+    );
     let mut h = harness(TelligramApp::new(cfg));
     h.key_press(Key::Space);
     h.step();
@@ -182,8 +188,11 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     let dir = tempfile::tempdir().unwrap();
     let params = fast_params(100_000);
     let project = dir.path().join("targets.json");
-    let cfg = config(dir.path(), Document::new("CAMEL", "camel", 0, params.clone()))
-        .with_dialog(FixedDialog(project.clone()));
+    let cfg = config(
+        dir.path(),
+        Project::new(Run::new("CAMEL", "camel", 0, params.clone())),
+    )
+    .with_dialog(FixedDialog(project.clone()));
     let mut h = harness(TelligramApp::new(cfg));
     h.step();
     let ids = h.state().target_ids();
@@ -291,7 +300,7 @@ fn dropped_files_become_the_silhouette_or_open_the_project() {
     let svg = blob_svg(dir.path());
     let cfg = config(
         &dir.path().join("data"),
-        Document::new("OX", "ox", 0, fast_params(20)),
+        Project::new(Run::new("OX", "ox", 0, fast_params(20))),
     );
     let mut h = harness(TelligramApp::new(cfg));
     drop_file(&mut h, &svg);
@@ -312,8 +321,7 @@ fn dropped_files_become_the_silhouette_or_open_the_project() {
     );
 
     let project = dir.path().join("dropped.json");
-    Document::new("BOB", "cat", 3, fast_params(20))
-        .to_project()
+    Project::new(Run::new("BOB", "cat", 3, fast_params(20)))
         .save(&project)
         .unwrap();
     drop_file(&mut h, &project);
@@ -400,7 +408,7 @@ fn realize_needs_no_silhouette_once_stage1_ran() {
     let prompt = shape.display().to_string();
     let cfg = config(
         &dir.path().join("data"),
-        Document::new("OX", &prompt, 0, small_params(20)),
+        Project::new(Run::new("OX", &prompt, 0, small_params(20))),
     );
     let mut h = harness(TelligramApp::new(cfg));
     h.key_press(Key::Space);
@@ -432,7 +440,7 @@ fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
     p.prior.model = format!("torchscript:{}", tiny_prior().display());
     let cfg = config(
         &dir.path().join("data"),
-        Document::new("MERLION", "merlion", 0, p),
+        Project::new(Run::new("MERLION", "merlion", 0, p)),
     );
     let mut h = harness(TelligramApp::new(cfg));
     h.step();
@@ -452,7 +460,7 @@ fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
     // not one leaves the prior as it was, with the reason.
     let mut h = harness(TelligramApp::new(config(
         &dir.path().join("data3"),
-        Document::new("CAT", "cat", 0, fast_params(12)),
+        Project::new(Run::new("CAT", "cat", 0, fast_params(12))),
     )));
     let empty = dir.path().join("not-a-prior");
     std::fs::create_dir_all(&empty).unwrap();
@@ -471,7 +479,12 @@ fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
         .unwrap_or_default()
         .starts_with("Neural prior: tiny random UNet"));
     // A prompt the model has no embedding for says how to add it.
-    let doc = Document::new("CAT", "cello", 0, h.state().document().run.params.clone());
+    let doc = Project::new(Run::new(
+        "CAT",
+        "cello",
+        0,
+        h.state().document().run.params.clone(),
+    ));
     let mut h = harness(TelligramApp::new(config(&dir.path().join("data2"), doc)));
     h.step();
     assert!(h

@@ -105,7 +105,7 @@ fn wait_line(lines: &Receiver<String>, what: &str, seen: &mut Vec<String>) {
 fn saved_project(path: &Path) {
     let mut params = common::fast_params(30);
     params.stage2.output_size = 256;
-    let mut run = Pipeline::new("CAMEL", "camel", params.clone(), 0).unwrap_or_else(|e| panic!("{e}"));
+    let mut run = Pipeline::new("CAMEL", "camel", 0, params.clone()).unwrap_or_else(|e| panic!("{e}"));
     while !run.stage1.is_done() {
         run.stage1.step().unwrap_or_else(|e| panic!("{e}"));
     }

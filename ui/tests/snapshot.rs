@@ -7,8 +7,10 @@ use std::time::{Duration, Instant};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
 use telligram::params::Params;
+use telligram::project::Project;
+use telligram::run::Run;
 use telligram_ui::worker::RunStatus;
-use telligram_ui::{AppConfig, Document, TelligramApp};
+use telligram_ui::{AppConfig, TelligramApp};
 
 fn app(dir: &std::path::Path, steps: usize) -> TelligramApp {
     let mut p = Params::default();
@@ -16,7 +18,7 @@ fn app(dir: &std::path::Path, steps: usize) -> TelligramApp {
     p.stage1.resolution = 64;
     p.prior.augmentations = 2;
     p.prior.max_silhouettes = 3;
-    let mut cfg = AppConfig::new(dir).with_document(Document::new("CAMEL", "camel", 7, p));
+    let mut cfg = AppConfig::new(dir).with_document(Project::new(Run::new("CAMEL", "camel", 7, p)));
     cfg.show_timings = false;
     cfg.offer_recovery = false;
     TelligramApp::new(cfg)

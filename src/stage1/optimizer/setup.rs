@@ -67,7 +67,7 @@ impl Stage1 {
 
     /// Starts again from the layout, with `seed` if given. Pins are kept.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<()> {
-        let pins: Vec<bool> = self.state.particles[0].letters.iter().map(|l| l.pinned).collect();
+        let pins = self.state.pins();
         if let Some(s) = seed {
             self.spec.seed = s;
         }

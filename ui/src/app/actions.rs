@@ -7,11 +7,12 @@ use crate::canvas::CanvasEvent;
 use crate::editor::{self, EditorAction};
 use crate::export::Answer;
 use crate::file_dialog::{DialogKind, DialogOutcome, FileDialog, FileRequest};
-use crate::realize::{RealizeJob, RealizeRequest, Realized};
-use crate::state::{Document, LayoutDoc};
+use crate::realize::{RealizeJob, Realized};
+use crate::state::LayoutDoc;
 use crate::toolbar::{Banner, ToolbarAction};
 use crate::worker::RunStatus;
 use crate::worker::{Command, Event, RunRequest};
+use telligram::project::Project;
 use telligram::run::Silhouette;
 
 impl TelligramApp {
@@ -42,10 +43,8 @@ impl TelligramApp {
         }
         if std::mem::take(&mut self.live.fresh) {
             if let Some(p) = &self.live.latest {
-                self.doc.stage1 = Some(p.state.clone());
-                if let Some(first) = p.snapshot.particles.first() {
-                    self.doc.run.pins = first.letters.iter().map(|l| l.pinned).collect();
-                }
+                self.doc.state = Some(p.state.clone());
+                self.doc.run.pins = p.state.pins();
                 if std::mem::take(&mut self.sync_params) && p.snapshot.params != self.doc.run.params {
                     self.doc.run.params = p.snapshot.params.clone();
                     self.controls.reset_to(&self.doc.run.params);
@@ -87,8 +86,7 @@ impl TelligramApp {
             return;
         }
         let req = RunRequest {
-            run: self.doc.run.clone(),
-            state: self.doc.stage1.clone(),
+            project: self.doc.clone(),
             start_paused: false,
         };
         self.banner = None;
@@ -108,19 +106,19 @@ impl TelligramApp {
             .latest
             .as_ref()
             .map(|p| p.state.clone())
-            .or_else(|| self.doc.stage1.clone());
+            .or_else(|| self.doc.state.clone());
         let Some(state) = state else {
             self.banner = Some(Banner::error(
                 "run Stage 1 first: there is nothing to realise yet",
             ));
             return;
         };
-        let req = RealizeRequest {
+        let project = Project {
             run: self.doc.run.clone(),
-            state,
+            state: Some(state),
         };
         let ctx = ctx.clone();
-        match RealizeJob::spawn(req, move || ctx.request_repaint()) {
+        match RealizeJob::spawn(project, move || ctx.request_repaint()) {
             Ok(job) => {
                 self.realizing = Some(job);
                 self.banner = Some(Banner::info("Realizing (Stage 2)…"));
@@ -360,7 +358,7 @@ impl TelligramApp {
         self.live.clear();
         self.realized = None;
         self.show_calligram = false;
-        self.doc.stage1 = None;
+        self.doc.state = None;
         self.saved_scene = None;
     }
 
@@ -370,7 +368,7 @@ impl TelligramApp {
         match a {
             ToolbarAction::New => {
                 self.live.clear();
-                let mut doc = Document::default();
+                let mut doc = Project::default();
                 doc.run.params = self.doc.run.params.clone();
                 self.doc = doc;
                 self.after_load(None);
@@ -389,15 +387,15 @@ impl TelligramApp {
             },
             ToolbarAction::SaveAs => self.save_as(),
             ToolbarAction::Undo | ToolbarAction::Redo if !self.live.is_active() => {
-                let cur = self.doc.layout_doc();
+                let cur = LayoutDoc::of(&self.doc);
                 let step = if a == ToolbarAction::Undo {
                     self.history.undo(cur)
                 } else {
                     self.history.redo(cur)
                 };
                 if let Some(l) = step {
-                    self.doc.set_layout_doc(l);
-                    if self.doc.stage1.is_none() {
+                    l.restore(&mut self.doc);
+                    if self.doc.state.is_none() {
                         self.clear_result();
                     }
                 }
@@ -463,18 +461,24 @@ impl TelligramApp {
                     .get(self.doc.run.params.layout.joint_spacing)
                     .ok()
                     .and_then(|f| {
-                        editor::move_line(&self.doc.layout_doc(), line, up, f, &self.doc.run.params.layout)
+                        editor::move_line(
+                            &LayoutDoc::of(&self.doc),
+                            line,
+                            up,
+                            f,
+                            &self.doc.run.params.layout,
+                        )
                     });
                 if let Some(l) = moved {
                     self.record_layout(l);
                 }
             }
             EditorAction::RealignLine(line) => {
-                let l = editor::realign_line(&self.doc.layout_doc(), line);
+                let l = editor::realign_line(&LayoutDoc::of(&self.doc), line);
                 self.record_layout(l);
             }
             EditorAction::ResetLayout => {
-                let mut l = self.doc.layout_doc();
+                let mut l = LayoutDoc::of(&self.doc);
                 l.overrides.clear();
                 self.record_layout(l);
             }
@@ -485,11 +489,11 @@ impl TelligramApp {
 
     /// Applies a layout edit as one undo step.
     pub(super) fn record_layout(&mut self, l: LayoutDoc) {
-        let before = self.doc.layout_doc();
+        let before = LayoutDoc::of(&self.doc);
         if l != before {
             self.history.record(before);
-            self.doc.set_layout_doc(l);
-            if self.doc.stage1.is_none() {
+            l.restore(&mut self.doc);
+            if self.doc.state.is_none() {
                 self.clear_result();
             }
         }
@@ -512,7 +516,7 @@ impl TelligramApp {
     pub(super) fn apply_canvas(&mut self, e: CanvasEvent) {
         match e {
             CanvasEvent::Select(i) => self.selected = i,
-            CanvasEvent::DragStarted => self.drag_before = Some(self.doc.layout_doc()),
+            CanvasEvent::DragStarted => self.drag_before = Some(LayoutDoc::of(&self.doc)),
             CanvasEvent::SetPose { letter, pose } => {
                 if pose.is_finite() && pose.sx > 0.0 && pose.sy > 0.0 {
                     self.doc.set_override(letter, pose);
@@ -520,7 +524,7 @@ impl TelligramApp {
             }
             CanvasEvent::DragEnded => {
                 if let Some(before) = self.drag_before.take() {
-                    if before != self.doc.layout_doc() {
+                    if before != LayoutDoc::of(&self.doc) {
                         self.history.record(before);
                     }
                 }

@@ -7,7 +7,7 @@ use telligram::project::Project;
 
 use super::{FilePurpose, TelligramApp};
 use crate::file_dialog::DialogKind;
-use crate::state::{unix_ms, Document};
+use crate::state::{self, unix_ms};
 use crate::toolbar::Banner;
 
 impl TelligramApp {
@@ -17,7 +17,7 @@ impl TelligramApp {
         match Project::load(path) {
             Ok(p) => {
                 self.live.clear();
-                self.doc = Document::from_project(p);
+                self.doc = p;
                 self.after_load(Some(path.to_owned()));
                 self.data.add_recent(path);
                 self.save_app_data();
@@ -55,7 +55,7 @@ impl TelligramApp {
     }
 
     pub(super) fn save_project(&mut self, path: &Path) {
-        match self.doc.to_project().save(path) {
+        match state::for_file(&self.doc).save(path) {
             Ok(()) => {
                 self.project_path = Some(path.to_owned());
                 self.saved_doc = self.doc.clone();
@@ -79,10 +79,10 @@ impl TelligramApp {
     pub(super) fn restore_autosave(&mut self) {
         if let Some(r) = self.recovery.take() {
             self.live.clear();
-            self.doc = Document::from_project(r.project);
+            self.doc = r.project;
             self.after_load(None);
             // Restored work is not saved anywhere yet.
-            self.saved_doc = Document::default();
+            self.saved_doc = Project::default();
             self.banner = Some(Banner::info("Restored the autosave; save it to keep it"));
         }
     }
@@ -102,7 +102,7 @@ impl TelligramApp {
         let now = Instant::now();
         if self.autosave.is_dirty() && (urgent || self.autosave.due(now)) {
             self.autosaved_doc = self.doc.clone();
-            if let Err(e) = self.autosave.write(&self.doc.to_project(), now) {
+            if let Err(e) = self.autosave.write(&state::for_file(&self.doc), now) {
                 self.banner = Some(Banner::error(format!("{e:#}")));
             }
         } else if let Some(wait) = self.autosave.wait(now) {
@@ -114,7 +114,7 @@ impl TelligramApp {
     pub fn flush_autosave(&mut self) {
         if self.recovery.is_none() && self.doc != self.autosaved_doc {
             self.autosaved_doc = self.doc.clone();
-            let _ = self.autosave.write(&self.doc.to_project(), Instant::now());
+            let _ = self.autosave.write(&state::for_file(&self.doc), Instant::now());
         }
     }
 }

@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use egui::{Key, KeyboardShortcut, Modifiers, Ui};
+use telligram::run::Run;
 use telligram::stage1::Snapshot;
 
 use crate::autosave::{self, Autosave, Recovery};
@@ -27,11 +28,12 @@ use crate::live_calligram::LiveCalligram;
 use crate::plot;
 use crate::realize::{RealizeJob, Realized};
 use crate::scene::Scene;
-use crate::state::{AppData, Document, LayoutDoc};
+use crate::state::{AppData, LayoutDoc};
 use crate::targets::{self, TargetsState};
 use crate::toolbar::{self, Banner, StatusInfo, ToolbarAction, ToolbarInfo};
 use crate::variants;
 use crate::worker::{Command, RunStatus};
+use telligram::project::Project;
 
 /// How the app is set up: where its data lives, how it asks for files, and
 /// what it opens with.
@@ -40,7 +42,7 @@ pub struct AppConfig {
     pub data_dir: PathBuf,
     pub dialog: Box<dyn SaveDialog>,
     /// The document the app starts with.
-    pub document: Document,
+    pub document: Project,
     /// A project to open at start (instead of `document`).
     pub open: Option<PathBuf>,
     pub autosave_interval: Duration,
@@ -56,7 +58,7 @@ impl AppConfig {
         AppConfig {
             data_dir: data_dir.into(),
             dialog: Box::new(NoDialog),
-            document: Document::default(),
+            document: Project::default(),
             open: None,
             autosave_interval: Duration::from_secs(5),
             offer_recovery: true,
@@ -74,7 +76,7 @@ impl AppConfig {
         };
         AppConfig {
             dialog,
-            document: Document::new("CAMEL", "camel", 0, Default::default()),
+            document: Project::new(Run::new("CAMEL", "camel", 0, Default::default())),
             ..AppConfig::new(autosave::default_data_dir())
         }
     }
@@ -84,7 +86,7 @@ impl AppConfig {
         self
     }
 
-    pub fn with_document(mut self, d: Document) -> Self {
+    pub fn with_document(mut self, d: Project) -> Self {
         self.document = d;
         self
     }
@@ -105,13 +107,13 @@ pub struct TelligramApp {
     data_dir: PathBuf,
     dialog: Box<dyn SaveDialog>,
     show_timings: bool,
-    doc: Document,
+    doc: Project,
     data: AppData,
     project_path: Option<PathBuf>,
     /// The document as last saved explicitly (for "modified").
-    saved_doc: Document,
+    saved_doc: Project,
     /// The document as last autosaved.
-    autosaved_doc: Document,
+    autosaved_doc: Project,
     autosave: Autosave,
     /// A change that matters happened (a run ended or paused, Stage 2
     /// finished): the next tick autosaves without waiting for the interval.
@@ -209,7 +211,7 @@ impl TelligramApp {
 
     // ---- read access, for tests and the bench ----
 
-    pub fn document(&self) -> &Document {
+    pub fn document(&self) -> &Project {
         &self.doc
     }
 
@@ -528,7 +530,7 @@ impl TelligramApp {
             can_redo: self.history.can_redo(),
             status: self.live.status,
             active: self.live.is_active(),
-            has_result: self.live.latest.is_some() || self.doc.stage1.is_some(),
+            has_result: self.live.latest.is_some() || self.doc.state.is_some(),
             recent: self.data.recent.clone(),
             realizing: self.realizing.is_some(),
             realized: self.realized.as_ref().map(|_| self.show_calligram),
@@ -541,7 +543,7 @@ impl TelligramApp {
             status: self.live.status,
             iteration: snap.map(|s| (s.iteration, s.steps)).or_else(|| {
                 self.doc
-                    .stage1
+                    .state
                     .as_ref()
                     .map(|s| (s.iteration, self.doc.run.params.stage1.steps))
             }),

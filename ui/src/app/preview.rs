@@ -42,7 +42,7 @@ impl TelligramApp {
 
     pub(super) fn canvas_panel(&mut self, ui: &mut Ui) -> Vec<CanvasEvent> {
         self.refresh_preview();
-        let editable = !self.live.is_active() && self.live.latest.is_none() && self.doc.stage1.is_none();
+        let editable = !self.live.is_active() && self.live.latest.is_none() && self.doc.state.is_none();
         let empty = Scene::default();
         let (scene, layers, overlay): (&Scene, Layers, Option<String>) =
             if let Some(s) = self.live.scenes.first() {
@@ -52,7 +52,7 @@ impl TelligramApp {
                     .texture_id()
                     .filter(|_| self.data.view.calligram);
                 (s, layers, None)
-            } else if self.doc.stage1.is_some() {
+            } else if self.doc.state.is_some() {
                 self.refresh_saved_scene();
                 let s = self.saved_scene.as_ref().map_or(&empty, |(_, s)| s);
                 (
@@ -115,7 +115,7 @@ impl TelligramApp {
     }
 
     pub(super) fn refresh_saved_scene(&mut self) {
-        let Some(state) = self.doc.stage1.clone() else {
+        let Some(state) = self.doc.state.clone() else {
             self.saved_scene = None;
             return;
         };

@@ -11,10 +11,12 @@ use egui_kittest::Harness;
 use telligram::font::SkeletonFont;
 use telligram::layout::{self, Layout, Pose};
 use telligram::params::Params;
+use telligram::project::Project;
+use telligram::run::Run;
 use telligram_ui::canvas::{self, CanvasEvent, CanvasInput, CanvasState, Layers, ZoomPan};
 use telligram_ui::scene::Scene;
 use telligram_ui::state::View;
-use telligram_ui::{Document, TelligramApp};
+use telligram_ui::TelligramApp;
 
 use super::{config, fast_params, harness};
 
@@ -46,7 +48,7 @@ fn in_canvas(paper: Rect, p: Pos2) -> [f32; 2] {
 fn app_harness(dir: &std::path::Path) -> Harness<'static, TelligramApp> {
     let mut h = harness(TelligramApp::new(config(
         dir,
-        Document::new(TEXT, "camel", 0, fast_params(50)),
+        Project::new(Run::new(TEXT, "camel", 0, fast_params(50))),
     )));
     h.step();
     h

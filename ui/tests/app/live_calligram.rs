@@ -6,9 +6,11 @@
 use std::time::{Duration, Instant};
 
 use egui_kittest::kittest::Queryable;
+use telligram::project::Project;
+use telligram::run::Run;
 use telligram_ui::live_calligram::{self, PREVIEW_SIZE};
 use telligram_ui::state::AppData;
-use telligram_ui::{Document, TelligramApp};
+use telligram_ui::TelligramApp;
 
 use super::{config, fast_params, harness, start_run, wait_for};
 
@@ -20,7 +22,7 @@ const FRAME_BOUND: Duration = Duration::from_millis(250);
 #[test]
 fn live_calligram_arrives_while_stage1_runs_and_never_blocks_a_frame() {
     let dir = tempfile::tempdir().unwrap();
-    let doc = Document::new("CAMEL", "camel", 0, fast_params(100_000));
+    let doc = Project::new(Run::new("CAMEL", "camel", 0, fast_params(100_000)));
     let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
     h.step();
     h.get_by_label("Live calligram").click();

@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use telligram::params::Params;
-use telligram_ui::{AppConfig, Document, TelligramApp};
+use telligram::project::Project;
+use telligram_ui::{AppConfig, TelligramApp};
 
 /// Settings that make a Stage 1 iteration take a few milliseconds.
 pub fn fast_params(steps: usize) -> Params {
@@ -22,7 +23,7 @@ pub fn fast_params(steps: usize) -> Params {
     p
 }
 
-pub fn config(dir: &Path, doc: Document) -> AppConfig {
+pub fn config(dir: &Path, doc: Project) -> AppConfig {
     let mut c = AppConfig::new(dir).with_document(doc);
     c.show_timings = false;
     c
