@@ -44,7 +44,7 @@ fn prepare(run: &Run, stage1_only: bool, dir: &Path) -> Result<(Pipeline, Stagin
 }
 
 /// Runs Stage 1 to its end (calling `progress` after each iteration), then
-/// Stage 2 unless `stage1_only`, writing every file of DESIGN.md §5 into `dir`
+/// Stage 2 unless `stage1_only`, writing every file of docs/DESIGN.md §5 into `dir`
 /// (replacing whatever an earlier job wrote there, see [`folder`]).
 pub fn run(
     run: &Run,
@@ -140,7 +140,7 @@ struct Stage1Done {
     saves_project: bool,
 }
 
-/// Stage 2 (unless `stage1_only`) and every file of DESIGN.md §5 into the
+/// Stage 2 (unless `stage1_only`) and every file of docs/DESIGN.md §5 into the
 /// staging folder `dir`; the project only for a job that ran Stage 1
 /// (`done.saves_project`), the report last.
 fn finish(

@@ -1,8 +1,8 @@
 //! Every setting of the pipeline, as data: one serde [`Params`] shared by the
 //! CLI (TOML/JSON file + flags), the app's controls and the project file.
 //!
-//! Defaults follow the paper's Table 2 where it applies and DESIGN.md's
-//! prototype findings where the embedded prior needs other values. Unknown keys
+//! Defaults follow the paper's Table 2 where it applies and the findings of
+//! docs/DESIGN.md §3.10 and §4 where the embedded prior needs other values. Unknown keys
 //! are errors that name the key: a silently ignored typo costs an hour.
 //!
 //! ```
@@ -133,7 +133,7 @@ fields::params! {
             min_area_share: f64 = 0.5, slider(0.0, 1.0);
             /// Smallest letter scale, as a fraction of the initial layout scale (per axis):
             /// a soft floor on shrinking, well below what a figure needs, that stops a
-            /// letter from collapsing to a dot (DESIGN.md §3).
+            /// letter from collapsing to a dot (docs/DESIGN.md §3.4).
             min_scale: f64 = 0.5, slider(0.01, 1.0);
             /// Largest letter scale, as a multiple of the initial layout scale (per axis).
             max_scale: f64 = 8.0, log_slider(1.0, 100.0);

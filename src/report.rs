@@ -1,4 +1,4 @@
-//! `report.json`: what a run did and measured (DESIGN.md §5; paper Tables 3–4).
+//! `report.json`: what a run did and measured (docs/DESIGN.md §5; paper Tables 3–4).
 
 use serde::{Deserialize, Serialize};
 

@@ -1,4 +1,4 @@
-//! Stage 2 — readability-constrained glyph realisation (paper §4.2, DESIGN.md §4).
+//! Stage 2 — readability-constrained glyph realisation (docs/DESIGN.md §4; paper §4.2).
 //!
 //! Turns Stage 1's occupancy M and per-letter skeletons back into readable
 //! glyphs, per letter k:

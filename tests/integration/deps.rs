@@ -1,4 +1,4 @@
-//! The engine crate must never depend on the GUI stack (DESIGN.md §2).
+//! The engine crate must never depend on the GUI stack (docs/DESIGN.md §2).
 
 #[test]
 fn engine_does_not_depend_on_gui_crates() {
