@@ -22,7 +22,7 @@ pub mod fields;
 use fields::{count, count_slider, drag, log_slider, slider, Kind, Range};
 
 /// The update rule of Stage 1 (paper §5: direct, smoothed, hierarchical).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum UpdateRule {
     /// The full force goes into the joints.
@@ -34,7 +34,7 @@ pub enum UpdateRule {
 }
 
 /// Which path computes Stage 1's render, morphology and losses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RendererKind {
     /// The CPU hot path: the fused Rust renderer and objective with analytic
@@ -111,7 +111,7 @@ fields::params! {
             /// Where Stage 1's tensors and the prior run: `cpu`, `cuda` or `cuda:N`
             /// (applies at the next start; on CUDA the reference renderer runs on
             /// the GPU, the fused renderer is the CPU path).
-            device: String = "cpu".to_owned(), Kind::Device;
+            device: DeviceChoice = DeviceChoice::Cpu, Kind::Device;
             /// Edge softness of the rendered capsules, pixels at the semantic resolution.
             softness: f64 = 0.5, slider(0.05, 8.0);
             /// Soft-close radius r, pixels at the semantic resolution.
@@ -206,7 +206,7 @@ fields::params! {
             /// the silhouette library, offline on any CPU) or `torchscript:DIR` (a
             /// neural diffusion model exported by `scripts/export_prior.py`; the prompt
             /// needs a text embedding in DIR).
-            model: String = "embedded".to_owned(), Kind::Prior;
+            model: PriorChoice = PriorChoice::Embedded, Kind::Prior;
             /// Classifier-free guidance scale (neural priors only; 1 turns guidance off).
             guidance_scale: f64 = 7.5, drag(Range::NON_NEGATIVE, 0.1);
             /// Library silhouettes switched off (ids `set:name`, as `telligram prompts`
@@ -363,7 +363,9 @@ impl Stage2Params {
     }
 }
 
-/// Which prior a run distils from (`prior.model`).
+/// Which prior a run distils from (`prior.model`), parsed once as the
+/// settings load; written as the setting's text (`embedded`,
+/// `torchscript:DIR`), so files keep their spelling.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum PriorChoice {
     /// The closed-form prior over the embedded silhouette library.
@@ -388,24 +390,27 @@ impl PriorChoice {
         }
     }
 
-    /// Whether `prior.model` names the embedded prior (a value that does not
-    /// parse is not it).
-    pub fn is_embedded(model: &str) -> bool {
-        matches!(Self::parse(model), Ok(PriorChoice::Embedded))
+    /// Whether this is the embedded prior.
+    pub fn is_embedded(&self) -> bool {
+        matches!(self, PriorChoice::Embedded)
     }
+}
 
+impl std::fmt::Display for PriorChoice {
     /// The setting's text.
-    pub fn to_param(&self) -> String {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            PriorChoice::Embedded => "embedded".into(),
-            PriorChoice::TorchScript(d) => format!("torchscript:{}", d.display()),
+            PriorChoice::Embedded => f.write_str("embedded"),
+            PriorChoice::TorchScript(d) => write!(f, "torchscript:{}", d.display()),
         }
     }
 }
 
-/// Where Stage 1 runs (`stage1.device`).
+/// Where Stage 1 runs (`stage1.device`), parsed once as the settings load;
+/// written as the setting's text (`cpu`, `cuda:N`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DeviceChoice {
+    /// The CPU.
     Cpu,
     /// A CUDA device by index.
     Cuda(usize),
@@ -454,6 +459,36 @@ impl DeviceChoice {
         }
     }
 }
+
+impl std::fmt::Display for DeviceChoice {
+    /// The setting's text.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DeviceChoice::Cpu => f.write_str("cpu"),
+            DeviceChoice::Cuda(i) => write!(f, "cuda:{i}"),
+        }
+    }
+}
+
+/// Serde for a setting held as an enum but written as its text: `Display`
+/// out, `parse` in (the error names the setting, as `validate` would).
+macro_rules! text_setting {
+    ($ty:ty, $path:literal) => {
+        impl Serialize for $ty {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+                s.collect_str(self)
+            }
+        }
+        impl<'de> Deserialize<'de> for $ty {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+                let text = String::deserialize(d)?;
+                <$ty>::parse(&text).map_err(|reason| serde::de::Error::custom(format!("{}: {reason}", $path)))
+            }
+        }
+    };
+}
+text_setting!(PriorChoice, "prior.model");
+text_setting!(DeviceChoice, "stage1.device");
 
 /// How many CUDA devices libtorch sees here (asked once: the first question
 /// loads the CUDA runtime).

@@ -7,7 +7,7 @@ use tch::Device;
 use crate::error::{Error, Result};
 use crate::library::raster::augmentations;
 use crate::library::{Library, Mask, SilhouetteSource};
-use crate::params::{DeviceChoice, Params, PriorChoice};
+use crate::params::{Params, PriorChoice};
 use crate::prior::silhouette::SilhouettePrior;
 use crate::prior::torchscript::TorchScriptPrior;
 use crate::prior::{Condition, ScorePrior};
@@ -67,28 +67,21 @@ impl Pipeline {
 
 /// The libtorch device `stage1.device` names, checked to exist here.
 pub fn device_of(params: &Params) -> Result<Device> {
-    DeviceChoice::parse(&params.stage1.device)
-        .map_err(|reason| Error::param("stage1.device", reason))?
-        .to_device()
-}
-
-/// The prior `prior.model` names.
-pub fn prior_choice(params: &Params) -> Result<PriorChoice> {
-    PriorChoice::parse(&params.prior.model).map_err(|reason| Error::param("prior.model", reason))
+    params.stage1.device.to_device()
 }
 
 /// Where a run's silhouettes come from. The embedded prior needs the library
 /// to know the prompt (or a file); a neural prior takes any prompt and uses
 /// the library's silhouettes, when it has some, only to measure IoU.
 pub fn silhouette_source(silhouette: &Silhouette, params: &Params) -> Result<Option<SilhouetteSource>> {
-    match prior_choice(params)? {
+    match &params.prior.model {
         PriorChoice::Embedded => {
             let lib = Library::embedded()?;
             Ok(Some(SilhouetteSource::from_silhouette(lib, silhouette)?))
         }
         PriorChoice::TorchScript(dir) => match silhouette {
             Silhouette::File(path) => Err(Error::Prior {
-                dir,
+                dir: dir.clone(),
                 reason: format!(
                     "a neural prior is guided by a text prompt, not a silhouette file ({}); use the \
                      embedded prior for a file",
@@ -121,7 +114,7 @@ pub fn build_prior(
         let masks = kept.rasterise(lib, res, pp.margin, pp.max_silhouettes)?;
         Ok((kept, masks))
     };
-    match prior_choice(params)? {
+    match &pp.model {
         PriorChoice::Embedded => {
             let lib = Library::embedded()?;
             let source =
@@ -139,7 +132,7 @@ pub fn build_prior(
             Ok((Box::new(prior), silhouettes))
         }
         PriorChoice::TorchScript(dir) => {
-            let prior = TorchScriptPrior::load(&dir, res, device, cond)?;
+            let prior = TorchScriptPrior::load(dir, res, device, cond)?;
             let silhouettes = match (source, Library::embedded()) {
                 (Some(source), Ok(lib)) => base(lib, source).map(|(_, m)| m).unwrap_or_default(),
                 _ => Vec::new(),
@@ -155,7 +148,7 @@ pub fn prior_changed(a: &Params, b: &Params) -> bool {
     if p.model != q.model {
         return true;
     }
-    if !PriorChoice::is_embedded(&p.model) {
+    if !p.model.is_embedded() {
         // A neural prior reads only its folder; guidance is a condition of each query.
         return false;
     }

@@ -12,7 +12,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
-use telligram::params::{Params, RendererKind, UpdateRule};
+use telligram::params::{DeviceChoice, Params, PriorChoice, RendererKind, UpdateRule};
+use telligram::Error;
 
 #[derive(Parser)]
 #[command(
@@ -77,10 +78,10 @@ pub struct RunOptions {
     #[arg(long)]
     pub particles: Option<usize>,
     /// Stage 1 update rule.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice::<UpdateRule>(UpdateRule::NAMES))]
     pub update: Option<UpdateRule>,
     /// Stage 1 renderer.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice::<RendererKind>(RendererKind::NAMES))]
     pub renderer: Option<RendererKind>,
     /// The prior: `embedded` (the closed-form silhouette prior, the default) or
     /// `torchscript:DIR` (a diffusion model exported by scripts/export_prior.py).
@@ -115,10 +116,10 @@ impl RunOptions {
             p.stage1.renderer = r;
         }
         if let Some(m) = &self.prior {
-            p.prior.model = m.clone();
+            p.prior.model = PriorChoice::parse(m).map_err(|reason| invalid("prior.model", reason))?;
         }
         if let Some(d) = &self.device {
-            p.stage1.device = d.clone();
+            p.stage1.device = DeviceChoice::parse(d).map_err(|reason| invalid("stage1.device", reason))?;
         }
         if let Some(f) = self.fill {
             p.stage2.fill = f;
@@ -151,6 +152,25 @@ pub struct GenerateArgs {
     pub quiet: bool,
 }
 
+/// A flag's value that the setting `field` cannot take, as the settings'
+/// own checks say it.
+fn invalid(field: &str, reason: String) -> Error {
+    Error::InvalidParam {
+        field: field.to_owned(),
+        reason,
+    }
+}
+
+/// A flag that takes one of a settings choice's names (`UpdateRule::NAMES`),
+/// parsed into the engine's enum; `--help` lists the names.
+fn choice<T>(names: &'static [&'static str]) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr<Err = String> + Clone + Send + Sync + 'static,
+{
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
+}
+
 pub fn run() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
@@ -177,7 +197,6 @@ pub fn run() -> Result<()> {
 
 /// The prompts of an exported neural prior (its embeddings), optionally those containing `query`.
 fn neural_prompts(prior: &str, query: Option<&str>, limit: usize) -> Result<()> {
-    use telligram::params::PriorChoice;
     use telligram::prior::torchscript::Manifest;
     let dir = match PriorChoice::parse(prior).map_err(anyhow::Error::msg)? {
         PriorChoice::TorchScript(dir) => dir,

@@ -200,6 +200,8 @@ pub enum Value<'a> {
     Text(&'a str),
     Numbers(&'a [f64]),
     Strings(&'a [String]),
+    Prior(&'a super::PriorChoice),
+    Device(super::DeviceChoice),
 }
 
 /// A value as the table edits it.
@@ -211,6 +213,8 @@ pub enum ValueMut<'a> {
     Text(&'a mut String),
     Numbers(&'a mut Vec<f64>),
     Strings(&'a mut Vec<String>),
+    Prior(&'a mut super::PriorChoice),
+    Device(&'a mut super::DeviceChoice),
 }
 
 /// An enum setting: its options by index, in the order the app lists them.
@@ -249,6 +253,8 @@ field_value! {
     String => Text(v => v.as_str()),
     Vec<f64> => Numbers(v => v.as_slice()),
     Vec<String> => Strings(v => v.as_slice()),
+    super::PriorChoice => Prior(v => v),
+    super::DeviceChoice => Device(v => *v),
 }
 
 /// Implements [`Choice`] and [`FieldValue`] for a fieldless enum, listing its
@@ -259,6 +265,17 @@ macro_rules! choice_enum {
             /// The options' serde names, in the order the app lists them.
             pub const NAMES: &'static [&'static str] = &[$($name),*];
             const ALL: &'static [$ty] = &[$($ty::$variant),*];
+        }
+        impl ::std::str::FromStr for $ty {
+            type Err = String;
+            /// The option of that serde name.
+            fn from_str(s: &str) -> ::std::result::Result<Self, String> {
+                Self::NAMES
+                    .iter()
+                    .position(|n| *n == s)
+                    .map(|i| Self::ALL[i])
+                    .ok_or_else(|| format!("expected one of {}", Self::NAMES.join(", ")))
+            }
         }
         impl $crate::params::fields::Choice for $ty {
             fn names(&self) -> &'static [&'static str] {
@@ -392,12 +409,8 @@ impl FieldSpec {
             (Kind::Color, Value::Text(s)) => super::parse_color(s)
                 .map(|_| ())
                 .ok_or_else(|| Error::param(field, format!("must be #rrggbb, got \"{s}\""))),
-            (Kind::Prior, Value::Text(s)) => super::PriorChoice::parse(s)
-                .map(|_| ())
-                .map_err(|reason| Error::param(field, reason)),
-            (Kind::Device, Value::Text(s)) => super::DeviceChoice::parse(s)
-                .map(|_| ())
-                .map_err(|reason| Error::param(field, reason)),
+            // Parsed as the settings loaded: any value is a valid one.
+            (Kind::Prior, Value::Prior(_)) | (Kind::Device, Value::Device(_)) => Ok(()),
             (Kind::Numbers { item, what, max }, Value::Numbers(v)) => {
                 if v.is_empty() {
                     return Err(Error::param(field, format!("needs at least one {what}")));

@@ -176,7 +176,7 @@ impl ScorePrior for Recording {
 
 fn tiny_params(steps: usize, guidance: f64) -> Params {
     let mut p = Params::default();
-    p.prior.model = format!("torchscript:{}", tiny_prior().display());
+    p.prior.model = telligram::params::PriorChoice::TorchScript(tiny_prior().to_path_buf());
     p.prior.guidance_scale = guidance;
     p.stage1.steps = steps;
     p.stage1.resolution = 64;

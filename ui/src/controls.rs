@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 
 use egui::{Button, CollapsingHeader, DragValue, Grid, Response, Slider, Ui};
 use telligram::params::fields::{CountWidget, FieldSpec, Kind, NumberWidget, Value, ValueMut};
-use telligram::params::{self, Params};
+use telligram::params::{self, DeviceChoice, Params, PriorChoice};
 
 /// The Run section's fields: shown open at the top, not again under Stage 1.
 pub const RUN_FIELDS: [&str; 3] = ["stage1.steps", "stage1.particles", "stage1.update"];
@@ -41,6 +41,7 @@ impl ControlsState {
             .iter()
             .filter_map(|f| match (f.get)(p) {
                 Value::Text(s) => Some((f.path, s.to_owned())),
+                Value::Prior(m) => Some((f.path, m.to_string())),
                 Value::Numbers(v) => Some((f.path, format_numbers(v))),
                 _ => None,
             })
@@ -207,8 +208,8 @@ fn value_ui(
             }
         }
         (Kind::Strings { .. }, ValueMut::Strings(v)) => strings_ui(ui, v),
-        (Kind::Prior, ValueMut::Text(v)) => prior_ui(ui, path, v, text),
-        (Kind::Device, ValueMut::Text(v)) => device_ui(ui, path, v),
+        (Kind::Prior, ValueMut::Prior(v)) => prior_ui(ui, path, v, text),
+        (Kind::Device, ValueMut::Device(v)) => device_ui(ui, path, v),
         // Unreachable: the engine's tests check every entry fits its value.
         (_, _) => (ui.label("?"), false),
     }
@@ -241,9 +242,9 @@ fn color_ui(ui: &mut Ui, v: &mut String, text: &mut String) -> (Response, bool) 
 /// The prior selector: the embedded silhouette prior, or a TorchScript model
 /// folder typed into a field (applied when the field loses focus or on Enter,
 /// so a half-typed path never reaches the worker).
-fn prior_ui(ui: &mut Ui, path: &'static str, v: &mut String, text: &mut String) -> (Response, bool) {
+fn prior_ui(ui: &mut Ui, path: &'static str, v: &mut PriorChoice, text: &mut String) -> (Response, bool) {
     const NEURAL: &str = "TorchScript model";
-    let neural = !params::PriorChoice::is_embedded(v);
+    let neural = !v.is_embedded();
     if let Some(dir) = text.strip_prefix("torchscript:") {
         *text = dir.to_owned();
     } else if text == "embedded" {
@@ -263,7 +264,7 @@ fn prior_ui(ui: &mut Ui, path: &'static str, v: &mut String, text: &mut String) 
             .show_ui(ui, |ui| {
                 if ui.selectable_label(!neural, "Embedded silhouettes").clicked() {
                     if neural {
-                        *v = "embedded".into();
+                        *v = PriorChoice::Embedded;
                         changed = true;
                     }
                     pick_neural = false;
@@ -285,7 +286,7 @@ fn prior_ui(ui: &mut Ui, path: &'static str, v: &mut String, text: &mut String) 
         let typed = text.trim();
         // Enter also ends a single-line edit.
         if field.lost_focus() && !typed.is_empty() {
-            let want = format!("torchscript:{typed}");
+            let want = PriorChoice::TorchScript(typed.into());
             if *v != want {
                 *v = want;
                 changed = true;
@@ -298,20 +299,20 @@ fn prior_ui(ui: &mut Ui, path: &'static str, v: &mut String, text: &mut String) 
 
 /// The device: the CPU and each CUDA device this machine has (a saved value
 /// naming another machine's GPU stays listed, so the choice is visible).
-fn device_ui(ui: &mut Ui, path: &'static str, v: &mut String) -> (Response, bool) {
-    let mut names: Vec<String> = std::iter::once("cpu".to_owned())
-        .chain((0..params::cuda_devices()).map(|i| format!("cuda:{i}")))
+fn device_ui(ui: &mut Ui, path: &'static str, v: &mut DeviceChoice) -> (Response, bool) {
+    let mut names: Vec<DeviceChoice> = std::iter::once(DeviceChoice::Cpu)
+        .chain((0..params::cuda_devices()).map(DeviceChoice::Cuda))
         .collect();
     if !names.contains(v) {
-        names.push(v.clone());
+        names.push(*v);
     }
-    let before = v.clone();
+    let before = *v;
     let r = egui::ComboBox::from_id_salt(path)
-        .selected_text(v.as_str())
+        .selected_text(v.to_string())
         .show_ui(ui, |ui| {
             for n in &names {
-                if ui.selectable_label(v == n, n).clicked() {
-                    *v = n.clone();
+                if ui.selectable_label(v == n, n.to_string()).clicked() {
+                    *v = *n;
                 }
             }
             if params::cuda_devices() == 0 {

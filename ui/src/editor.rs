@@ -54,15 +54,15 @@ impl PromptStatus {
     /// The prompt's status under the prior `model` (`prior.model`): a neural
     /// prior answers from its text embeddings, the embedded prior from the
     /// library.
-    pub fn under(prompt: &str, model: &str) -> (PromptStatus, Vec<String>) {
+    pub fn under(prompt: &str, model: &params::PriorChoice) -> (PromptStatus, Vec<String>) {
         let p = prompt.trim();
-        let Ok(params::PriorChoice::TorchScript(dir)) = params::PriorChoice::parse(model) else {
+        let params::PriorChoice::TorchScript(dir) = model else {
             return Self::of(prompt);
         };
         if p.is_empty() || is_silhouette_path(p) {
             return Self::of(prompt);
         }
-        let m = match telligram::prior::torchscript::Manifest::load(&dir) {
+        let m = match telligram::prior::torchscript::Manifest::load(dir) {
             Ok(m) => m,
             Err(e) => {
                 let status = PromptStatus::Unknown {
@@ -86,7 +86,7 @@ impl PromptStatus {
         let status = PromptStatus::Unknown {
             message: format!(
                 "the neural prior has no text embedding for \"{p}\"; add it with: {}",
-                telligram::prior::torchscript::embed_command(&dir, p)
+                telligram::prior::torchscript::embed_command(dir, p)
             ),
             suggestions: known.iter().take(6).map(|k| (*k).clone()).collect(),
         };

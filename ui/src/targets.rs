@@ -118,7 +118,7 @@ pub fn targets_ui(
     prompt: &str,
     prior: &PriorParams,
 ) -> Option<Vec<String>> {
-    if !telligram::params::PriorChoice::is_embedded(&prior.model) {
+    if !prior.model.is_embedded() {
         // A neural prior is guided by the prompt's text, not by library silhouettes.
         return None;
     }

@@ -437,7 +437,7 @@ fn tiny_prior() -> PathBuf {
 fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
     let dir = tempfile::tempdir().unwrap();
     let mut p = fast_params(12);
-    p.prior.model = format!("torchscript:{}", tiny_prior().display());
+    p.prior.model = telligram::params::PriorChoice::TorchScript(tiny_prior());
     let cfg = config(
         &dir.path().join("data"),
         Project::new(Run::new("MERLION", "merlion", 0, p)),
@@ -467,11 +467,14 @@ fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
     drop_file(&mut h, &empty);
     let banner = h.state().banner_text().unwrap_or_default().to_owned();
     assert!(banner.contains("manifest.json"), "{banner}");
-    assert_eq!(h.state().document().run.params.prior.model, "embedded");
+    assert_eq!(
+        h.state().document().run.params.prior.model.to_string(),
+        "embedded"
+    );
     drop_file(&mut h, &tiny_prior().join("manifest.json"));
     assert_eq!(
         h.state().document().run.params.prior.model,
-        format!("torchscript:{}", tiny_prior().display())
+        telligram::params::PriorChoice::TorchScript(tiny_prior())
     );
     assert!(h
         .state()

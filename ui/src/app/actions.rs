@@ -328,8 +328,7 @@ impl TelligramApp {
     pub(super) fn use_prior_folder(&mut self, dir: &std::path::Path) {
         match telligram::prior::torchscript::Manifest::load(dir) {
             Ok(m) => {
-                self.controls.edit.prior.model =
-                    telligram::params::PriorChoice::TorchScript(dir.to_owned()).to_param();
+                self.controls.edit.prior.model = telligram::params::PriorChoice::TorchScript(dir.to_owned());
                 self.apply_params();
                 self.controls.reset_to(&self.doc.run.params);
                 self.banner = Some(Banner::info(format!(

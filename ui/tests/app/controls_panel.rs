@@ -84,23 +84,30 @@ fn the_prior_selector_takes_a_model_folder_and_the_device_a_cpu() {
     h.get_by_label("TorchScript model").click();
     h.run();
     // Nothing changes until a folder is typed and the field is left.
-    assert_eq!(h.state().edit.prior.model, "embedded");
+    assert_eq!(h.state().edit.prior.model.to_string(), "embedded");
     let hint = "folder from scripts/export_prior.py";
     h.get_by(|n| n.placeholder() == Some(hint)).focus();
     h.run();
     h.get_by(|n| n.placeholder() == Some(hint))
         .type_text("/models/if-i-m");
     h.run();
-    assert_eq!(h.state().edit.prior.model, "embedded", "applied while typing");
+    assert_eq!(
+        h.state().edit.prior.model.to_string(),
+        "embedded",
+        "applied while typing"
+    );
     h.key_press(egui::Key::Enter);
     h.run();
-    assert_eq!(h.state().edit.prior.model, "torchscript:/models/if-i-m");
+    assert_eq!(
+        h.state().edit.prior.model.to_string(),
+        "torchscript:/models/if-i-m"
+    );
     h.state().edit.validate().unwrap();
     // Back to the embedded prior.
     h.get_by_label("model").click();
     h.run();
     h.get_by_label("Embedded silhouettes").click();
     h.run();
-    assert_eq!(h.state().edit.prior.model, "embedded");
-    assert_eq!(h.state().edit.stage1.device, "cpu");
+    assert_eq!(h.state().edit.prior.model.to_string(), "embedded");
+    assert_eq!(h.state().edit.stage1.device.to_string(), "cpu");
 }
