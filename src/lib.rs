@@ -18,6 +18,7 @@ pub mod budget;
 pub mod error;
 pub mod export;
 pub mod figure;
+mod flood;
 pub mod font;
 pub mod job;
 pub mod layout;

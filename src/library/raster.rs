@@ -382,45 +382,14 @@ fn png_mask(img: &PngInk, size: usize, margin: f64, a: Augment) -> Mask {
 }
 
 /// Fills every background region (value ≤ 0.5) that the image border cannot
-/// reach through background, 4-connected.
+/// reach through background, 4-connected (the engine's one hole fill,
+/// `flood::fill_holes`, on a grey mask: a hole becomes 1).
 pub fn fill_holes(mask: &mut Mask) {
     let n = mask.size;
-    if n == 0 {
-        return;
-    }
-    let mut reached = vec![false; n * n];
-    let mut stack = Vec::new();
-    for i in 0..n {
-        for idx in [i, (n - 1) * n + i, i * n, i * n + n - 1] {
-            if mask.data[idx] <= 0.5 && !reached[idx] {
-                reached[idx] = true;
-                stack.push(idx);
-            }
-        }
-    }
-    while let Some(idx) = stack.pop() {
-        let (x, y) = (idx % n, idx / n);
-        let mut visit = |j: usize| {
-            if !reached[j] && mask.data[j] <= 0.5 {
-                reached[j] = true;
-                stack.push(j);
-            }
-        };
-        if x > 0 {
-            visit(idx - 1);
-        }
-        if x + 1 < n {
-            visit(idx + 1);
-        }
-        if y > 0 {
-            visit(idx - n);
-        }
-        if y + 1 < n {
-            visit(idx + n);
-        }
-    }
-    for (v, r) in mask.data.iter_mut().zip(&reached) {
-        if *v <= 0.5 && !*r {
+    let ink: Vec<bool> = mask.data.iter().map(|&v| v > 0.5 || v.is_nan()).collect();
+    let filled = crate::flood::fill_holes(&ink, n, n);
+    for ((v, &was), &now) in mask.data.iter_mut().zip(&ink).zip(&filled) {
+        if now && !was {
             *v = 1.0;
         }
     }

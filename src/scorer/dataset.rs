@@ -24,8 +24,8 @@ use rand_chacha::ChaCha8Rng;
 
 use super::glyphs::{Glyph, GlyphSet, Pt, Shape};
 use super::render::{
-    draw_strokes, fill_holes, fill_lines, morph, render_crop, render_mask, warped_bounds, AugmentRanges,
-    Canvas, Style, Warp,
+    draw_strokes, fill_lines, morph, render_crop, render_mask, warped_bounds, AugmentRanges, Canvas, Style,
+    Warp,
 };
 use super::{CROP_LEN, NUM_CLASSES, REJECT};
 use crate::readability::{BASELINE, CAP_TOP, DESCENDER};
@@ -195,7 +195,7 @@ pub fn hard_negative<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Op
         0..=3 => {}
         4..=6 => {
             // Closed counters: the glyph with its holes filled.
-            let filled = fill_holes(&ink, n);
+            let filled = crate::flood::fill_holes(&ink, n, n);
             if (area(&filled) as f64) < 1.15 * area(&ink) as f64 {
                 return None;
             }
@@ -207,7 +207,7 @@ pub fn hard_negative<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Op
                 return None;
             }
             let grow = rng.gen_range(3.5f32..7.0) * canvas.scale as f32;
-            ink = fill_holes(&morph(&ink, n, grow), n);
+            ink = crate::flood::fill_holes(&morph(&ink, n, grow), n, n);
         }
         _ => {
             // Broken: a third or more of the ink cut away by discs.

@@ -210,35 +210,6 @@ pub fn warped_bounds(glyph: &Glyph, warp: &Warp, pad: f32) -> (Pt, Pt) {
     ([lo[0] - pad, lo[1] - pad], [hi[0] + pad, hi[1] + pad])
 }
 
-/// Fills the holes of a square mask (paper not reachable from the border).
-pub fn fill_holes(mask: &[bool], n: usize) -> Vec<bool> {
-    let mut outside = vec![false; mask.len()];
-    let mut stack: Vec<usize> = (0..n)
-        .flat_map(|i| [i, (n - 1) * n + i, i * n, i * n + n - 1])
-        .filter(|&i| i < mask.len() && !mask[i])
-        .collect();
-    while let Some(p) = stack.pop() {
-        if outside[p] || mask[p] {
-            continue;
-        }
-        outside[p] = true;
-        let (x, y) = (p % n, p / n);
-        if x > 0 {
-            stack.push(p - 1);
-        }
-        if x + 1 < n {
-            stack.push(p + 1);
-        }
-        if y > 0 {
-            stack.push(p - n);
-        }
-        if y + 1 < n {
-            stack.push(p + n);
-        }
-    }
-    outside.iter().map(|&o| !o).collect()
-}
-
 /// Fills closed contours (line segments, font units) after `warp`, thresholding
 /// the anti-aliased coverage at `threshold`.
 pub fn fill_lines(lines: &[[Pt; 2]], warp: &Warp, canvas: &Canvas, threshold: f32) -> Vec<bool> {

@@ -10,6 +10,8 @@
 
 use tch::{Kind, Tensor};
 
+use crate::flood::{self, Neighbours};
+
 /// Soft dilation δ_r^τ: τ · log(mean over the (2r+1)² box of exp(x/τ)), for
 /// `x` in [0, 1] of shape `[N, 1, H, W]`. Equal to x on constant images, to the
 /// box maximum as τ → 0. Computed as exp((x − 1)/τ) so nothing overflows.
@@ -309,60 +311,23 @@ pub fn connectivity_values(a: &[f32], h: usize, w: usize) -> Vec<f32> {
 /// raster order among equals); every pixel when no pixel is above `thr`,
 /// so that an image without a body counts as all one piece.
 pub fn largest_component(v: &[f32], h: usize, w: usize, thr: f32) -> Vec<bool> {
-    const UNSET: u32 = u32::MAX;
-    const BLOCKED: u32 = u32::MAX - 1;
     let n = h * w;
     if v.len() < n || n == 0 {
         return vec![false; n];
     }
-    // Labels on the image framed by one blocked pixel: neighbours are fixed
-    // offsets, with no bounds test and no division per pixel.
-    let pw = w + 2;
-    let mut label = vec![BLOCKED; pw * (h + 2)];
-    for y in 0..h {
-        let (src, dst) = (&v[y * w..][..w], &mut label[(y + 1) * pw + 1..][..w]);
-        for (l, &x) in dst.iter_mut().zip(src) {
-            *l = if x > thr { UNSET } else { BLOCKED };
+    let body: Vec<bool> = v[..n].iter().map(|&x| x > thr).collect();
+    let c = flood::components(&body, w, h, Neighbours::Eight);
+    // The first of the largest, in raster order.
+    let mut best: Option<(usize, u32)> = None;
+    for (l, &size) in c.sizes.iter().enumerate() {
+        if best.is_none_or(|(b, _)| size > b) {
+            best = Some((size, l as u32));
         }
     }
-    let ring = [0, 1, 2, pw, pw + 2, 2 * pw, 2 * pw + 1, 2 * pw + 2];
-    let mut best = (0usize, UNSET);
-    let mut stack = Vec::new();
-    let mut next = 0u32;
-    for y in 0..h {
-        for x in 0..w {
-            let start = (y + 1) * pw + x + 1;
-            if label[start] != UNSET {
-                continue;
-            }
-            let mut count = 0usize;
-            label[start] = next;
-            stack.push(start);
-            while let Some(i) = stack.pop() {
-                count += 1;
-                // `i - pw - 1 + o` for the eight neighbours; `i` is interior.
-                for o in ring {
-                    let j = i - pw - 1 + o;
-                    if label[j] == UNSET {
-                        label[j] = next;
-                        stack.push(j);
-                    }
-                }
-            }
-            if count > best.0 {
-                best = (count, next);
-            }
-            next += 1;
-        }
+    match best {
+        Some((_, l)) => c.labels.iter().map(|&x| x == l).collect(),
+        None => vec![true; n],
     }
-    if best.1 == UNSET {
-        return vec![true; n];
-    }
-    let mut out = Vec::with_capacity(n);
-    for y in 0..h {
-        out.extend(label[(y + 1) * pw + 1..][..w].iter().map(|&l| l == best.1));
-    }
-    out
 }
 
 /// A float tensor's values on the CPU, row-major.

@@ -15,6 +15,7 @@
 use kurbo::{Point, Vec2};
 
 use super::geom::{segment_distance, shoelace_area};
+use crate::flood::{self, Neighbours};
 
 /// One connected (4-connected) piece of a mask: its outline and its holes.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -42,7 +43,7 @@ pub fn trace(mask: &[bool], width: usize, height: usize, origin: Vec2, tolerance
             && (y as usize) < height
             && mask[y as usize * width + x as usize]
     };
-    let component = label_components(mask, width, height);
+    let component = flood::components(mask, width, height, Neighbours::Four).labels;
     // Pixel p's boundary edge with direction d is bit d of visited[p]; the edge
     // has p on its right (top side heading E, right side S, bottom W, left N).
     let mut visited = vec![0u8; width * height];
@@ -154,43 +155,6 @@ fn follow(
         (px, py, d) = (owner.0, owner.1, nd);
     }
     pts
-}
-
-/// 4-connected component index per pixel (`u32::MAX` for background).
-pub(crate) fn label_components(mask: &[bool], width: usize, height: usize) -> Vec<u32> {
-    let mut comp = vec![u32::MAX; mask.len()];
-    let mut next = 0u32;
-    let mut stack = Vec::new();
-    for start in 0..mask.len() {
-        if !mask[start] || comp[start] != u32::MAX {
-            continue;
-        }
-        comp[start] = next;
-        stack.push(start);
-        while let Some(p) = stack.pop() {
-            let (x, y) = (p % width, p / width);
-            let mut visit = |q: usize| {
-                if mask[q] && comp[q] == u32::MAX {
-                    comp[q] = next;
-                    stack.push(q);
-                }
-            };
-            if x > 0 {
-                visit(p - 1);
-            }
-            if x + 1 < width {
-                visit(p + 1);
-            }
-            if y > 0 {
-                visit(p - width);
-            }
-            if y + 1 < height {
-                visit(p + width);
-            }
-        }
-        next += 1;
-    }
-    comp
 }
 
 /// Ramer–Douglas–Peucker on a closed loop, keeping its orientation. The loop

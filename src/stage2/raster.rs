@@ -6,6 +6,8 @@
 
 use kurbo::Point;
 
+use crate::flood::{self, Neighbours};
+
 /// Marks "no seed / no label" in index grids.
 pub const NONE: u32 = u32::MAX;
 
@@ -149,33 +151,19 @@ pub struct BoxMask {
     pub ink: Vec<bool>,
 }
 
-/// Pixels per component of a labelling from `label_components`
-/// (`u32::MAX` = not in any component).
-fn component_sizes(label: &[u32]) -> Vec<usize> {
-    let mut sizes = Vec::new();
-    for &l in label.iter().filter(|l| **l != u32::MAX) {
-        let l = l as usize;
-        if l >= sizes.len() {
-            sizes.resize(l + 1, 0);
-        }
-        sizes[l] += 1;
-    }
-    sizes
-}
-
 impl BoxMask {
     /// Removes 4-connected pieces smaller than `fraction` of the largest one
     /// (the largest always stays, so a glyph is never emptied).
     pub fn drop_islands(&mut self, fraction: f64) {
-        let label = super::contour::label_components(&self.ink, self.width, self.height);
-        let sizes = component_sizes(&label);
+        let c = flood::components(&self.ink, self.width, self.height, Neighbours::Four);
+        let (label, sizes) = (c.labels, c.sizes);
         let largest = sizes.iter().copied().max().unwrap_or(0);
         let keep: Vec<bool> = sizes
             .iter()
             .map(|&n| n == largest || n as f64 >= fraction * largest as f64)
             .collect();
         for (ink, l) in self.ink.iter_mut().zip(&label) {
-            if *ink && !keep[*l as usize] {
+            if *ink && keep.get(*l as usize).is_some_and(|k| !k) {
                 *ink = false;
             }
         }
@@ -191,21 +179,13 @@ impl BoxMask {
             return 0;
         }
         let paper: Vec<bool> = self.ink.iter().map(|&b| !b).collect();
-        let label = super::contour::label_components(&paper, w, h);
-        let size = component_sizes(&label);
-        let count = size.len();
-        let mut edge = vec![false; count];
-        for (i, &l) in label.iter().enumerate() {
-            if l == u32::MAX {
-                continue;
-            }
-            let (x, y) = (i % w, i / w);
-            if x == 0 || y == 0 || x + 1 == w || y + 1 == h {
-                edge[l as usize] = true;
-            }
-        }
+        let c = flood::components(&paper, w, h, Neighbours::Four);
         let min = (min_fraction * (w * h) as f64).max(4.0);
-        (0..count).filter(|&c| !edge[c] && size[c] as f64 >= min).count()
+        c.sizes
+            .iter()
+            .zip(&c.on_edge)
+            .filter(|&(&size, &edge)| !edge && size as f64 >= min)
+            .count()
     }
 
     /// An all-false mask over `rect`.
