@@ -18,8 +18,10 @@ use crate::scorer::crop::ink_square;
 use crate::stage2::contour::{trace, Polygon};
 use crate::stage2::raster::PixRect;
 
-/// Distinct letter colours for `color_per_letter`.
-const PALETTE: [[u8; 3]; 10] = [
+/// Telligram's one palette of distinct colours (sRGB): the letters of a
+/// `color_per_letter` export, the app's letters on its canvas and its loss
+/// curves, so a letter has the same colour on screen and in the file.
+pub const PALETTE: [[u8; 3]; 10] = [
     [0x1f, 0x77, 0xb4],
     [0xd6, 0x27, 0x28],
     [0x2c, 0xa0, 0x2c],
@@ -32,10 +34,15 @@ const PALETTE: [[u8; 3]; 10] = [
     [0x44, 0x44, 0x44],
 ];
 
+/// The palette's colour `k`, from the start again past its end.
+pub fn palette_color(k: usize) -> [u8; 3] {
+    PALETTE[k % PALETTE.len()]
+}
+
 /// The ink colour of letter `k`.
 pub fn letter_color(export: &ExportParams, k: usize) -> [u8; 3] {
     if export.color_per_letter {
-        PALETTE[k % PALETTE.len()]
+        palette_color(k)
     } else {
         parse_color(&export.color).unwrap_or([0x11, 0x11, 0x11])
     }

@@ -25,23 +25,15 @@ const PINNED: Color32 = Color32::from_rgb(128, 128, 136);
 const PIN_HEAD: Color32 = Color32::from_rgb(215, 40, 50);
 const SELECTED: Color32 = Color32::from_rgb(255, 196, 0);
 const HANDLE: Color32 = Color32::from_rgb(30, 110, 230);
-/// Letter colours, cycled in reading order.
-const PALETTE: [Color32; 8] = [
-    Color32::from_rgb(38, 70, 83),
-    Color32::from_rgb(42, 157, 143),
-    Color32::from_rgb(200, 120, 40),
-    Color32::from_rgb(231, 111, 81),
-    Color32::from_rgb(106, 76, 147),
-    Color32::from_rgb(25, 130, 196),
-    Color32::from_rgb(138, 154, 91),
-    Color32::from_rgb(180, 70, 120),
-];
 /// Pointer slack for picking a letter or a handle, screen points.
 const PICK_SLACK: f32 = 6.0;
 const HANDLE_RADIUS: f32 = 6.0;
 
+/// Letter `i`'s colour: the engine's palette, as a `color_per_letter`
+/// export colours it.
 pub fn letter_color(i: usize) -> Color32 {
-    PALETTE[i % PALETTE.len()]
+    let [r, g, b] = telligram::export::palette_color(i);
+    Color32::from_rgb(r, g, b)
 }
 
 /// The largest square centred in `r`: the canvas is always square.

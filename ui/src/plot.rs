@@ -16,15 +16,14 @@ pub struct LossHistory {
 
 const NAMES: [&str; 6] = ["total", "vsd", "overlap", "single", "area", "read"];
 
-/// One colour per series, shared by the curves and the legend above them.
-const COLORS: [Color32; 6] = [
-    Color32::from_rgb(230, 120, 100),
-    Color32::from_rgb(110, 160, 230),
-    Color32::from_rgb(200, 200, 90),
-    Color32::from_rgb(200, 110, 200),
-    Color32::from_rgb(90, 200, 180),
-    Color32::from_rgb(240, 170, 60),
-];
+/// One colour per series, shared by the curves and the legend above them:
+/// the engine's palette, in its order.
+fn colors() -> [Color32; 6] {
+    std::array::from_fn(|i| {
+        let [r, g, b] = telligram::export::palette_color(i);
+        Color32::from_rgb(r, g, b)
+    })
+}
 
 impl LossHistory {
     /// Adds one iteration; a smaller iteration than the last (a reset) starts over.
@@ -73,7 +72,7 @@ pub fn loss_plot_ui(ui: &mut Ui, history: &LossHistory) {
     }
     // The legend sits above the plot, never over the curves.
     ui.horizontal_wrapped(|ui| {
-        for ((name, color), s) in NAMES.iter().zip(COLORS).zip(&history.series) {
+        for ((name, color), s) in NAMES.iter().zip(colors()).zip(&history.series) {
             let last = s.last().map_or(0.0, |p| p.y);
             let (rect, _) = ui.allocate_exact_size(egui::vec2(14.0, 4.0), egui::Sense::hover());
             ui.painter().rect_filled(rect, 1.0, color);
@@ -86,7 +85,7 @@ pub fn loss_plot_ui(ui: &mut Ui, history: &LossHistory) {
         .allow_scroll(false)
         .x_axis_label("iteration")
         .show(ui, |plot| {
-            for ((name, color), s) in NAMES.iter().zip(COLORS).zip(&history.series) {
+            for ((name, color), s) in NAMES.iter().zip(colors()).zip(&history.series) {
                 plot.line(Line::new(*name, s.as_slice()).color(color));
             }
         });
