@@ -14,6 +14,8 @@
 //! let run = pipeline::Pipeline::new("camel", "camel", 7, params).unwrap();
 //! ```
 
+#![warn(unreachable_pub, unsafe_op_in_unsafe_fn)]
+
 pub mod budget;
 pub mod error;
 pub mod export;

@@ -21,7 +21,7 @@ use super::regions::{nearest_segments, Segment};
 
 /// Settings of one fit, in output pixels.
 #[derive(Clone, Copy, Debug)]
-pub struct FitParams {
+pub(crate) struct FitParams {
     pub iterations: usize,
     pub step: f64,
     pub smoothing: f64,
@@ -32,7 +32,7 @@ pub struct FitParams {
 
 /// First and second moments of a pixel set (pixel centres).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Moments {
+pub(crate) struct Moments {
     pub mean: Point,
     pub cxx: f64,
     pub cxy: f64,
@@ -42,7 +42,7 @@ pub struct Moments {
 
 /// Moments of a mask's ink, or `None` if it has none. The 1/12 px² of a
 /// pixel's own extent keeps one-pixel-wide sets non-degenerate.
-pub fn moments(mask: &BoxMask) -> Option<Moments> {
+pub(crate) fn moments(mask: &BoxMask) -> Option<Moments> {
     let (mut n, mut sx, mut sy) = (0usize, 0.0, 0.0);
     for (x, y) in mask.pixels() {
         n += 1;
@@ -74,7 +74,7 @@ pub fn moments(mask: &BoxMask) -> Option<Moments> {
 /// x -> m_s + A (x - m_t) with A symmetric positive definite,
 /// A = Σ_t^{-1/2} (Σ_t^{1/2} Σ_s Σ_t^{1/2})^{1/2} Σ_t^{-1/2}, eigenvalues
 /// clamped to [1 / max_scale, max_scale].
-pub fn moment_fit(t: &Moments, s: &Moments, max_scale: f64) -> Affine {
+pub(crate) fn moment_fit(t: &Moments, s: &Moments, max_scale: f64) -> Affine {
     let pos = |l: f64| l.max(1e-9);
     let t_half = sym_apply(t.cxx, t.cxy, t.cyy, |l| pos(l).sqrt());
     let t_inv_half = sym_apply(t.cxx, t.cxy, t.cyy, |l| 1.0 / pos(l).sqrt());
@@ -97,7 +97,7 @@ pub fn moment_fit(t: &Moments, s: &Moments, max_scale: f64) -> Affine {
 
 /// Moves `joints` toward the support mass (see the module docs). `base` are
 /// the affine-fitted positions the total motion is measured from.
-pub fn refine(
+pub(crate) fn refine(
     joints: &mut [Point],
     segs: &[[usize; 2]],
     support: &BoxMask,

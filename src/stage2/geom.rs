@@ -6,7 +6,7 @@ use kurbo::{Affine, Point, Rect};
 
 /// Closest point to `p` on segment `a`–`b`: (parameter t in [0, 1], point).
 /// A zero-length segment returns (0, a).
-pub fn project_on_segment(p: Point, a: Point, b: Point) -> (f64, Point) {
+pub(crate) fn project_on_segment(p: Point, a: Point, b: Point) -> (f64, Point) {
     let d = b - a;
     let l2 = d.hypot2();
     if l2 <= 1e-18 {
@@ -17,14 +17,14 @@ pub fn project_on_segment(p: Point, a: Point, b: Point) -> (f64, Point) {
 }
 
 /// Distance from `p` to segment `a`–`b`.
-pub fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
+pub(crate) fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
     p.distance(project_on_segment(p, a, b).1)
 }
 
 /// Shoelace area Σ (xᵢ yᵢ₊₁ − xᵢ₊₁ yᵢ) / 2 of a closed loop: positive when
 /// it turns clockwise on screen (y down), as Stage 2's hulls and outer
 /// contours do; negative for holes.
-pub fn shoelace_area(pts: &[Point]) -> f64 {
+pub(crate) fn shoelace_area(pts: &[Point]) -> f64 {
     let n = pts.len();
     (0..n)
         .map(|i| pts[i].to_vec2().cross(pts[(i + 1) % n].to_vec2()))
@@ -33,7 +33,7 @@ pub fn shoelace_area(pts: &[Point]) -> f64 {
 }
 
 /// Axis-aligned bounds of points, or `None` for an empty set.
-pub fn bounds(points: &[Point]) -> Option<Rect> {
+pub(crate) fn bounds(points: &[Point]) -> Option<Rect> {
     let first = *points.first()?;
     Some(
         points
@@ -43,7 +43,7 @@ pub fn bounds(points: &[Point]) -> Option<Rect> {
 }
 
 /// The map x -> `to` + m (x - `from`) for a row-major 2×2 matrix m.
-pub fn linear_about(m: [[f64; 2]; 2], from: Point, to: Point) -> Affine {
+pub(crate) fn linear_about(m: [[f64; 2]; 2], from: Point, to: Point) -> Affine {
     let e = to.x - (m[0][0] * from.x + m[0][1] * from.y);
     let f = to.y - (m[1][0] * from.x + m[1][1] * from.y);
     Affine::new([m[0][0], m[1][0], m[0][1], m[1][1], e, f])
@@ -51,7 +51,7 @@ pub fn linear_about(m: [[f64; 2]; 2], from: Point, to: Point) -> Affine {
 
 /// Eigen-decomposition of a symmetric 2×2 matrix [[a, b], [b, c]]:
 /// eigenvalues (l1 >= l2) and the unit eigenvector of l1.
-pub fn sym_eigen(a: f64, b: f64, c: f64) -> (f64, f64, kurbo::Vec2) {
+pub(crate) fn sym_eigen(a: f64, b: f64, c: f64) -> (f64, f64, kurbo::Vec2) {
     let mean = 0.5 * (a + c);
     let diff = 0.5 * (a - c);
     let rad = (diff * diff + b * b).sqrt();
@@ -63,7 +63,7 @@ pub fn sym_eigen(a: f64, b: f64, c: f64) -> (f64, f64, kurbo::Vec2) {
 
 /// f(M) for a symmetric 2×2 matrix M = [[a, b], [b, c]], applying `f` to its
 /// eigenvalues; returned row-major.
-pub fn sym_apply(a: f64, b: f64, c: f64, f: impl Fn(f64) -> f64) -> [[f64; 2]; 2] {
+pub(crate) fn sym_apply(a: f64, b: f64, c: f64, f: impl Fn(f64) -> f64) -> [[f64; 2]; 2] {
     let (l1, l2, v) = sym_eigen(a, b, c);
     let (f1, f2) = (f(l1), f(l2));
     // M = f1 v vᵀ + f2 w wᵀ with w ⟂ v.
@@ -74,7 +74,7 @@ pub fn sym_apply(a: f64, b: f64, c: f64, f: impl Fn(f64) -> f64) -> [[f64; 2]; 2
     ]
 }
 
-pub fn mat_mul(p: [[f64; 2]; 2], q: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
+pub(crate) fn mat_mul(p: [[f64; 2]; 2], q: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
     [
         [
             p[0][0] * q[0][0] + p[0][1] * q[1][0],

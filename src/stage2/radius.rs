@@ -34,7 +34,7 @@ pub struct CandidateScore {
 pub const MIN_COUNTER_FRACTION: f64 = 0.01;
 
 /// Letter k's region M_k as the selection reads it.
-pub struct Region<'a> {
+pub(crate) struct Region<'a> {
     /// Bounding box of M_k.
     pub rect: PixRect,
     /// Image width (row stride of the slices below).
@@ -48,7 +48,7 @@ pub struct Region<'a> {
 }
 
 /// What the scorer is asked about one letter.
-pub struct Query<'a> {
+pub(crate) struct Query<'a> {
     pub scorer: &'a dyn Readability,
     pub frame: &'a FontFrame,
     pub ch: char,
@@ -58,7 +58,7 @@ pub struct Query<'a> {
 
 /// The selection's result: scores per radius, the chosen index, its glyph
 /// (cropped to its ink; empty when every candidate was empty) and warnings.
-pub struct Selection {
+pub(crate) struct Selection {
     pub candidates: Vec<CandidateScore>,
     pub chosen: usize,
     pub glyph: BoxMask,
@@ -67,7 +67,7 @@ pub struct Selection {
 
 /// Builds one candidate per radius (ascending), asks the scorer once for all
 /// non-empty ones, and keeps the best score (ties: the smaller radius).
-pub fn select(region: &Region<'_>, radii: &[f64], q: &Query<'_>) -> Selection {
+pub(crate) fn select(region: &Region<'_>, radii: &[f64], q: &Query<'_>) -> Selection {
     let mut warnings = Vec::new();
     // Region pixels once: (local index, distance, in band).
     let (rw, rect) = (region.rect.width(), region.rect);

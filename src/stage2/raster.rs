@@ -9,7 +9,7 @@ use kurbo::Point;
 use crate::flood::{self, Neighbours};
 
 /// Marks "no seed / no label" in index grids.
-pub const NONE: u32 = u32::MAX;
+pub(crate) const NONE: u32 = u32::MAX;
 
 /// A half-open pixel rectangle [x0, x1) × [y0, y1).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -78,7 +78,13 @@ fn centre_range(lo: f64, hi: f64, min: usize, max: usize) -> Option<(usize, usiz
 ///
 /// Rows are spanned analytically (a capsule is convex, so each row meets it in
 /// one interval): cost is one interval per row, independent of the width.
-pub fn capsule_spans(a: Point, b: Point, r: f64, clip: PixRect, mut f: impl FnMut(usize, usize, usize)) {
+pub(crate) fn capsule_spans(
+    a: Point,
+    b: Point,
+    r: f64,
+    clip: PixRect,
+    mut f: impl FnMut(usize, usize, usize),
+) {
     if !(a.is_finite() && b.is_finite() && r.is_finite()) || r < 0.0 || clip.is_empty() {
         return;
     }
@@ -272,7 +278,7 @@ impl BoxMask {
 
 /// Rasterises a skeleton (segments over `joints`) dilated by `r`, clipped to
 /// `clip`, into a mask over the ink's bounding box.
-pub fn skeleton_mask(joints: &[Point], segs: &[[usize; 2]], r: f64, clip: PixRect) -> BoxMask {
+pub(crate) fn skeleton_mask(joints: &[Point], segs: &[[usize; 2]], r: f64, clip: PixRect) -> BoxMask {
     let mut bbox = PixRect::default();
     let mut spans = Vec::new();
     for &[i, j] in segs {
@@ -295,7 +301,7 @@ pub fn skeleton_mask(joints: &[Point], segs: &[[usize; 2]], r: f64, clip: PixRec
 
 /// Writes `value` into `grid` (row-major, `clip_w` × `clip_h`) for every pixel
 /// within `r` of the segment, given in the grid's own pixel coordinates.
-pub fn stamp_segment(
+pub(crate) fn stamp_segment(
     grid: &mut [u32],
     clip_w: usize,
     clip_h: usize,

@@ -15,7 +15,7 @@ use super::raster::{stamp_segment, PixRect, NONE};
 
 /// A segment of some letter's fitted skeleton.
 #[derive(Clone, Copy, Debug)]
-pub struct Segment {
+pub(crate) struct Segment {
     pub a: Point,
     pub b: Point,
     pub letter: u32,
@@ -27,7 +27,7 @@ const SEED_RADIUS: f64 = 0.75;
 
 /// For each pixel of a `w`×`h` grid, the index of the nearest pixel with
 /// `seeds[i] != NONE` (nearest by centre distance), or `NONE` without seeds.
-pub fn nearest_seed(w: usize, h: usize, seeds: &[u32]) -> Vec<u32> {
+pub(crate) fn nearest_seed(w: usize, h: usize, seeds: &[u32]) -> Vec<u32> {
     let n = w * h;
     if seeds.len() != n || n == 0 {
         return vec![NONE; n];
@@ -108,7 +108,7 @@ pub fn nearest_seed(w: usize, h: usize, seeds: &[u32]) -> Vec<u32> {
 
 /// Seeds for `segments` on a grid covering `rect` of the image: each seed pixel
 /// holds the index of the (last drawn) segment through it.
-pub fn seed_grid(segments: &[Segment], rect: PixRect) -> Vec<u32> {
+pub(crate) fn seed_grid(segments: &[Segment], rect: PixRect) -> Vec<u32> {
     let (w, h) = (rect.width(), rect.height());
     let mut grid = vec![NONE; w * h];
     let origin = Vec2::new(rect.x0 as f64, rect.y0 as f64);
@@ -129,7 +129,11 @@ pub fn seed_grid(segments: &[Segment], rect: PixRect) -> Vec<u32> {
 /// Per-pixel nearest segment over `rect`: (segment index or NONE, distance to
 /// it in pixels, +∞ where there is none). Pixels with `mask` false (when
 /// given, row-major over `rect`) are skipped and get (NONE, +∞).
-pub fn nearest_segments(segments: &[Segment], rect: PixRect, mask: Option<&[bool]>) -> (Vec<u32>, Vec<f32>) {
+pub(crate) fn nearest_segments(
+    segments: &[Segment],
+    rect: PixRect,
+    mask: Option<&[bool]>,
+) -> (Vec<u32>, Vec<f32>) {
     let (w, h) = (rect.width(), rect.height());
     let seeds = seed_grid(segments, rect);
     let nearest = nearest_seed(w, h, &seeds);
@@ -154,7 +158,7 @@ pub fn nearest_segments(segments: &[Segment], rect: PixRect, mask: Option<&[bool
 /// Labels of the whole image: −1 where not occupied, else the letter of the
 /// nearest segment; plus each pixel's distance to that letter's skeleton.
 /// With no segment inside the image every pixel is −1.
-pub fn assign_regions(
+pub(crate) fn assign_regions(
     segments: &[Segment],
     width: usize,
     height: usize,

@@ -54,7 +54,7 @@ fn sample_sites(segments: &[Segment], spacing: f64) -> Vec<Site> {
 
 /// Separator segments between different letters' sites, clipped to the
 /// rectangle [0, width] × [0, height] grown by `margin`.
-pub fn separators(
+pub(crate) fn separators(
     segments: &[Segment],
     spacing: f64,
     width: f64,
@@ -165,7 +165,7 @@ fn clip_segment(a: Point, b: Point, lo: Point, hi: Point) -> Option<(Point, Poin
 
 /// The protection band over the image: pixels within `band_width / 2` of a
 /// separator.
-pub fn protection_band(
+pub(crate) fn protection_band(
     segments: &[Segment],
     spacing: f64,
     band_width: f64,
