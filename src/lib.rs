@@ -11,13 +11,16 @@
 //! use telligram::{params::Params, pipeline};
 //! let mut params = Params::default();
 //! params.stage1.steps = 100;
-//! let run = pipeline::Pipeline::new("camel", "camel", params, 7).unwrap();
+//! let run = pipeline::Pipeline::new("camel", "camel", 7, params).unwrap();
 //! ```
+
+#![warn(unreachable_pub, unsafe_op_in_unsafe_fn)]
 
 pub mod budget;
 pub mod error;
 pub mod export;
 pub mod figure;
+mod flood;
 pub mod font;
 pub mod job;
 pub mod layout;

@@ -1,4 +1,4 @@
-//! Stage 2 — readability-constrained glyph realisation (paper §4.2, DESIGN.md §4).
+//! Stage 2 — readability-constrained glyph realisation (docs/DESIGN.md §4; paper §4.2).
 //!
 //! Turns Stage 1's occupancy M and per-letter skeletons back into readable
 //! glyphs, per letter k:
@@ -62,6 +62,9 @@ mod check;
 pub mod config;
 pub mod contour;
 mod fallback;
+// fill.rs is being reworked on another branch: its `pub` items are
+// narrowed to `pub(crate)` once that lands, so the two do not collide.
+#[allow(unreachable_pub)]
 pub(crate) mod fill;
 pub(crate) mod fit;
 pub(crate) mod geom;

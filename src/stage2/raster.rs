@@ -6,8 +6,10 @@
 
 use kurbo::Point;
 
+use crate::flood::{self, Neighbours};
+
 /// Marks "no seed / no label" in index grids.
-pub const NONE: u32 = u32::MAX;
+pub(crate) const NONE: u32 = u32::MAX;
 
 /// A half-open pixel rectangle [x0, x1) × [y0, y1).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -76,7 +78,13 @@ fn centre_range(lo: f64, hi: f64, min: usize, max: usize) -> Option<(usize, usiz
 ///
 /// Rows are spanned analytically (a capsule is convex, so each row meets it in
 /// one interval): cost is one interval per row, independent of the width.
-pub fn capsule_spans(a: Point, b: Point, r: f64, clip: PixRect, mut f: impl FnMut(usize, usize, usize)) {
+pub(crate) fn capsule_spans(
+    a: Point,
+    b: Point,
+    r: f64,
+    clip: PixRect,
+    mut f: impl FnMut(usize, usize, usize),
+) {
     if !(a.is_finite() && b.is_finite() && r.is_finite()) || r < 0.0 || clip.is_empty() {
         return;
     }
@@ -149,33 +157,19 @@ pub struct BoxMask {
     pub ink: Vec<bool>,
 }
 
-/// Pixels per component of a labelling from `label_components`
-/// (`u32::MAX` = not in any component).
-fn component_sizes(label: &[u32]) -> Vec<usize> {
-    let mut sizes = Vec::new();
-    for &l in label.iter().filter(|l| **l != u32::MAX) {
-        let l = l as usize;
-        if l >= sizes.len() {
-            sizes.resize(l + 1, 0);
-        }
-        sizes[l] += 1;
-    }
-    sizes
-}
-
 impl BoxMask {
     /// Removes 4-connected pieces smaller than `fraction` of the largest one
     /// (the largest always stays, so a glyph is never emptied).
     pub fn drop_islands(&mut self, fraction: f64) {
-        let label = super::contour::label_components(&self.ink, self.width, self.height);
-        let sizes = component_sizes(&label);
+        let c = flood::components(&self.ink, self.width, self.height, Neighbours::Four);
+        let (label, sizes) = (c.labels, c.sizes);
         let largest = sizes.iter().copied().max().unwrap_or(0);
         let keep: Vec<bool> = sizes
             .iter()
             .map(|&n| n == largest || n as f64 >= fraction * largest as f64)
             .collect();
         for (ink, l) in self.ink.iter_mut().zip(&label) {
-            if *ink && !keep[*l as usize] {
+            if *ink && keep.get(*l as usize).is_some_and(|k| !k) {
                 *ink = false;
             }
         }
@@ -191,21 +185,13 @@ impl BoxMask {
             return 0;
         }
         let paper: Vec<bool> = self.ink.iter().map(|&b| !b).collect();
-        let label = super::contour::label_components(&paper, w, h);
-        let size = component_sizes(&label);
-        let count = size.len();
-        let mut edge = vec![false; count];
-        for (i, &l) in label.iter().enumerate() {
-            if l == u32::MAX {
-                continue;
-            }
-            let (x, y) = (i % w, i / w);
-            if x == 0 || y == 0 || x + 1 == w || y + 1 == h {
-                edge[l as usize] = true;
-            }
-        }
+        let c = flood::components(&paper, w, h, Neighbours::Four);
         let min = (min_fraction * (w * h) as f64).max(4.0);
-        (0..count).filter(|&c| !edge[c] && size[c] as f64 >= min).count()
+        c.sizes
+            .iter()
+            .zip(&c.on_edge)
+            .filter(|&(&size, &edge)| !edge && size as f64 >= min)
+            .count()
     }
 
     /// An all-false mask over `rect`.
@@ -292,7 +278,7 @@ impl BoxMask {
 
 /// Rasterises a skeleton (segments over `joints`) dilated by `r`, clipped to
 /// `clip`, into a mask over the ink's bounding box.
-pub fn skeleton_mask(joints: &[Point], segs: &[[usize; 2]], r: f64, clip: PixRect) -> BoxMask {
+pub(crate) fn skeleton_mask(joints: &[Point], segs: &[[usize; 2]], r: f64, clip: PixRect) -> BoxMask {
     let mut bbox = PixRect::default();
     let mut spans = Vec::new();
     for &[i, j] in segs {
@@ -315,7 +301,7 @@ pub fn skeleton_mask(joints: &[Point], segs: &[[usize; 2]], r: f64, clip: PixRec
 
 /// Writes `value` into `grid` (row-major, `clip_w` × `clip_h`) for every pixel
 /// within `r` of the segment, given in the grid's own pixel coordinates.
-pub fn stamp_segment(
+pub(crate) fn stamp_segment(
     grid: &mut [u32],
     clip_w: usize,
     clip_h: usize,
