@@ -8,9 +8,13 @@ use std::process::Command;
 
 /// Measured on the short set, seed 0 (README, "Quality"): Tesseract reads
 /// `SHORT_OCR_MEASURED` of the letters; the median Stage 1 IoU is
-/// `SHORT_IOU_MEASURED`.
-const SHORT_OCR_MEASURED: f64 = 0.591;
+/// `SHORT_IOU_MEASURED`; the final calligram covers `SHORT_COVERAGE_MEASURED`
+/// of the occupancy (median) and its IoU with the prompt's silhouette is
+/// `SHORT_FINAL_IOU_MEASURED` (median; the defaults of 2026-12-17, fill 0.55).
+const SHORT_OCR_MEASURED: f64 = 0.636;
 const SHORT_IOU_MEASURED: f64 = 0.781;
+const SHORT_COVERAGE_MEASURED: f64 = 0.463;
+const SHORT_FINAL_IOU_MEASURED: f64 = 0.419;
 
 #[test]
 fn short_quality_benchmark_reads_and_keeps_the_figure() {
@@ -35,7 +39,11 @@ fn short_quality_benchmark_reads_and_keeps_the_figure() {
             .expect("JSON");
     let ocr = summary["tesseract_accuracy"].as_f64().unwrap_or(0.0);
     let iou = summary["iou_median"].as_f64().unwrap_or(0.0);
-    eprintln!("short quality set: Tesseract {ocr:.3}, median IoU {iou:.3}");
+    let coverage = summary["calligram_coverage_median"].as_f64().unwrap_or(0.0);
+    let final_iou = summary["calligram_iou_median"].as_f64().unwrap_or(0.0);
+    eprintln!(
+        "short quality set: Tesseract {ocr:.3}, median IoU {iou:.3}, final coverage {coverage:.3}, final IoU {final_iou:.3}"
+    );
     assert_eq!(
         summary["runs_failed"].as_u64(),
         Some(0),
@@ -49,6 +57,14 @@ fn short_quality_benchmark_reads_and_keeps_the_figure() {
     assert!(
         iou >= SHORT_IOU_MEASURED - 0.08,
         "median IoU {iou:.3}: the figure is lost"
+    );
+    assert!(
+        coverage >= SHORT_COVERAGE_MEASURED - 0.08,
+        "the final calligrams cover only {coverage:.3} of their occupancies"
+    );
+    assert!(
+        final_iou >= SHORT_FINAL_IOU_MEASURED - 0.08,
+        "final calligram IoU {final_iou:.3}: the figure is lost in Stage 2"
     );
     assert!(out.join("contact_sheet.png").exists());
     let _ = std::fs::remove_dir_all(&out);
