@@ -55,50 +55,50 @@ use super::regions::nearest_seed;
 /// between them exceeds their straight distance by more than this times the
 /// pixel's distance to the skeleton (opposite sides of a round counter: ≈ 1.14;
 /// the inner corner of a right angle: ≈ 0.59).
-pub const DETOUR: f64 = 0.85;
+pub(crate) const DETOUR: f64 = 0.85;
 
 /// Fills tried per letter, as fractions of the requested fill, fullest first;
 /// the thin stroke (0) is always the last resort.
-pub const FILL_STEPS: [f64; 4] = [1.0, 0.75, 0.5, 0.25];
+pub(crate) const FILL_STEPS: [f64; 4] = [1.0, 0.75, 0.5, 0.25];
 
 /// A filled candidate counts as readable when the scorer's probability is at
 /// least the thin stroke's minus this.
-pub const READ_TOLERANCE: f64 = 0.15;
+pub(crate) const READ_TOLERANCE: f64 = 0.15;
 
 /// The white kept between two letters' fills, as a fraction of `min_gap`
 /// (constant, as the white lines between a compact calligram's letters are).
-pub const LETTER_GAP: f64 = 0.5;
+pub(crate) const LETTER_GAP: f64 = 0.5;
 
 /// Radius of the morphological opening of the added fill, as a fraction of
 /// the letter's stroke radius.
-pub const OPEN_FRACTION: f64 = 0.5;
+pub(crate) const OPEN_FRACTION: f64 = 0.5;
 
 /// How a letter's negative space is kept open (output pixels).
 #[derive(Clone, Copy, Debug)]
-pub struct GapRule {
+pub(crate) struct GapRule {
     /// Smallest gap between far parts, px.
-    pub min_gap: f64,
+    pub(crate) min_gap: f64,
     /// Growth of the gap with the distance to the nearer part (γ above).
-    pub growth: f64,
+    pub(crate) growth: f64,
     /// Distances below this count as this in the detour test (the stroke
     /// radius: parts meeting at a joint are never far at the joint).
-    pub floor: f64,
+    pub(crate) floor: f64,
 }
 
 /// A letter's skeleton: joints and segments (joint index pairs).
 #[derive(Clone, Copy)]
-pub struct Skeleton<'a> {
-    pub joints: &'a [Point],
-    pub segs: &'a [[usize; 2]],
+pub(crate) struct Skeleton<'a> {
+    pub(crate) joints: &'a [Point],
+    pub(crate) segs: &'a [[usize; 2]],
 }
 
 /// The result of filling one letter.
-pub struct Filled {
-    pub glyph: BoxMask,
+pub(crate) struct Filled {
+    pub(crate) glyph: BoxMask,
     /// The fill used, in [0, requested].
-    pub fill: f64,
+    pub(crate) fill: f64,
     /// The scorer's probability of the glyph kept.
-    pub readability: f64,
+    pub(crate) readability: f64,
 }
 
 /// Shortest walks along the skeleton between joints (n × n, row-major;
@@ -168,7 +168,7 @@ fn walk(sk: Skeleton<'_>, geo: &[f64], lens: &[f64], a: &Foot, b: &Foot) -> f64 
 /// For every pixel of the region's rectangle (row-major over `region.rect`):
 /// whether it lies in the letter's own negative space (see the module docs).
 /// Pixels outside M_k are false.
-pub fn negative_space(region: &Region<'_>, sk: Skeleton<'_>, rule: &GapRule) -> Vec<bool> {
+pub(crate) fn negative_space(region: &Region<'_>, sk: Skeleton<'_>, rule: &GapRule) -> Vec<bool> {
     let rect = region.rect;
     let (rw, rh) = (rect.width(), rect.height());
     let mut open = vec![false; rw * rh];
@@ -236,7 +236,7 @@ pub fn negative_space(region: &Region<'_>, sk: Skeleton<'_>, rule: &GapRule) -> 
 /// `min_gap` / 2 of a neighbouring letter's region (a constant white, as
 /// between a compact calligram's letters). Borders with the paper around the
 /// figure do not count.
-pub fn between_letters(region: &Region<'_>, rule: &GapRule) -> Vec<bool> {
+pub(crate) fn between_letters(region: &Region<'_>, rule: &GapRule) -> Vec<bool> {
     let rect = region.rect;
     let (rw, rh) = (rect.width(), rect.height());
     let mut open = vec![false; rw * rh];
@@ -283,7 +283,7 @@ pub fn between_letters(region: &Region<'_>, rule: &GapRule) -> Vec<bool> {
 }
 
 /// Passes of the smoothing of the joints' radii along the skeleton.
-pub const RADIUS_SMOOTHING_PASSES: usize = 3;
+pub(crate) const RADIUS_SMOOTHING_PASSES: usize = 3;
 
 /// Each joint's clearance: its distance to the nearest pixel that may not
 /// take ink (outside M_k, the band, the letter's negative space, the white
@@ -316,13 +316,13 @@ fn joint_clearance(allowed: &[bool], rect: PixRect, sk: Skeleton<'_>) -> Vec<f64
 }
 
 /// The fill at which the variable-width stroke reaches its clearance.
-pub const STROKE_FILL: f64 = 0.5;
+pub(crate) const STROKE_FILL: f64 = 0.5;
 
 /// The fill at which the strokes stand in the middle of their room.
 // Measured (README, "Letters that fill their region"): centring the strokes
 // before widening them reads as well as the variable-width stroke at 0.5 or
 // better, with more figure; past this fill the radii grow on into the region.
-pub const CENTRED_FILL: f64 = 0.75;
+pub(crate) const CENTRED_FILL: f64 = 0.75;
 
 /// The variable-width stroke at fill `f` (the allowed pixels it covers).
 ///
@@ -533,7 +533,7 @@ fn open_mask(mask: &[bool], w: usize, h: usize, r: f64) -> Vec<bool> {
 /// `thin`, the glyph the radius selection chose (read `thin_read` by the
 /// scorer, with `counters` open counters).
 #[allow(clippy::too_many_arguments)]
-pub fn fill(
+pub(crate) fn fill(
     region: &Region<'_>,
     sk: Skeleton<'_>,
     rule: &GapRule,

@@ -62,9 +62,6 @@ mod check;
 pub mod config;
 pub mod contour;
 mod fallback;
-// fill.rs is being reworked on another branch: its `pub` items are
-// narrowed to `pub(crate)` once that lands, so the two do not collide.
-#[allow(unreachable_pub)]
 pub(crate) mod fill;
 pub(crate) mod fit;
 pub(crate) mod geom;
