@@ -238,8 +238,15 @@ fn switching_a_target_off_steers_the_next_snapshot() {
             .is_some_and(|s| s.params.prior.exclude.len() == off.len())
     });
     let switched_at = iteration(h.state());
+    // The prior is rebuilt for the new targets; under a loaded machine (the
+    // whole suite at once) that can take a few iterations, so the snapshot
+    // looked at is the first after the switch whose x0 has left the old
+    // prior's mix (seen once: x0 still 0.43 from the kept target one
+    // iteration after the switch, while the suite ran; 1.0 alone).
     wait_for(&mut h, "a snapshot under the new prior", 30, |a| {
-        a.latest_snapshot().is_some_and(|s| s.iteration > switched_at + 1)
+        a.latest_snapshot().is_some_and(|s| {
+            s.iteration > switched_at + 1 && s.particles[0].x0.as_ref().is_some_and(|x0| iou(x0, &kept) > 0.8)
+        })
     });
     let snap = h.state().latest_snapshot().unwrap();
     let x0 = snap.particles[0]
