@@ -92,6 +92,22 @@ pub(crate) struct Skeleton<'a> {
     pub(crate) segs: &'a [[usize; 2]],
 }
 
+impl Skeleton<'_> {
+    /// Each joint's neighbours along the segments (self-loops and segments
+    /// naming a joint that does not exist left out).
+    fn neighbours(&self) -> Vec<Vec<usize>> {
+        let n = self.joints.len();
+        let mut out = vec![Vec::new(); n];
+        for &[a, b] in self.segs {
+            if a < n && b < n && a != b {
+                out[a].push(b);
+                out[b].push(a);
+            }
+        }
+        out
+    }
+}
+
 /// The result of filling one letter.
 pub(crate) struct Filled {
     pub(crate) glyph: BoxMask,
@@ -285,15 +301,21 @@ pub(crate) fn between_letters(region: &Region<'_>, rule: &GapRule) -> Vec<bool> 
 /// Passes of the smoothing of the joints' radii along the skeleton.
 pub(crate) const RADIUS_SMOOTHING_PASSES: usize = 3;
 
-/// Each joint's clearance: its distance to the nearest pixel that may not
-/// take ink (outside M_k, the band, the letter's negative space, the white
-/// towards other letters; outside the region's box counts as such).
-fn joint_clearance(allowed: &[bool], rect: PixRect, sk: Skeleton<'_>) -> Vec<f64> {
-    let (rw, rh) = (rect.width(), rect.height());
-    let seeds: Vec<u32> = (0..rw * rh)
+/// For each pixel of the region's box, the nearest pixel that may not take
+/// ink (outside M_k, the band, the letter's negative space, the white towards
+/// other letters), or [`NONE`] when every pixel may.
+fn nearest_forbidden(allowed: &[bool], rect: PixRect) -> Vec<u32> {
+    let seeds: Vec<u32> = (0..allowed.len())
         .map(|j| if allowed[j] { NONE } else { j as u32 })
         .collect();
-    let near = nearest_seed(rw, rh, &seeds);
+    nearest_seed(rect.width(), rect.height(), &seeds)
+}
+
+/// Each joint's clearance: its distance to the nearest pixel that may not
+/// take ink (`near` from [`nearest_forbidden`]; outside the region's box
+/// counts as such).
+fn joint_clearance(near: &[u32], rect: PixRect, sk: Skeleton<'_>) -> Vec<f64> {
+    let (rw, rh) = (rect.width(), rect.height());
     sk.joints
         .iter()
         .map(|p| {
@@ -334,18 +356,17 @@ pub(crate) const CENTRED_FILL: f64 = 0.75;
 /// rises on towards `r_full` (the farthest open pixel), clipped by what may
 /// take ink, so at 1 the letter fills its whole open region — more figure,
 /// less of a typeface's even stroke.
-#[allow(clippy::too_many_arguments)]
 fn fill_stroke(
     allowed: &[bool],
+    near: &[u32],
     rect: PixRect,
     sk: Skeleton<'_>,
-    clearance: &[f64],
     thin: f64,
     r_full: f64,
     f: f64,
 ) -> Vec<bool> {
     if f <= STROKE_FILL {
-        let radii = joint_radii(clearance, sk, thin, f / STROKE_FILL);
+        let radii = joint_radii(&joint_clearance(near, rect, sk), sk, thin, f / STROKE_FILL);
         return variable_stroke(allowed, rect, sk, &radii);
     }
     let u = ((f - STROKE_FILL) / (CENTRED_FILL - STROKE_FILL)).min(1.0);
@@ -354,7 +375,7 @@ fn fill_stroke(
         joints: &moved,
         segs: sk.segs,
     };
-    let mut radii = joint_radii(&joint_clearance(allowed, rect, sk), sk, thin, 1.0);
+    let mut radii = joint_radii(&joint_clearance(near, rect, sk), sk, thin, 1.0);
     if f > CENTRED_FILL {
         let v = ((f - CENTRED_FILL) / (1.0 - CENTRED_FILL)).min(1.0);
         for r in &mut radii {
@@ -375,13 +396,7 @@ fn joint_radii(clearance: &[f64], sk: Skeleton<'_>, thin: f64, f: f64) -> Vec<f6
         .map(|&c| thin + f * (c - thin).max(0.0))
         .collect();
     let mut r = cap.clone();
-    let mut neighbours = vec![Vec::new(); n];
-    for &[a, b] in sk.segs {
-        if a < n && b < n && a != b {
-            neighbours[a].push(b);
-            neighbours[b].push(a);
-        }
-    }
+    let neighbours = sk.neighbours();
     for _ in 0..RADIUS_SMOOTHING_PASSES {
         let prev = r.clone();
         for j in 0..n {
@@ -424,13 +439,7 @@ fn room_reach(allowed: &[bool], rect: PixRect, p: Point, u: kurbo::Vec2) -> f64 
 /// isolated joints stay; the offsets are smoothed along the skeleton.
 fn centred(allowed: &[bool], rect: PixRect, sk: Skeleton<'_>, u: f64) -> Vec<Point> {
     let n = sk.joints.len();
-    let mut neighbours = vec![Vec::new(); n];
-    for &[a, b] in sk.segs {
-        if a < n && b < n && a != b {
-            neighbours[a].push(b);
-            neighbours[b].push(a);
-        }
-    }
+    let neighbours = sk.neighbours();
     let mut offset: Vec<kurbo::Vec2> = (0..n)
         .map(|j| {
             let p = sk.joints[j];
@@ -572,12 +581,12 @@ pub(crate) fn fill(
             }
         }
     }
-    let clearance = joint_clearance(&allowed, rect, sk);
+    let near = nearest_forbidden(&allowed, rect);
     let thin_counters = thin.counters(MIN_COUNTER_FRACTION);
     let mut masks = Vec::with_capacity(FILL_STEPS.len());
     for step in FILL_STEPS {
         let f = (fill * step).min(1.0);
-        let added = fill_stroke(&allowed, rect, sk, &clearance, thin_radius, r_full, f);
+        let added = fill_stroke(&allowed, &near, rect, sk, thin_radius, r_full, f);
         let added = open_mask(&added, rw, rh, OPEN_FRACTION * stroke);
         let mut m = BoxMask::empty_over(rect);
         for (j, ink) in m.ink.iter_mut().enumerate() {
@@ -674,12 +683,13 @@ mod tests {
             assert!((full[j].y - joints[j].y).abs() < 1e-9, "moved along the stroke");
         }
         // Wider there than beside the edge: the room on both sides.
-        let before = joint_clearance(&allowed, rect, sk);
+        let near = nearest_forbidden(&allowed, rect);
+        let before = joint_clearance(&near, rect, sk);
         let moved = Skeleton {
             joints: &full,
             segs: &segs,
         };
-        let after = joint_clearance(&allowed, rect, moved);
+        let after = joint_clearance(&near, rect, moved);
         assert!(after[2] > 3.0 * before[2], "{} against {}", after[2], before[2]);
     }
 }
