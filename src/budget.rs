@@ -29,16 +29,16 @@ const BASE_BYTES: u64 = 300 << 20;
 
 /// One part of a run's memory and the settings that size it.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Part {
-    pub what: &'static str,
-    pub bytes: u64,
+pub(crate) struct Part {
+    pub(crate) what: &'static str,
+    pub(crate) bytes: u64,
     /// The settings to lower, as the params name them.
-    pub lower: &'static str,
+    pub(crate) lower: &'static str,
 }
 
 /// The embedded prior's silhouettes: `silhouettes` base masks under
 /// `prior.augmentations` at `stage1.resolution`.
-pub fn prior(params: &Params, silhouettes: usize) -> Part {
+pub(crate) fn prior(params: &Params, silhouettes: usize) -> Part {
     let m = silhouettes as u64 * params.prior.augmentations as u64;
     let res = params.stage1.resolution as u64;
     Part {
@@ -49,7 +49,7 @@ pub fn prior(params: &Params, silhouettes: usize) -> Part {
 }
 
 /// Stage 1's rasters for `letters` letters.
-pub fn stage1(params: &Params, letters: usize) -> Part {
+pub(crate) fn stage1(params: &Params, letters: usize) -> Part {
     let res = params.stage1.resolution as u64;
     // An SDS run holds its explored starts side by side at first.
     let s = &params.stage1;
@@ -66,7 +66,7 @@ pub fn stage1(params: &Params, letters: usize) -> Part {
 }
 
 /// Stage 2 and the files for `letters` letters.
-pub fn stage2(params: &Params, letters: usize) -> Part {
+pub(crate) fn stage2(params: &Params, letters: usize) -> Part {
     let out = params.stage2.output_size as u64;
     let png = params.export.png_size as u64;
     Part {
@@ -81,12 +81,12 @@ fn gb(bytes: u64) -> String {
 }
 
 /// Checks the parts against the memory free ([`available`]).
-pub fn check(parts: &[Part]) -> Result<()> {
+pub(crate) fn check(parts: &[Part]) -> Result<()> {
     check_against(parts, available())
 }
 
 /// Checks the parts against `free` (bytes and where the number came from).
-pub fn check_against(parts: &[Part], free: Option<(u64, String)>) -> Result<()> {
+pub(crate) fn check_against(parts: &[Part], free: Option<(u64, String)>) -> Result<()> {
     let Some((free, source)) = free else {
         return Ok(());
     };
@@ -125,7 +125,7 @@ fn parse_size(s: &str) -> Option<u64> {
 
 /// The memory free for this process and where the number came from: the
 /// setting [`BUDGET_ENV`], else the least of `MemAvailable` and the cgroup's room.
-pub fn available() -> Option<(u64, String)> {
+pub(crate) fn available() -> Option<(u64, String)> {
     if let Ok(v) = std::env::var(BUDGET_ENV) {
         return parse_size(&v).map(|b| (b, format!("{BUDGET_ENV}={v}")));
     }

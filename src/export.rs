@@ -21,7 +21,7 @@ use crate::stage2::raster::PixRect;
 /// Telligram's one palette of distinct colours (sRGB): the letters of a
 /// `color_per_letter` export, the app's letters on its canvas and its loss
 /// curves, so a letter has the same colour on screen and in the file.
-pub const PALETTE: [[u8; 3]; 10] = [
+pub(crate) const PALETTE: [[u8; 3]; 10] = [
     [0x1f, 0x77, 0xb4],
     [0xd6, 0x27, 0x28],
     [0x2c, 0xa0, 0x2c],
@@ -40,7 +40,7 @@ pub fn palette_color(k: usize) -> [u8; 3] {
 }
 
 /// The ink colour of letter `k`.
-pub fn letter_color(export: &ExportParams, k: usize) -> [u8; 3] {
+pub(crate) fn letter_color(export: &ExportParams, k: usize) -> [u8; 3] {
     if export.color_per_letter {
         palette_color(k)
     } else {
@@ -53,7 +53,7 @@ fn hex(c: [u8; 3]) -> String {
 }
 
 /// A file-name-safe form of a character: itself when alphanumeric, else its code point.
-pub fn char_slug(ch: char) -> String {
+pub(crate) fn char_slug(ch: char) -> String {
     if ch.is_ascii_alphanumeric() {
         ch.to_string()
     } else {
@@ -102,7 +102,7 @@ fn xml_escape(s: &str) -> String {
 }
 
 /// A glyph's outline polygons in output pixels.
-pub fn glyph_polygons(c: &Calligram, k: usize) -> Vec<Polygon> {
+pub(crate) fn glyph_polygons(c: &Calligram, k: usize) -> Vec<Polygon> {
     let g = &c.output.letters[k].glyph;
     trace(
         &g.ink,
@@ -198,7 +198,7 @@ pub fn letter_crops(c: &Calligram) -> Vec<(String, image::GrayImage)> {
 /// occupied pixels Stage 2 started from). The app writes the same files one
 /// at a time where the user chooses ([`write_svg`], [`write_png`],
 /// [`write_letter_crops`]).
-pub fn write_all(c: &Calligram, export: &ExportParams, title: &str, dir: &Path) -> Result<()> {
+pub(crate) fn write_all(c: &Calligram, export: &ExportParams, title: &str, dir: &Path) -> Result<()> {
     write_svg(c, export, title, &dir.join("calligram.svg"))?;
     write_png(c, export, &dir.join("calligram.png"))?;
     write_letter_crops(c, &dir.join("letters"))?;
@@ -239,7 +239,7 @@ pub fn parse_svg(svg: &str) -> Result<resvg::usvg::Tree> {
 }
 
 /// Writes a binary mask (`width`·`height`, row-major) as a PNG, ink black on white.
-pub fn write_mask_png(path: &Path, mask: &[bool], width: usize, height: usize) -> Result<()> {
+pub(crate) fn write_mask_png(path: &Path, mask: &[bool], width: usize, height: usize) -> Result<()> {
     let px: Vec<u8> = mask.iter().map(|&ink| if ink { 0 } else { 255 }).collect();
     let img = image::GrayImage::from_raw(width as u32, height as u32, px)
         .ok_or_else(|| Error::Other("mask size mismatch".into()))?;
@@ -247,7 +247,7 @@ pub fn write_mask_png(path: &Path, mask: &[bool], width: usize, height: usize) -
 }
 
 /// Writes a value as pretty JSON.
-pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+pub(crate) fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     let text = serde_json::to_string_pretty(value).map_err(|e| Error::Other(e.to_string()))?;
     std::fs::write(path, text + "\n").map_err(|e| Error::io(path, e))
 }

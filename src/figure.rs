@@ -18,7 +18,7 @@ use crate::error::Result;
 use crate::library::{Library, Mask, PromptMatch, SilhouetteSource};
 
 /// Side of the square shapes are compared in by [`Ranker`].
-pub const RANK_SIZE: usize = 48;
+pub(crate) const RANK_SIZE: usize = 48;
 
 /// `ink` (`size`×`size`, row-major) averaged over blocks into a `res`×`res`
 /// mask of ink fractions in [0, 1].
@@ -46,7 +46,7 @@ pub fn ink_at(ink: &[bool], size: usize, res: usize) -> Mask {
 /// The mask's pixels above one half, cropped to their box and scaled (aspect
 /// kept, centred, nearest sample) into a [`RANK_SIZE`] square of 0 and 1;
 /// `None` when empty.
-pub fn normalised(m: &Mask) -> Option<Mask> {
+pub(crate) fn normalised(m: &Mask) -> Option<Mask> {
     let (x0, y0, x1, y1) = m.ink_box()?;
     let (bw, bh) = ((x1 - x0 + 1) as f64, (y1 - y0 + 1) as f64);
     let n = RANK_SIZE as f64;

@@ -23,11 +23,11 @@ pub(crate) enum Neighbours {
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub(crate) struct Components {
     /// Per pixel, its component, or [`NONE`] off the mask.
-    pub labels: Vec<u32>,
+    pub(crate) labels: Vec<u32>,
     /// Pixels per component.
-    pub sizes: Vec<usize>,
+    pub(crate) sizes: Vec<usize>,
     /// Whether a component has a pixel on the grid's edge.
-    pub on_edge: Vec<bool>,
+    pub(crate) on_edge: Vec<bool>,
 }
 
 /// The components of the pixels where `mask` is true. A mask of the wrong

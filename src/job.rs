@@ -22,7 +22,7 @@ use crate::run::Run;
 use crate::stage1::{Arrangement, Stage1};
 use crate::stage2;
 
-pub mod folder;
+pub(crate) mod folder;
 use folder::Staging;
 
 /// Builds the run, makes `dir`'s staging folder (so an unwritable folder

@@ -26,12 +26,12 @@ pub struct Pose {
 /// Bounds of a pose ([`Pose::out_of_bounds`]): canvas units for the
 /// translation, canvas units per font unit for the scales (the layout's are
 /// about 0.02).
-pub const MAX_POSE_TRANSLATION: f64 = 10.0;
-pub const MAX_POSE_SCALE: f64 = 1.0;
-pub const MAX_POSE_ROTATION: f64 = 1000.0;
+pub(crate) const MAX_POSE_TRANSLATION: f64 = 10.0;
+pub(crate) const MAX_POSE_SCALE: f64 = 1.0;
+pub(crate) const MAX_POSE_ROTATION: f64 = 1000.0;
 /// The largest local joint coordinate a saved state may hold (font units;
 /// glyphs span about 30).
-pub const MAX_JOINT: f64 = 1000.0;
+pub(crate) const MAX_JOINT: f64 = 1000.0;
 
 impl Pose {
     pub fn new(tx: f64, ty: f64, sx: f64, sy: f64, rot: f64) -> Self {
@@ -116,7 +116,7 @@ pub fn letters(text: &str) -> Vec<char> {
 }
 
 /// Checks the text against the font and the letter limit.
-pub fn validate_text(text: &str, font: &SkeletonFont, max_letters: usize) -> Result<()> {
+pub(crate) fn validate_text(text: &str, font: &SkeletonFont, max_letters: usize) -> Result<()> {
     let count = letters(text).len();
     if count == 0 {
         return Err(Error::EmptyText);

@@ -9,27 +9,27 @@ use std::path::{Component, Path, PathBuf};
 use crate::error::{Error, Result};
 
 /// A params file (TOML or JSON).
-pub const MAX_PARAMS_BYTES: u64 = 1 << 20;
+pub(crate) const MAX_PARAMS_BYTES: u64 = 1 << 20;
 /// A project file (the run and its Stage 1 state; 40 letters and 8
 /// particles are well under 1 MB).
-pub const MAX_PROJECT_BYTES: u64 = 64 << 20;
+pub(crate) const MAX_PROJECT_BYTES: u64 = 64 << 20;
 /// A batch's jobs file.
 pub const MAX_BATCH_BYTES: u64 = 64 << 20;
 /// A silhouette file (SVG or PNG).
-pub const MAX_SILHOUETTE_BYTES: u64 = 16 << 20;
+pub(crate) const MAX_SILHOUETTE_BYTES: u64 = 16 << 20;
 /// A prior's `manifest.json`.
-pub const MAX_MANIFEST_BYTES: u64 = 16 << 20;
+pub(crate) const MAX_MANIFEST_BYTES: u64 = 16 << 20;
 /// A silhouette library file as stored (gzip) and once decompressed (the
 /// built-in one is 4.2 MB and 27 MB).
-pub const MAX_LIBRARY_BYTES: u64 = 64 << 20;
-pub const MAX_LIBRARY_TEXT_BYTES: u64 = 1 << 30;
+pub(crate) const MAX_LIBRARY_BYTES: u64 = 64 << 20;
+pub(crate) const MAX_LIBRARY_TEXT_BYTES: u64 = 1 << 30;
 
 fn mib(bytes: u64) -> String {
     format!("{} MiB", bytes >> 20)
 }
 
 /// Reads at most `max` bytes of `reader`; more is an error naming `what`.
-pub fn read_capped_from(reader: impl Read, max: u64, what: &str, path: &Path) -> Result<Vec<u8>> {
+pub(crate) fn read_capped_from(reader: impl Read, max: u64, what: &str, path: &Path) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     reader
         .take(max + 1)
@@ -45,7 +45,7 @@ pub fn read_capped_from(reader: impl Read, max: u64, what: &str, path: &Path) ->
 }
 
 /// Reads the file at `path`, at most `max` bytes (`what` names it in the error).
-pub fn read_capped(path: &Path, max: u64, what: &str) -> Result<Vec<u8>> {
+pub(crate) fn read_capped(path: &Path, max: u64, what: &str) -> Result<Vec<u8>> {
     let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     read_capped_from(f, max, what, path)
 }
@@ -60,7 +60,7 @@ pub fn read_text_capped(path: &Path, max: u64, what: &str) -> Result<String> {
 /// `dir/rel` for a path a file in `dir` names, refused (with the reason)
 /// unless it stays inside `dir`: not absolute, no `..`, and — once symbolic
 /// links are resolved — still under `dir`. The file must exist.
-pub fn confined(dir: &Path, rel: &str) -> std::result::Result<PathBuf, String> {
+pub(crate) fn confined(dir: &Path, rel: &str) -> std::result::Result<PathBuf, String> {
     let p = Path::new(rel);
     if rel.is_empty() {
         return Err("the path is empty".into());

@@ -5,7 +5,7 @@ mod cli;
 
 fn main() {
     if let Err(e) = cli::run() {
-        eprintln!("error: {}", telligram::error::one_line(e.as_ref()));
+        eprintln!("error: {}", telligram::one_line(e.as_ref()));
         std::process::exit(1);
     }
 }

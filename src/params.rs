@@ -6,9 +6,9 @@
 //! are errors that name the key: a silently ignored typo costs an hour.
 //!
 //! ```
-//! let p = telligram::params::Params::from_toml_str("[stage1]\nsteps = 50\n").unwrap();
+//! let p = telligram::Params::from_toml_str("[stage1]\nsteps = 50\n").unwrap();
 //! assert_eq!(p.stage1.steps, 50);
-//! assert!(telligram::params::Params::from_toml_str("[stage1]\nstepz = 5\n").is_err());
+//! assert!(telligram::Params::from_toml_str("[stage1]\nstepz = 5\n").is_err());
 //! ```
 
 use std::path::Path;
@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-pub mod fields;
+pub(crate) mod fields;
 
 use fields::{count, count_slider, drag, log_slider, slider, Kind, Range};
 
@@ -282,11 +282,11 @@ fields::params! {
 
 /// The largest output image side accepted, pixels (Stage 2's and the
 /// exports' limit).
-pub const MAX_OUTPUT_SIZE: usize = 8192;
+pub(crate) const MAX_OUTPUT_SIZE: usize = 8192;
 /// The largest semantic resolution accepted, pixels.
-pub const MAX_RESOLUTION: usize = 512;
+pub(crate) const MAX_RESOLUTION: usize = 512;
 /// The most VSD particles (`stage1.particles`, and a saved state's).
-pub const MAX_PARTICLES: usize = 16;
+pub(crate) const MAX_PARTICLES: usize = 16;
 
 impl Params {
     /// Parses TOML; unknown keys and wrong types are errors naming the key.

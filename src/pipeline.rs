@@ -163,7 +163,7 @@ pub fn prior_changed(a: &Params, b: &Params) -> bool {
 }
 
 /// The best IoU of an occupancy with any of `silhouettes` (same size).
-pub fn best_iou(silhouettes: &[Mask], occupancy: &[f32]) -> f64 {
+pub(crate) fn best_iou(silhouettes: &[Mask], occupancy: &[f32]) -> f64 {
     let Some(size) = silhouettes.first().map(|s| s.size) else {
         return 0.0;
     };

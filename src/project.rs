@@ -21,7 +21,7 @@ use crate::run::{Run, Silhouette};
 use crate::stage1::State;
 
 /// The current project file version.
-pub const VERSION: u32 = 2;
+pub(crate) const VERSION: u32 = 2;
 
 /// A run and, once Stage 1 ran, its state: an editable project.
 #[derive(Clone, Debug, Default, PartialEq)]

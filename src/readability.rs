@@ -11,16 +11,17 @@
 use kurbo::Affine;
 
 /// Font-unit metrics of the skeleton font's em box (Hershey Simplex, y down).
-pub const CAP_TOP: f32 = 1.0;
-pub const X_HEIGHT_TOP: f32 = 8.0;
-pub const BASELINE: f32 = 22.0;
-pub const DESCENDER: f32 = 29.0;
+pub(crate) const CAP_TOP: f32 = 1.0;
+#[expect(dead_code, reason = "the em box's metrics stay written down whole")]
+pub(crate) const X_HEIGHT_TOP: f32 = 8.0;
+pub(crate) const BASELINE: f32 = 22.0;
+pub(crate) const DESCENDER: f32 = 29.0;
 /// The square crop in font units: centred on the glyph's box
 /// (x = advance / 2, y = `CROP_CENTRE_Y`), side `CROP_SIDE`.
-pub const CROP_CENTRE_Y: f32 = 14.5;
-pub const CROP_SIDE: f32 = 37.0;
+pub(crate) const CROP_CENTRE_Y: f32 = 14.5;
+pub(crate) const CROP_SIDE: f32 = 37.0;
 /// Side of the scorer's input image in pixels.
-pub const CROP_PX: usize = 32;
+pub(crate) const CROP_PX: usize = 32;
 
 /// Where a letter's font frame sits in the output image.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -66,7 +66,7 @@ pub struct ReportLetter {
 }
 
 /// Mean and population variance.
-pub fn mean_variance(v: &[f64]) -> (f64, f64) {
+pub(crate) fn mean_variance(v: &[f64]) -> (f64, f64) {
     let n = v.len().max(1) as f64;
     let mean = v.iter().sum::<f64>() / n;
     (mean, v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n)

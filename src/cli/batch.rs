@@ -6,10 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use serde::Deserialize;
 
-use telligram::job;
-use telligram::params::Params;
-use telligram::report::Report;
-use telligram::run::{Run, Silhouette};
+use telligram::{Params, Report, Run, Silhouette};
 
 use super::scorer;
 
@@ -132,16 +129,15 @@ pub fn parse_jobs(text: &str, file: &Path) -> Result<Vec<Job>> {
 
 pub fn batch(args: &BatchArgs) -> Result<()> {
     let (shard, shards) = shard_from(args.shard.as_deref(), &|k| std::env::var(k).ok())?;
-    let text =
-        telligram::limits::read_text_capped(&args.jobs, telligram::limits::MAX_BATCH_BYTES, "a jobs file")
-            .with_context(|| format!("cannot read {}", args.jobs.display()))?;
+    let text = telligram::read_text_capped(&args.jobs, telligram::MAX_BATCH_BYTES, "a jobs file")
+        .with_context(|| format!("cannot read {}", args.jobs.display()))?;
     let jobs = parse_jobs(&text, &args.jobs)?;
     let scorer = scorer()?;
     let mine: Vec<_> = jobs.iter().filter(|(i, ..)| i % shards == shard).collect();
     let (mut done, mut skipped, mut failed) = (0, 0, 0);
     for (i, folder, j, params) in mine {
         let dir = args.out_dir.join(folder);
-        if job::folder::is_finished(&dir) {
+        if telligram::job_is_finished(&dir) {
             skipped += 1;
             continue;
         }
@@ -152,7 +148,7 @@ pub fn batch(args: &BatchArgs) -> Result<()> {
             params: params.clone(),
             ..Run::default()
         };
-        match job::run(&run, args.stage1_only, &dir, scorer.as_ref(), &mut |_| {}) {
+        match telligram::run_job(&run, args.stage1_only, &dir, scorer.as_ref(), &mut |_| {}) {
             Ok(_) => {
                 done += 1;
                 eprintln!("[shard {shard}/{shards}] job {i} ({folder}) done");

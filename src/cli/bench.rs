@@ -6,8 +6,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 
-use telligram::params::{Params, RendererKind};
-use telligram::pipeline::Pipeline;
+use telligram::{Params, Pipeline, RendererKind};
 
 #[derive(clap::Args)]
 pub struct BenchArgs {
@@ -140,7 +139,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
 
 /// Stage 2 at 1024 px for a 5- and a 10-letter word after a full Stage 1.
 fn stage2_times() -> Result<()> {
-    let scorer = telligram::scorer::Scorer::embedded()?;
+    let scorer = telligram::Scorer::embedded()?;
     for (word, prompt) in [("camel", "camel"), ("CALLIGRAMS", "elephant")] {
         let mut run = Pipeline::new(word, prompt, 1, Params::default())?;
         while !run.stage1.is_done() {
@@ -149,7 +148,7 @@ fn stage2_times() -> Result<()> {
         let reps = 3;
         let start = Instant::now();
         for _ in 0..reps {
-            telligram::realize::realize(&run.stage1.arrangement(), &scorer)?;
+            telligram::realize(&run.stage1.arrangement(), &scorer)?;
         }
         let ms = start.elapsed().as_secs_f64() * 1e3 / reps as f64;
         println!("stage 2 at 1024 px, {word} ({} letters): {ms:.0} ms", word.len());

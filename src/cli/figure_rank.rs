@@ -1,20 +1,18 @@
 //! `figure-rank`: where finished jobs' final calligrams and occupancies rank
-//! among every name of the silhouette library by shape ([`telligram::figure`]).
+//! among every name of the silhouette library by shape ([`telligram::Ranker`]).
 //! An evaluation for `scripts/eval.py`; the pipeline never calls it.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use serde_json::json;
-use telligram::figure::{ink_at, Rank, Ranker};
-use telligram::library::Library;
-use telligram::report::Report;
+use telligram::{ink_at, Library, Rank, Ranker, Report};
 
 /// The semantic resolution shapes are seen at before ranking (Stage 1's default).
 const SEEN_AT: usize = 96;
 
 /// A dark-on-white PNG's ink (luminance below one half), as a mask seen at [`SEEN_AT`].
-fn png_shape(path: &Path) -> Result<telligram::library::Mask> {
+fn png_shape(path: &Path) -> Result<telligram::Mask> {
     let img = image::open(path)
         .with_context(|| format!("reading {}", path.display()))?
         .to_luma_alpha8();

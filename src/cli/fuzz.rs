@@ -14,10 +14,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
 
-use telligram::library::{Library, SilhouetteSource};
-use telligram::params::Params;
-use telligram::project::{Project, ProjectFile};
-use telligram::run::{Run, Silhouette};
+use telligram::{Library, Params, Project, ProjectFile, Run, Silhouette, SilhouetteSource};
 
 #[derive(clap::Args)]
 pub struct FuzzArgs {
@@ -266,7 +263,7 @@ fn project_seeds() -> Result<Vec<Vec<u8>>> {
         params,
         ..Run::default()
     };
-    let mut p = telligram::pipeline::Pipeline::from_run(run.clone())?;
+    let mut p = telligram::Pipeline::from_run(run.clone())?;
     p.stage1.step()?;
     let project = ProjectFile {
         project: Project::ended(run, p.stage1.state().clone()),
@@ -294,7 +291,7 @@ fn targets(work: &Path) -> Result<Vec<Target>> {
             };
             // What realize and the app do first with a saved state.
             match p.state {
-                Some(state) => match telligram::stage1::Arrangement::from_run(&p.run, state) {
+                Some(state) => match telligram::Arrangement::from_run(&p.run, state) {
                     Ok(a) => {
                         let _ = a.occupancy_at(0, 32);
                         true
@@ -335,7 +332,7 @@ fn targets(work: &Path) -> Result<Vec<Target>> {
         std::fs::write(prior.join(f), b"")?;
     }
     let manifest = serde_json::json!({
-        "format": telligram::prior::torchscript::FORMAT,
+        "format": telligram::TORCHSCRIPT_FORMAT,
         "version": 1,
         "name": "fuzz",
         "source": "tiny:fuzz",
@@ -366,7 +363,7 @@ fn targets(work: &Path) -> Result<Vec<Target>> {
                 return false;
             }
             let dir = manifest_path.parent().unwrap_or(Path::new("."));
-            telligram::prior::torchscript::Manifest::load(dir).is_ok()
+            telligram::Manifest::load(dir).is_ok()
         }),
     });
     let camel = lib
@@ -374,7 +371,7 @@ fn targets(work: &Path) -> Result<Vec<Target>> {
         .iter()
         .find(|r| r.name == "camel")
         .context("the library has no camel")?;
-    let svg = telligram::library::raster::record_svg(camel);
+    let svg = telligram::record_svg(camel);
     let mut png = Vec::new();
     let mut img = image::GrayImage::from_pixel(48, 40, image::Luma([255]));
     for (x, y, p) in img.enumerate_pixels_mut() {

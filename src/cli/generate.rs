@@ -6,9 +6,7 @@ use std::time::Instant;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use telligram::job;
-use telligram::project::ProjectFile;
-use telligram::run::{Run, Silhouette};
+use telligram::{ProjectFile, Run, Silhouette};
 
 use super::{scorer, GenerateArgs};
 
@@ -46,7 +44,7 @@ pub fn generate(args: &GenerateArgs) -> Result<()> {
     let scorer = scorer()?;
     let bar = stage1_bar(run.params.stage1.steps, args.quiet);
     let start = Instant::now();
-    let report = job::run(
+    let report = telligram::run_job(
         &run,
         args.stage1_only,
         &args.out_dir,
@@ -74,11 +72,10 @@ pub fn generate(args: &GenerateArgs) -> Result<()> {
 
 /// Says which library word a prompt the library does not name went to.
 fn print_resolution(prompt: &str, quiet: bool) {
-    let Ok(lib) = telligram::library::Library::embedded() else {
+    let Ok(lib) = telligram::Library::embedded() else {
         return;
     };
-    if let Ok(telligram::library::SilhouetteSource::Library(m)) =
-        telligram::library::SilhouetteSource::from_prompt(lib, prompt)
+    if let Ok(telligram::SilhouetteSource::Library(m)) = telligram::SilhouetteSource::from_prompt(lib, prompt)
     {
         if let (Some(line), false) = (m.resolution(), quiet) {
             eprintln!("prompt: {line}");
@@ -86,15 +83,15 @@ fn print_resolution(prompt: &str, quiet: bool) {
     }
 }
 
-fn print_summary(dir: &std::path::Path, r: &telligram::report::Report, quiet: bool) {
+fn print_summary(dir: &std::path::Path, r: &telligram::Report, quiet: bool) {
     if quiet {
         return;
     }
     eprintln!(
         "wrote {}: IoU with the prompt's silhouette {} -> {}; stage 1 {:.1} ms/iteration; stage 2 {:.0} ms",
         dir.display(),
-        telligram::report::fmt_iou(r.iou_initial),
-        telligram::report::fmt_iou(r.iou_final),
+        telligram::fmt_iou(r.iou_initial),
+        telligram::fmt_iou(r.iou_final),
         r.timings.ms_per_iteration,
         r.timings.stage2_ms
     );
@@ -122,7 +119,7 @@ pub fn realize(args: &RealizeArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| args.project.parent().map(|p| p.to_path_buf()).unwrap_or_default());
     let scorer = scorer()?;
-    let report = job::realize_project(&project, Some(&args.project), &dir, scorer.as_ref())?;
+    let report = telligram::realize_project(&project, Some(&args.project), &dir, scorer.as_ref())?;
     print_summary(&dir, &report, args.quiet);
     Ok(())
 }

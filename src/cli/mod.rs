@@ -12,8 +12,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
-use telligram::params::{DeviceChoice, Params, PriorChoice, RendererKind, UpdateRule};
-use telligram::Error;
+use telligram::{DeviceChoice, Error, Params, PriorChoice, RendererKind, UpdateRule};
 
 #[derive(Parser)]
 #[command(
@@ -197,7 +196,7 @@ pub fn run() -> Result<()> {
 
 /// The prompts of an exported neural prior (its embeddings), optionally those containing `query`.
 fn neural_prompts(prior: &str, query: Option<&str>, limit: usize) -> Result<()> {
-    use telligram::prior::torchscript::Manifest;
+    use telligram::Manifest;
     let dir = match PriorChoice::parse(prior).map_err(anyhow::Error::msg)? {
         PriorChoice::TorchScript(dir) => dir,
         PriorChoice::Embedded => return prompts(query, limit),
@@ -216,7 +215,7 @@ fn neural_prompts(prior: &str, query: Option<&str>, limit: usize) -> Result<()> 
             "the prior in {} has no prompt matching \"{}\"; add one with: {}",
             dir.display(),
             q,
-            telligram::prior::torchscript::embed_command(&dir, if q.is_empty() { "camel" } else { &q })
+            telligram::embed_command(&dir, if q.is_empty() { "camel" } else { &q })
         );
     }
     for p in hits {
@@ -226,7 +225,7 @@ fn neural_prompts(prior: &str, query: Option<&str>, limit: usize) -> Result<()> 
 }
 
 fn prompts(query: Option<&str>, limit: usize) -> Result<()> {
-    let lib = telligram::library::Library::embedded()?;
+    let lib = telligram::Library::embedded()?;
     let q = query.unwrap_or("");
     let hits = lib.search(q, limit);
     if hits.is_empty() {
@@ -248,7 +247,7 @@ fn prompts(query: Option<&str>, limit: usize) -> Result<()> {
                 return Ok(());
             }
             Err(_) => {
-                let near = telligram::library::lookup::suggest(lib, q, 8);
+                let near = telligram::suggest_prompts(lib, q, 8);
                 anyhow::bail!("no prompt matches \"{q}\"; closest: {}", near.join(", "));
             }
         }
@@ -276,6 +275,6 @@ fn gui() -> Result<()> {
 }
 
 /// The readability scorer shipped in `assets/`.
-pub fn scorer() -> Result<Box<dyn telligram::readability::Readability>> {
-    Ok(Box::new(telligram::scorer::Scorer::embedded()?))
+pub fn scorer() -> Result<Box<dyn telligram::Readability>> {
+    Ok(Box::new(telligram::Scorer::embedded()?))
 }

@@ -5,13 +5,12 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 
-use telligram::scorer::train::evaluate_weights;
-use telligram::scorer::{train, TrainConfig};
+use telligram::{evaluate_weights, TrainConfig};
 
 #[derive(clap::Args)]
 pub struct TrainArgs {
     /// Where to write the weights.
-    #[arg(long, default_value = telligram::scorer::DEFAULT_WEIGHTS)]
+    #[arg(long, default_value = telligram::DEFAULT_WEIGHTS)]
     pub out: PathBuf,
     /// Only evaluate these weights (held-out fonts and the skeleton font).
     #[arg(long)]
@@ -48,7 +47,7 @@ pub fn train_scorer(args: &TrainArgs) -> Result<()> {
             tch::set_num_threads(cfg.torch_threads.max(1));
             serde_json::to_string_pretty(&evaluate_weights(w, &cfg.font_dir, &cfg.skeleton_font)?)?
         }
-        None => serde_json::to_string_pretty(&train(&cfg)?)?,
+        None => serde_json::to_string_pretty(&telligram::train_scorer(&cfg)?)?,
     };
     println!("{json}");
     Ok(())

@@ -12,14 +12,15 @@ pub const MERGE_EPS: f64 = 0.75;
 
 /// A glyph skeleton: joints and undirected edges between them.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct JointGraph {
-    pub joints: Vec<Point>,
-    pub edges: Vec<[u32; 2]>,
+pub(crate) struct JointGraph {
+    pub(crate) joints: Vec<Point>,
+    pub(crate) edges: Vec<[u32; 2]>,
 }
 
 impl JointGraph {
     /// Connected components, as a component index per joint.
-    pub fn components(&self) -> (usize, Vec<usize>) {
+    #[cfg(test)]
+    pub(crate) fn components(&self) -> (usize, Vec<usize>) {
         components(self.joints.len(), &self.edges)
     }
 }
@@ -58,7 +59,7 @@ pub fn components(n: usize, edges: &[[u32; 2]]) -> (usize, Vec<usize>) {
 }
 
 /// Builds the joint graph of a glyph from its strokes (font units).
-pub fn build_joint_graph(strokes: &[Vec<Point>], spacing: f64) -> JointGraph {
+pub(crate) fn build_joint_graph(strokes: &[Vec<Point>], spacing: f64) -> JointGraph {
     let mut g = JointGraph::default();
     for stroke in strokes {
         let mut prev: Option<u32> = None;

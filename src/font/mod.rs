@@ -6,12 +6,12 @@
 //! touching strokes share joints and whose joints are at most `spacing` apart.
 //!
 //! ```
-//! let font = telligram::font::SkeletonFont::embedded(1.6).unwrap();
+//! let font = telligram::SkeletonFont::embedded(1.6).unwrap();
 //! let a = font.glyph('A').unwrap();
 //! assert!(a.joints.len() > 10);
 //! ```
 
-pub mod graph;
+pub(crate) mod graph;
 
 use std::collections::BTreeMap;
 
@@ -19,7 +19,7 @@ use kurbo::Point;
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
-pub use graph::{build_joint_graph, JointGraph};
+pub(crate) use graph::build_joint_graph;
 
 const EMBEDDED: &str = include_str!("../../fonts/hershey_simplex.json");
 
@@ -47,13 +47,15 @@ impl Glyph {
 }
 
 /// Vertical metrics of the font, in font units (y down).
-pub mod metrics {
-    pub const CAP_TOP: f64 = 1.0;
-    pub const X_HEIGHT_TOP: f64 = 8.0;
-    pub const BASELINE: f64 = 22.0;
-    pub const DESCENDER: f64 = 29.0;
+pub(crate) mod metrics {
+    pub(crate) const CAP_TOP: f64 = 1.0;
+    #[expect(dead_code, reason = "the em box's metrics stay written down whole")]
+    pub(crate) const X_HEIGHT_TOP: f64 = 8.0;
+    pub(crate) const BASELINE: f64 = 22.0;
+    #[expect(dead_code, reason = "the em box's metrics stay written down whole")]
+    pub(crate) const DESCENDER: f64 = 29.0;
     /// Distance between baselines at line spacing 1.
-    pub const LINE_PITCH: f64 = 32.0;
+    pub(crate) const LINE_PITCH: f64 = 32.0;
 }
 
 #[derive(Deserialize)]

@@ -13,11 +13,11 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 
 /// The job's marker file, moved in last.
-pub const REPORT: &str = "report.json";
+pub(crate) const REPORT: &str = "report.json";
 /// The project a job writes (`realize` never writes one).
-pub const PROJECT: &str = "project.json";
+pub(crate) const PROJECT: &str = "project.json";
 /// The letter crops' folder.
-pub const LETTERS: &str = "letters";
+pub(crate) const LETTERS: &str = "letters";
 /// The other files a job may write.
 const FILES: [&str; 3] = ["calligram.svg", "calligram.png", "occupancy.png"];
 /// Staging folders start with this.
@@ -49,7 +49,7 @@ fn remove_file(path: &Path) -> Result<()> {
 }
 
 /// The files of a job being written, before they replace the folder's.
-pub struct Staging {
+pub(crate) struct Staging {
     dir: PathBuf,
     tmp: PathBuf,
     committed: bool,
@@ -59,7 +59,7 @@ impl Staging {
     /// Makes `dir` (if need be) and an empty staging folder inside it, after
     /// removing the staging folders killed jobs left there. Fails early, before
     /// minutes of work, when `dir` cannot be written.
-    pub fn new(dir: &Path) -> Result<Self> {
+    pub(crate) fn new(dir: &Path) -> Result<Self> {
         std::fs::create_dir_all(dir).map_err(|e| folder_error("create", dir, e))?;
         if let Ok(entries) = std::fs::read_dir(dir) {
             for e in entries.flatten() {
@@ -81,14 +81,14 @@ impl Staging {
     }
 
     /// Where the job writes its files.
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         &self.tmp
     }
 
     /// Replaces the previous run's outputs in the folder with the staged ones,
     /// `report.json` last. `keep_project`: the folder's `project.json` is not
     /// a previous output but the job's input (`realize`), left as it is.
-    pub fn commit(mut self, keep_project: bool) -> Result<()> {
+    pub(crate) fn commit(mut self, keep_project: bool) -> Result<()> {
         let dir = self.dir.clone();
         // Without its report the folder reads as unfinished from here on.
         remove_file(&dir.join(REPORT))?;

@@ -55,7 +55,7 @@ impl PromptMatch {
 }
 
 /// Lower-case words of a name or prompt, each singularised.
-pub fn normalise(s: &str) -> Vec<String> {
+pub(crate) fn normalise(s: &str) -> Vec<String> {
     s.to_lowercase()
         .split(|c: char| !c.is_alphanumeric())
         .filter(|w| !w.is_empty())
@@ -64,7 +64,7 @@ pub fn normalise(s: &str) -> Vec<String> {
 }
 
 /// A small English singulariser: enough for "camels", "butterflies", "foxes", "wolves".
-pub fn singular(w: &str) -> String {
+pub(crate) fn singular(w: &str) -> String {
     let w = w.to_lowercase();
     if w.len() <= 3 || w.ends_with("ss") || w.ends_with("us") || w.ends_with("is") {
         return w;
@@ -132,7 +132,7 @@ impl NameIndex {
 /// after a name match of the first sets come the added sets' icons of that name.
 /// When no tier of any set matches, WordNet leads from the prompt to the
 /// nearest word the library names (by its names, not its keywords).
-pub fn resolve(lib: &Library, prompt: &str) -> Result<PromptMatch> {
+pub(crate) fn resolve(lib: &Library, prompt: &str) -> Result<PromptMatch> {
     let count = prompt.chars().count();
     if count > MAX_PROMPT_CHARS {
         return Err(Error::PromptTooLong {
@@ -314,7 +314,7 @@ fn set_rank(set: &str) -> u8 {
 
 /// The longest prompt [`resolve`] takes: the lookup's work grows with the
 /// prompt (edit distances against every name), and a figure is named in a few words.
-pub const MAX_PROMPT_CHARS: usize = 200;
+pub(crate) const MAX_PROMPT_CHARS: usize = 200;
 
 /// At most [`MAX_PROMPT_CHARS`] characters of `s`.
 fn capped(s: &str) -> &str {
@@ -322,7 +322,7 @@ fn capped(s: &str) -> &str {
 }
 
 /// Entries whose name contains the query (or all entries for an empty query).
-pub fn search<'a>(lib: &'a Library, query: &str, limit: usize) -> Vec<&'a Record> {
+pub(crate) fn search<'a>(lib: &'a Library, query: &str, limit: usize) -> Vec<&'a Record> {
     let q = capped(query).trim().to_lowercase();
     let mut hits: Vec<&Record> = lib
         .records()
@@ -366,7 +366,7 @@ pub fn suggest(lib: &Library, prompt: &str, n: usize) -> Vec<String> {
 }
 
 /// Edit distance between two strings (by chars).
-pub fn levenshtein(a: &str, b: &str) -> usize {
+pub(crate) fn levenshtein(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut row: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {

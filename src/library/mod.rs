@@ -10,14 +10,14 @@
 //! holes filled, fitted to the canvas with a margin ([`raster`]).
 //!
 //! ```
-//! let lib = telligram::library::Library::embedded().unwrap();
+//! let lib = telligram::Library::embedded().unwrap();
 //! let m = lib.resolve("Camels").unwrap();
 //! assert!(m.entries.iter().any(|&i| lib.records()[i].name == "camel"));
 //! ```
 
-pub mod lookup;
-pub mod raster;
-pub mod wordnet;
+pub(crate) mod lookup;
+pub(crate) mod raster;
+pub(crate) mod wordnet;
 
 use std::io::Read;
 use std::sync::OnceLock;
@@ -25,8 +25,8 @@ use std::sync::OnceLock;
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
-pub use lookup::PromptMatch;
-pub use raster::{Mask, SilhouetteSource};
+pub(crate) use lookup::PromptMatch;
+pub(crate) use raster::{Mask, SilhouetteSource};
 
 static EMBEDDED: &[u8] = include_bytes!("../../assets/silhouettes.json.gz");
 

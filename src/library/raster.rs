@@ -241,9 +241,9 @@ fn render_tree(tree: &usvg::Tree, size: usize, margin: f64, a: Augment) -> Mask 
 }
 
 /// The most pixels a user's PNG may decode to (a 6000×4000 photo fits).
-pub const MAX_PNG_PIXELS: u64 = 25_000_000;
+pub(crate) const MAX_PNG_PIXELS: u64 = 25_000_000;
 /// The most elements a user's SVG may hold, before and after `<use>` is expanded.
-pub const MAX_SVG_ELEMENTS: usize = 20_000;
+pub(crate) const MAX_SVG_ELEMENTS: usize = 20_000;
 
 /// A user's silhouette file, decoded.
 enum UserShape {

@@ -8,7 +8,7 @@
 //! first lemma a caller accepts.
 //!
 //! ```
-//! use telligram::library::wordnet::{Relation, WordNet};
+//! use telligram::{Relation, WordNet};
 //! let wn = WordNet::embedded().unwrap();
 //! let (_, walk) = wn.nearest("cello", |w| (w == "violin").then_some(())).unwrap();
 //! assert_eq!(walk.relation, Relation::SisterTerm);
@@ -28,9 +28,9 @@ static EMBEDDED: &[u8] = include_bytes!("../../assets/wordnet_nouns.json.gz");
 /// words), this many down, and this many in all. Two up and one down reaches
 /// cousins' parents' children only through a common grandparent, which is
 /// where WordNet's neighbours stop looking alike.
-pub const MAX_UP: usize = 2;
-pub const MAX_DOWN: usize = 2;
-pub const MAX_STEPS: usize = 3;
+pub(crate) const MAX_UP: usize = 2;
+pub(crate) const MAX_DOWN: usize = 2;
+pub(crate) const MAX_STEPS: usize = 3;
 
 /// How the word the walk found is related to the word it started from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

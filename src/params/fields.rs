@@ -59,7 +59,7 @@ pub enum Kind {
 }
 
 /// The longest entry of a list of strings.
-pub const MAX_STRING_LEN: usize = 256;
+pub(crate) const MAX_STRING_LEN: usize = 256;
 
 /// How a count is edited.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -134,7 +134,7 @@ impl Range {
 }
 
 /// Checks a count against `min..=max`.
-pub fn check_count(field: &str, v: usize, min: usize, max: usize) -> Result<()> {
+pub(crate) fn check_count(field: &str, v: usize, min: usize, max: usize) -> Result<()> {
     if (min..=max).contains(&v) {
         Ok(())
     } else {
@@ -148,7 +148,7 @@ pub fn check_count(field: &str, v: usize, min: usize, max: usize) -> Result<()> 
 // Short constructors for the declarations in `params.rs`.
 
 /// A count edited with a drag value.
-pub const fn count(min: usize, max: usize) -> Kind {
+pub(crate) const fn count(min: usize, max: usize) -> Kind {
     Kind::Count {
         min,
         max,
@@ -157,7 +157,7 @@ pub const fn count(min: usize, max: usize) -> Kind {
 }
 
 /// A count edited with a slider.
-pub const fn count_slider(min: usize, max: usize) -> Kind {
+pub(crate) const fn count_slider(min: usize, max: usize) -> Kind {
     Kind::Count {
         min,
         max,
@@ -166,7 +166,7 @@ pub const fn count_slider(min: usize, max: usize) -> Kind {
 }
 
 /// A number in `min..=max` edited with a linear slider.
-pub const fn slider(min: f64, max: f64) -> Kind {
+pub(crate) const fn slider(min: f64, max: f64) -> Kind {
     Kind::Number {
         range: Range::new(min, max),
         widget: NumberWidget::Slider,
@@ -174,7 +174,7 @@ pub const fn slider(min: f64, max: f64) -> Kind {
 }
 
 /// A number in `min..=max` edited with a logarithmic slider.
-pub const fn log_slider(min: f64, max: f64) -> Kind {
+pub(crate) const fn log_slider(min: f64, max: f64) -> Kind {
     Kind::Number {
         range: Range::new(min, max),
         widget: NumberWidget::Log,
@@ -182,7 +182,7 @@ pub const fn log_slider(min: f64, max: f64) -> Kind {
 }
 
 /// A number in `range` edited with a drag value of `speed` per point.
-pub const fn drag(range: Range, speed: f64) -> Kind {
+pub(crate) const fn drag(range: Range, speed: f64) -> Kind {
     Kind::Number {
         range,
         widget: NumberWidget::Drag(speed),
@@ -227,7 +227,7 @@ pub trait Choice {
 }
 
 /// A Rust type the table can hold (the macro's accessors go through it).
-pub trait FieldValue {
+pub(crate) trait FieldValue {
     fn value(&self) -> Value<'_>;
     fn value_mut(&mut self) -> ValueMut<'_>;
 }
@@ -449,7 +449,8 @@ impl FieldSpec {
 }
 
 /// The table entry for `path`.
-pub fn field(path: &str) -> Option<&'static FieldSpec> {
+#[cfg(test)]
+pub(crate) fn field(path: &str) -> Option<&'static FieldSpec> {
     super::FIELDS.iter().find(|f| f.path == path)
 }
 

@@ -5,10 +5,10 @@
 //! predicts the clean image x0 from x_t = √ᾱ x0 + √(1 − ᾱ) ε; the ε
 //! prediction follows as ε̂ = (x_t − √ᾱ x̂0) / √(1 − ᾱ).
 
-pub mod schedule;
-pub mod silhouette;
-pub mod torchscript;
-pub mod vsd;
+pub(crate) mod schedule;
+pub(crate) mod silhouette;
+pub(crate) mod torchscript;
+pub(crate) mod vsd;
 
 use tch::Tensor;
 

@@ -72,7 +72,7 @@ impl SilhouettePrior {
 
 /// softmax over entries of −‖x_t − √ᾱ x_i‖² · T / (2(1 − ᾱ)), for `x_t` `[N, D]`,
 /// entries `[M, D]` with squared norms `[M]`.
-pub fn posterior_weights(
+pub(crate) fn posterior_weights(
     x_t: &Tensor,
     entries: &Tensor,
     norms: &Tensor,

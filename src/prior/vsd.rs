@@ -13,15 +13,15 @@ use super::{Condition, ScorePrior};
 use crate::error::Result;
 
 /// What one distillation step produced.
-pub struct Distilled {
+pub(crate) struct Distilled {
     /// The gradient w.r.t. the clean renders, `[N, 1, H, W]` (no grad).
-    pub grad: Tensor,
+    pub(crate) grad: Tensor,
     /// The prior's x0 estimate, `[N, 1, H, W]`.
-    pub x0_prior: Tensor,
+    pub(crate) x0_prior: Tensor,
 }
 
 /// ε̂_q for `x_t` `[N, 1, H, W]`: the particles' closed-form score.
-pub fn particle_eps(x_t: &Tensor, x: &Tensor, alpha_bar: f64, temperature: f64) -> Result<Tensor> {
+pub(crate) fn particle_eps(x_t: &Tensor, x: &Tensor, alpha_bar: f64, temperature: f64) -> Result<Tensor> {
     let shape = x_t.size();
     let n = shape.first().copied().unwrap_or(0);
     let flat_t = x_t.f_reshape([n, -1])?;
@@ -40,7 +40,7 @@ pub fn particle_eps(x_t: &Tensor, x: &Tensor, alpha_bar: f64, temperature: f64) 
 /// detached) with noise `eps` of the same shape. w(t) = 1 − ᾱ (DreamFusion).
 /// `temperature` is the particles' closed-form score's; `None` treats every
 /// particle as its own SDS run (ε̂_q = ε: independent starts, no repulsion).
-pub fn vsd_gradient(
+pub(crate) fn vsd_gradient(
     prior: &dyn ScorePrior,
     cond: &Condition,
     x: &Tensor,

@@ -16,10 +16,10 @@ use kurbo::Point;
 use crate::readability::{MaskRect, CROP_PX};
 
 /// Paper kept on each side of the ink, as a fraction of the ink's longer side.
-pub const INK_MARGIN: f64 = 0.12;
+pub(crate) const INK_MARGIN: f64 = 0.12;
 
 /// The ink's bounding box in image pixels, `[x0, y0, x1, y1)`, if there is ink.
-pub fn ink_bounds(mask: &MaskRect<'_>) -> Option<[usize; 4]> {
+pub(crate) fn ink_bounds(mask: &MaskRect<'_>) -> Option<[usize; 4]> {
     let (w, h) = (mask.width, mask.height);
     let mut b: Option<[usize; 4]> = None;
     for y in 0..h {
@@ -38,7 +38,7 @@ pub fn ink_bounds(mask: &MaskRect<'_>) -> Option<[usize; 4]> {
 
 /// The crop square for ink spanning `[x0, x1) × [y0, y1)` (any unit):
 /// its centre and side.
-pub fn ink_square(x0: f64, y0: f64, x1: f64, y1: f64) -> (Point, f64) {
+pub(crate) fn ink_square(x0: f64, y0: f64, x1: f64, y1: f64) -> (Point, f64) {
     let side = (x1 - x0).max(y1 - y0).max(1e-9) * (1.0 + 2.0 * INK_MARGIN);
     (Point::new((x0 + x1) / 2.0, (y0 + y1) / 2.0), side)
 }

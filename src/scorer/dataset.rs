@@ -32,9 +32,9 @@ use crate::readability::{BASELINE, CAP_TOP, DESCENDER};
 
 /// What the generator draws from.
 #[derive(Clone, Debug)]
-pub struct GlyphBank {
-    pub fonts: Vec<GlyphSet>,
-    pub skeleton: GlyphSet,
+pub(crate) struct GlyphBank {
+    pub(crate) fonts: Vec<GlyphSet>,
+    pub(crate) skeleton: GlyphSet,
 }
 
 /// Mixture and augmentation settings.
@@ -71,16 +71,17 @@ impl Default for DataConfig {
 
 /// Crops (`n * CROP_LEN`, row-major) and labels (`n`).
 #[derive(Clone, Debug, Default)]
-pub struct Samples {
-    pub crops: Vec<f32>,
-    pub labels: Vec<i64>,
+pub(crate) struct Samples {
+    pub(crate) crops: Vec<f32>,
+    pub(crate) labels: Vec<i64>,
 }
 
 impl Samples {
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.labels.len()
     }
-    pub fn is_empty(&self) -> bool {
+    #[expect(dead_code, reason = "`len`'s companion")]
+    pub(crate) fn is_empty(&self) -> bool {
         self.labels.is_empty()
     }
     fn push(&mut self, crop: Vec<f32>, label: usize) {
@@ -91,7 +92,7 @@ impl Samples {
 }
 
 /// The RNG of item `index` of stream `stream` under `seed`.
-pub fn rng_for(seed: u64, stream: u64, index: u64) -> ChaCha8Rng {
+pub(crate) fn rng_for(seed: u64, stream: u64, index: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15));
     rng.set_stream(index);
     rng
@@ -173,7 +174,7 @@ fn draw<R: Rng>(rng: &mut R, glyph: &Glyph, style: &Style, size: usize) -> (Vec<
 }
 
 /// One augmented, readable crop of `glyph`.
-pub fn augmented_crop<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Vec<f32> {
+pub(crate) fn augmented_crop<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Vec<f32> {
     let style = random_style(rng, glyph, cfg, Kind::Readable);
     let size = random_size(rng, cfg);
     let (ink, canvas) = draw(rng, glyph, &style, size);
@@ -183,7 +184,7 @@ pub fn augmented_crop<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> V
 /// A hard negative made from a real glyph: turned sideways or over-stretched,
 /// counters closed, inflated into a blob, or with a stroke broken away.
 /// `None` when the glyph cannot give the drawn kind (no counter to close).
-pub fn hard_negative<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Option<Vec<f32>> {
+pub(crate) fn hard_negative<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Option<Vec<f32>> {
     let which = rng.gen_range(0..10);
     let kind = if which < 4 { Kind::Extreme } else { Kind::Readable };
     let style = random_style(rng, glyph, cfg, kind);
@@ -248,7 +249,7 @@ fn ellipse(c: Pt, r: Pt, rot: f32) -> Vec<[Pt; 2]> {
 }
 
 /// One "not a character" crop.
-pub fn reject_crop<R: Rng>(rng: &mut R, cfg: &DataConfig) -> Vec<f32> {
+pub(crate) fn reject_crop<R: Rng>(rng: &mut R, cfg: &DataConfig) -> Vec<f32> {
     let advance = rng.gen_range(10.0f32..26.0);
     let canvas = Canvas::new(
         random_size(rng, cfg),
@@ -327,7 +328,7 @@ pub fn reject_crop<R: Rng>(rng: &mut R, cfg: &DataConfig) -> Vec<f32> {
 }
 
 /// Training batch `index` of stream `seed`: `size` samples.
-pub fn batch(bank: &GlyphBank, cfg: &DataConfig, seed: u64, index: u64, size: usize) -> Samples {
+pub(crate) fn batch(bank: &GlyphBank, cfg: &DataConfig, seed: u64, index: u64, size: usize) -> Samples {
     let mut rng = rng_for(seed, 1, index);
     let mut out = Samples::default();
     for _ in 0..size {
@@ -365,7 +366,7 @@ pub fn batch(bank: &GlyphBank, cfg: &DataConfig, seed: u64, index: u64, size: us
 
 /// Clean crops of every glyph of `sets` (skeletons at `radius`) on a canvas of
 /// `canvas` pixels (128 ≈ 3.5 px per font unit).
-pub fn clean_set(sets: &[GlyphSet], radius: f32, canvas: usize) -> Samples {
+pub(crate) fn clean_set(sets: &[GlyphSet], radius: f32, canvas: usize) -> Samples {
     let mut out = Samples::default();
     for set in sets {
         for (class, g) in set.glyphs.iter().enumerate() {

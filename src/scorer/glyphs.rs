@@ -19,12 +19,12 @@ use super::{ScorerError, CLASSES};
 use crate::readability::{BASELINE, CAP_TOP};
 
 /// A point in font units of the letter's frame.
-pub type Pt = [f32; 2];
+pub(crate) type Pt = [f32; 2];
 
 /// Training fonts, relative to the font directory (Debian: `/usr/share/fonts`).
 /// Packages: fonts-dejavu-core, fonts-liberation, fonts-freefont-ttf,
 /// fonts-urw-base35. No Noto font is used for training.
-pub const TRAIN_FONTS: &[&str] = &[
+pub(crate) const TRAIN_FONTS: &[&str] = &[
     "truetype/dejavu/DejaVuSans.ttf",
     "truetype/dejavu/DejaVuSans-Bold.ttf",
     "truetype/dejavu/DejaVuSans-Oblique.ttf",
@@ -84,7 +84,7 @@ pub const TRAIN_FONTS: &[&str] = &[
 
 /// The held-out family (package fonts-noto-core): Noto Sans and Noto Serif in
 /// their four styles. Never used for training.
-pub const HELDOUT_FONTS: &[&str] = &[
+pub(crate) const HELDOUT_FONTS: &[&str] = &[
     "truetype/noto/NotoSans-Regular.ttf",
     "truetype/noto/NotoSans-Bold.ttf",
     "truetype/noto/NotoSans-Italic.ttf",
@@ -96,11 +96,11 @@ pub const HELDOUT_FONTS: &[&str] = &[
 ];
 
 /// The default font directory (Debian).
-pub const DEFAULT_FONT_DIR: &str = "/usr/share/fonts";
+pub(crate) const DEFAULT_FONT_DIR: &str = "/usr/share/fonts";
 
 /// The geometry of a glyph in its font frame.
 #[derive(Clone, Debug)]
-pub enum Shape {
+pub(crate) enum Shape {
     /// Closed outline contours flattened to line segments (non-zero fill).
     Filled(Vec<[Pt; 2]>),
     /// Skeleton polylines, to be drawn as capsules of some radius.
@@ -109,18 +109,18 @@ pub enum Shape {
 
 /// One character's glyph in its font frame.
 #[derive(Clone, Debug)]
-pub struct Glyph {
-    pub ch: char,
+pub(crate) struct Glyph {
+    pub(crate) ch: char,
     /// Advance width in font units: the glyph box is x in [0, advance].
-    pub advance: f32,
-    pub shape: Shape,
+    pub(crate) advance: f32,
+    pub(crate) shape: Shape,
 }
 
 /// The glyphs of one font for all classes, in `CLASSES` order.
 #[derive(Clone, Debug)]
-pub struct GlyphSet {
-    pub name: String,
-    pub glyphs: Vec<Glyph>,
+pub(crate) struct GlyphSet {
+    pub(crate) name: String,
+    pub(crate) glyphs: Vec<Glyph>,
 }
 
 #[derive(Deserialize)]
@@ -136,7 +136,7 @@ struct SkeletonGlyph {
 
 /// Parses the skeleton font JSON (`{"glyphs": {"A": {"advance", "strokes"}}}`)
 /// and returns the glyphs of all classes.
-pub fn parse_skeleton(json: &str) -> Result<GlyphSet, ScorerError> {
+pub(crate) fn parse_skeleton(json: &str) -> Result<GlyphSet, ScorerError> {
     let file: SkeletonFile =
         serde_json::from_str(json).map_err(|e| ScorerError::Font(format!("skeleton font: {e}")))?;
     let mut glyphs = Vec::with_capacity(CLASSES.len());
@@ -158,7 +158,7 @@ pub fn parse_skeleton(json: &str) -> Result<GlyphSet, ScorerError> {
 }
 
 /// Loads the skeleton font from a JSON file.
-pub fn load_skeleton(path: &Path) -> Result<GlyphSet, ScorerError> {
+pub(crate) fn load_skeleton(path: &Path) -> Result<GlyphSet, ScorerError> {
     let json =
         std::fs::read_to_string(path).map_err(|e| ScorerError::Io(format!("{}: {e}", path.display())))?;
     parse_skeleton(&json)
@@ -202,7 +202,7 @@ fn dist(a: Pt, b: Pt) -> f32 {
 }
 
 /// Loads an outline font (TTF/OTF bytes) and places all classes in the font frame.
-pub fn parse_outline_font(name: &str, data: Vec<u8>) -> Result<GlyphSet, ScorerError> {
+pub(crate) fn parse_outline_font(name: &str, data: Vec<u8>) -> Result<GlyphSet, ScorerError> {
     let font = FontVec::try_from_vec(data).map_err(|e| ScorerError::Font(format!("{name}: {e}")))?;
     let cap = font
         .outline(font.glyph_id('H'))
@@ -245,7 +245,7 @@ pub fn parse_outline_font(name: &str, data: Vec<u8>) -> Result<GlyphSet, ScorerE
 }
 
 /// Loads the fonts `rel_paths` (relative to `font_dir`).
-pub fn load_fonts(font_dir: &Path, rel_paths: &[&str]) -> Result<Vec<GlyphSet>, ScorerError> {
+pub(crate) fn load_fonts(font_dir: &Path, rel_paths: &[&str]) -> Result<Vec<GlyphSet>, ScorerError> {
     rel_paths
         .iter()
         .map(|rel| {

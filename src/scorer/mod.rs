@@ -15,35 +15,35 @@
 //! [`Scorer::classify`]. Characters outside [`CLASSES`] get a neutral 1.0 from
 //! [`Readability::probabilities`] and [`Scorer::probs`].
 
-pub mod crop;
-pub mod dataset;
-pub mod glyphs;
-pub mod model;
-pub mod render;
-pub mod train;
+pub(crate) mod crop;
+pub(crate) mod dataset;
+pub(crate) mod glyphs;
+pub(crate) mod model;
+pub(crate) mod render;
+pub(crate) mod train;
 
 use std::path::Path;
 
 use tch::{nn, Device, Kind, Tensor};
 
-pub use crop::crop_ink;
-pub use train::{train, TrainConfig, TrainReport};
+pub(crate) use crop::crop_ink;
 
-pub use crate::readability::{FontFrame, MaskRect, Readability, CROP_PX};
+pub(crate) use crate::readability::{FontFrame, MaskRect, Readability, CROP_PX};
 
 /// The characters the scorer knows, in output order.
-pub const CLASSES: &str = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz";
+pub(crate) const CLASSES: &str = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz";
 /// Number of characters (62).
-pub const NUM_CLASSES: usize = 62;
+pub(crate) const NUM_CLASSES: usize = 62;
 /// Index of the internal "not a character" output.
-pub const REJECT: usize = NUM_CLASSES;
+pub(crate) const REJECT: usize = NUM_CLASSES;
 /// Outputs of the network: the characters plus "not a character".
-pub const NUM_OUTPUTS: usize = NUM_CLASSES + 1;
+pub(crate) const NUM_OUTPUTS: usize = NUM_CLASSES + 1;
 /// Floats in one crop.
-pub const CROP_LEN: usize = CROP_PX * CROP_PX;
+pub(crate) const CROP_LEN: usize = CROP_PX * CROP_PX;
 
 /// The skeleton font of this crate (the engine's `fonts/hershey_simplex.json`).
-pub const DEFAULT_SKELETON_FONT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fonts/hershey_simplex.json");
+pub(crate) const DEFAULT_SKELETON_FONT: &str =
+    concat!(env!("CARGO_MANIFEST_DIR"), "/fonts/hershey_simplex.json");
 /// Where `telligram train-scorer` writes by default: the weights the engine embeds.
 pub const DEFAULT_WEIGHTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scorer.safetensors");
 
@@ -71,7 +71,7 @@ pub fn class_index(ch: char) -> Option<usize> {
 }
 
 /// The character of class `index` (`'\u{FFFD}'` for the reject output).
-pub fn class_char(index: usize) -> char {
+pub(crate) fn class_char(index: usize) -> char {
     CLASSES
         .as_bytes()
         .get(index)
@@ -297,7 +297,7 @@ fn top1(row: &[f32]) -> (char, f32) {
 /// Characters the skeleton font draws identically (Hershey Simplex `I` and `l`
 /// are the same vertical bar), so a Stage 2 glyph of one cannot be told from
 /// the other by any classifier.
-pub const SKELETON_TWINS: &[(char, char)] = &[('I', 'l')];
+pub(crate) const SKELETON_TWINS: &[(char, char)] = &[('I', 'l')];
 
 /// The classes that count as reading `ch`: the character itself, its other
 /// case (crops are judged in the image frame, where `o` and `O`, `s` and `S`
@@ -335,7 +335,7 @@ pub fn readable_classes(ch: char) -> Vec<usize> {
 
 /// P(`ch`) from a softmax row for readability: the summed probability of
 /// [`readable_classes`]; 1.0 outside [`CLASSES`].
-pub fn readable_prob(row: &[f32], ch: char) -> f32 {
+pub(crate) fn readable_prob(row: &[f32], ch: char) -> f32 {
     let classes = readable_classes(ch);
     if classes.is_empty() {
         return 1.0;

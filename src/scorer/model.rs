@@ -40,7 +40,7 @@ struct ConvBlock {
 }
 
 /// The network. Its variables live in the `VarStore` it was built from.
-pub struct Net {
+pub(crate) struct Net {
     blocks: Vec<ConvBlock>,
     fc1: nn::Linear,
     fc2: nn::Linear,
@@ -49,13 +49,13 @@ pub struct Net {
 impl Net {
     /// Creates the variables of the network under `root` (names `c0.conv.weight`,
     /// `c0.bn.running_mean`, ..., `fc2.bias`), freshly initialised.
-    pub fn new(root: &nn::Path) -> Net {
+    pub(crate) fn new(root: &nn::Path) -> Net {
         Net::with_arch(root, &BLOCKS, HIDDEN)
     }
 
     /// A variant with other conv blocks `(channels, pool)` and hidden width
     /// (for experiments; the shipped weights use [`Net::new`]).
-    pub fn with_arch(root: &nn::Path, arch: &[(i64, bool)], hidden: i64) -> Net {
+    pub(crate) fn with_arch(root: &nn::Path, arch: &[(i64, bool)], hidden: i64) -> Net {
         let mut blocks = Vec::with_capacity(arch.len());
         let mut in_ch = 1;
         let mut side = CROP_PX as i64;
@@ -82,7 +82,7 @@ impl Net {
 
     /// Logits `[N, NUM_OUTPUTS]` for crops `[N, 1, CROP_PX, CROP_PX]` (float, CPU).
     /// `train` selects batch statistics and dropout.
-    pub fn f_forward(&self, xs: &Tensor, train: bool) -> Result<Tensor, TchError> {
+    pub(crate) fn f_forward(&self, xs: &Tensor, train: bool) -> Result<Tensor, TchError> {
         let mut x = xs.shallow_clone();
         for b in &self.blocks {
             x = x.f_conv2d(&b.conv.ws, b.conv.bs.as_ref(), [1, 1], [1, 1], [1, 1], 1)?;

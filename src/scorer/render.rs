@@ -25,13 +25,13 @@ fn crop_origin(advance: f32) -> [f64; 2] {
 
 /// A geometric distortion in font units: `p -> c + A (p - c) + t + elastic(p)`.
 #[derive(Clone, Debug)]
-pub struct Warp {
-    pub centre: Pt,
-    pub a: [f32; 4],
-    pub t: Pt,
+pub(crate) struct Warp {
+    pub(crate) centre: Pt,
+    pub(crate) a: [f32; 4],
+    pub(crate) t: Pt,
     /// Elastic terms: (wave vector, phase, amplitude vector) of
     /// `amp * sin(k . p + phase)`.
-    pub waves: Vec<([f32; 2], f32, [f32; 2])>,
+    pub(crate) waves: Vec<([f32; 2], f32, [f32; 2])>,
 }
 
 /// Ranges of the random augmentation.
@@ -63,7 +63,7 @@ impl Default for AugmentRanges {
 
 impl Warp {
     /// No distortion.
-    pub fn identity() -> Warp {
+    pub(crate) fn identity() -> Warp {
         Warp {
             centre: [0.0, 0.0],
             a: [1.0, 0.0, 0.0, 1.0],
@@ -73,7 +73,7 @@ impl Warp {
     }
 
     /// A random distortion about the centre of a glyph box of width `advance`.
-    pub fn random<R: Rng>(rng: &mut R, advance: f32, r: &AugmentRanges) -> Warp {
+    pub(crate) fn random<R: Rng>(rng: &mut R, advance: f32, r: &AugmentRanges) -> Warp {
         let th = rng.gen_range(-r.rotate_deg..=r.rotate_deg).to_radians();
         let sh = rng.gen_range(-r.shear..=r.shear);
         let sx = rng.gen_range(r.scale_x.0..=r.scale_x.1);
@@ -112,7 +112,7 @@ impl Warp {
         Warp { centre, a, t, waves }
     }
 
-    pub fn apply(&self, p: Pt) -> Pt {
+    pub(crate) fn apply(&self, p: Pt) -> Pt {
         let (dx, dy) = (p[0] - self.centre[0], p[1] - self.centre[1]);
         let mut q = [
             self.centre[0] + self.a[0] * dx + self.a[1] * dy + self.t[0],
@@ -130,16 +130,16 @@ impl Warp {
 /// A square binary mask over a glyph's crop square, `size` pixels a side,
 /// `scale` pixels per font unit, plus a sub-pixel offset.
 #[derive(Clone, Debug)]
-pub struct Canvas {
-    pub size: usize,
-    pub scale: f64,
-    pub origin: [f64; 2],
-    pub offset: [f64; 2],
+pub(crate) struct Canvas {
+    pub(crate) size: usize,
+    pub(crate) scale: f64,
+    pub(crate) origin: [f64; 2],
+    pub(crate) offset: [f64; 2],
 }
 
 impl Canvas {
     /// The canvas of `size` pixels over the crop square of a glyph of `advance`.
-    pub fn new(size: usize, advance: f32, offset: [f64; 2]) -> Canvas {
+    pub(crate) fn new(size: usize, advance: f32, offset: [f64; 2]) -> Canvas {
         let size = size.max(1);
         Canvas {
             size,
@@ -157,7 +157,7 @@ impl Canvas {
     }
 
     /// Samples `ink` (this canvas' mask) into the scorer's image-frame crop.
-    pub fn crop(&self, ink: &[bool]) -> Vec<f32> {
+    pub(crate) fn crop(&self, ink: &[bool]) -> Vec<f32> {
         crop_ink(&MaskRect {
             x0: 0,
             y0: 0,
@@ -171,7 +171,7 @@ impl Canvas {
     /// A canvas of `size` pixels over the ink square of the font-unit box
     /// `[lo, hi]` with some room to spare, so a strongly distorted glyph is
     /// drawn whole at a useful resolution.
-    pub fn around(lo: Pt, hi: Pt, size: usize, offset: [f64; 2]) -> Canvas {
+    pub(crate) fn around(lo: Pt, hi: Pt, size: usize, offset: [f64; 2]) -> Canvas {
         let (c, side) = ink_square(lo[0] as f64, lo[1] as f64, hi[0] as f64, hi[1] as f64);
         let side = side * 1.1;
         Canvas {
@@ -184,7 +184,7 @@ impl Canvas {
 }
 
 /// The font-unit bounding box of `glyph` after `warp`, grown by `pad`.
-pub fn warped_bounds(glyph: &Glyph, warp: &Warp, pad: f32) -> (Pt, Pt) {
+pub(crate) fn warped_bounds(glyph: &Glyph, warp: &Warp, pad: f32) -> (Pt, Pt) {
     let mut lo = [f32::INFINITY; 2];
     let mut hi = [f32::NEG_INFINITY; 2];
     let mut add = |p: Pt| {
@@ -212,7 +212,7 @@ pub fn warped_bounds(glyph: &Glyph, warp: &Warp, pad: f32) -> (Pt, Pt) {
 
 /// Fills closed contours (line segments, font units) after `warp`, thresholding
 /// the anti-aliased coverage at `threshold`.
-pub fn fill_lines(lines: &[[Pt; 2]], warp: &Warp, canvas: &Canvas, threshold: f32) -> Vec<bool> {
+pub(crate) fn fill_lines(lines: &[[Pt; 2]], warp: &Warp, canvas: &Canvas, threshold: f32) -> Vec<bool> {
     let n = canvas.size;
     let mut r = Rasterizer::new(n, n);
     // The rasterizer accumulates along rows, so keep x inside the raster.
@@ -235,7 +235,7 @@ pub fn fill_lines(lines: &[[Pt; 2]], warp: &Warp, canvas: &Canvas, threshold: f3
 
 /// Draws polylines (font units) after `warp` as capsules of `radius` font units
 /// (a pixel is ink when its centre is within the radius of a segment).
-pub fn draw_strokes(strokes: &[Vec<Pt>], radius: f32, warp: &Warp, canvas: &Canvas, ink: &mut [bool]) {
+pub(crate) fn draw_strokes(strokes: &[Vec<Pt>], radius: f32, warp: &Warp, canvas: &Canvas, ink: &mut [bool]) {
     let n = canvas.size;
     let rad = (radius as f64 * canvas.scale) as f32;
     let r2 = rad * rad;
@@ -323,7 +323,7 @@ fn edt_1d(f: &[f32], d: &mut [f32], v: &mut [usize], z: &mut [f32]) {
 
 /// Squared Euclidean distance (pixels) from each pixel to the nearest pixel
 /// whose value in `mask` equals `target` (`f32::MAX`-ish when there is none).
-pub fn sq_distance_to(mask: &[bool], n: usize, target: bool) -> Vec<f32> {
+pub(crate) fn sq_distance_to(mask: &[bool], n: usize, target: bool) -> Vec<f32> {
     const FAR: f32 = 1e12;
     let mut g: Vec<f32> = mask
         .iter()
@@ -350,7 +350,7 @@ pub fn sq_distance_to(mask: &[bool], n: usize, target: bool) -> Vec<f32> {
 
 /// Grows (`delta_px > 0`) or shrinks (`< 0`) the ink of a square mask by a
 /// Euclidean distance in pixels.
-pub fn morph(mask: &[bool], n: usize, delta_px: f32) -> Vec<bool> {
+pub(crate) fn morph(mask: &[bool], n: usize, delta_px: f32) -> Vec<bool> {
     if delta_px == 0.0 || mask.len() != n * n {
         return mask.to_vec();
     }
@@ -364,19 +364,19 @@ pub fn morph(mask: &[bool], n: usize, delta_px: f32) -> Vec<bool> {
 
 /// How a glyph is to be drawn.
 #[derive(Clone, Debug)]
-pub struct Style {
-    pub warp: Warp,
+pub(crate) struct Style {
+    pub(crate) warp: Warp,
     /// Skeleton glyphs: capsule radius in font units.
-    pub radius: f32,
+    pub(crate) radius: f32,
     /// Outline glyphs: dilation (> 0) or erosion (< 0) in font units.
-    pub delta: f32,
+    pub(crate) delta: f32,
     /// Outline glyphs: coverage threshold for the binary mask.
-    pub threshold: f32,
+    pub(crate) threshold: f32,
 }
 
 impl Style {
     /// Undistorted, radius `radius` for skeletons, unchanged outlines.
-    pub fn clean(radius: f32) -> Style {
+    pub(crate) fn clean(radius: f32) -> Style {
         Style {
             warp: Warp::identity(),
             radius,
@@ -387,7 +387,7 @@ impl Style {
 }
 
 /// The binary mask of `glyph` drawn with `style` on `canvas`.
-pub fn render_mask(glyph: &Glyph, style: &Style, canvas: &Canvas) -> Vec<bool> {
+pub(crate) fn render_mask(glyph: &Glyph, style: &Style, canvas: &Canvas) -> Vec<bool> {
     let n = canvas.size;
     match &glyph.shape {
         Shape::Filled(lines) => {
@@ -415,7 +415,7 @@ pub fn render_mask(glyph: &Glyph, style: &Style, canvas: &Canvas) -> Vec<bool> {
 }
 
 /// `glyph` drawn with `style` on `canvas`, as a crop.
-pub fn render_crop(glyph: &Glyph, style: &Style, canvas: &Canvas) -> Vec<f32> {
+pub(crate) fn render_crop(glyph: &Glyph, style: &Style, canvas: &Canvas) -> Vec<f32> {
     canvas.crop(&render_mask(glyph, style, canvas))
 }
 

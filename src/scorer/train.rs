@@ -104,12 +104,12 @@ pub struct TrainReport {
 }
 
 /// Skeleton radii the evaluation reports (training covers 0.8–5).
-pub const EVAL_RADII: [f32; 8] = [0.8, 1.5, 2.5, 3.5, 4.5, 5.0, 6.5, 8.0];
+pub(crate) const EVAL_RADII: [f32; 8] = [0.8, 1.5, 2.5, 3.5, 4.5, 5.0, 6.5, 8.0];
 const VAL_SAMPLES: usize = 2048;
 const VAL_SEED_STREAM: u64 = 0xE7A1;
 
 /// The fixed sets a scorer is measured on.
-pub struct EvalSets {
+pub(crate) struct EvalSets {
     heldout: Vec<GlyphSet>,
     skeleton: GlyphSet,
     validation: Samples,
@@ -118,7 +118,7 @@ pub struct EvalSets {
 impl EvalSets {
     /// Loads the held-out family and the skeleton font, and generates the
     /// validation set from `bank` (fixed seed, independent of the training seed).
-    pub fn new(font_dir: &Path, bank: &GlyphBank, data: &DataConfig) -> Result<EvalSets, ScorerError> {
+    pub(crate) fn new(font_dir: &Path, bank: &GlyphBank, data: &DataConfig) -> Result<EvalSets, ScorerError> {
         let heldout = load_fonts(font_dir, HELDOUT_FONTS)?;
         let mut validation = Samples::default();
         let per = 256;
@@ -135,7 +135,7 @@ impl EvalSets {
     }
 
     /// Measures `scorer`.
-    pub fn evaluate(&self, scorer: &Scorer) -> Result<Evaluation, ScorerError> {
+    pub(crate) fn evaluate(&self, scorer: &Scorer) -> Result<Evaluation, ScorerError> {
         let mut heldout_per_font = Vec::new();
         let mut heldout_errors = Vec::new();
         let (mut right, mut total) = (0usize, 0usize);
@@ -201,7 +201,7 @@ fn mistakes(scorer: &Scorer, s: &Samples) -> Result<Vec<(char, char)>, ScorerErr
 }
 
 /// Loads the training fonts and the skeleton font.
-pub fn load_bank(font_dir: &Path, skeleton_font: &Path) -> Result<GlyphBank, ScorerError> {
+pub(crate) fn load_bank(font_dir: &Path, skeleton_font: &Path) -> Result<GlyphBank, ScorerError> {
     Ok(GlyphBank {
         fonts: load_fonts(font_dir, TRAIN_FONTS)?,
         skeleton: load_skeleton(skeleton_font)?,

@@ -29,17 +29,17 @@ const CROP_SOFTNESS: f32 = 0.5;
 
 /// The crop of one letter: where its square lies in the semantic image.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CropFrame {
+pub(crate) struct CropFrame {
     /// Top-left corner of the square, semantic pixels.
-    pub origin: Point,
+    pub(crate) origin: Point,
     /// Crop pixels per semantic pixel.
-    pub scale: f64,
+    pub(crate) scale: f64,
 }
 
 impl CropFrame {
     /// The ink square of a letter drawn from `points` (semantic pixels) with
     /// capsules of `radius`, the same square Stage 2's crops use.
-    pub fn of_letter(points: &[[f32; 2]], radius: f64) -> Option<CropFrame> {
+    pub(crate) fn of_letter(points: &[[f32; 2]], radius: f64) -> Option<CropFrame> {
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
         for p in points {

@@ -34,14 +34,14 @@ pub fn particle_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params, area0: 
 }
 
 /// The union, its border-safe close and the filled occupancy.
-pub struct Morphology {
-    pub alpha: Tensor,
-    pub safe: Tensor,
-    pub occupancy: Tensor,
+pub(crate) struct Morphology {
+    pub(crate) alpha: Tensor,
+    pub(crate) safe: Tensor,
+    pub(crate) occupancy: Tensor,
 }
 
 /// The morphology half of [`particle_terms`].
-pub fn morphology_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params) -> Morphology {
+pub(crate) fn morphology_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params) -> Morphology {
     let size = alpha_k.size();
     let (h, w) = (size[1], size[2]);
     let alpha = union(alpha_k);
@@ -62,7 +62,7 @@ pub fn morphology_terms(alpha_k: &Tensor, band: &Tensor, p: &Stage1Params) -> Mo
 
 /// The shape-term half of [`particle_terms`]: overlap, single component, area
 /// (and each letter's area, detached).
-pub fn shape_terms(
+pub(crate) fn shape_terms(
     alpha_k: &Tensor,
     m: &Morphology,
     p: &Stage1Params,

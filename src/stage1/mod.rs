@@ -4,23 +4,22 @@
 //! shape terms, and updated under one of three rules (direct, smoothed, or the
 //! hierarchical affine-then-skeleton projection).
 
-pub mod arrangement;
-pub mod legibility;
-pub mod losses;
-pub mod morphology;
+pub(crate) mod arrangement;
+pub(crate) mod legibility;
+pub(crate) mod losses;
+pub(crate) mod morphology;
 mod noise;
-pub mod objective;
-pub mod optimizer;
-pub mod pose_limits;
-pub mod projection;
-pub mod read_term;
-pub mod render_fused;
-pub mod render_ref;
+pub(crate) mod objective;
+pub(crate) mod optimizer;
+pub(crate) mod pose_limits;
+pub(crate) mod projection;
+pub(crate) mod read_term;
+pub(crate) mod render_fused;
+pub(crate) mod render_ref;
 mod simd;
-pub mod state;
+pub(crate) mod state;
 mod threads;
 
-pub use arrangement::Arrangement;
-pub use arrangement::LetterStatic;
-pub use optimizer::Stage1;
-pub use state::{Losses, Snapshot, State, Timings};
+pub(crate) use arrangement::Arrangement;
+pub(crate) use optimizer::Stage1;
+pub(crate) use state::State;

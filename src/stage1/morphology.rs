@@ -15,7 +15,7 @@ use crate::flood::{self, Neighbours};
 /// Soft dilation δ_r^τ: τ · log(mean over the (2r+1)² box of exp(x/τ)), for
 /// `x` in [0, 1] of shape `[N, 1, H, W]`. Equal to x on constant images, to the
 /// box maximum as τ → 0. Computed as exp((x − 1)/τ) so nothing overflows.
-pub fn soft_dilate(x: &Tensor, r: usize, tau: f64) -> Tensor {
+pub(crate) fn soft_dilate(x: &Tensor, r: usize, tau: f64) -> Tensor {
     if r == 0 {
         return x.shallow_clone();
     }
@@ -27,12 +27,12 @@ pub fn soft_dilate(x: &Tensor, r: usize, tau: f64) -> Tensor {
 }
 
 /// Soft erosion ε_r^τ(x) = 1 − δ_r^τ(1 − x).
-pub fn soft_erode(x: &Tensor, r: usize, tau: f64) -> Tensor {
+pub(crate) fn soft_erode(x: &Tensor, r: usize, tau: f64) -> Tensor {
     -soft_dilate(&(-x + 1.0), r, tau) + 1.0
 }
 
 /// Soft close ε(δ(x)).
-pub fn soft_close(x: &Tensor, r: usize, tau: f64) -> Tensor {
+pub(crate) fn soft_close(x: &Tensor, r: usize, tau: f64) -> Tensor {
     soft_erode(&soft_dilate(x, r, tau), r, tau)
 }
 
@@ -58,7 +58,7 @@ pub fn border_band_values(h: usize, w: usize, width: usize) -> Vec<f32> {
 }
 
 /// Border-safe close: the close everywhere except in the band, where the input stays.
-pub fn border_safe_close(x: &Tensor, band: &Tensor, r: usize, tau: f64) -> Tensor {
+pub(crate) fn border_safe_close(x: &Tensor, band: &Tensor, r: usize, tau: f64) -> Tensor {
     let closed = soft_close(x, r, tau);
     band * x + (-band + 1.0) * closed
 }
@@ -71,7 +71,8 @@ pub fn border_safe_close(x: &Tensor, band: &Tensor, r: usize, tau: f64) -> Tenso
 /// Vincent's hybrid algorithm: one forward and one backward raster scan, then a
 /// FIFO queue finishes what the scans could not reach, so the cost stays a few
 /// passes over the image whatever the shape.
-pub fn reconstruct(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32>, Vec<Option<u32>>) {
+#[cfg(test)]
+pub(crate) fn reconstruct(mask: &[f32], marker: &[f32], h: usize, w: usize) -> (Vec<f32>, Vec<Option<u32>>) {
     let (values, sources) = reconstruct_raw(mask, marker, h, w);
     let sources = sources.into_iter().map(|s| (s != NONE).then_some(s)).collect();
     (values, sources)
@@ -235,7 +236,7 @@ fn spread_flags(m: &[f32], fmask: &[f32], row: usize, pw: usize, w: usize, out: 
 }
 
 /// No source (the marker never arrived); the value [`fill_sources`] reports for a hole.
-pub const NONE: u32 = u32::MAX;
+pub(crate) const NONE: u32 = u32::MAX;
 
 /// A value gathered through reconstruction sources: `input[src]` where a source
 /// exists, `fallback` elsewhere, differentiable in `input` (`[H, W]`).
@@ -257,7 +258,7 @@ fn gather_sources(input: &Tensor, src: &[Option<u32>], fallback: f64) -> Tensor 
 /// Hole filling by reconstruction from the border (paper eq. for m^(t+1)):
 /// β = 1 − α_safe, the marker starts as β on the image border, and
 /// α_fill = 1 − m*. Pixels the border cannot reach become 1. `alpha_safe` is `[H, W]`.
-pub fn fill_holes(alpha_safe: &Tensor) -> Tensor {
+pub(crate) fn fill_holes(alpha_safe: &Tensor) -> Tensor {
     let size = alpha_safe.size();
     let (h, w) = (size[0] as usize, size[1] as usize);
     let mut src = Vec::new();
@@ -269,7 +270,7 @@ pub fn fill_holes(alpha_safe: &Tensor) -> Tensor {
 
 /// The hole fill of `alpha_safe` (`H × W`) as sources: per pixel, the pixel
 /// whose value the filled image holds there, or [`NONE`] for a hole (value 1).
-pub fn fill_sources(alpha_safe: &[f32], h: usize, w: usize, out: &mut Vec<u32>) {
+pub(crate) fn fill_sources(alpha_safe: &[f32], h: usize, w: usize, out: &mut Vec<u32>) {
     let beta: Vec<f32> = alpha_safe.iter().map(|v| 1.0 - v).collect();
     let mut marker = vec![0f32; h * w];
     for y in 0..h {
@@ -287,7 +288,7 @@ pub fn fill_sources(alpha_safe: &[f32], h: usize, w: usize, out: &mut Vec<u32>) 
 /// the reconstruction of `alpha` from a seed (the largest 8-connected component
 /// of α > 0.5), so pixels joined to the main body get ≈ their α and detached
 /// blobs get the weakest link of their best path to it.
-pub fn connectivity(alpha: &Tensor) -> Tensor {
+pub(crate) fn connectivity(alpha: &Tensor) -> Tensor {
     let size = alpha.size();
     let (h, w) = (size[0] as usize, size[1] as usize);
     let c = connectivity_values(&to_vec(alpha), h, w);
@@ -297,7 +298,7 @@ pub fn connectivity(alpha: &Tensor) -> Tensor {
 }
 
 /// [`connectivity`] of an `H × W` image in plain values.
-pub fn connectivity_values(a: &[f32], h: usize, w: usize) -> Vec<f32> {
+pub(crate) fn connectivity_values(a: &[f32], h: usize, w: usize) -> Vec<f32> {
     let seed = largest_component(a, h, w, 0.5);
     let marker: Vec<f32> = a
         .iter()
@@ -310,7 +311,7 @@ pub fn connectivity_values(a: &[f32], h: usize, w: usize) -> Vec<f32> {
 /// The largest 8-connected component of `v > thr` (the first found in
 /// raster order among equals); every pixel when no pixel is above `thr`,
 /// so that an image without a body counts as all one piece.
-pub fn largest_component(v: &[f32], h: usize, w: usize, thr: f32) -> Vec<bool> {
+pub(crate) fn largest_component(v: &[f32], h: usize, w: usize, thr: f32) -> Vec<bool> {
     let n = h * w;
     if v.len() < n || n == 0 {
         return vec![false; n];
@@ -331,7 +332,7 @@ pub fn largest_component(v: &[f32], h: usize, w: usize, thr: f32) -> Vec<bool> {
 }
 
 /// A float tensor's values on the CPU, row-major.
-pub fn to_vec(t: &Tensor) -> Vec<f32> {
+pub(crate) fn to_vec(t: &Tensor) -> Vec<f32> {
     let flat = t
         .detach()
         .to_kind(Kind::Float)

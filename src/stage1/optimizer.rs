@@ -30,15 +30,12 @@ use crate::prior::{Condition, ScorePrior};
 use crate::run::Run;
 
 mod evaluate;
-mod profile;
+pub(crate) mod profile;
 mod setup;
 mod starts;
 mod step;
 
 use starts::{exploring, jitter, particles_at};
-
-pub use profile::PartTiming;
-pub use step::READ_GATE_WIDTH;
 
 /// Stage 1 of one text and prompt.
 pub struct Stage1 {

@@ -13,11 +13,11 @@ use crate::layout::Pose;
 
 /// The limits, in the units of `Params` (degrees, ratio, shear factor).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PoseLimits {
-    pub max_rotation_deg: f64,
-    pub max_aspect: f64,
-    pub max_shear: f64,
-    pub stiffness: f64,
+pub(crate) struct PoseLimits {
+    pub(crate) max_rotation_deg: f64,
+    pub(crate) max_aspect: f64,
+    pub(crate) max_shear: f64,
+    pub(crate) stiffness: f64,
 }
 
 /// A 2×2 matrix `[[a, b], [c, d]]` as the linear map (x, y) -> (a x + b y, c x + d y).
@@ -49,7 +49,7 @@ fn of_affine(a: Affine) -> Mat {
 
 /// The ridge least-squares linear map B taking the centred template onto the
 /// centred joints (directions the template does not span stay identity).
-pub fn skeleton_fit(template: &[Point], joints: &[[f64; 2]]) -> Mat {
+pub(crate) fn skeleton_fit(template: &[Point], joints: &[[f64; 2]]) -> Mat {
     let n = template.len().min(joints.len()).max(1) as f64;
     let tm = template.iter().fold((0.0, 0.0), |s, p| (s.0 + p.x, s.1 + p.y));
     let jm = joints.iter().fold((0.0, 0.0), |s, p| (s.0 + p[0], s.1 + p[1]));
@@ -85,7 +85,7 @@ fn qr(m: Mat) -> (f64, f64, f64, f64) {
 }
 
 /// Rotation (rad), log aspect ln(a / |d|) and shear b / |d| of a linear map.
-pub fn decompose(m: Mat) -> (f64, f64, f64) {
+pub(crate) fn decompose(m: Mat) -> (f64, f64, f64) {
     let (theta, a, b, d) = qr(m);
     let d = d.abs().max(1e-12);
     (theta, (a / d).ln(), b / d)
@@ -100,7 +100,13 @@ fn wrap(a: f64) -> f64 {
 /// Pulls `pose` and `joints` (the letter's local skeleton, font units) back
 /// towards the limits. `thin` letters (I, l, 1, ...) have no meaningful
 /// aspect: their aspect is left free.
-pub fn apply(limits: &PoseLimits, pose: &mut Pose, joints: &mut [[f64; 2]], template: &[Point], thin: bool) {
+pub(crate) fn apply(
+    limits: &PoseLimits,
+    pose: &mut Pose,
+    joints: &mut [[f64; 2]],
+    template: &[Point],
+    thin: bool,
+) {
     let k = limits.stiffness.clamp(0.0, 1.0);
     if k == 0.0 || template.len() != joints.len() {
         return;

@@ -8,12 +8,12 @@ use kurbo::{Point, Vec2};
 /// rotation and anisotropic scale (along the letter's own axes), the last three
 /// as rates about the letter's centre.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct AffineCoeffs {
-    pub tx: f64,
-    pub ty: f64,
-    pub scale: f64,
-    pub rot: f64,
-    pub aniso: f64,
+pub(crate) struct AffineCoeffs {
+    pub(crate) tx: f64,
+    pub(crate) ty: f64,
+    pub(crate) scale: f64,
+    pub(crate) rot: f64,
+    pub(crate) aniso: f64,
 }
 
 impl AffineCoeffs {
@@ -48,7 +48,7 @@ fn basis(p: Point, c: Point, axis: Vec2) -> [Vec2; 5] {
 }
 
 /// The affine displacement B a at joint `p`.
-pub fn affine_displacement(a: &AffineCoeffs, p: Point, c: Point, axis: Vec2) -> Vec2 {
+pub(crate) fn affine_displacement(a: &AffineCoeffs, p: Point, c: Point, axis: Vec2) -> Vec2 {
     basis(p, c, axis)
         .iter()
         .zip(a.to_array())
@@ -57,7 +57,7 @@ pub fn affine_displacement(a: &AffineCoeffs, p: Point, c: Point, axis: Vec2) -> 
 }
 
 /// argmin_a ‖G − B a‖² + λ ‖a‖², for forces `g` at joints `p`.
-pub fn project_affine(p: &[Point], g: &[Vec2], c: Point, axis: Vec2, lambda: f64) -> AffineCoeffs {
+pub(crate) fn project_affine(p: &[Point], g: &[Vec2], c: Point, axis: Vec2, lambda: f64) -> AffineCoeffs {
     let mut ata = [[0.0f64; 5]; 5];
     let mut atg = [0.0f64; 5];
     for (pi, gi) in p.iter().zip(g) {
@@ -110,14 +110,14 @@ fn solve5(mut a: [[f64; 5]; 5], mut b: [f64; 5]) -> [f64; 5] {
 
 /// (I + λL) for a joint graph, Cholesky-factorised (dense: letters have tens of joints).
 #[derive(Clone, Debug)]
-pub struct Smoother {
+pub(crate) struct Smoother {
     n: usize,
     /// Lower-triangular factor, row-major n×n.
     l: Vec<f64>,
 }
 
 /// The graph Laplacian of `n` joints and `edges` (dense, row-major).
-pub fn laplacian(n: usize, edges: &[[u32; 2]]) -> Vec<f64> {
+pub(crate) fn laplacian(n: usize, edges: &[[u32; 2]]) -> Vec<f64> {
     let mut m = vec![0.0; n * n];
     for &[a, b] in edges {
         let (a, b) = (a as usize, b as usize);
@@ -133,7 +133,7 @@ pub fn laplacian(n: usize, edges: &[[u32; 2]]) -> Vec<f64> {
 }
 
 impl Smoother {
-    pub fn new(n: usize, edges: &[[u32; 2]], lambda: f64) -> Self {
+    pub(crate) fn new(n: usize, edges: &[[u32; 2]], lambda: f64) -> Self {
         let mut a = laplacian(n, edges);
         for v in a.iter_mut() {
             *v *= lambda;
@@ -157,7 +157,7 @@ impl Smoother {
     }
 
     /// (I + λL)⁻¹ g, each coordinate separately.
-    pub fn smooth(&self, g: &[Vec2]) -> Vec<Vec2> {
+    pub(crate) fn smooth(&self, g: &[Vec2]) -> Vec<Vec2> {
         let xs: Vec<f64> = g.iter().map(|v| v.x).collect();
         let ys: Vec<f64> = g.iter().map(|v| v.y).collect();
         let (sx, sy) = (self.solve(&xs), self.solve(&ys));
@@ -182,7 +182,8 @@ impl Smoother {
 }
 
 /// Laplacian energy Σ_edges ‖g_a − g_b‖² of a field on the graph.
-pub fn laplacian_energy(g: &[Vec2], edges: &[[u32; 2]]) -> f64 {
+#[cfg(test)]
+pub(crate) fn laplacian_energy(g: &[Vec2], edges: &[[u32; 2]]) -> f64 {
     edges
         .iter()
         .filter(|[a, b]| (*a as usize) < g.len() && (*b as usize) < g.len())

@@ -17,16 +17,16 @@ use crate::error::{Error, Result};
 use crate::scorer::Scorer;
 
 /// What one evaluation needs, owned so it can move to another thread.
-pub struct ReadInputs {
+pub(crate) struct ReadInputs {
     /// Per particle, per letter: joints in semantic pixels.
-    pub geo: Vec<Vec<Vec<[f32; 2]>>>,
-    pub chars: Vec<char>,
-    pub edges: Vec<Vec<[u32; 2]>>,
+    pub(crate) geo: Vec<Vec<Vec<[f32; 2]>>>,
+    pub(crate) chars: Vec<char>,
+    pub(crate) edges: Vec<Vec<[u32; 2]>>,
     /// Stroke radius, semantic pixels.
-    pub radius: f64,
+    pub(crate) radius: f64,
     /// Per particle: the crop jitter's seed.
-    pub seeds: Vec<u64>,
-    pub with_grad: bool,
+    pub(crate) seeds: Vec<u64>,
+    pub(crate) with_grad: bool,
 }
 
 /// One evaluation's results, per particle and letter.
@@ -48,14 +48,14 @@ enum Pending {
 }
 
 /// The scorer, the evaluation in flight and the installed results.
-pub struct ReadTerm {
+pub(crate) struct ReadTerm {
     scorer: Option<Scorer>,
     renders: Vec<Render>,
     pending: Option<Pending>,
     /// Per particle, per letter: d(−log P)/d joint, semantic pixels.
-    pub grads: Vec<Vec<Vec<[f32; 2]>>>,
+    pub(crate) grads: Vec<Vec<Vec<[f32; 2]>>>,
     /// Per particle, per letter: P(letter | crop).
-    pub readability: Vec<Vec<f32>>,
+    pub(crate) readability: Vec<Vec<f32>>,
 }
 
 fn evaluate(scorer: &Scorer, renders: &mut Vec<Render>, inputs: &ReadInputs) -> Result<Evaluation> {
@@ -83,7 +83,7 @@ fn evaluate(scorer: &Scorer, renders: &mut Vec<Render>, inputs: &ReadInputs) -> 
 }
 
 impl ReadTerm {
-    pub fn new(scorer: Scorer) -> Self {
+    pub(crate) fn new(scorer: Scorer) -> Self {
         ReadTerm {
             scorer: Some(scorer),
             renders: Vec::new(),
@@ -94,13 +94,13 @@ impl ReadTerm {
     }
 
     /// Whether an evaluation has been started and not yet collected.
-    pub fn is_pending(&self) -> bool {
+    pub(crate) fn is_pending(&self) -> bool {
         self.pending.is_some()
     }
 
     /// Waits for the pending evaluation and takes its scorer back; its results
     /// replace the installed ones when they are for `particles` particles.
-    pub fn collect(&mut self, particles: usize) -> Result<()> {
+    pub(crate) fn collect(&mut self, particles: usize) -> Result<()> {
         let Some(done) = self.wait() else {
             return Ok(());
         };
@@ -115,7 +115,7 @@ impl ReadTerm {
     }
 
     /// Drops the pending evaluation (after it finishes) and the installed results.
-    pub fn discard(&mut self) {
+    pub(crate) fn discard(&mut self) {
         if let Some(done) = self.wait() {
             self.scorer = Some(done.scorer);
             self.renders = done.renders;
@@ -126,7 +126,7 @@ impl ReadTerm {
 
     /// Swaps particles 0 and `j` in the installed results (the pending
     /// evaluation is collected first, so its order follows too).
-    pub fn swap_particles(&mut self, j: usize, particles: usize) -> Result<()> {
+    pub(crate) fn swap_particles(&mut self, j: usize, particles: usize) -> Result<()> {
         self.collect(particles)?;
         if j < self.grads.len() {
             self.grads.swap(0, j);
@@ -139,7 +139,7 @@ impl ReadTerm {
 
     /// Starts an evaluation of `inputs`: on its own thread when `threads >= 2`,
     /// else here and now. Either way [`ReadTerm::collect`] installs it.
-    pub fn launch(&mut self, inputs: ReadInputs, threads: usize) -> Result<()> {
+    pub(crate) fn launch(&mut self, inputs: ReadInputs, threads: usize) -> Result<()> {
         if let Some(done) = self.wait() {
             // Never two in flight: an uncollected one is superseded.
             self.scorer = Some(done.scorer);

@@ -61,10 +61,10 @@ use super::threads::in_parallel;
 /// 10 rather than a larger value keeps the support small (render forward +
 /// backward ~25 % faster than 14) while the shift, softplus(-10) ≈ 4.5e-5 of
 /// A per capsule, stays far below anything visible in a mask.
-pub const CUTOFF: f32 = 10.0;
+pub(crate) const CUTOFF: f32 = 10.0;
 
 /// `softplus(-CUTOFF)`, the amount φ lowers softplus by.
-pub fn tail_shift() -> f64 {
+pub(crate) fn tail_shift() -> f64 {
     (-f64::from(CUTOFF)).exp().ln_1p()
 }
 
@@ -369,14 +369,14 @@ pub fn render(canvas: &Canvas, letters: &[LetterGeom]) -> Render {
 
 /// Forward pass reusing `out`'s allocations: fills `out.alpha` (`K × H × W`)
 /// and the transmittance kept for [`backward_into`].
-pub fn render_into(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render) {
+pub(crate) fn render_into(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render) {
     render_into_threads(canvas, letters, out, 1);
 }
 
 /// [`render_into`] with the letters split between up to `threads` (1 or 2)
 /// threads by their pixel work; the result is the same bit for bit, since
 /// every letter is drawn by one thread into its own buffer.
-pub fn render_into_threads(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render, threads: usize) {
+pub(crate) fn render_into_threads(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render, threads: usize) {
     let hw = canvas.pixels();
     let total = letters.len().saturating_mul(hw);
     let dims = (canvas.width, canvas.height, letters.len());
@@ -507,7 +507,7 @@ pub fn backward(
 /// same order as its points), reusing `out`'s allocations. If `fwd` was
 /// rendered for another canvas size or letter count, or `grad_alpha` has the
 /// wrong length, all gradients are zero.
-pub fn backward_into(
+pub(crate) fn backward_into(
     canvas: &Canvas,
     letters: &[LetterGeom],
     fwd: &Render,
@@ -519,7 +519,7 @@ pub fn backward_into(
 
 /// [`backward_into`] split between up to `threads` (1 or 2) threads like
 /// [`render_into_threads`]; the same result bit for bit.
-pub fn backward_into_threads(
+pub(crate) fn backward_into_threads(
     canvas: &Canvas,
     letters: &[LetterGeom],
     fwd: &Render,

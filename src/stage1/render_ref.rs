@@ -15,7 +15,7 @@ use super::render_fused::tail_shift;
 use super::render_fused::CUTOFF;
 
 /// Pixel centres of an `h × w` image as a `[h·w, 2]` tensor of (x, y).
-pub fn pixel_grid(h: usize, w: usize, device: Device) -> Tensor {
+pub(crate) fn pixel_grid(h: usize, w: usize, device: Device) -> Tensor {
     let opts = (Kind::Float, device);
     let xs = Tensor::arange(w as i64, opts) + 0.5;
     let ys = Tensor::arange(h as i64, opts) + 0.5;
@@ -26,7 +26,7 @@ pub fn pixel_grid(h: usize, w: usize, device: Device) -> Tensor {
 
 /// Each letter's joints (pixel coordinates) as a `[n_k, 2]` leaf tensor on
 /// `device` that autograd differentiates against.
-pub fn joint_leaves(letters: &[Vec<[f32; 2]>], device: Device) -> Vec<Tensor> {
+pub(crate) fn joint_leaves(letters: &[Vec<[f32; 2]>], device: Device) -> Vec<Tensor> {
     letters
         .iter()
         .map(|pts| {
@@ -91,7 +91,7 @@ pub fn render(
 }
 
 /// The union of the letters' masks: α = 1 − Π_k (1 − α_k), from `[K, h, w]`.
-pub fn union(alpha_k: &Tensor) -> Tensor {
+pub(crate) fn union(alpha_k: &Tensor) -> Tensor {
     if alpha_k.size()[0] == 0 {
         return alpha_k.sum_dim_intlist([0i64].as_slice(), false, Kind::Float);
     }

@@ -9,32 +9,32 @@ use crate::params::Params;
 /// Resolution (long side, px) at which the pixel lengths of Stage 2's
 /// settings are given; they are scaled by max(width, height) / this, so one
 /// config serves every output resolution.
-pub const REFERENCE_SIZE: f32 = 1024.0;
+pub(crate) const REFERENCE_SIZE: f32 = 1024.0;
 /// Spacing of Voronoi sites along the fitted skeletons (px at
 /// [`REFERENCE_SIZE`]): smaller follows the skeletons more closely, and the
 /// cost grows as 1 / spacing.
-pub const SITE_SPACING: f32 = 2.0;
+pub(crate) const SITE_SPACING: f32 = 2.0;
 /// Lower bound on any candidate radius (px at [`REFERENCE_SIZE`]).
-pub const MIN_RADIUS: f32 = 1.0;
+pub(crate) const MIN_RADIUS: f32 = 1.0;
 /// Fraction of the mean support offset a joint moves per refinement
 /// iteration (`stage2.fit_iterations`), in [0, 1].
-pub const FIT_STEP: f32 = 0.5;
+pub(crate) const FIT_STEP: f32 = 0.5;
 /// Laplacian smoothing of the joints' displacements over the edge graph per
 /// refinement iteration, in [0, 1]: 0 moves joints independently, 1 replaces
 /// each displacement by its neighbours' mean (keeps strokes from crossing).
-pub const FIT_SMOOTHING: f32 = 0.5;
+pub(crate) const FIT_SMOOTHING: f32 = 0.5;
 /// Largest scale change of the affine template fit along any axis (≥ 1): the
 /// template is stretched by at most this factor and shrunk by at most its
 /// inverse, so a stray support cannot squash a letter flat.
-pub const MAX_FIT_SCALE: f32 = 3.0;
+pub(crate) const MAX_FIT_SCALE: f32 = 3.0;
 /// Largest distance a joint may move during refinement, away from its
 /// affine-fitted position, in multiples of the stroke radius (bounds distortion).
-pub const MAX_JOINT_SHIFT: f32 = 1.0;
+pub(crate) const MAX_JOINT_SHIFT: f32 = 1.0;
 /// A glyph smaller than this fraction of Dilate(S_k, r_min) (the letter's
 /// thinnest unconstrained rendering) counts as erased and is rescued.
-pub const MIN_GLYPH_FRACTION: f32 = 0.2;
+pub(crate) const MIN_GLYPH_FRACTION: f32 = 0.2;
 /// Ramer–Douglas–Peucker tolerance of the glyph contours, output pixels.
-pub const CONTOUR_TOLERANCE: f32 = 0.5;
+pub(crate) const CONTOUR_TOLERANCE: f32 = 0.5;
 
 /// Everything Stage 2 reads, in the units and the precision it computes
 /// with (f32; lengths in px at [`REFERENCE_SIZE`]). Made only by

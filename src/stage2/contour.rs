@@ -19,7 +19,7 @@ use crate::flood::{self, Neighbours};
 
 /// One connected (4-connected) piece of a mask: its outline and its holes.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Polygon {
+pub(crate) struct Polygon {
     /// Positive shoelace area (see the module docs).
     pub outer: Vec<Point>,
     /// Negative shoelace area each.
@@ -32,7 +32,13 @@ const DIRS: [(i64, i64); 4] = [(1, 0), (0, 1), (-1, 0), (0, -1)];
 /// Traces `mask` (row-major `width`×`height`) into polygons with holes, in
 /// mask coordinates shifted by `origin` (e.g. a bbox mask's x0, y0), each loop
 /// simplified with tolerance `tolerance` px (0 keeps every midpoint).
-pub fn trace(mask: &[bool], width: usize, height: usize, origin: Vec2, tolerance: f32) -> Vec<Polygon> {
+pub(crate) fn trace(
+    mask: &[bool],
+    width: usize,
+    height: usize,
+    origin: Vec2,
+    tolerance: f32,
+) -> Vec<Polygon> {
     if width == 0 || height == 0 || mask.len() != width * height {
         return Vec::new();
     }
@@ -160,7 +166,7 @@ fn follow(
 /// Ramer–Douglas–Peucker on a closed loop, keeping its orientation. The loop
 /// is split at its first point and the point farthest from it; an explicit
 /// stack avoids deep recursion on long loops.
-pub fn simplify_closed(pts: &[Point], tolerance: f64) -> Vec<Point> {
+pub(crate) fn simplify_closed(pts: &[Point], tolerance: f64) -> Vec<Point> {
     let n = pts.len();
     if n <= 3 || tolerance <= 0.0 {
         return pts.to_vec();
@@ -194,7 +200,7 @@ pub fn simplify_closed(pts: &[Point], tolerance: f64) -> Vec<Point> {
 
 /// SVG path data for polygons: absolute `M x y L x y ... Z` per loop, two
 /// decimals, loops separated by spaces.
-pub fn svg_path(polygons: &[Polygon]) -> String {
+pub(crate) fn svg_path(polygons: &[Polygon]) -> String {
     use std::fmt::Write;
     let mut d = String::new();
     for poly in polygons {

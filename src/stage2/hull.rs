@@ -12,7 +12,7 @@ use super::geom::project_on_segment;
 /// Convex hull of `points` (non-finite points are ignored). Degenerate inputs
 /// give degenerate hulls: none → empty, one distinct point → `[p]`, all
 /// collinear → the two extreme points.
-pub fn convex_hull(points: &[Point]) -> Vec<Point> {
+pub(crate) fn convex_hull(points: &[Point]) -> Vec<Point> {
     let mut pts: Vec<Point> = points.iter().copied().filter(|p| p.is_finite()).collect();
     pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     pts.dedup();
@@ -52,7 +52,7 @@ pub fn convex_hull(points: &[Point]) -> Vec<Point> {
 
 /// Hull of the union of pixel squares given per row as (y, x_min, x_max):
 /// only each row's extreme pixels can be hull vertices, so this costs O(rows).
-pub fn pixel_hull(rows: impl IntoIterator<Item = (usize, usize, usize)>) -> Vec<Point> {
+pub(crate) fn pixel_hull(rows: impl IntoIterator<Item = (usize, usize, usize)>) -> Vec<Point> {
     let mut corners = Vec::new();
     for (y, x_min, x_max) in rows {
         let (y0, y1) = (y as f64, y as f64 + 1.0);
@@ -69,7 +69,7 @@ pub fn pixel_hull(rows: impl IntoIterator<Item = (usize, usize, usize)>) -> Vec<
 
 /// True when `p` lies inside or on the hull (degenerate hulls: on the point
 /// or segment, within `1e-9`).
-pub fn contains(hull: &[Point], p: Point) -> bool {
+pub(crate) fn contains(hull: &[Point], p: Point) -> bool {
     match hull.len() {
         0 => false,
         1 | 2 => project_into(hull, p).distance(p) <= 1e-9,
@@ -82,7 +82,7 @@ pub fn contains(hull: &[Point], p: Point) -> bool {
 
 /// `p` itself when it is inside the hull, else the nearest point of the hull's
 /// boundary. An empty hull leaves `p` unchanged.
-pub fn project_into(hull: &[Point], p: Point) -> Point {
+pub(crate) fn project_into(hull: &[Point], p: Point) -> Point {
     match hull.len() {
         0 => p,
         1 => hull[0],

@@ -17,9 +17,8 @@
 //!
 //! ```
 //! use kurbo::{Affine, Point};
-//! use telligram::params::Params;
-//! use telligram::readability::{FontFrame, MaskRect, Readability};
-//! use telligram::stage2::{realize, LetterInput, Stage2Config, Stage2Input};
+//! use telligram::{realize_stage2, FontFrame, LetterInput, MaskRect, Params, Readability};
+//! use telligram::{Stage2Config, Stage2Input};
 //!
 //! /// A scorer that finds everything readable.
 //! struct Any;
@@ -51,7 +50,7 @@
 //! let input = Stage2Input { width: w, height: h, occupancy, letters: vec![letter] };
 //! // The product's Stage 2 settings.
 //! let config = Stage2Config::from_params(&Params::default())?;
-//! let out = realize(&input, &config, &Any)?;
+//! let out = realize_stage2(&input, &config, &Any)?;
 //! let glyph = &out.letters[0];
 //! assert!(glyph.glyph.area() > 0 && glyph.path.starts_with('M'));
 //! assert_eq!(out.max_region_ratio, 1.0);
@@ -59,27 +58,25 @@
 //! ```
 
 mod check;
-pub mod config;
-pub mod contour;
+pub(crate) mod config;
+pub(crate) mod contour;
 mod fallback;
 pub(crate) mod fill;
 pub(crate) mod fit;
 pub(crate) mod geom;
-pub mod hull;
+pub(crate) mod hull;
 pub(crate) mod radius;
 pub(crate) mod raster;
 pub(crate) mod regions;
 pub(crate) mod voronoi;
 
-mod pipeline;
+pub(crate) mod pipeline;
 mod work;
 
-pub use crate::error::Stage2Error;
-pub use config::Stage2Config;
-pub use contour::Polygon;
-pub use pipeline::realize;
-pub use radius::{CandidateScore, MIN_COUNTER_FRACTION};
-pub use raster::BoxMask;
+pub(crate) use config::Stage2Config;
+pub(crate) use pipeline::realize;
+pub(crate) use radius::CandidateScore;
+pub(crate) use raster::BoxMask;
 
 use kurbo::Point;
 
@@ -183,7 +180,7 @@ pub struct Stage2Output {
 }
 
 /// The occupied pixels M of an occupancy: > 0.5 (NaN is unoccupied).
-pub fn occupied(occupancy: &[f32]) -> Vec<bool> {
+pub(crate) fn occupied(occupancy: &[f32]) -> Vec<bool> {
     occupancy.iter().map(|&v| v > 0.5).collect()
 }
 

@@ -9,6 +9,7 @@ use kurbo::{Affine, Point, Vec2};
 use super::geom::{segment_distance, tests::assert_approx};
 use super::raster::{skeleton_mask, PixRect};
 use super::*;
+use crate::error::Stage2Error;
 use crate::params::Params;
 use crate::readability::{FontFrame, MaskRect, Readability};
 

@@ -74,7 +74,7 @@ fn generate_writes_every_output_file() {
     assert!(report["letters"][0]["radius"].as_f64().unwrap() > 0.0);
     assert!(report["max_region_ratio"].as_f64().unwrap() > 0.0);
     assert!(report["timings"]["ms_per_iteration"].as_f64().unwrap() > 0.0);
-    let project = telligram::project::Project::load(&d.join("project.json")).unwrap();
+    let project = telligram::Project::load(&d.join("project.json")).unwrap();
     assert_eq!(project.run.text, "camel");
     assert_eq!(project.state.unwrap().iteration, 3);
 }
@@ -310,14 +310,14 @@ fn realize_reads_a_project_and_refuses_corrupt_ones() {
 /// library, says which file it could not read.
 #[test]
 fn realize_never_reads_the_silhouette_library() {
-    use telligram::library::LIBRARY_ENV;
+    use telligram::LIBRARY_ENV;
     let d = tmp("no-library");
     let mut args = gen("ox", "ox", d.to_str().unwrap());
     args.push("--stage1-only");
     let out = telligram(&args);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let project = d.join("project.json");
-    let saved = telligram::project::ProjectFile::load(&project).unwrap();
+    let saved = telligram::ProjectFile::load(&project).unwrap();
     let iou = saved.iou.expect("generate saves the IoU it measured");
     let stage1: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
@@ -338,7 +338,7 @@ fn realize_never_reads_the_silhouette_library() {
     );
     assert!(report["iou_initial"].is_null(), "{}", report["iou_initial"]);
     // realize writes no project: its input keeps the IoU of its state.
-    let again = telligram::project::ProjectFile::load(&project).unwrap();
+    let again = telligram::ProjectFile::load(&project).unwrap();
     assert_eq!((again.iou, again.project.state), (Some(iou), saved.project.state));
 
     let elsewhere = tmp("no-library-generate");
@@ -563,7 +563,7 @@ fn one_bit_png(w: u32, h: u32) -> Vec<u8> {
 /// pose of scale 1e19.
 #[test]
 fn inputs_that_ask_for_unbounded_work_are_refused_quickly() {
-    use telligram::library::LIBRARY_ENV;
+    use telligram::LIBRARY_ENV;
     let d = tmp("unbounded");
     std::fs::create_dir_all(&d).unwrap();
     let out_dir = d.join("out");
@@ -666,7 +666,7 @@ fn inputs_that_ask_for_unbounded_work_are_refused_quickly() {
 /// never a panic inside libtorch or an abort.
 #[test]
 fn runs_larger_than_the_memory_free_are_refused_up_front() {
-    use telligram::budget::BUDGET_ENV;
+    use telligram::BUDGET_ENV;
     let d = tmp("budget");
     std::fs::create_dir_all(&d).unwrap();
     let o = d.join("out");

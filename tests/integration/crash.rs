@@ -26,7 +26,7 @@ fn finished_run(dir: &Path) -> Option<String> {
     let report = std::fs::read_to_string(dir.join("report.json")).ok()?;
     let report: serde_json::Value = serde_json::from_str(&report).expect("a whole report");
     let text = report["text"].as_str().unwrap().to_owned();
-    let project = telligram::project::Project::load(&dir.join("project.json")).expect("a whole project");
+    let project = telligram::Project::load(&dir.join("project.json")).expect("a whole project");
     assert_eq!(project.run.text, text, "the project is another run's");
     let svg = std::fs::read_to_string(dir.join("calligram.svg")).expect("the calligram");
     assert!(

@@ -1,8 +1,7 @@
 //! The skeleton font: coverage, connectivity per stroke group, joint spacing.
 
 use kurbo::Point;
-use telligram::font::graph::{components, MERGE_EPS};
-use telligram::font::SkeletonFont;
+use telligram::{graph_components, SkeletonFont, MERGE_EPS};
 
 const SPACING: f64 = 1.6;
 
@@ -69,7 +68,7 @@ fn stroke_groups(strokes: &[Vec<Point>]) -> usize {
             }
         }
     }
-    components(n, &edges).0
+    graph_components(n, &edges).0
 }
 
 #[test]
@@ -90,7 +89,7 @@ fn each_stroke_group_is_one_connected_graph_with_close_joints() {
     let font = SkeletonFont::embedded(SPACING).unwrap();
     for (ch, strokes) in raw_strokes() {
         let g = font.glyph(ch).unwrap();
-        let (count, _) = components(g.joints.len(), &g.edges);
+        let (count, _) = graph_components(g.joints.len(), &g.edges);
         let groups = stroke_groups(&strokes);
         assert_eq!(
             count, groups,
@@ -117,7 +116,7 @@ fn crossing_strokes_share_joints() {
     for ch in ['X', 't', 'f', '+'] {
         let g = font.glyph(ch).unwrap();
         assert_eq!(
-            components(g.joints.len(), &g.edges).0,
+            graph_components(g.joints.len(), &g.edges).0,
             1,
             "{ch} should be one connected graph"
         );

@@ -1,8 +1,6 @@
 //! Layout: reading order, line separation, canvas fit, hand-set poses.
 
-use telligram::font::SkeletonFont;
-use telligram::layout::{layout, Pose};
-use telligram::params::LayoutParams;
+use telligram::{layout, LayoutParams, Pose, SkeletonFont};
 
 fn font() -> SkeletonFont {
     SkeletonFont::embedded(1.6).unwrap()

@@ -1,8 +1,6 @@
 //! The silhouette library: lookup and rasterisation.
 
-use telligram::library::raster::augmentations;
-use telligram::library::{Library, SilhouetteSource};
-use telligram::Error;
+use telligram::{augmentations, Error, Library, SilhouetteSource};
 
 #[test]
 fn camel_prompts_resolve() {
@@ -54,7 +52,7 @@ fn silhouettes_are_filled_non_empty_and_inside_the_margin() {
             );
             // Filled: a pixel enclosed by ink everywhere is ink.
             let mut copy = m.clone();
-            telligram::library::raster::fill_holes(&mut copy);
+            telligram::fill_holes(&mut copy);
             assert_eq!(&copy, m, "{prompt}: holes remain");
         }
     }
@@ -135,22 +133,18 @@ fn switched_off_silhouettes_leave_the_prior() {
     assert_eq!(rest.entries, m.entries[1..].to_vec());
 
     // The prior pulls towards what is left: its first base silhouette is entry 1.
-    let mut params = telligram::params::Params::default();
+    let mut params = telligram::Params::default();
     params.stage1.resolution = 48;
     params.prior.max_silhouettes = 2;
     params.prior.exclude = off;
-    let cond = telligram::prior::Condition {
+    let cond = telligram::Condition {
         prompt: prompt.into(),
         guidance_scale: 1.0,
     };
-    let (_, masks) =
-        telligram::pipeline::build_prior(Some(&source), &cond, &params, 0, tch::Device::Cpu).unwrap();
-    let second = SilhouetteSource::Library(telligram::library::PromptMatch::direct(
-        prompt,
-        vec![m.entries[1]],
-    ))
-    .rasterise(lib, 48, params.prior.margin, 1)
-    .unwrap();
+    let (_, masks) = telligram::build_prior(Some(&source), &cond, &params, 0, tch::Device::Cpu).unwrap();
+    let second = SilhouetteSource::Library(telligram::PromptMatch::direct(prompt, vec![m.entries[1]]))
+        .rasterise(lib, 48, params.prior.margin, 1)
+        .unwrap();
     assert_eq!(masks.len(), 2);
     assert_eq!(masks[0], second[0]);
 
@@ -295,7 +289,7 @@ fn existing_prompts_keep_their_silhouettes() {
 }
 
 /// The names of a match's entries, first distinct ones first.
-fn names(lib: &Library, m: &telligram::library::PromptMatch) -> Vec<String> {
+fn names(lib: &Library, m: &telligram::PromptMatch) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for r in m.entries.iter().map(|&i| &lib.records()[i]) {
         if !out.contains(&r.name) {
@@ -307,7 +301,7 @@ fn names(lib: &Library, m: &telligram::library::PromptMatch) -> Vec<String> {
 
 #[test]
 fn prompts_beyond_the_library_go_through_wordnet() {
-    use telligram::library::wordnet::Relation;
+    use telligram::Relation;
     let lib = Library::embedded().unwrap();
     let m = lib.resolve("cello").unwrap();
     let walk = m.via.clone().expect("cello is not a library name");
@@ -392,7 +386,7 @@ fn prompt_coverage_table() {
         .collect();
     let (mut before, mut first_sets, mut added_sets, mut wordnet, mut none) = (0, 0, 0, 0, Vec::new());
     for noun in &nouns {
-        let c = telligram::library::lookup::coverage(lib, noun);
+        let c = telligram::prompt_coverage(lib, noun);
         before += usize::from(c.before);
         match &c.now {
             None => none.push(*noun),

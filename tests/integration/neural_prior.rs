@@ -8,13 +8,9 @@ use std::process::Command;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use tch::{CModule, Device, Kind, Tensor};
-use telligram::params::Params;
-use telligram::pipeline::Pipeline;
-use telligram::prior::schedule::{alpha_bar, annealed_t};
-use telligram::prior::torchscript::TorchScriptPrior;
-use telligram::prior::{Condition, ScorePrior};
-use telligram::run::Run;
-use telligram::stage1::Stage1;
+use telligram::{
+    alpha_bar, annealed_t, Condition, Params, Pipeline, Run, ScorePrior, Stage1, TorchScriptPrior,
+};
 
 /// The parity tolerance, absolute: the same libtorch runs the same graph in
 /// Python and here, so outputs agree to float rounding. Measured on the build
@@ -176,7 +172,7 @@ impl ScorePrior for Recording {
 
 fn tiny_params(steps: usize, guidance: f64) -> Params {
     let mut p = Params::default();
-    p.prior.model = telligram::params::PriorChoice::TorchScript(tiny_prior().to_path_buf());
+    p.prior.model = telligram::PriorChoice::TorchScript(tiny_prior().to_path_buf());
     p.prior.guidance_scale = guidance;
     p.stage1.steps = steps;
     p.stage1.resolution = 64;

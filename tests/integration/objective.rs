@@ -4,11 +4,10 @@
 //! real layouts, masks touching the image border and shapes with holes.
 
 use tch::{Kind, Tensor};
-use telligram::params::{Params, Stage1Params};
-use telligram::pipeline::Pipeline;
-use telligram::stage1::losses::particle_terms;
-use telligram::stage1::morphology::{border_band, border_band_values};
-use telligram::stage1::objective::{Masks, ParticleObjective};
+use telligram::{
+    border_band, border_band_values, particle_terms, ObjectiveMasks, Params, ParticleObjective, Pipeline,
+    Stage1Params,
+};
 
 /// A small deterministic generator (no test depends on a crate's RNG stream).
 struct Lcg(u64);
@@ -57,9 +56,9 @@ fn compare(alpha: &[f32], k: usize, n: usize, p: &Stage1Params, seed: u64) -> Ag
 
     let band_px = border_band_values(n, n, p.border_band);
     let mut o = ParticleObjective::default();
-    o.forward(Masks::dense(alpha), (n, n), &band_px, p, &area0);
+    o.forward(ObjectiveMasks::dense(alpha), (n, n), &band_px, p, &area0);
     let mut grad = Vec::new();
-    o.backward(Masks::dense(alpha), &band_px, &g_occ, p, &mut grad);
+    o.backward(ObjectiveMasks::dense(alpha), &band_px, &g_occ, p, &mut grad);
 
     let max_diff = |x: &[f32], y: &[f32]| x.iter().zip(y).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
     let scale = grad_ref.iter().map(|v| v.abs()).fold(0.0f32, f32::max).max(1e-12);
@@ -179,7 +178,7 @@ fn fused_objective_fills_holes_and_keeps_the_border_open() {
     assert_agrees(&compare(&a, 2, n, &p, 5), "ring and border bar");
     let band = border_band_values(n, n, p.border_band);
     let mut o = ParticleObjective::default();
-    o.forward(Masks::dense(&a), (n, n), &band, &p, &[]);
+    o.forward(ObjectiveMasks::dense(&a), (n, n), &band, &p, &[]);
     // The soft close lowers the 0.95 ring to about 0.84; the hole takes that value.
     assert!(o.occupancy[15 * n + 20] > 0.8, "the ring's hole is filled");
     assert!(o.occupancy[15 * n] < 0.5, "the gap to the border stays open");

@@ -4,9 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use telligram::project::{Project, ProjectFile};
-use telligram::run::Silhouette;
-use telligram::stage1::Arrangement;
+use telligram::{Arrangement, Project, ProjectFile, Silhouette};
 
 fn fixture() -> String {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/project-2026-12-16.json");

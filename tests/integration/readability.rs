@@ -3,9 +3,7 @@
 //! gradient turns a badly rotated letter back towards upright.
 
 use kurbo::Point;
-use telligram::font::SkeletonFont;
-use telligram::scorer::Scorer;
-use telligram::stage1::legibility::{judge, LetterView};
+use telligram::{judge_letters, LetterView, Scorer, SkeletonFont};
 
 /// A skeleton letter placed at the middle of a 96 px image, 1.6 px per font
 /// unit, turned by `rot` (radians) and scaled by (sx, sy) about its centre.
@@ -30,7 +28,7 @@ fn readability(scorer: &Scorer, ch: char, pts: &[[f32; 2]], edges: &[[u32; 2]], 
         points: pts,
         edges,
     }];
-    judge(scorer, &view, radius, None, false, &mut Vec::new())
+    judge_letters(scorer, &view, radius, None, false, &mut Vec::new())
         .expect("judge")
         .readability[0]
 }
@@ -84,7 +82,7 @@ fn the_readability_gradient_turns_a_rotated_letter_back() {
             points: &pts,
             edges: &edges,
         }];
-        let j = judge(&scorer, &view, 2.4, None, true, &mut Vec::new()).unwrap();
+        let j = judge_letters(&scorer, &view, 2.4, None, true, &mut Vec::new()).unwrap();
         // dL/dω for a turn ω about the centre: Σ g · (−(y − cy), x − cx).
         let n = pts.len() as f64;
         let c = pts.iter().fold(Point::ZERO, |s, p| {

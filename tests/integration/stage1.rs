@@ -2,12 +2,7 @@
 //! end-to-end runs whose occupancy takes the prompt's shape.
 
 use tch::{Kind, Tensor};
-use telligram::library::Mask;
-use telligram::params::{Params, RendererKind, UpdateRule};
-use telligram::pipeline::Pipeline;
-use telligram::prior::silhouette::SilhouettePrior;
-use telligram::prior::{Condition, ScorePrior};
-use telligram::stage1::{render_fused, render_ref};
+use telligram::{Condition, Mask, Params, Pipeline, RendererKind, ScorePrior, SilhouettePrior, UpdateRule};
 
 struct Rng(u64);
 impl Rng {
@@ -50,18 +45,18 @@ fn fused_renderer_matches_the_reference_in_value_and_gradient() {
     for case in 0..4 {
         let (pts, edges) = random_letters(&mut rng, 3 + case, 40.0);
         let (radius, softness) = (1.2 + case as f64 * 0.6, 0.4 + case as f64 * 0.2);
-        let canvas = render_fused::Canvas {
+        let canvas = telligram::FusedCanvas {
             width: w,
             height: h,
             radius: radius as f32,
             softness: softness as f32,
         };
-        let geo: Vec<render_fused::LetterGeom> = pts
+        let geo: Vec<telligram::LetterGeom> = pts
             .iter()
             .zip(&edges)
-            .map(|(p, e)| render_fused::LetterGeom { points: p, edges: e })
+            .map(|(p, e)| telligram::LetterGeom { points: p, edges: e })
             .collect();
-        let fwd = render_fused::render(&canvas, &geo);
+        let fwd = telligram::render_fused(&canvas, &geo);
 
         let leaves: Vec<Tensor> = pts
             .iter()
@@ -71,7 +66,7 @@ fn fused_renderer_matches_the_reference_in_value_and_gradient() {
                     .set_requires_grad(true)
             })
             .collect();
-        let reference = render_ref::render(&leaves, &edges, h, w, radius, softness);
+        let reference = telligram::render_reference(&leaves, &edges, h, w, radius, softness);
         let ref_vals = Vec::<f32>::try_from(&reference.detach().reshape([-1])).unwrap();
         let max_err = fwd
             .alpha()
@@ -87,7 +82,7 @@ fn fused_renderer_matches_the_reference_in_value_and_gradient() {
             .collect();
         let wt = Tensor::from_slice(&weights).reshape(reference.size());
         (&reference * &wt).sum(Kind::Float).backward();
-        let fused_grad = render_fused::backward(&canvas, &geo, &fwd, &weights);
+        let fused_grad = telligram::render_fused_backward(&canvas, &geo, &fwd, &weights);
         let mut scale = 0.0f64;
         let mut worst = 0.0f64;
         for (leaf, fg) in leaves.iter().zip(&fused_grad) {
@@ -109,7 +104,7 @@ fn fused_gradients_match_central_differences() {
     let mut rng = Rng(99);
     let (h, w) = (24, 24);
     let (pts, edges) = random_letters(&mut rng, 2, 22.0);
-    let canvas = render_fused::Canvas {
+    let canvas = telligram::FusedCanvas {
         width: w,
         height: h,
         radius: 1.8,
@@ -117,25 +112,25 @@ fn fused_gradients_match_central_differences() {
     };
     let weights: Vec<f32> = (0..2 * h * w).map(|_| rng.next() as f32).collect();
     let loss = |p: &Vec<Vec<[f32; 2]>>| -> f64 {
-        let geo: Vec<render_fused::LetterGeom> = p
+        let geo: Vec<telligram::LetterGeom> = p
             .iter()
             .zip(&edges)
-            .map(|(p, e)| render_fused::LetterGeom { points: p, edges: e })
+            .map(|(p, e)| telligram::LetterGeom { points: p, edges: e })
             .collect();
-        render_fused::render(&canvas, &geo)
+        telligram::render_fused(&canvas, &geo)
             .alpha()
             .iter()
             .zip(&weights)
             .map(|(a, w)| (*a as f64) * (*w as f64))
             .sum()
     };
-    let geo: Vec<render_fused::LetterGeom> = pts
+    let geo: Vec<telligram::LetterGeom> = pts
         .iter()
         .zip(&edges)
-        .map(|(p, e)| render_fused::LetterGeom { points: p, edges: e })
+        .map(|(p, e)| telligram::LetterGeom { points: p, edges: e })
         .collect();
-    let fwd = render_fused::render(&canvas, &geo);
-    let g = render_fused::backward(&canvas, &geo, &fwd, &weights);
+    let fwd = telligram::render_fused(&canvas, &geo);
+    let g = telligram::render_fused_backward(&canvas, &geo, &fwd, &weights);
     let step = 1e-2f32;
     for k in 0..pts.len() {
         for i in 0..pts[k].len() {
@@ -157,11 +152,11 @@ fn fused_gradients_match_central_differences() {
 
 #[test]
 fn posterior_mean_at_small_t_is_the_silhouette() {
-    let lib = telligram::library::Library::embedded().unwrap();
-    let src = telligram::library::SilhouetteSource::from_prompt(lib, "elephant").unwrap();
+    let lib = telligram::Library::embedded().unwrap();
+    let src = telligram::SilhouetteSource::from_prompt(lib, "elephant").unwrap();
     let mut masks: Vec<Mask> = src.rasterise(lib, 48, 0.08, 4).unwrap();
     masks.extend(
-        telligram::library::SilhouetteSource::from_prompt(lib, "camel")
+        telligram::SilhouetteSource::from_prompt(lib, "camel")
             .unwrap()
             .rasterise(lib, 48, 0.08, 2)
             .unwrap(),
@@ -171,7 +166,7 @@ fn posterior_mean_at_small_t_is_the_silhouette() {
         prompt: "elephant".into(),
         guidance_scale: 0.0,
     };
-    let ab = telligram::prior::schedule::alpha_bar(0.05);
+    let ab = telligram::alpha_bar(0.05);
     for i in 0..masks.len() {
         let x0 = prior.library().get(i as i64).reshape([1, 1, 48, 48]);
         let eps = Tensor::randn([1, 1, 48, 48], (Kind::Float, tch::Device::Cpu));
@@ -376,8 +371,7 @@ impl ScorePrior for BrokenPrior {
 
 #[test]
 fn non_finite_values_stop_the_run_and_keep_the_last_state() {
-    use telligram::run::Run;
-    use telligram::stage1::Stage1;
+    use telligram::{Run, Stage1};
     let mut params = Params::default();
     params.stage1.steps = 10;
     let run = Run::new("ab", "broken", 0, params);
@@ -392,7 +386,7 @@ fn non_finite_values_stop_the_run_and_keep_the_last_state() {
 #[test]
 fn a_prompt_resolved_through_wordnet_forms_its_figure() {
     // "stallion" is not a library name: WordNet leads to "horse" (two levels up).
-    let lib = telligram::library::Library::embedded().unwrap();
+    let lib = telligram::Library::embedded().unwrap();
     let m = lib.resolve("stallion").unwrap();
     assert_eq!(m.resolved_word(), Some("horse"), "{:?}", m.via);
     let horse = lib.resolve("horse").unwrap();

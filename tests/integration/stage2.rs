@@ -1,12 +1,7 @@
 //! Stage 2 and export on real Stage 1 output: regions, readability of
 //! undeformed layouts, SVG against PNG, letter crops.
 
-use telligram::export;
-use telligram::params::Params;
-use telligram::pipeline::Pipeline;
-use telligram::readability::MaskRect;
-use telligram::realize::{self, Calligram};
-use telligram::scorer::Scorer;
+use telligram::{Calligram, MaskRect, Params, Pipeline, Scorer};
 
 fn realized(text: &str, prompt: &str, steps: usize, size: usize) -> (Pipeline, Calligram) {
     let mut params = Params::default();
@@ -17,7 +12,7 @@ fn realized(text: &str, prompt: &str, steps: usize, size: usize) -> (Pipeline, C
         run.stage1.step().unwrap();
     }
     let scorer = Scorer::embedded().unwrap();
-    let c = realize::realize(&run.stage1.arrangement(), &scorer).unwrap();
+    let c = telligram::realize(&run.stage1.arrangement(), &scorer).unwrap();
     (run, c)
 }
 
@@ -93,13 +88,13 @@ fn undeformed_layouts_come_out_readable() {
                 height: g.height,
                 ink: &g.ink,
             };
-            let crop = telligram::scorer::crop::crop_ink(&rect);
+            let crop = telligram::crop_ink(&rect);
             let (best, _) = scorer.classify(&crop).unwrap()[0];
             total += 1;
             // Judged as a reader judges a lone glyph: either case, and 'l' and
             // 'I' (the same vertical bar in the skeleton font) count alike.
-            let twins = telligram::scorer::class_index(best)
-                .is_some_and(|k| telligram::scorer::readable_classes(l.ch).contains(&k));
+            let twins =
+                telligram::class_index(best).is_some_and(|k| telligram::readable_classes(l.ch).contains(&k));
             if twins {
                 correct += 1;
             } else {
@@ -146,7 +141,7 @@ fn stage2_keeps_every_counter_of_the_template() {
             let Some(&(_, want)) = holes.iter().find(|(ch, _)| *ch == l.ch) else {
                 continue;
             };
-            let got = l.glyph.counters(telligram::stage2::MIN_COUNTER_FRACTION);
+            let got = l.glyph.counters(telligram::MIN_COUNTER_FRACTION);
             if steps == 0 {
                 assert!(
                     got >= want,
@@ -197,14 +192,14 @@ fn svg_rasterised_with_resvg_matches_the_png() {
         let (_, c) = realized(text, prompt, 120, 768);
         let mut ep = Params::default().export;
         ep.png_size = 768;
-        let svg = export::svg(&c, &ep, text);
+        let svg = telligram::calligram_svg(&c, &ep, text);
         assert!(!svg.contains("<image"), "the SVG must not embed a raster");
         let tree =
             resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default()).expect("the SVG parses");
         let mut pm = resvg::tiny_skia::Pixmap::new(768, 768).unwrap();
         resvg::render(&tree, resvg::tiny_skia::Transform::identity(), &mut pm.as_mut());
         let from_svg: Vec<bool> = pm.pixels().iter().map(|p| p.red() < 128).collect();
-        let png = export::render_png(&c, &ep, 768).unwrap();
+        let png = telligram::render_png(&c, &ep, 768).unwrap();
         let from_png: Vec<bool> = png.pixels().iter().map(|p| p.red() < 128).collect();
         let v = iou(&from_svg, &from_png);
         // And both against the glyph masks themselves.
@@ -224,7 +219,7 @@ fn svg_rasterised_with_resvg_matches_the_png() {
 #[test]
 fn letter_crops_are_named_in_reading_order() {
     let (_, c) = realized("Hi!\nyo", "cat", 5, 256);
-    let crops = export::letter_crops(&c);
+    let crops = telligram::letter_crops(&c);
     let names: Vec<&str> = crops.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(
         names,
@@ -276,22 +271,22 @@ fn a_saved_project_realises_without_its_silhouette() {
     params.stage1.steps = 40;
     params.stage1.resolution = 64;
     params.stage2.output_size = 256;
-    let run = telligram::run::Run {
+    let run = telligram::Run {
         text: "OX".into(),
-        silhouette: telligram::run::Silhouette::File(shape.clone()),
+        silhouette: telligram::Silhouette::File(shape.clone()),
         seed: 3,
         params,
         ..Default::default()
     };
     let scorer = Scorer::embedded().unwrap();
     let generated = dir.join("generated");
-    let first = telligram::job::run(&run, false, &generated, &scorer, &mut |_| {}).unwrap();
+    let first = telligram::run_job(&run, false, &generated, &scorer, &mut |_| {}).unwrap();
     assert!(first.iou_final.is_some());
 
     std::fs::remove_file(&shape).unwrap();
-    let project = telligram::project::ProjectFile::load(&generated.join("project.json")).unwrap();
+    let project = telligram::ProjectFile::load(&generated.join("project.json")).unwrap();
     let again = dir.join("realized");
-    let second = telligram::job::realize_project(&project, None, &again, &scorer).unwrap();
+    let second = telligram::realize_project(&project, None, &again, &scorer).unwrap();
     assert!(second.realized);
     assert_eq!(
         second.iou_final, first.iou_final,
@@ -317,13 +312,13 @@ fn a_saved_project_realises_without_its_silhouette() {
 /// The undeformed layout of `text` in a solid occupancy (every letter's box
 /// and the space around it occupied, as a figure that fills the canvas) —
 /// realised with `fill` and everything else at the defaults.
-fn realized_in_solid(text: &str, fill: f64) -> telligram::stage2::Stage2Output {
+fn realized_in_solid(text: &str, fill: f64) -> telligram::Stage2Output {
     let mut params = Params::default();
     params.stage1.steps = 1;
     params.stage2.output_size = 768;
     params.stage2.fill = fill;
     let run = Pipeline::new(text, "camel", 0, params.clone()).unwrap();
-    let mut input = realize::stage2_input(&run.stage1.arrangement(), 768);
+    let mut input = telligram::stage2_input(&run.stage1.arrangement(), 768);
     let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
     for l in &input.letters {
         for p in &l.joints {
@@ -340,13 +335,13 @@ fn realized_in_solid(text: &str, fill: f64) -> telligram::stage2::Stage2Output {
         };
     }
     let scorer = Scorer::embedded().unwrap();
-    let config = realize::stage2_config(&params).unwrap();
-    telligram::stage2::realize(&input, &config, &scorer).unwrap()
+    let config = telligram::stage2_config(&params).unwrap();
+    telligram::realize_stage2(&input, &config, &scorer).unwrap()
 }
 
 /// The paper runs strictly between two ink runs along one line of a glyph
 /// (`row`: a row at `frac` of its box height, else a column at `frac` of its width).
-fn gaps(g: &telligram::stage2::BoxMask, row: bool, frac: f64) -> Vec<(usize, usize)> {
+fn gaps(g: &telligram::BoxMask, row: bool, frac: f64) -> Vec<(usize, usize)> {
     let (len, at) = if row {
         (g.width, ((g.height as f64 * frac) as usize).min(g.height - 1))
     } else {
@@ -394,8 +389,8 @@ fn filled_glyphs_keep_their_counters_and_the_gaps_between_their_strokes() {
     let filled = realized_in_solid(text, 1.0);
     for (t, f) in thin.letters.iter().zip(&filled.letters) {
         let (tc, fc) = (
-            t.glyph.counters(telligram::stage2::MIN_COUNTER_FRACTION),
-            f.glyph.counters(telligram::stage2::MIN_COUNTER_FRACTION),
+            t.glyph.counters(telligram::MIN_COUNTER_FRACTION),
+            f.glyph.counters(telligram::MIN_COUNTER_FRACTION),
         );
         assert!(fc >= tc, "'{}': {fc} open counters filled, {tc} thin", t.ch);
         assert!(
@@ -430,7 +425,7 @@ fn filled_glyphs_keep_their_counters_and_the_gaps_between_their_strokes() {
     }
     // The word fills (a letter as tight as `e`, whose counter leaves no room,
     // may not). Measured at the defaults: 1.58× (gaps of 2 Stage 1 stroke radii).
-    let area = |o: &telligram::stage2::Stage2Output| o.letters.iter().map(|l| l.glyph.area()).sum::<usize>();
+    let area = |o: &telligram::Stage2Output| o.letters.iter().map(|l| l.glyph.area()).sum::<usize>();
     assert!(
         area(&filled) as f64 >= 1.4 * area(&thin) as f64,
         "the word did not fill: {} px against {} thin",
@@ -441,7 +436,7 @@ fn filled_glyphs_keep_their_counters_and_the_gaps_between_their_strokes() {
     for (ch, n) in want_counters {
         let l = filled.letters.iter().find(|l| l.ch == ch).unwrap();
         assert!(
-            l.glyph.counters(telligram::stage2::MIN_COUNTER_FRACTION) >= n,
+            l.glyph.counters(telligram::MIN_COUNTER_FRACTION) >= n,
             "'{ch}' lost a counter"
         );
     }
@@ -457,13 +452,13 @@ fn the_fill_setting_moves_coverage_monotonically() {
         run.stage1.step().unwrap();
     }
     let scorer = Scorer::embedded().unwrap();
-    let input = realize::stage2_input(&run.stage1.arrangement(), 512);
+    let input = telligram::stage2_input(&run.stage1.arrangement(), 512);
     let mut last = 0.0;
     let mut all = Vec::new();
     for fill in [0.0, 0.25, 0.5, 0.75, 1.0] {
         let mut p = Params::default();
         p.stage2.fill = fill;
-        let out = telligram::stage2::realize(&input, &realize::stage2_config(&p).unwrap(), &scorer).unwrap();
+        let out = telligram::realize_stage2(&input, &telligram::stage2_config(&p).unwrap(), &scorer).unwrap();
         let covered: usize = out
             .letters
             .iter()

@@ -12,9 +12,7 @@
 use std::time::{Duration, Instant};
 
 use egui::{Pos2, RawInput, Rect, Vec2};
-use telligram::params::Params;
-use telligram::project::Project;
-use telligram::run::Run;
+use telligram::{Params, Project, Run};
 use telligram_ui::toolbar::ToolbarAction;
 use telligram_ui::{AppConfig, TelligramApp};
 

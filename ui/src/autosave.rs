@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant, SystemTime};
 
 use anyhow::Context as _;
-use telligram::project::Project;
+use telligram::Project;
 
 use crate::state::unix_ms;
 
@@ -149,7 +149,7 @@ pub fn clock(t: SystemTime) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use telligram::params::Params;
+    use telligram::Params;
 
     #[test]
     fn recovery_only_when_newer_than_explicit_save() {
@@ -158,7 +158,7 @@ mod tests {
         assert!(!a.due(Instant::now()));
         a.mark_dirty();
         assert!(a.due(Instant::now()));
-        let p = Project::new(telligram::run::Run::new("CAMEL", "camel", 1, Params::default()));
+        let p = Project::new(telligram::Run::new("CAMEL", "camel", 1, Params::default()));
         a.write(&p, Instant::now()).unwrap();
         assert!(!a.is_dirty());
         let r = find_recovery(dir.path(), None).unwrap().unwrap();

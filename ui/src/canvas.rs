@@ -14,7 +14,7 @@ use egui::{
     Color32, CursorIcon, Painter, PointerButton, Pos2, Rect, Response, Sense, Shape, Stroke, StrokeKind, Ui,
     Vec2,
 };
-use telligram::layout::Pose;
+use telligram::Pose;
 
 use crate::scene::{Scene, SceneLetter};
 use crate::state::View;
@@ -32,7 +32,7 @@ const HANDLE_RADIUS: f32 = 6.0;
 /// Letter `i`'s colour: the engine's palette, as a `color_per_letter`
 /// export colours it.
 pub fn letter_color(i: usize) -> Color32 {
-    let [r, g, b] = telligram::export::palette_color(i);
+    let [r, g, b] = telligram::palette_color(i);
     Color32::from_rgb(r, g, b)
 }
 

@@ -1,5 +1,5 @@
 //! The parameter panel (right): one widget per entry of the engine's settings
-//! table [`params::FIELDS`], with the field's doc as hover text and the table's
+//! table [`telligram::FIELDS`], with the field's doc as hover text and the table's
 //! range and widget kind, grouped by section in collapsing headers. Nothing
 //! here repeats a doc or a range: a new `Params` field gets its control from
 //! its declaration. The panel edits a copy; the app validates it and sends the
@@ -8,8 +8,10 @@
 use std::collections::BTreeMap;
 
 use egui::{Button, CollapsingHeader, DragValue, Grid, Response, Slider, Ui};
-use telligram::params::fields::{CountWidget, FieldSpec, Kind, NumberWidget, Value, ValueMut};
-use telligram::params::{self, DeviceChoice, Params, PriorChoice};
+use telligram::{
+    CountWidget, DeviceChoice, FieldKind, FieldSpec, FieldValue, FieldValueMut, NumberWidget, Params,
+    PriorChoice,
+};
 
 /// The Run section's fields: shown open at the top, not again under Stage 1.
 pub const RUN_FIELDS: [&str; 3] = ["stage1.steps", "stage1.particles", "stage1.update"];
@@ -37,12 +39,12 @@ pub struct ControlsState {
 
 impl ControlsState {
     pub fn new(p: &Params) -> Self {
-        let texts = params::FIELDS
+        let texts = telligram::FIELDS
             .iter()
             .filter_map(|f| match (f.get)(p) {
-                Value::Text(s) => Some((f.path, s.to_owned())),
-                Value::Prior(m) => Some((f.path, m.to_string())),
-                Value::Numbers(v) => Some((f.path, format_numbers(v))),
+                FieldValue::Text(s) => Some((f.path, s.to_owned())),
+                FieldValue::Prior(m) => Some((f.path, m.to_string())),
+                FieldValue::Numbers(v) => Some((f.path, format_numbers(v))),
                 _ => None,
             })
             .collect();
@@ -118,7 +120,7 @@ fn section_ui(
 
 fn rows_ui(ui: &mut Ui, st: &mut ControlsState, running: bool, show: impl Fn(&FieldSpec) -> bool) -> bool {
     let mut changed = false;
-    for f in params::FIELDS.iter().filter(|f| show(f)) {
+    for f in telligram::FIELDS.iter().filter(|f| show(f)) {
         changed |= field_row(ui, f, st, running);
     }
     changed
@@ -133,7 +135,7 @@ fn field_row(ui: &mut Ui, f: &FieldSpec, st: &mut ControlsState, running: bool) 
     }
     let ControlsState { edit, texts, error } = st;
     let changed = match (f.kind, (f.get_mut)(edit)) {
-        (Kind::Bool, ValueMut::Bool(v)) => {
+        (FieldKind::Bool, FieldValueMut::Bool(v)) => {
             ui.label("");
             ui.checkbox(v, label).on_hover_text(&doc).changed()
         }
@@ -154,8 +156,8 @@ fn field_row(ui: &mut Ui, f: &FieldSpec, st: &mut ControlsState, running: bool) 
 fn value_ui(
     ui: &mut Ui,
     path: &'static str,
-    kind: Kind,
-    value: ValueMut<'_>,
+    kind: FieldKind,
+    value: FieldValueMut<'_>,
     text: &mut String,
     error: &mut Option<String>,
 ) -> (Response, bool) {
@@ -164,11 +166,11 @@ fn value_ui(
         (r, c)
     };
     match (kind, value) {
-        (Kind::Count { min, max, widget }, ValueMut::Count(v)) => changed(match widget {
+        (FieldKind::Count { min, max, widget }, FieldValueMut::Count(v)) => changed(match widget {
             CountWidget::Slider => ui.add(Slider::new(v, min..=max)),
             CountWidget::Drag => ui.add(DragValue::new(v).range(min..=max).speed(1.0)),
         }),
-        (Kind::Number { range, widget }, ValueMut::Number(v)) => {
+        (FieldKind::Number { range, widget }, FieldValueMut::Number(v)) => {
             let r = range.min..=range.max;
             changed(match widget {
                 NumberWidget::Slider => ui.add(Slider::new(v, r)),
@@ -176,7 +178,7 @@ fn value_ui(
                 NumberWidget::Drag(speed) => ui.add(DragValue::new(v).range(r).speed(speed)),
             })
         }
-        (Kind::Choice { names }, ValueMut::Choice(c)) => {
+        (FieldKind::Choice { names }, FieldValueMut::Choice(c)) => {
             let before = c.index();
             let r = egui::ComboBox::from_id_salt(path)
                 .selected_text(names.get(before).copied().unwrap_or("?"))
@@ -190,8 +192,8 @@ fn value_ui(
                 .response;
             (r, c.index() != before)
         }
-        (Kind::Color, ValueMut::Text(v)) => color_ui(ui, v, text),
-        (Kind::Numbers { .. }, ValueMut::Numbers(v)) => {
+        (FieldKind::Color, FieldValueMut::Text(v)) => color_ui(ui, v, text),
+        (FieldKind::Numbers { .. }, FieldValueMut::Numbers(v)) => {
             let r = ui.text_edit_singleline(text);
             if !r.changed() {
                 return (r, false);
@@ -207,9 +209,9 @@ fn value_ui(
                 }
             }
         }
-        (Kind::Strings { .. }, ValueMut::Strings(v)) => strings_ui(ui, v),
-        (Kind::Prior, ValueMut::Prior(v)) => prior_ui(ui, path, v, text),
-        (Kind::Device, ValueMut::Device(v)) => device_ui(ui, path, v),
+        (FieldKind::Strings { .. }, FieldValueMut::Strings(v)) => strings_ui(ui, v),
+        (FieldKind::Prior, FieldValueMut::Prior(v)) => prior_ui(ui, path, v, text),
+        (FieldKind::Device, FieldValueMut::Device(v)) => device_ui(ui, path, v),
         // Unreachable: the engine's tests check every entry fits its value.
         (_, _) => (ui.label("?"), false),
     }
@@ -224,7 +226,7 @@ fn color_ui(ui: &mut Ui, v: &mut String, text: &mut String) -> (Response, bool) 
             *v = text.trim().to_owned();
             changed = true;
         }
-        if let Some(mut rgb) = params::parse_color(v) {
+        if let Some(mut rgb) = telligram::parse_color(v) {
             let pick = ui.color_edit_button_srgb(&mut rgb);
             if pick.changed() {
                 *v = format!("#{:02x}{:02x}{:02x}", rgb[0], rgb[1], rgb[2]);
@@ -301,7 +303,7 @@ fn prior_ui(ui: &mut Ui, path: &'static str, v: &mut PriorChoice, text: &mut Str
 /// naming another machine's GPU stays listed, so the choice is visible).
 fn device_ui(ui: &mut Ui, path: &'static str, v: &mut DeviceChoice) -> (Response, bool) {
     let mut names: Vec<DeviceChoice> = std::iter::once(DeviceChoice::Cpu)
-        .chain((0..params::cuda_devices()).map(DeviceChoice::Cuda))
+        .chain((0..telligram::cuda_devices()).map(DeviceChoice::Cuda))
         .collect();
     if !names.contains(v) {
         names.push(*v);
@@ -315,7 +317,7 @@ fn device_ui(ui: &mut Ui, path: &'static str, v: &mut DeviceChoice) -> (Response
                     *v = *n;
                 }
             }
-            if params::cuda_devices() == 0 {
+            if telligram::cuda_devices() == 0 {
                 ui.weak("no CUDA GPU here");
             }
         })

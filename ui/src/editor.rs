@@ -4,14 +4,10 @@
 //! operations behind them.
 
 use egui::{Color32, RichText, TextEdit, Ui};
-use telligram::font::SkeletonFont;
-use telligram::layout::{self, Pose};
-use telligram::library::Library;
-use telligram::params::{self, LayoutParams};
-use telligram::run::Silhouette;
+use telligram::{LayoutParams, Library, Pose, Silhouette, SkeletonFont};
 
 use crate::state::LayoutDoc;
-use telligram::project::Project;
+use telligram::Project;
 
 const ERROR: Color32 = Color32::from_rgb(200, 60, 50);
 const OK: Color32 = Color32::from_rgb(40, 140, 70);
@@ -54,15 +50,15 @@ impl PromptStatus {
     /// The prompt's status under the prior `model` (`prior.model`): a neural
     /// prior answers from its text embeddings, the embedded prior from the
     /// library.
-    pub fn under(prompt: &str, model: &params::PriorChoice) -> (PromptStatus, Vec<String>) {
+    pub fn under(prompt: &str, model: &telligram::PriorChoice) -> (PromptStatus, Vec<String>) {
         let p = prompt.trim();
-        let params::PriorChoice::TorchScript(dir) = model else {
+        let telligram::PriorChoice::TorchScript(dir) = model else {
             return Self::of(prompt);
         };
         if p.is_empty() || is_silhouette_path(p) {
             return Self::of(prompt);
         }
-        let m = match telligram::prior::torchscript::Manifest::load(dir) {
+        let m = match telligram::Manifest::load(dir) {
             Ok(m) => m,
             Err(e) => {
                 let status = PromptStatus::Unknown {
@@ -86,7 +82,7 @@ impl PromptStatus {
         let status = PromptStatus::Unknown {
             message: format!(
                 "the neural prior has no text embedding for \"{p}\"; add it with: {}",
-                telligram::prior::torchscript::embed_command(dir, p)
+                telligram::embed_command(dir, p)
             ),
             suggestions: known.iter().take(6).map(|k| (*k).clone()).collect(),
         };
@@ -137,7 +133,7 @@ impl PromptStatus {
             }
             Err(e) => PromptStatus::Unknown {
                 message: e.to_string(),
-                suggestions: telligram::library::lookup::suggest(lib, p, 6),
+                suggestions: telligram::suggest_prompts(lib, p, 6),
             },
         };
         (status, completions)
@@ -351,7 +347,7 @@ fn chips_ui(ui: &mut Ui, title: &str, names: &[String]) -> Option<String> {
 }
 
 fn lines_ui(ui: &mut Ui, text: &str, actions: &mut Vec<EditorAction>) {
-    let lines = layout::lines(text);
+    let lines = telligram::text_lines(text);
     ui.horizontal(|ui| {
         ui.strong("Lines");
         if ui
@@ -437,7 +433,7 @@ pub fn readability_color(r: f32) -> egui::Color32 {
 
 /// Letters per line (what reading-order indices each line owns).
 pub fn line_letter_counts(text: &str) -> Vec<usize> {
-    layout::lines(text)
+    telligram::text_lines(text)
         .iter()
         .map(|l| l.chars().filter(|c| !c.is_whitespace()).count())
         .collect()
@@ -452,7 +448,7 @@ pub fn move_line(
     font: &SkeletonFont,
     params: &LayoutParams,
 ) -> Option<LayoutDoc> {
-    let lines = layout::lines(&doc.text);
+    let lines = telligram::text_lines(&doc.text);
     let other = if up { line.checked_sub(1)? } else { line + 1 };
     if other >= lines.len() || line >= lines.len() {
         return None;
@@ -474,7 +470,7 @@ pub fn move_line(
         .iter()
         .flat_map(|&l| starts[l]..starts[l] + counts[l])
         .collect();
-    let auto = |t: &str| layout::layout(t, font, params, usize::MAX, &[]).ok();
+    let auto = |t: &str| telligram::layout(t, font, params, usize::MAX, &[]).ok();
     let (auto_old, auto_new) = (auto(&doc.text), auto(&text));
     let overrides = old_index
         .iter()
@@ -552,7 +548,7 @@ mod tests {
     fn moving_a_line_carries_its_poses_and_pins() {
         let p = LayoutParams::default();
         let f = font();
-        let auto = layout::layout("AB\nCDE", &f, &p, 40, &[]).unwrap();
+        let auto = telligram::layout("AB\nCDE", &f, &p, 40, &[]).unwrap();
         let a0 = auto.letters[0].pose;
         let hand = Pose {
             tx: a0.tx + 0.05,
@@ -567,7 +563,7 @@ mod tests {
         assert_eq!(moved.text, "CDE\nAB");
         assert_eq!(moved.overrides.len(), 5);
         assert!(moved.overrides[..3].iter().all(Option::is_none));
-        let new_auto = layout::layout("CDE\nAB", &f, &p, 40, &[]).unwrap();
+        let new_auto = telligram::layout("CDE\nAB", &f, &p, 40, &[]).unwrap();
         let o = moved.overrides[3].unwrap();
         assert!((o.tx - (new_auto.letters[3].pose.tx + 0.05)).abs() < 1e-9);
         assert!((o.ty - new_auto.letters[3].pose.ty).abs() < 1e-9);

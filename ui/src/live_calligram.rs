@@ -4,7 +4,7 @@
 //! calligram" view) where the occupancy lies.
 //!
 //! Stage 2 runs exactly as the app's Realize does ([`Arrangement::from_run`],
-//! then [`telligram::realize::realize`] with the embedded scorer), on a clone
+//! then [`telligram::realize`] with the embedded scorer), on a clone
 //! of the params whose `stage2.output_size` is [`PREVIEW_SIZE`]; the thread
 //! also renders the glyphs into an image, so the UI only uploads a texture
 //! when a new result arrives. UI → thread: jobs over a channel (the thread
@@ -23,11 +23,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use egui::{ColorImage, TextureHandle, TextureId, TextureOptions};
-use telligram::params::ExportParams;
-use telligram::realize::Calligram;
-use telligram::run::Run;
-use telligram::scorer::Scorer;
-use telligram::stage1::{Arrangement, State};
+use telligram::{Arrangement, Calligram, ExportParams, Run, Scorer, State};
 
 /// The thread's name.
 pub const THREAD_NAME: &str = "stage2-preview";
@@ -145,19 +141,18 @@ fn preview(job: &Job, scorer: &mut Option<Scorer>) -> Result<(Calligram, ColorIm
     let mut run = job.run.clone();
     let size = &mut run.params.stage2.output_size;
     *size = (*size).min(PREVIEW_SIZE);
-    let a = Arrangement::from_run(&run, job.state.clone()).map_err(|e| telligram::error::one_line(&e))?;
+    let a = Arrangement::from_run(&run, job.state.clone()).map_err(|e| telligram::one_line(&e))?;
     let scorer = match scorer {
         Some(s) => s,
         None => scorer.insert(Scorer::embedded().map_err(|e| e.to_string())?),
     };
-    let c = telligram::realize::realize(&a, &*scorer).map_err(|e| telligram::error::one_line(&e))?;
+    let c = telligram::realize(&a, &*scorer).map_err(|e| telligram::one_line(&e))?;
     // Glyphs only, on a transparent ground: the canvas's paper shows through.
     let export = ExportParams {
         transparent: true,
         ..job.export.clone()
     };
-    let pm =
-        telligram::export::render_png(&c, &export, IMAGE_SIZE).map_err(|e| telligram::error::one_line(&e))?;
+    let pm = telligram::render_png(&c, &export, IMAGE_SIZE).map_err(|e| telligram::one_line(&e))?;
     let img = ColorImage::from_rgba_premultiplied([IMAGE_SIZE, IMAGE_SIZE], pm.data());
     Ok((c, img))
 }

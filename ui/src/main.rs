@@ -17,7 +17,7 @@ fn main() -> eframe::Result {
             "--text" => config.document.run.text = args.next().unwrap_or_default().replace("\\n", "\n"),
             "--prompt" => {
                 config.document.run.silhouette =
-                    telligram::run::Silhouette::from_typed(&args.next().unwrap_or_default())
+                    telligram::Silhouette::from_typed(&args.next().unwrap_or_default())
             }
             "-h" | "--help" => {
                 println!("usage: telligram-ui [PROJECT.json] | --screenshot OUT.png [--after N] [--text T] [--prompt P]");

@@ -2,7 +2,7 @@
 
 use egui::{Color32, RichText, Ui};
 use egui_plot::{Line, Plot, PlotPoint};
-use telligram::stage1::Losses;
+use telligram::Losses;
 
 /// Most points kept per series; beyond it every other point is dropped.
 const MAX_POINTS: usize = 20_000;
@@ -20,7 +20,7 @@ const NAMES: [&str; 6] = ["total", "vsd", "overlap", "single", "area", "read"];
 /// the engine's palette, in its order.
 fn colors() -> [Color32; 6] {
     std::array::from_fn(|i| {
-        let [r, g, b] = telligram::export::palette_color(i);
+        let [r, g, b] = telligram::palette_color(i);
         Color32::from_rgb(r, g, b)
     })
 }

@@ -3,20 +3,16 @@
 //!
 //! A short-lived thread named `stage2-realize` runs the engine's Stage 2 the
 //! way `telligram realize` does ([`Arrangement::from_run`], then
-//! [`telligram::realize::realize`]: plain data, no prior, no silhouette
+//! [`telligram::realize`]: plain data, no prior, no silhouette
 //! library) with the embedded scorer and sends the [`Calligram`] back; exports
-//! are written by the engine's writers (`telligram::export`), the files a
-//! job writes. The Stage 1 worker keeps running meanwhile.
+//! are written by the engine's writers (`telligram::write_svg`, `write_png`,
+//! `write_letter_crops`), the files a job writes. The Stage 1 worker keeps running meanwhile.
 
 use std::path::Path;
 use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::time::Instant;
 
-use telligram::params::ExportParams;
-use telligram::project::Project;
-use telligram::realize::Calligram;
-use telligram::scorer::Scorer;
-use telligram::stage1::Arrangement;
+use telligram::{Arrangement, Calligram, ExportParams, Project, Scorer};
 
 /// The thread's name.
 pub const THREAD_NAME: &str = "stage2-realize";
@@ -65,7 +61,7 @@ fn run(req: &Project) -> Result<Calligram, String> {
         .ok_or("run Stage 1 first: there is nothing to realise yet")?;
     let a = Arrangement::from_run(&req.run, state).map_err(|e| e.to_string())?;
     let scorer = Scorer::embedded().map_err(|e| e.to_string())?;
-    telligram::realize::realize(&a, &scorer).map_err(|e| e.to_string())
+    telligram::realize(&a, &scorer).map_err(|e| e.to_string())
 }
 
 /// A realised calligram in the UI.
@@ -88,7 +84,7 @@ impl Realized {
     /// The calligram as a texture, drawn again when the export settings change.
     pub fn texture(&mut self, ctx: &egui::Context, export: &ExportParams) -> Option<&egui::TextureHandle> {
         if self.texture.as_ref().is_none_or(|(_, e)| e != export) {
-            let pm = telligram::export::render_png(&self.calligram, export, PREVIEW_PX).ok()?;
+            let pm = telligram::render_png(&self.calligram, export, PREVIEW_PX).ok()?;
             let img = egui::ColorImage::from_rgba_premultiplied([PREVIEW_PX, PREVIEW_PX], pm.data());
             let t = ctx.load_texture("calligram", img, egui::TextureOptions::LINEAR);
             self.texture = Some((t, export.clone()));
@@ -99,13 +95,13 @@ impl Realized {
     /// Writes the SVG to `path` (and the letter crops when `export` asks);
     /// returns what was written.
     pub fn write_svg(&self, path: &Path, export: &ExportParams) -> Result<String, String> {
-        telligram::export::write_svg(&self.calligram, export, &self.title, path).map_err(message)?;
+        telligram::write_svg(&self.calligram, export, &self.title, path).map_err(message)?;
         self.write_crops(path, export)
     }
 
     /// Writes the PNG (`export.png_size`) to `path`, and the letter crops when asked.
     pub fn write_png(&self, path: &Path, export: &ExportParams) -> Result<String, String> {
-        telligram::export::write_png(&self.calligram, export, path).map_err(message)?;
+        telligram::write_png(&self.calligram, export, path).map_err(message)?;
         self.write_crops(path, export)
     }
 
@@ -113,7 +109,7 @@ impl Realized {
         let mut what = path.display().to_string();
         if export.letter_crops {
             let dir = letters_dir(path);
-            telligram::export::write_letter_crops(&self.calligram, &dir).map_err(message)?;
+            telligram::write_letter_crops(&self.calligram, &dir).map_err(message)?;
             what.push_str(&format!(" and the letter crops in {}", dir.display()));
         }
         Ok(what)
@@ -122,7 +118,7 @@ impl Realized {
 
 /// An engine error as the banner says it: each cause once.
 fn message(e: telligram::Error) -> String {
-    telligram::error::one_line(&e)
+    telligram::one_line(&e)
 }
 
 /// Where an export's letter crops go: `NAME_letters/` beside `NAME.svg`.

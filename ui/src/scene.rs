@@ -4,9 +4,7 @@
 //! particle, or a saved [`State`].
 
 use kurbo::Point;
-use telligram::font::SkeletonFont;
-use telligram::layout::{Layout, Pose};
-use telligram::stage1::{Snapshot, State};
+use telligram::{Layout, Pose, SkeletonFont, Snapshot, State};
 
 /// One letter, ready to draw.
 #[derive(Clone, Debug, PartialEq)]

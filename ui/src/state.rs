@@ -9,8 +9,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use anyhow::Context as _;
 use serde::{Deserialize, Serialize};
-use telligram::layout::Pose;
-use telligram::project::Project;
+use telligram::{Pose, Project};
 
 /// The project file for the app's document: the same format the CLI writes,
 /// with trailing automatic poses left out (the file stays small and equal
@@ -140,8 +139,7 @@ mod tests {
 
     #[test]
     fn document_round_trips_through_project() {
-        use telligram::params::Params;
-        use telligram::run::Run;
+        use telligram::{Params, Run};
         let mut d = Project::new(Run::new("CA\nMEL", "camel", 3, Params::default()));
         d.set_override(1, Pose::new(0.4, 0.5, 0.02, 0.02, 0.1));
         d.run.overrides.push(None);

@@ -5,8 +5,7 @@
 //! project and reaches a running Stage 1 like any other parameter.
 
 use egui::{Color32, ColorImage, RichText, TextureHandle, TextureOptions, Ui, Vec2};
-use telligram::library::{Library, Mask, PromptMatch, SilhouetteSource};
-use telligram::params::PriorParams;
+use telligram::{Library, Mask, PriorParams, PromptMatch, SilhouetteSource};
 
 /// Thumbnails shown at most (the prior uses `prior.max_silhouettes` of them).
 pub const MAX_SHOWN: usize = 12;

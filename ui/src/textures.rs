@@ -2,7 +2,7 @@
 //! new snapshot (never per frame), one pair per particle.
 
 use egui::{Color32, ColorImage, TextureHandle, TextureId, TextureOptions};
-use telligram::stage1::Snapshot;
+use telligram::Snapshot;
 
 use crate::canvas::PAPER;
 use crate::state::View;

@@ -301,7 +301,7 @@ pub fn recovery_ui(ui: &mut Ui, when: &str, text: &str) -> Option<bool> {
 pub struct StatusInfo<'a> {
     pub status: Option<RunStatus>,
     pub iteration: Option<(usize, usize)>,
-    pub losses: Option<telligram::stage1::Losses>,
+    pub losses: Option<telligram::Losses>,
     pub rate: Option<f64>,
     pub ms_per_iteration: Option<f64>,
     pub path: Option<&'a std::path::Path>,

@@ -14,11 +14,7 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, SyncSender, TryR
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use telligram::library::SilhouetteSource;
-use telligram::params::Params;
-use telligram::pipeline::{self, Pipeline};
-use telligram::project::Project;
-use telligram::stage1::{Losses, Snapshot, Stage1, State};
+use telligram::{Losses, Params, Pipeline, Project, SilhouetteSource, Snapshot, Stage1, State};
 
 /// The thread's name (shows up in debuggers and `top -H`).
 pub const THREAD_NAME: &str = "stage1-worker";
@@ -394,17 +390,17 @@ fn prepare(req: &RunRequest) -> Result<(Stage1, Option<SilhouetteSource>), Strin
 /// the run as it was.
 fn set_params(s1: &mut Stage1, source: &mut Option<SilhouetteSource>, p: Params) -> telligram::Result<()> {
     p.validate()?;
-    if pipeline::prior_changed(s1.params(), &p) {
+    if telligram::prior_changed(s1.params(), &p) {
         // Another prior model: the prompt's silhouettes are looked up again
         // (the embedded prior needs them, a neural one only measures with them).
         let fresh = if p.prior.model != s1.params().prior.model {
-            Some(pipeline::silhouette_source(&s1.run().silhouette, &p)?)
+            Some(telligram::silhouette_source(&s1.run().silhouette, &p)?)
         } else {
             None
         };
         let cond = s1.condition().clone();
         let src = fresh.as_ref().map_or(source.as_ref(), Option::as_ref);
-        let (prior, _) = pipeline::build_prior(src, &cond, &p, s1.state().seed, s1.device())?;
+        let (prior, _) = telligram::build_prior(src, &cond, &p, s1.state().seed, s1.device())?;
         s1.set_prior(prior)?;
         if let Some(f) = fresh {
             *source = f;

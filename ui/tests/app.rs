@@ -8,9 +8,7 @@ use std::time::Duration;
 use egui::accesskit::Role;
 use egui_kittest::kittest::{NodeT as _, Queryable};
 use egui_kittest::Harness;
-use telligram::params::Params;
-use telligram::project::{Project, ProjectFile};
-use telligram::run::Run;
+use telligram::{Params, Project, ProjectFile, Run};
 use telligram_ui::worker::RunStatus;
 use telligram_ui::{FixedDialog, TelligramApp};
 
@@ -208,7 +206,7 @@ fn a_finished_or_paused_run_is_autosaved_at_once() {
     let mut h = ox_with_an_hourly_autosave(dir.path(), 12);
     let autosave = h.state().autosave_path().to_owned();
     let saved_iteration = || {
-        let p = telligram::project::Project::load(&autosave).expect("an autosave");
+        let p = telligram::Project::load(&autosave).expect("an autosave");
         p.state.map(|s| s.iteration)
     };
     assert_eq!(saved_iteration(), None, "the first autosave holds no run yet");
@@ -237,7 +235,7 @@ fn a_finished_or_paused_run_is_autosaved_at_once() {
     wait_for(&mut h, "the pause", 10, |a| a.status() == Some(RunStatus::Paused));
     let paused_at = h.state().document().state.as_ref().map(|s| s.iteration);
     let autosave = h.state().autosave_path().to_owned();
-    let p = telligram::project::Project::load(&autosave).expect("an autosave");
+    let p = telligram::Project::load(&autosave).expect("an autosave");
     assert!(paused_at.is_some());
     assert_eq!(
         p.state.map(|s| s.iteration),
@@ -264,7 +262,7 @@ fn saved_project_opens_and_continues() {
     let stopped_at = h.state().document().state.as_ref().unwrap().iteration;
     h.get_by_label("Save").click();
     h.step();
-    let p = telligram::project::Project::load(&project).unwrap();
+    let p = telligram::Project::load(&project).unwrap();
     assert_eq!(p.state.as_ref().unwrap().iteration, stopped_at);
 
     let cfg = config(&dir.path().join("data2"), Project::default()).with_dialog(FixedDialog(project.clone()));
@@ -303,8 +301,8 @@ fn line_moves_and_canvas_drags_undo_and_redo() {
         let s = h.state();
         let _ = s;
         // Letter 0 ('C') of "CD\nAB" sits in the upper left quadrant: find a joint on it.
-        let font = telligram::font::SkeletonFont::embedded(1.6).unwrap();
-        let l = telligram::layout::layout("CD\nAB", &font, &Params::default().layout, 40, &[]).unwrap();
+        let font = telligram::SkeletonFont::embedded(1.6).unwrap();
+        let l = telligram::layout("CD\nAB", &font, &Params::default().layout, 40, &[]).unwrap();
         let j = l.canvas_joints(&font, 0)[0];
         (j.x as f32, j.y as f32)
     };
@@ -358,7 +356,7 @@ fn variants_side_by_side_and_pick() {
     h.step();
     h.get_by_label("Pick variant 3").click();
     h.step();
-    let geometry = |l: &[telligram::stage1::state::LetterSnapshot]| -> Vec<_> {
+    let geometry = |l: &[telligram::LetterSnapshot]| -> Vec<_> {
         l.iter().map(|l| (l.pose, l.joints.clone())).collect()
     };
     let want = geometry(&before.particles[2].letters);
@@ -447,14 +445,14 @@ fn realize_then_export_svg_and_png_through_the_dialog() {
     h.step();
     let svg = std::fs::read_to_string(&svg_path).expect("the SVG was written");
     assert!(svg.contains("<path") && !svg.contains("<image"));
-    let tree = telligram::export::parse_svg(&svg).expect("the SVG parses");
+    let tree = telligram::parse_svg(&svg).expect("the SVG parses");
     assert!(tree.root().has_children(), "the SVG draws nothing");
     // The app's Stage 2 and writers are `telligram realize`'s: the project it
     // would save realises headless into the same SVG, byte for byte.
     let project = ProjectFile::new(telligram_ui::state::for_file(h.state().document()));
-    let scorer = telligram::scorer::Scorer::embedded().unwrap();
+    let scorer = telligram::Scorer::embedded().unwrap();
     let cli = dir.path().join("cli");
-    telligram::job::realize_project(&project, None, &cli, &scorer).unwrap();
+    telligram::realize_project(&project, None, &cli, &scorer).unwrap();
     let cli_svg = std::fs::read_to_string(cli.join("calligram.svg")).unwrap();
     assert!(cli_svg == svg, "the app's SVG differs from telligram realize's");
 

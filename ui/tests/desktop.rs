@@ -10,10 +10,7 @@ use std::sync::Arc;
 use egui::{Key, Modifiers};
 use egui_kittest::kittest::{NodeT as _, Queryable};
 use egui_kittest::Harness;
-use telligram::library::{Library, SilhouetteSource};
-use telligram::params::Params;
-use telligram::project::Project;
-use telligram::run::Run;
+use telligram::{Library, Params, Project, Run, SilhouetteSource};
 use telligram_ui::worker::RunStatus;
 use telligram_ui::{FixedDialog, InAppDialog, TelligramApp};
 
@@ -67,7 +64,7 @@ fn shortcuts_run_realize_save_open_and_export() {
     h.key_press_modifiers(CMD, Key::E);
     h.step();
     let text = std::fs::read_to_string(&svg).expect("Ctrl+E wrote the SVG");
-    telligram::export::parse_svg(&text).expect("the SVG parses");
+    telligram::parse_svg(&text).expect("the SVG parses");
 
     let png = dir.path().join("by-shortcut.png");
     h.state_mut().set_dialog(Box::new(FixedDialog(png.clone())));
@@ -204,19 +201,13 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     let alone = |keep: &str| {
         let mut p = params.clone();
         p.prior.exclude = ids.iter().filter(|i| *i != keep).cloned().collect();
-        let cond = telligram::prior::Condition {
+        let cond = telligram::Condition {
             prompt: "camel".into(),
             guidance_scale: 1.0,
         };
-        telligram::pipeline::build_prior(
-            Some(&source),
-            &cond,
-            &p,
-            0,
-            telligram::pipeline::device_of(&p).unwrap(),
-        )
-        .unwrap()
-        .1[0]
+        telligram::build_prior(Some(&source), &cond, &p, 0, telligram::device_of(&p).unwrap())
+            .unwrap()
+            .1[0]
             .data
             .clone()
     };
@@ -360,7 +351,7 @@ fn without_a_portal_the_in_app_dialog_confirms_cancels_and_asks_before_replacing
     h.run();
     assert!(h.state().open_file_dialog().is_none(), "Enter did not confirm");
     let first = std::fs::read_to_string(&typed).expect("the SVG was written where the dialog pointed");
-    telligram::export::parse_svg(&first).expect("the SVG parses");
+    telligram::parse_svg(&first).expect("the SVG parses");
 
     // Again: the file exists, so Enter asks; Escape keeps it, Replace writes.
     std::fs::write(&typed, "old").unwrap();
@@ -444,7 +435,7 @@ fn tiny_prior() -> PathBuf {
 fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
     let dir = tempfile::tempdir().unwrap();
     let mut p = fast_params(12);
-    p.prior.model = telligram::params::PriorChoice::TorchScript(tiny_prior());
+    p.prior.model = telligram::PriorChoice::TorchScript(tiny_prior());
     let cfg = config(
         &dir.path().join("data"),
         Project::new(Run::new("MERLION", "merlion", 0, p)),
@@ -481,7 +472,7 @@ fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
     drop_file(&mut h, &tiny_prior().join("manifest.json"));
     assert_eq!(
         h.state().document().run.params.prior.model,
-        telligram::params::PriorChoice::TorchScript(tiny_prior())
+        telligram::PriorChoice::TorchScript(tiny_prior())
     );
     assert!(h
         .state()

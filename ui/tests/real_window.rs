@@ -16,8 +16,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{self, Receiver};
 use std::time::{Duration, Instant};
 
-use telligram::pipeline::Pipeline;
-use telligram::project::Project;
+use telligram::{Pipeline, Project};
 
 /// How long one step may take (lavapipe starts in a few seconds).
 const STEP: Duration = Duration::from_secs(60);
@@ -109,7 +108,7 @@ fn saved_project(path: &Path) {
     while !run.stage1.is_done() {
         run.stage1.step().unwrap_or_else(|e| panic!("{e}"));
     }
-    let mut p = Project::new(telligram::run::Run::new("CAMEL", "camel", 0, params));
+    let mut p = Project::new(telligram::Run::new("CAMEL", "camel", 0, params));
     p.state = Some(run.stage1.state().clone());
     p.save(path).unwrap_or_else(|e| panic!("{e}"));
 }
@@ -225,7 +224,7 @@ fn real_window_exports_and_saves_through_the_in_app_dialog() {
     answer_dialog(&display, &svg);
     wait_line(&lines, "Exported", &mut seen);
     let text = std::fs::read_to_string(&svg).expect("the SVG exists");
-    telligram::export::parse_svg(&text).expect("the SVG parses");
+    telligram::parse_svg(&text).expect("the SVG parses");
 
     let saved = out.join("saved-as.json");
     press_until(

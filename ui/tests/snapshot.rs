@@ -6,9 +6,7 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
-use telligram::params::Params;
-use telligram::project::Project;
-use telligram::run::Run;
+use telligram::{Params, Project, Run};
 use telligram_ui::worker::RunStatus;
 use telligram_ui::{AppConfig, TelligramApp};
 

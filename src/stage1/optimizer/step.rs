@@ -281,7 +281,7 @@ pub(super) fn update_letter(
 
 /// Width, in probability, over which the readability force of a letter rises
 /// from 0 (read with `read_target`) to its full weight.
-pub const READ_GATE_WIDTH: f32 = 0.2;
+pub(crate) const READ_GATE_WIDTH: f32 = 0.2;
 
 /// The share of the readability force a letter read with probability `p` gets
 /// under `stage1.read_target` (1: always all of it; no reading yet: all of it).

@@ -1,7 +1,5 @@
 //! How the panels' actions change the document and drive the worker.
 
-use telligram::layout;
-
 use super::{FilePurpose, TelligramApp};
 use crate::canvas::CanvasEvent;
 use crate::editor::{self, EditorAction};
@@ -12,8 +10,7 @@ use crate::state::LayoutDoc;
 use crate::toolbar::{Banner, ToolbarAction};
 use crate::worker::RunStatus;
 use crate::worker::{Command, Event, RunRequest};
-use telligram::project::Project;
-use telligram::run::Silhouette;
+use telligram::{Project, Silhouette};
 
 impl TelligramApp {
     // ---- worker ----
@@ -326,9 +323,9 @@ impl TelligramApp {
     /// A TorchScript prior folder as the run's prior (`prior.model`), when its
     /// manifest reads; the prompt line then answers from its embeddings.
     pub(super) fn use_prior_folder(&mut self, dir: &std::path::Path) {
-        match telligram::prior::torchscript::Manifest::load(dir) {
+        match telligram::Manifest::load(dir) {
             Ok(m) => {
-                self.controls.edit.prior.model = telligram::params::PriorChoice::TorchScript(dir.to_owned());
+                self.controls.edit.prior.model = telligram::PriorChoice::TorchScript(dir.to_owned());
                 self.apply_params();
                 self.controls.reset_to(&self.doc.run.params);
                 self.banner = Some(Banner::info(format!(
@@ -433,7 +430,10 @@ impl TelligramApp {
                 if record_undo {
                     self.history.record(before.clone());
                 }
-                let (old, new) = (layout::letters(&before.text), layout::letters(&self.doc.run.text));
+                let (old, new) = (
+                    telligram::text_letters(&before.text),
+                    telligram::text_letters(&self.doc.run.text),
+                );
                 if old != new {
                     let keep = old.iter().zip(&new).take_while(|(a, b)| a == b).count();
                     self.doc.run.overrides.truncate(keep);

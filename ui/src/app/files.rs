@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Instant, SystemTime};
 
-use telligram::project::Project;
+use telligram::Project;
 
 use super::{FilePurpose, TelligramApp};
 use crate::file_dialog::DialogKind;

@@ -13,8 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use egui::{Key, KeyboardShortcut, Modifiers, Ui};
-use telligram::run::Run;
-use telligram::stage1::Snapshot;
+use telligram::{Run, Snapshot};
 
 use crate::autosave::{self, Autosave, Recovery};
 use crate::canvas::{self, CanvasState};
@@ -33,7 +32,7 @@ use crate::targets::{self, TargetsState};
 use crate::toolbar::{self, Banner, StatusInfo, ToolbarAction, ToolbarInfo};
 use crate::variants;
 use crate::worker::{Command, RunStatus};
-use telligram::project::Project;
+use telligram::Project;
 
 /// How the app is set up: where its data lives, how it asks for files, and
 /// what it opens with.
@@ -129,7 +128,7 @@ pub struct TelligramApp {
     banner: Option<Banner>,
     fonts: FontCache,
     preview: Option<Preview>,
-    saved_scene: Option<(telligram::stage1::State, Scene)>,
+    saved_scene: Option<(telligram::State, Scene)>,
     /// The first progress of a run syncs the params in force back to the document.
     sync_params: bool,
     /// Stage 2 in progress, and its last result.
@@ -154,7 +153,7 @@ impl TelligramApp {
         // Parse the silhouette library in the background: the first prompt lookup needs it.
         let _ = std::thread::Builder::new()
             .name("library-load".into())
-            .spawn(|| telligram::library::Library::embedded().map(|_| ()));
+            .spawn(|| telligram::Library::embedded().map(|_| ()));
         let mut banner = None;
         let data = AppData::load(&config.data_dir).unwrap_or_else(|e| {
             banner = Some(Banner::error(format!("{e:#} (using defaults)")));
@@ -259,12 +258,12 @@ impl TelligramApp {
     }
 
     /// The realised calligram, once Stage 2 has run.
-    pub fn calligram(&self) -> Option<&telligram::realize::Calligram> {
+    pub fn calligram(&self) -> Option<&telligram::Calligram> {
         self.realized.as_ref().map(|r| &r.calligram)
     }
 
     /// The newest live calligram preview (Stage 2 at preview size), if any.
-    pub fn live_calligram(&self) -> Option<&telligram::realize::Calligram> {
+    pub fn live_calligram(&self) -> Option<&telligram::Calligram> {
         self.live_calligram.calligram()
     }
 

@@ -2,8 +2,7 @@
 //! live run, and the letter list the editor panel mirrors.
 
 use egui::Ui;
-use telligram::font::SkeletonFont;
-use telligram::layout;
+use telligram::SkeletonFont;
 
 use super::TelligramApp;
 use crate::canvas::{self, CanvasEvent, CanvasInput, Layers};
@@ -13,8 +12,8 @@ use crate::worker::RunStatus;
 /// The editor's preview of the layout, rebuilt when its inputs change.
 pub(super) struct Preview {
     pub(super) text: String,
-    pub(super) params: telligram::params::LayoutParams,
-    pub(super) overrides: Vec<Option<layout::Pose>>,
+    pub(super) params: telligram::LayoutParams,
+    pub(super) overrides: Vec<Option<telligram::Pose>>,
     pub(super) pins: Vec<bool>,
     pub(super) scene: Result<Scene, String>,
 }
@@ -101,7 +100,7 @@ impl TelligramApp {
             self.doc.run.pins.clone(),
         );
         let scene = self.fonts.get(params.joint_spacing).and_then(|f| {
-            layout::layout(&text, f, &params, params.max_letters, &overrides)
+            telligram::layout(&text, f, &params, params.max_letters, &overrides)
                 .map(|l| Scene::from_layout(&l, f, params.stroke_radius, &pins))
                 .map_err(|e| e.to_string())
         });

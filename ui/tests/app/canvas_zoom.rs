@@ -8,11 +8,7 @@ use egui::{
 };
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use telligram::font::SkeletonFont;
-use telligram::layout::{self, Layout, Pose};
-use telligram::params::Params;
-use telligram::project::Project;
-use telligram::run::Run;
+use telligram::{Layout, Params, Pose, Project, Run, SkeletonFont};
 use telligram_ui::canvas::{self, CanvasEvent, CanvasInput, CanvasState, Layers, ZoomPan};
 use telligram_ui::scene::Scene;
 use telligram_ui::state::View;
@@ -25,7 +21,7 @@ const TEXT: &str = "CD\nAB";
 fn text_layout() -> (SkeletonFont, Layout) {
     let params = Params::default().layout;
     let font = SkeletonFont::embedded(params.joint_spacing).unwrap_or_else(|e| panic!("font: {e}"));
-    let l = layout::layout(TEXT, &font, &params, 40, &[]).unwrap_or_else(|e| panic!("layout: {e}"));
+    let l = telligram::layout(TEXT, &font, &params, 40, &[]).unwrap_or_else(|e| panic!("layout: {e}"));
     (font, l)
 }
 

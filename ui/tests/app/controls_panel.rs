@@ -1,10 +1,10 @@
 //! The parameter panel is generated from the engine's settings table: every
-//! entry of `params::FIELDS` has a widget under its label once its section is
+//! entry of `telligram::FIELDS` has a widget under its label once its section is
 //! open, and the toolbar's Export options show the export rows alone.
 
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use telligram::params::{self, Params};
+use telligram::Params;
 use telligram_ui::controls::{self, ControlsState};
 
 fn panel() -> Harness<'static, ControlsState> {
@@ -33,7 +33,7 @@ fn every_setting_has_a_widget_in_the_panel() {
             h.run();
         }
     }
-    for f in params::FIELDS {
+    for f in telligram::FIELDS {
         let label = f.label();
         assert!(
             has_widget(&h, &label),
@@ -66,7 +66,7 @@ fn export_options_show_the_export_rows() {
         ControlsState::new(&Params::default()),
     );
     h.run();
-    for f in params::FIELDS {
+    for f in telligram::FIELDS {
         let shown = has_widget(&h, &f.label());
         assert_eq!(shown, f.section() == "export", "{}", f.path);
     }

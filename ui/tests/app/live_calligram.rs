@@ -6,8 +6,7 @@
 use std::time::{Duration, Instant};
 
 use egui_kittest::kittest::Queryable;
-use telligram::project::Project;
-use telligram::run::Run;
+use telligram::{Project, Run};
 use telligram_ui::live_calligram::{self, PREVIEW_SIZE};
 use telligram_ui::state::AppData;
 use telligram_ui::TelligramApp;

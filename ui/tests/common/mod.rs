@@ -7,8 +7,7 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use telligram::params::Params;
-use telligram::project::Project;
+use telligram::{Params, Project};
 use telligram_ui::{AppConfig, TelligramApp};
 
 /// Settings that make a Stage 1 iteration take a few milliseconds.
