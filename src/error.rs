@@ -6,65 +6,142 @@ use std::path::PathBuf;
 /// Errors the engine reports to the CLI and the app.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// The text has no letter.
     #[error("the text is empty: type at least one letter")]
     EmptyText,
+    /// The text has characters the skeleton font has no glyph for.
     #[error(
         "the font has no glyph for {chars}; supported: a-z, A-Z, 0-9, space, newline and basic punctuation"
     )]
-    UnsupportedCharacters { chars: String },
+    UnsupportedCharacters {
+        /// Those characters, each once: quoted, with their code points.
+        chars: String,
+    },
+    /// The text has more letters than `layout.max_letters` allows.
     #[error("the text has {count} letters, more than the limit of {limit}")]
-    TooManyLetters { count: usize, limit: usize },
+    TooManyLetters {
+        /// Letters in the text.
+        count: usize,
+        /// The most allowed.
+        limit: usize,
+    },
+    /// The silhouette library has nothing for the prompt, not even through WordNet.
     #[error("no silhouette matches the prompt \"{prompt}\"; closest prompts: {suggestions}")]
-    UnknownPrompt { prompt: String, suggestions: String },
+    UnknownPrompt {
+        /// The prompt as given.
+        prompt: String,
+        /// The closest library names, comma-separated (`none` when there are none).
+        suggestions: String,
+    },
+    /// The prompt is empty and no silhouette file is given.
     #[error("the prompt is empty: name a figure such as \"camel\", or give a silhouette file")]
     EmptyPrompt,
+    /// The prompt is longer than the lookup accepts.
     #[error(
         "the prompt has {count} characters, more than the limit of {limit}: name the figure in a few words"
     )]
-    PromptTooLong { count: usize, limit: usize },
+    PromptTooLong {
+        /// Characters in the prompt.
+        count: usize,
+        /// The most allowed.
+        limit: usize,
+    },
+    /// A user's silhouette file (SVG or PNG) could not be read or used.
     #[error("cannot read silhouette file {path}: {reason}")]
-    Silhouette { path: PathBuf, reason: String },
+    Silhouette {
+        /// The file.
+        path: PathBuf,
+        /// What was wrong with it.
+        reason: String,
+    },
+    /// A setting is out of its range or inconsistent with another.
     #[error("invalid parameter {field}: {reason}")]
-    InvalidParam { field: String, reason: String },
+    InvalidParam {
+        /// The setting's path, such as `stage1.steps`.
+        field: String,
+        /// What was wrong and what is accepted.
+        reason: String,
+    },
+    /// A TOML or JSON settings text could not be parsed (unknown keys included).
     #[error("cannot parse parameters from {source_name}: {reason}")]
-    ParamsFile { source_name: String, reason: String },
+    ParamsFile {
+        /// Where the text came from: a path or a description.
+        source_name: String,
+        /// The parser's message.
+        reason: String,
+    },
+    /// A layout or a saved state that does not fit the text (poses, joints, bounds).
     #[error("invalid layout: {0}")]
     Layout(String),
+    /// A project file that cannot be opened (version, fields, state).
     #[error("invalid project: {0}")]
     Project(String),
+    /// Stage 1 met a NaN or an infinity and stopped.
     #[error("the optimisation stopped at iteration {iteration}: {what} became non-finite; the last finite state is kept")]
-    NonFinite { iteration: usize, what: String },
+    NonFinite {
+        /// The iteration it stopped at.
+        iteration: usize,
+        /// The quantity that became non-finite.
+        what: String,
+    },
+    /// Stage 2 refused its input.
     #[error("Stage 2: {0}")]
     Stage2(#[from] Stage2Error),
+    /// The readability scorer failed (its weights, training or evaluation).
     #[error("readability scorer: {0}")]
     Scorer(#[from] crate::scorer::ScorerError),
+    /// A libtorch call failed.
     #[error("libtorch: {0}")]
     Torch(#[from] tch::TchError),
+    /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The system's error.
         #[source]
         source: std::io::Error,
     },
+    /// A job's output folder could not be made or replaced.
     #[error("cannot {what} the output folder {path}: {source}")]
     OutputFolder {
+        /// What could not be done to it: `create` or `write to`.
         what: &'static str,
+        /// The folder.
         path: PathBuf,
+        /// The system's error.
         #[source]
         source: std::io::Error,
     },
+    /// An output file could not be written (an encoder's error or the system's).
     #[error("cannot write {path}: {source}")]
     Write {
+        /// The file.
         path: PathBuf,
+        /// Why.
         #[source]
         source: Box<dyn std::error::Error + Send + Sync>,
     },
+    /// A TorchScript prior's folder is unusable, or the prior cannot serve the run.
     #[error("the prior in {dir}: {reason}")]
-    Prior { dir: PathBuf, reason: String },
+    Prior {
+        /// The prior's folder.
+        dir: PathBuf,
+        /// What was wrong.
+        reason: String,
+    },
+    /// The requested device (`cpu`, `cuda:N`) cannot be used.
     #[error("device {device}: {reason}")]
-    Device { device: String, reason: String },
+    Device {
+        /// The device as named in the settings.
+        device: String,
+        /// Why not.
+        reason: String,
+    },
+    /// The run would need more memory than is free; the message names what to lower.
     #[error("not enough memory: {0}")]
     Budget(String),
+    /// Anything else, with its whole message (embedded assets, encoders, parsers).
     #[error("{0}")]
     Other(String),
 }
@@ -92,19 +169,30 @@ pub fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
 pub enum Stage2Error {
     /// Width or height is 0.
     #[error("output image is empty ({width}×{height})")]
-    EmptyImage { width: usize, height: usize },
+    EmptyImage {
+        /// Width in px.
+        width: usize,
+        /// Height in px.
+        height: usize,
+    },
     /// Width or height exceeds [`crate::params::MAX_OUTPUT_SIZE`].
     #[error("output image {width}×{height} is too large: each side must be at most {limit} px")]
     TooLarge {
+        /// Width in px.
         width: usize,
+        /// Height in px.
         height: usize,
+        /// The largest side allowed, px.
         limit: usize,
     },
     /// A buffer's length differs from what the image size asks for.
     #[error("{what} has {got} values, expected {expected}")]
     SizeMismatch {
+        /// The buffer.
         what: String,
+        /// Its length for this image size.
         expected: usize,
+        /// Its length.
         got: usize,
     },
     /// The input has no letters.
@@ -112,7 +200,12 @@ pub enum Stage2Error {
     NoLetters,
     /// A letter's geometry is unusable (no joints, bad edge, NaN, ...).
     #[error("letter {letter}: {reason}")]
-    InvalidLetter { letter: usize, reason: String },
+    InvalidLetter {
+        /// The letter's index in the input.
+        letter: usize,
+        /// What is wrong with it.
+        reason: String,
+    },
 }
 
 /// The engine's result alias.

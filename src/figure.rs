@@ -74,8 +74,9 @@ pub struct Rank {
     pub of: usize,
     /// The best IoU among the prompt's own silhouettes.
     pub iou: f64,
-    /// The best-matching name overall and its IoU.
+    /// The best-matching name overall.
     pub best_name: String,
+    /// Its IoU.
     pub best_iou: f64,
 }
 

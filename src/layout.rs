@@ -16,10 +16,15 @@ use crate::params::LayoutParams;
 /// font unit, x and y in the letter's own frame) and rotation (radians).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
+    /// Translation x, canvas units.
     pub tx: f64,
+    /// Translation y, canvas units (y down).
     pub ty: f64,
+    /// Scale along the letter's x, canvas units per font unit.
     pub sx: f64,
+    /// Scale along the letter's y, canvas units per font unit.
     pub sy: f64,
+    /// Rotation, radians.
     pub rot: f64,
 }
 
@@ -34,10 +39,12 @@ pub(crate) const MAX_POSE_ROTATION: f64 = 1000.0;
 pub(crate) const MAX_JOINT: f64 = 1000.0;
 
 impl Pose {
+    /// A pose from its five numbers.
     pub fn new(tx: f64, ty: f64, sx: f64, sy: f64, rot: f64) -> Self {
         Pose { tx, ty, sx, sy, rot }
     }
 
+    /// Whether all five numbers are finite.
     pub fn is_finite(&self) -> bool {
         [self.tx, self.ty, self.sx, self.sy, self.rot]
             .iter()
@@ -90,15 +97,18 @@ impl Pose {
 pub struct PlacedLetter {
     /// Position in reading order (spaces and line breaks not counted).
     pub index: usize,
+    /// The letter.
     pub ch: char,
     /// Line number, from 0.
     pub line: usize,
+    /// Its pose on the canvas.
     pub pose: Pose,
 }
 
 /// The laid-out text.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Layout {
+    /// The letters, in reading order.
     pub letters: Vec<PlacedLetter>,
     /// The uniform canvas-per-font-unit scale of the initial fit; the stroke
     /// radius in canvas units is `stroke_radius * base_scale` (radius freezing).

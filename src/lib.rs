@@ -18,7 +18,7 @@
 //! let run = Pipeline::new("camel", "camel", 7, params).unwrap();
 //! ```
 
-#![warn(unreachable_pub, unnameable_types, unsafe_op_in_unsafe_fn)]
+#![warn(missing_docs, unreachable_pub, unnameable_types, unsafe_op_in_unsafe_fn)]
 
 mod budget;
 mod error;

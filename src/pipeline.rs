@@ -22,6 +22,7 @@ pub struct Pipeline {
     /// The prompt's base silhouettes at the semantic resolution (for IoU;
     /// empty when there is no `source`).
     pub silhouettes: Vec<Mask>,
+    /// Stage 1, ready to step.
     pub stage1: Stage1,
 }
 

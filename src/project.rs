@@ -37,6 +37,7 @@ pub struct Project {
 /// A project as its file holds it: with the IoU the job that saved it measured.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ProjectFile {
+    /// The project.
     pub project: Project,
     /// Best IoU of the state's occupancy (particle 0, semantic resolution)
     /// with the prompt's silhouettes, measured by the job that saved it;

@@ -46,10 +46,13 @@ impl FontFrame {
 /// A binary mask over a rectangle of the output image.
 #[derive(Clone, Debug)]
 pub struct MaskRect<'a> {
-    /// Left, top pixel of the rectangle in the output image.
+    /// Left pixel column of the rectangle in the output image.
     pub x0: usize,
+    /// Top pixel row of the rectangle.
     pub y0: usize,
+    /// Width in pixels.
     pub width: usize,
+    /// Height in pixels.
     pub height: usize,
     /// Row-major, `width * height`, true = ink.
     pub ink: &'a [bool],

@@ -14,7 +14,9 @@ use crate::stage2::{self, LetterInput, Stage2Config, Stage2Input, Stage2Output};
 
 /// A realised calligram: Stage 2's output plus what export needs.
 pub struct Calligram {
+    /// Side of the output image, px.
     pub size: usize,
+    /// Stage 2's glyphs and measurements.
     pub output: Stage2Output,
     /// Stage 2 wall time, ms.
     pub stage2_ms: f64,

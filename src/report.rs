@@ -7,17 +7,24 @@ use crate::params::Params;
 /// The report of one `generate`, `realize` or batch job.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Report {
+    /// The text, as typed.
     pub text: String,
+    /// The silhouette as typed: a library prompt or a file's path.
     pub prompt: String,
+    /// The run's seed.
     pub seed: u64,
+    /// The prior that guided Stage 1, by name (`realize`: none).
     pub prior: String,
+    /// The settings of the run.
     pub params: Params,
+    /// How long the stages took.
     pub timings: ReportTimings,
     /// Best IoU of the Stage 1 occupancy with the prompt's silhouettes, before
     /// and after Stage 1 (semantic resolution). `realize` never reads the
     /// library: it has no `iou_initial`, and its `iou_final` is the one the
     /// project saved (`None` when the project has none).
     pub iou_initial: Option<f64>,
+    /// The same IoU after Stage 1.
     pub iou_final: Option<f64>,
     /// The final calligram's figure: its ink averaged down to the semantic
     /// resolution (`figure::ink_at`, the calligram seen from afar), best IoU
@@ -28,28 +35,38 @@ pub struct Report {
     /// The share of the Stage 1 occupancy the final calligram's ink covers.
     #[serde(default)]
     pub calligram_coverage: Option<f64>,
+    /// Each letter, in reading order.
     pub letters: Vec<ReportLetter>,
     /// Largest letter region over the occupancy (Stage 2), or over the letters'
     /// total area when Stage 2 did not run.
     pub max_region_ratio: f64,
     /// Variance of the letters' region ratios.
     pub region_variance: f64,
+    /// Stage 2's warnings, each naming its letter.
     pub warnings: Vec<String>,
     /// Whether Stage 2 ran.
     pub realized: bool,
 }
 
+/// How long a job's stages took, milliseconds.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct ReportTimings {
+    /// Stage 1, whole (0 for `realize`).
     pub stage1_ms: f64,
+    /// Stage 1 over its iterations (0 for `realize`).
     pub ms_per_iteration: f64,
+    /// Stage 1's iterations done.
     pub iterations: usize,
+    /// Stage 2 (0 when it did not run).
     pub stage2_ms: f64,
 }
 
+/// One letter of a [`Report`].
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct ReportLetter {
+    /// Its index in reading order.
     pub index: usize,
+    /// The letter.
     pub ch: char,
     /// Stage 1: the letter's share of the letters' rendered area.
     pub stage1_area_ratio: f64,
@@ -62,6 +79,7 @@ pub struct ReportLetter {
     /// Stage 2: how far the glyph fills its region (0: the thin stroke).
     #[serde(default)]
     pub fill: f64,
+    /// Stage 2's warnings about this letter.
     pub warnings: Vec<String>,
 }
 

@@ -67,9 +67,13 @@ impl Default for Silhouette {
 /// One run of the pipeline, as plain data.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Run {
+    /// The text to lay out (lines split at newlines).
     pub text: String,
+    /// The figure: a library prompt or a user's file.
     pub silhouette: Silhouette,
+    /// The seed of every random choice of the run.
     pub seed: u64,
+    /// The settings.
     pub params: Params,
     /// Per-letter initial poses set by hand (reading order); `None` where the
     /// automatic layout applies.

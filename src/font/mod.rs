@@ -26,11 +26,13 @@ const EMBEDDED: &str = include_str!("../../fonts/hershey_simplex.json");
 /// One character of the skeleton font.
 #[derive(Clone, Debug)]
 pub struct Glyph {
+    /// The character.
     pub ch: char,
     /// Advance width in font units; the glyph's box is x in [0, advance].
     pub advance: f64,
     /// The joint graph (font units, y down).
     pub joints: Vec<Point>,
+    /// The joint graph's edges, as pairs of joint indices.
     pub edges: Vec<[u32; 2]>,
 }
 
@@ -73,6 +75,7 @@ struct GlyphFile {
 #[derive(Clone, Debug)]
 pub struct SkeletonFont {
     glyphs: BTreeMap<char, Glyph>,
+    /// The largest distance between neighbouring joints, font units.
     pub spacing: f64,
 }
 

@@ -169,7 +169,9 @@ pub(crate) fn resolve(lib: &Library, prompt: &str) -> Result<PromptMatch> {
 /// as it was before the emoji sets and WordNet were added (`before`), and now.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Coverage {
+    /// Whether the lookup before the additions resolved it.
     pub before: bool,
+    /// How the lookup resolves it now (`None`: not at all).
     pub now: Option<PromptMatch>,
 }
 

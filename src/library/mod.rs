@@ -33,11 +33,15 @@ static EMBEDDED: &[u8] = include_bytes!("../../assets/silhouettes.json.gz");
 /// One icon of the library.
 #[derive(Clone, Debug, Deserialize)]
 pub struct Record {
+    /// The icon's name (prompts are matched against it).
     pub name: String,
     /// `game-icons`, `fluent-emoji-high-contrast`, `twemoji`, `noto` or `fluent-emoji-flat`.
     pub set: String,
+    /// Other words for it, also matched against prompts.
     pub keywords: Vec<String>,
+    /// Width of the SVG's view box.
     pub width: f64,
+    /// Height of the SVG's view box.
     pub height: f64,
     /// SVG inner markup.
     pub body: String,
@@ -88,6 +92,7 @@ impl Library {
         })
     }
 
+    /// Every icon, in the file's order.
     pub fn records(&self) -> &[Record] {
         &self.records
     }

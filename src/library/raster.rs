@@ -14,11 +14,14 @@ use crate::run::Silhouette;
 /// A square soft mask in [0, 1], row-major, `size × size`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mask {
+    /// Side in pixels.
     pub size: usize,
+    /// The values, row-major.
     pub data: Vec<f32>,
 }
 
 impl Mask {
+    /// An empty (all 0) mask of side `size`.
     pub fn new(size: usize) -> Self {
         Mask {
             size,
@@ -67,13 +70,18 @@ impl Mask {
 /// A small change of a silhouette: shift (fraction of the side), scale, mirror.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Augment {
+    /// Shift right, fraction of the side.
     pub dx: f64,
+    /// Shift down, fraction of the side.
     pub dy: f64,
+    /// Scale factor on the fitted size.
     pub scale: f64,
+    /// Mirror left to right.
     pub flip: bool,
 }
 
 impl Augment {
+    /// No change.
     pub const IDENTITY: Augment = Augment {
         dx: 0.0,
         dy: 0.0,

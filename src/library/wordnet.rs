@@ -38,13 +38,24 @@ pub enum Relation {
     /// Another lemma of one of the word's synsets.
     Synonym,
     /// A more general word, `steps` levels up.
-    Hypernym { steps: usize },
+    Hypernym {
+        /// Levels up.
+        steps: usize,
+    },
     /// A more specific word, `steps` levels down.
-    Hyponym { steps: usize },
+    Hyponym {
+        /// Levels down.
+        steps: usize,
+    },
     /// Another child of one of the word's hypernyms.
     SisterTerm,
     /// Up `up` levels, then down `down`.
-    Relative { up: usize, down: usize },
+    Relative {
+        /// Levels up.
+        up: usize,
+        /// Levels down after.
+        down: usize,
+    },
 }
 
 impl Relation {
@@ -78,7 +89,9 @@ impl std::fmt::Display for Relation {
 /// the accepted lemma) and how the two ends are related.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Walk {
+    /// The words from the start to the accepted lemma.
     pub words: Vec<String>,
+    /// How the two ends are related.
     pub relation: Relation,
 }
 

@@ -31,16 +31,27 @@ pub struct FieldSpec {
 pub enum Kind {
     /// A whole number in `min..=max`.
     Count {
+        /// The smallest allowed.
         min: usize,
+        /// The largest allowed.
         max: usize,
+        /// How the app edits it.
         widget: CountWidget,
     },
     /// A real number in `range`.
-    Number { range: Range, widget: NumberWidget },
+    Number {
+        /// The values allowed.
+        range: Range,
+        /// How the app edits it.
+        widget: NumberWidget,
+    },
     /// On or off.
     Bool,
     /// One of a few named options (an enum; names as serde writes them).
-    Choice { names: &'static [&'static str] },
+    Choice {
+        /// The options' serde names, in the order the app lists them.
+        names: &'static [&'static str],
+    },
     /// A colour as `#rrggbb`.
     Color,
     /// The prior: `embedded` or `torchscript:DIR` ([`super::PriorChoice`]).
@@ -49,13 +60,21 @@ pub enum Kind {
     Device,
     /// A non-empty list of at most `max` numbers, each in `item`; `what` names one entry.
     Numbers {
+        /// The values each entry may take.
         item: Range,
+        /// What one entry is, for messages.
         what: &'static str,
+        /// The most entries.
         max: usize,
     },
     /// A list of at most `max` non-empty strings (each at most
     /// [`MAX_STRING_LEN`] bytes); `what` names one entry.
-    Strings { what: &'static str, max: usize },
+    Strings {
+        /// What one entry is, for messages.
+        what: &'static str,
+        /// The most entries.
+        max: usize,
+    },
 }
 
 /// The longest entry of a list of strings.
@@ -64,7 +83,9 @@ pub(crate) const MAX_STRING_LEN: usize = 256;
 /// How a count is edited.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CountWidget {
+    /// A slider over `min..=max`.
     Slider,
+    /// A drag value (for wide ranges).
     Drag,
 }
 
@@ -82,12 +103,16 @@ pub enum NumberWidget {
 /// A closed range of reals, optionally open at `min`; `max` may be infinite.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Range {
+    /// The lower bound.
     pub min: f64,
+    /// The upper bound, included; may be infinite.
     pub max: f64,
+    /// Whether `min` itself is excluded.
     pub min_exclusive: bool,
 }
 
 impl Range {
+    /// The closed range `min..=max`.
     pub const fn new(min: f64, max: f64) -> Self {
         Range {
             min,
@@ -106,6 +131,7 @@ impl Range {
     /// Finite and >= 0.
     pub const NON_NEGATIVE: Range = Range::new(0.0, f64::INFINITY);
 
+    /// Whether `v` is finite and in the range.
     pub fn contains(&self, v: f64) -> bool {
         let above = if self.min_exclusive {
             v > self.min
@@ -192,28 +218,45 @@ pub(crate) const fn drag(range: Range, speed: f64) -> Kind {
 /// A value as the table reads it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Value<'a> {
+    /// A count.
     Count(usize),
+    /// A number.
     Number(f64),
+    /// On or off.
     Bool(bool),
     /// The index into the kind's `names`.
     Choice(usize),
+    /// A string setting (a colour's `#rrggbb`).
     Text(&'a str),
+    /// A list of numbers.
     Numbers(&'a [f64]),
+    /// A list of strings.
     Strings(&'a [String]),
+    /// The prior.
     Prior(&'a super::PriorChoice),
+    /// The device.
     Device(super::DeviceChoice),
 }
 
 /// A value as the table edits it.
 pub enum ValueMut<'a> {
+    /// A count.
     Count(&'a mut usize),
+    /// A number.
     Number(&'a mut f64),
+    /// On or off.
     Bool(&'a mut bool),
+    /// An enum setting, edited by option index.
     Choice(&'a mut dyn Choice),
+    /// A string setting (a colour's `#rrggbb`).
     Text(&'a mut String),
+    /// A list of numbers.
     Numbers(&'a mut Vec<f64>),
+    /// A list of strings.
     Strings(&'a mut Vec<String>),
+    /// The prior.
     Prior(&'a mut super::PriorChoice),
+    /// The device.
     Device(&'a mut super::DeviceChoice),
 }
 
@@ -221,6 +264,7 @@ pub enum ValueMut<'a> {
 pub trait Choice {
     /// The options' serde names.
     fn names(&self) -> &'static [&'static str];
+    /// The index of the option set now.
     fn index(&self) -> usize;
     /// Selects option `i` (out of range: unchanged).
     fn set_index(&mut self, i: usize);
@@ -327,7 +371,7 @@ macro_rules! params {
         #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
         #[serde(default, deny_unknown_fields)]
         pub struct $params {
-            $(pub $sec: $Sec,)*
+            $($(#[doc = $sdoc])* pub $sec: $Sec,)*
         }
 
         $(

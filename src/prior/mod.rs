@@ -17,6 +17,7 @@ use crate::error::Result;
 /// The text condition of a prior.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Condition {
+    /// The prompt the prior is guided by.
     pub prompt: String,
     /// Classifier-free guidance scale (ignored by the closed-form prior).
     pub guidance_scale: f64,

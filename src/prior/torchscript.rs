@@ -44,7 +44,9 @@ pub enum Prediction {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Ink {
+    /// A dark figure on a light ground (the model's -1 is ink).
     Dark,
+    /// A light figure on a dark ground (the model's +1 is ink).
     Light,
 }
 
@@ -77,8 +79,11 @@ const MAX_TIMESTEPS: usize = 100_000;
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Manifest {
+    /// Always [`FORMAT`].
     pub format: String,
+    /// The manifest's version; this Telligram reads 1.
     pub version: u32,
+    /// The prior's name, as reports and the app show it.
     pub name: String,
     /// Where the weights came from (a model id, or `tiny:…`).
     #[serde(default)]
@@ -91,7 +96,9 @@ pub struct Manifest {
     pub channels: usize,
     /// The model's output channels (≥ `channels`; the first `channels` are the prediction).
     pub out_channels: usize,
+    /// What the model predicts.
     pub prediction: Prediction,
+    /// Which way round the model's images are.
     pub ink: Ink,
     /// Whether x0 is clipped to [-1, 1].
     pub clip_sample: bool,
@@ -99,6 +106,7 @@ pub struct Manifest {
     pub dtype: String,
     /// ᾱ_t for t = 0 .. T − 1, decreasing.
     pub alphas_cumprod: Vec<f64>,
+    /// The text condition.
     pub condition: ConditionSpec,
 }
 

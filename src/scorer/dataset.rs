@@ -40,10 +40,13 @@ pub(crate) struct GlyphBank {
 /// Mixture and augmentation settings.
 #[derive(Clone, Debug)]
 pub struct DataConfig {
+    /// Probability of a "not a character" sample (empty, blobs, scribbles, noise, a box).
     pub p_reject: f32,
     /// Hard negatives made from real glyphs ([`hard_negative`]), labelled "not a character".
     pub p_hard: f32,
+    /// Probability that a character is drawn from the skeleton font rather than a training font.
     pub p_skeleton: f32,
+    /// Probability that a character is left undistorted.
     pub p_clean: f32,
     /// Skeleton capsule radius range, font units.
     pub radius: (f32, f32),
@@ -51,6 +54,7 @@ pub struct DataConfig {
     pub delta: (f32, f32),
     /// Canvas size range in pixels over the (distorted) glyph's ink square.
     pub canvas: (f32, f32),
+    /// The distortion's ranges.
     pub ranges: AugmentRanges,
 }
 

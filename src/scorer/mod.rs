@@ -53,14 +53,19 @@ static EMBEDDED_WEIGHTS: &[u8] = include_bytes!("../../assets/scorer.safetensors
 /// Errors of the scorer.
 #[derive(Debug, thiserror::Error)]
 pub enum ScorerError {
+    /// A libtorch call failed.
     #[error("torch: {0}")]
     Torch(#[from] tch::TchError),
+    /// The weights are missing a variable, have a wrong shape, or cannot be read.
     #[error("weights: {0}")]
     Weights(String),
+    /// A training setting or input that cannot be used.
     #[error("input: {0}")]
     Input(String),
+    /// A font (a training font or the skeleton font) could not be read or lacks a glyph.
     #[error("font: {0}")]
     Font(String),
+    /// Reading or writing a file failed.
     #[error("io: {0}")]
     Io(String),
 }
@@ -101,13 +106,13 @@ impl Scorer {
         Scorer::from_bytes(&bytes)
     }
 
-    /// Loads weights from the bytes of a `.safetensors` file (for `include_bytes!`).
-    /// Every variable of the network must be present with its exact shape.
     /// The scorer with the weights shipped in `assets/`.
     pub fn embedded() -> Result<Scorer, ScorerError> {
         Self::from_bytes(EMBEDDED_WEIGHTS)
     }
 
+    /// Loads weights from the bytes of a `.safetensors` file (for `include_bytes!`).
+    /// Every variable of the network must be present with its exact shape.
     pub fn from_bytes(bytes: &[u8]) -> Result<Scorer, ScorerError> {
         let st =
             safetensors::SafeTensors::deserialize(bytes).map_err(|e| ScorerError::Weights(e.to_string()))?;

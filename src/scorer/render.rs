@@ -37,10 +37,13 @@ pub(crate) struct Warp {
 /// Ranges of the random augmentation.
 #[derive(Clone, Debug)]
 pub struct AugmentRanges {
+    /// Rotation range, degrees (±).
     pub rotate_deg: f32,
+    /// Horizontal shear range (±).
     pub shear: f32,
     /// Horizontal and vertical scale factor ranges.
     pub scale_x: (f32, f32),
+    /// The vertical one.
     pub scale_y: (f32, f32),
     /// Translation in font units (each axis, ±).
     pub translate: f32,

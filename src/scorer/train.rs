@@ -32,13 +32,21 @@ pub struct TrainConfig {
     pub out: PathBuf,
     /// Directory the font lists are relative to.
     pub font_dir: PathBuf,
+    /// The skeleton font's JSON (its glyphs join the training data).
     pub skeleton_font: PathBuf,
+    /// Seed of the weights' initialisation and the generated batches.
     pub seed: u64,
+    /// Optimiser steps.
     pub steps: usize,
+    /// Crops per step.
     pub batch_size: usize,
+    /// Peak learning rate (AdamW), reached after the warm-up, then cosine-decayed to 2 % of it.
     pub lr: f64,
+    /// AdamW's weight decay.
     pub weight_decay: f64,
+    /// Steps of linear learning-rate warm-up.
     pub warmup_steps: usize,
+    /// Label smoothing of the cross-entropy (0: none).
     pub label_smoothing: f64,
     /// libtorch intra-op threads.
     pub torch_threads: i32,
@@ -46,6 +54,7 @@ pub struct TrainConfig {
     pub data_threads: usize,
     /// Evaluate and report every this many steps (0: only at the end).
     pub eval_every: usize,
+    /// How the training crops are made.
     pub data: DataConfig,
     /// No progress on stderr.
     pub quiet: bool,
@@ -78,6 +87,7 @@ impl Default for TrainConfig {
 pub struct Evaluation {
     /// Top-1 on clean glyphs of the held-out family, all 62 classes.
     pub heldout: f64,
+    /// The same per held-out font, as (font, top-1).
     pub heldout_per_font: Vec<(String, f64)>,
     /// Held-out mistakes as (font, wanted, got).
     pub heldout_errors: Vec<(String, char, char)>,
@@ -95,11 +105,17 @@ pub struct Evaluation {
 /// What a training run did.
 #[derive(Clone, Debug, Serialize)]
 pub struct TrainReport {
+    /// Optimiser steps done.
     pub steps: usize,
+    /// Wall-clock time of the run, seconds.
     pub seconds: f64,
+    /// Mean training loss over the last evaluation interval.
     pub final_loss: f64,
+    /// Size of the saved weights file, bytes.
     pub weights_bytes: u64,
+    /// Training fonts read.
     pub train_fonts: usize,
+    /// The saved weights' accuracies.
     pub evaluation: Evaluation,
 }
 

@@ -22,12 +22,15 @@ use crate::run::Run;
 /// The fixed part of a letter: its template skeleton and smoothers.
 #[derive(Clone, Debug)]
 pub struct LetterStatic {
+    /// The letter.
     pub ch: char,
     /// Template joints, font units.
     pub template: Vec<Point>,
+    /// The joint graph's edges, as pairs of joint indices.
     pub edges: Vec<[u32; 2]>,
     /// The glyph's local centre (font units) and advance.
     pub centre: Point,
+    /// Advance width, font units.
     pub advance: f64,
     /// One bar (I, l, 1, ...): its width says nothing, so no aspect limit.
     pub thin: bool,
@@ -73,14 +76,17 @@ impl Arrangement {
         }
     }
 
+    /// The run's settings (with `stage1.particles` the state's particle count).
     pub fn params(&self) -> &Params {
         &self.params
     }
 
+    /// The letters' fixed parts, in reading order.
     pub fn letters(&self) -> &[LetterStatic] {
         &self.letters
     }
 
+    /// The letters' state.
     pub fn state(&self) -> &State {
         &self.state
     }

@@ -83,8 +83,11 @@ impl CropFrame {
 
 /// One letter to judge: its character, semantic-pixel joints and edges.
 pub struct LetterView<'a> {
+    /// The letter.
     pub ch: char,
+    /// Its joints, semantic pixels.
     pub points: &'a [[f32; 2]],
+    /// Its edges, as pairs of indices into `points`.
     pub edges: &'a [[u32; 2]],
 }
 

@@ -12,8 +12,11 @@ use crate::params::Stage1Params;
 pub struct ParticleTerms {
     /// The filled occupancy x = fill(close(α)), `[H, W]`, differentiable.
     pub occupancy: Tensor,
+    /// L_overlap: letters' masks covering one another.
     pub overlap: Tensor,
+    /// L_single: occupancy outside the connected figure.
     pub single: Tensor,
+    /// The area-share floor's term.
     pub area: Tensor,
     /// Each letter's rendered area, fraction of the canvas (detached values).
     pub areas: Vec<f64>,

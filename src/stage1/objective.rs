@@ -37,6 +37,7 @@ pub struct ParticleObjective {
     pub occupancy: Vec<f32>,
     /// The overlap and area terms, which need only the masks.
     pub mask: MaskTerms,
+    /// L_single: occupancy outside the connected figure.
     pub single: f64,
     union: Vec<f32>,
     dilate: Dilation,
@@ -56,7 +57,9 @@ pub struct ParticleObjective {
 /// its rows. No rows (as [`Masks::dense`] gives): every row.
 #[derive(Clone, Copy, Debug)]
 pub struct Masks<'a> {
+    /// The masks, `K × H × W`, letter-major.
     pub alpha: &'a [f32],
+    /// Per letter, its rows `r0..r1` (empty: every row of every letter).
     pub rows: &'a [(usize, usize)],
 }
 
@@ -91,7 +94,9 @@ impl<'a> From<&'a Render> for Masks<'a> {
 /// morphology so that the two can run on different threads.
 #[derive(Clone, Debug, Default)]
 pub struct MaskTerms {
+    /// L_overlap: letters' masks covering one another.
     pub overlap: f64,
+    /// The area-share floor's term.
     pub area: f64,
     /// Each letter's rendered area, fraction of the canvas.
     pub areas: Vec<f64>,

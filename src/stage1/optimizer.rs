@@ -76,22 +76,27 @@ impl Stage1 {
         self.threads = threads.clamp(1, 2);
     }
 
+    /// The settings in force.
     pub fn params(&self) -> &Params {
         &self.spec.params
     }
 
+    /// The text.
     pub fn text(&self) -> &str {
         &self.spec.text
     }
 
+    /// The letters' fixed parts, in reading order.
     pub fn letters(&self) -> &[LetterStatic] {
         &self.letters
     }
 
+    /// The skeleton font the letters come from.
     pub fn font(&self) -> &SkeletonFont {
         &self.font
     }
 
+    /// The state now.
     pub fn state(&self) -> &State {
         &self.state
     }
@@ -111,10 +116,12 @@ impl Stage1 {
         self.device
     }
 
+    /// The prior's short name, for reports.
     pub fn prior_name(&self) -> String {
         self.prior.name()
     }
 
+    /// Whether the iterations `stage1.steps` asks for are done.
     pub fn is_done(&self) -> bool {
         self.state.iteration >= self.spec.params.stage1.steps
     }

@@ -82,16 +82,22 @@ const LANES: usize = 8;
 /// One letter: points in pixel coordinates and edges as index pairs into `points`.
 #[derive(Clone, Copy, Debug)]
 pub struct LetterGeom<'a> {
+    /// Joints, pixels.
     pub points: &'a [[f32; 2]],
+    /// Edges, as pairs of indices into `points`.
     pub edges: &'a [[u32; 2]],
 }
 
 /// Image size and stroke parameters shared by all letters (radius and softness in pixels).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Canvas {
+    /// Width, pixels.
     pub width: usize,
+    /// Height, pixels.
     pub height: usize,
+    /// Capsule radius, pixels.
     pub radius: f32,
+    /// Width of the capsules' soft edge, pixels (> 0).
     pub softness: f32,
 }
 

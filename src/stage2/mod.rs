@@ -85,6 +85,7 @@ use crate::readability::FontFrame;
 /// One letter as Stage 1 left it, in reading order.
 #[derive(Clone, Debug)]
 pub struct LetterInput {
+    /// The letter.
     pub ch: char,
     /// Stage 1's final (deformed) skeleton joints, output pixels. Used to
     /// render the support when `support` is empty.
@@ -113,16 +114,19 @@ pub struct LetterInput {
 pub struct Stage2Input {
     /// Output image size in pixels, each side in 1..=[`MAX_OUTPUT_SIZE`](crate::params::MAX_OUTPUT_SIZE).
     pub width: usize,
+    /// Output image height in pixels, in the same bounds.
     pub height: usize,
     /// Stage 1 filled occupancy M at output resolution, W·H row-major, in
     /// [0, 1]; occupied means > 0.5 (NaN is unoccupied).
     pub occupancy: Vec<f32>,
+    /// The letters, in reading order.
     pub letters: Vec<LetterInput>,
 }
 
 /// One realised letter.
 #[derive(Clone, Debug)]
 pub struct LetterOutput {
+    /// The letter.
     pub ch: char,
     /// Fitted skeleton S_k (same joints and edges as the input), output pixels.
     pub fitted_joints: Vec<Point>,
@@ -160,7 +164,9 @@ pub struct LetterOutput {
 /// Stage 2's result.
 #[derive(Clone, Debug)]
 pub struct Stage2Output {
+    /// Output image width in pixels (the input's).
     pub width: usize,
+    /// Output image height in pixels (the input's).
     pub height: usize,
     /// W·H row-major: the occupied pixels M ([`occupied`] of the input's occupancy).
     pub occupied: Vec<bool>,
@@ -170,6 +176,7 @@ pub struct Stage2Output {
     /// (thickened Voronoi separators plus the one-pixel seam where two regions
     /// meet, which guarantees glyphs of different letters never 4-touch).
     pub band: Vec<bool>,
+    /// The realised letters, in the input's order.
     pub letters: Vec<LetterOutput>,
     /// |M|: occupied pixels.
     pub occupied_area: usize,

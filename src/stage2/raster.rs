@@ -14,13 +14,18 @@ pub(crate) const NONE: u32 = u32::MAX;
 /// A half-open pixel rectangle [x0, x1) × [y0, y1).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PixRect {
+    /// First column.
     pub x0: usize,
+    /// First row.
     pub y0: usize,
+    /// One past the last column.
     pub x1: usize,
+    /// One past the last row.
     pub y1: usize,
 }
 
 impl PixRect {
+    /// The whole `width × height` image.
     pub fn full(width: usize, height: usize) -> Self {
         PixRect {
             x0: 0,
@@ -30,14 +35,17 @@ impl PixRect {
         }
     }
 
+    /// Columns covered (0 when inverted).
     pub fn width(&self) -> usize {
         self.x1.saturating_sub(self.x0)
     }
 
+    /// Rows covered (0 when inverted).
     pub fn height(&self) -> usize {
         self.y1.saturating_sub(self.y0)
     }
 
+    /// Whether it covers no pixel.
     pub fn is_empty(&self) -> bool {
         self.width() == 0 || self.height() == 0
     }
@@ -149,9 +157,13 @@ fn clip_linear(range: &mut (f64, f64), k: f64, c: f64, lo: f64, hi: f64) {
 /// representation): pixel (x0 + i, y0 + j) is `ink[j * width + i]`.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct BoxMask {
+    /// Left column of the rectangle in the output image.
     pub x0: usize,
+    /// Top row of the rectangle.
     pub y0: usize,
+    /// Width in pixels.
     pub width: usize,
+    /// Height in pixels.
     pub height: usize,
     /// Row-major, `width * height`, true = ink.
     pub ink: Vec<bool>,

@@ -18,8 +18,11 @@ use crate::stage1::{render_fused, render_ref};
 /// One part's time per call, milliseconds (`None`: that path has no own version).
 #[derive(Clone, Debug)]
 pub struct PartTiming {
+    /// The part, in words.
     pub part: &'static str,
+    /// On the fused path.
     pub fused_ms: f64,
+    /// On the reference path.
     pub reference_ms: Option<f64>,
 }
 
