@@ -175,7 +175,7 @@ pub enum Stage2Error {
         /// Height in px.
         height: usize,
     },
-    /// Width or height exceeds [`crate::params::MAX_OUTPUT_SIZE`].
+    /// Width or height exceeds `crate::params::MAX_OUTPUT_SIZE`.
     #[error("output image {width}×{height} is too large: each side must be at most {limit} px")]
     TooLarge {
         /// Width in px.

@@ -159,7 +159,7 @@ pub fn render_png(c: &Calligram, export: &ExportParams, size: usize) -> Result<P
 
 /// One crop per letter, dark on white: the glyph upright as it stands in the
 /// calligram, cropped to its ink and centred in a square with the margin of
-/// the scorer's crop ([`ink_square`]) — what a reader and any OCR see, and
+/// the scorer's crop (`ink_square`) — what a reader and any OCR see, and
 /// exactly what the readability scorer judges.
 pub fn letter_crops(c: &Calligram) -> Vec<(String, image::GrayImage)> {
     c.output

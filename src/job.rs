@@ -45,7 +45,7 @@ fn prepare(run: &Run, stage1_only: bool, dir: &Path) -> Result<(Pipeline, Stagin
 
 /// Runs Stage 1 to its end (calling `progress` after each iteration), then
 /// Stage 2 unless `stage1_only`, writing every file of docs/DESIGN.md §5 into `dir`
-/// (replacing whatever an earlier job wrote there, see [`folder`]).
+/// (replacing whatever an earlier job wrote there, see `folder`).
 pub fn run(
     run: &Run,
     stage1_only: bool,

@@ -52,9 +52,9 @@ impl Pose {
     }
 
     /// Why the pose is out of bounds, if it is: finite, translation within
-    /// [`MAX_POSE_TRANSLATION`] of the canvas, scales at most
-    /// [`MAX_POSE_SCALE`] (a letter some twenty canvases tall), rotation at
-    /// most [`MAX_POSE_ROTATION`] radians. Saved files can say anything;
+    /// `MAX_POSE_TRANSLATION` of the canvas, scales at most
+    /// `MAX_POSE_SCALE` (a letter some twenty canvases tall), rotation at
+    /// most `MAX_POSE_ROTATION` radians. Saved files can say anything;
     /// beyond these the work to draw a letter grows without a use.
     pub fn out_of_bounds(&self) -> Option<String> {
         if !self.is_finite() {

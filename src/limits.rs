@@ -50,7 +50,7 @@ pub(crate) fn read_capped(path: &Path, max: u64, what: &str) -> Result<Vec<u8>> 
     read_capped_from(f, max, what, path)
 }
 
-/// [`read_capped`] as UTF-8 text.
+/// `read_capped` as UTF-8 text.
 pub fn read_text_capped(path: &Path, max: u64, what: &str) -> Result<String> {
     let bytes = read_capped(path, max, what)?;
     String::from_utf8(bytes)

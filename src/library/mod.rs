@@ -101,7 +101,7 @@ impl Library {
         self.index.get_or_init(|| lookup::NameIndex::new(&self.records))
     }
 
-    /// Resolves a prompt to library entries (see [`lookup::resolve`]).
+    /// Resolves a prompt to library entries (see `lookup::resolve`).
     pub fn resolve(&self, prompt: &str) -> Result<PromptMatch> {
         lookup::resolve(self, prompt)
     }

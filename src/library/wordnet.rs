@@ -190,8 +190,8 @@ impl WordNet {
     /// Every lemma `accept` takes at the smallest distance where it takes any,
     /// in the order the walk found them; a lemma is offered only at the synset
     /// of its first sense. A walk goes up (hypernyms) and then
-    /// down (hyponyms), never up again after going down, within [`MAX_UP`],
-    /// [`MAX_DOWN`] and [`MAX_STEPS`]; at each distance, synsets reached from
+    /// down (hyponyms), never up again after going down, within `MAX_UP`,
+    /// `MAX_DOWN` and `MAX_STEPS`; at each distance, synsets reached from
     /// earlier ones come first, a synset's hypernyms before its hyponyms.
     pub fn nearest_all<T>(&self, word: &str, mut accept: impl FnMut(&str) -> Option<T>) -> Vec<(T, Walk)> {
         let mut visits: Vec<Visit> = Vec::new();

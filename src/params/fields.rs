@@ -68,7 +68,7 @@ pub enum Kind {
         max: usize,
     },
     /// A list of at most `max` non-empty strings (each at most
-    /// [`MAX_STRING_LEN`] bytes); `what` names one entry.
+    /// `MAX_STRING_LEN` bytes); `what` names one entry.
     Strings {
         /// What one entry is, for messages.
         what: &'static str,

@@ -42,7 +42,7 @@ pub(crate) struct GlyphBank {
 pub struct DataConfig {
     /// Probability of a "not a character" sample (empty, blobs, scribbles, noise, a box).
     pub p_reject: f32,
-    /// Hard negatives made from real glyphs ([`hard_negative`]), labelled "not a character".
+    /// Hard negatives made from real glyphs (`hard_negative`), labelled "not a character".
     pub p_hard: f32,
     /// Probability that a character is drawn from the skeleton font rather than a training font.
     pub p_skeleton: f32,

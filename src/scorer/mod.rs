@@ -70,7 +70,7 @@ pub enum ScorerError {
     Io(String),
 }
 
-/// Index of `ch` in [`CLASSES`], if it is one.
+/// Index of `ch` in `CLASSES`, if it is one.
 pub fn class_index(ch: char) -> Option<usize> {
     CLASSES.find(ch).filter(|_| ch.is_ascii_alphanumeric())
 }
@@ -99,7 +99,7 @@ impl Scorer {
         Scorer { _vs: vs, net }
     }
 
-    /// Loads weights saved by [`train()`] (`.safetensors`).
+    /// Loads weights saved by [`train_scorer`](crate::train_scorer) (`.safetensors`).
     pub fn load(path: impl AsRef<Path>) -> Result<Scorer, ScorerError> {
         let path = path.as_ref();
         let bytes = std::fs::read(path).map_err(|e| ScorerError::Io(format!("{}: {e}", path.display())))?;
@@ -208,7 +208,7 @@ impl Scorer {
     }
 
     /// P(`chars[i]` | crop `i`). `chars` has one character per crop, or a single
-    /// character for all of them. Characters outside [`CLASSES`] get 1.0.
+    /// character for all of them. Characters outside `CLASSES` get 1.0.
     pub fn probs(&self, crops: &[f32], chars: &[char]) -> Result<Vec<f32>, ScorerError> {
         let n = crops.len() / CROP_LEN;
         if chars.len() != n && chars.len() != 1 {
@@ -227,9 +227,9 @@ impl Scorer {
             .collect())
     }
 
-    /// P(`chars[k]` | crop `k`) as [`readable_prob`] counts it, and, when
+    /// P(`chars[k]` | crop `k`) as `readable_prob` counts it, and, when
     /// `with_grad`, d(Σ_k −log P_k)/d crop (`N * CROP_LEN`, row-major) for the
-    /// readability term of Stage 1. Characters outside [`CLASSES`] get
+    /// readability term of Stage 1. Characters outside `CLASSES` get
     /// probability 1 and no gradient.
     pub fn readability_and_grad(
         &self,
@@ -307,8 +307,8 @@ pub(crate) const SKELETON_TWINS: &[(char, char)] = &[('I', 'l')];
 /// The classes that count as reading `ch`: the character itself, its other
 /// case (crops are judged in the image frame, where `o` and `O`, `s` and `S`
 /// ... differ only in size, which a crop no longer shows, and readers and
-/// OCR are judged case-insensitively) and its [`SKELETON_TWINS`] partner.
-/// Empty outside [`CLASSES`].
+/// OCR are judged case-insensitively) and its `SKELETON_TWINS` partner.
+/// Empty outside `CLASSES`.
 pub fn readable_classes(ch: char) -> Vec<usize> {
     let Some(k) = class_index(ch) else {
         return Vec::new();
@@ -355,7 +355,7 @@ pub(crate) fn readable_prob(row: &[f32], ch: char) -> f32 {
 impl Readability for Scorer {
     /// Crops every candidate in the image frame ([`crop_ink`]; `frame` is not
     /// used: a reader sees the glyph as it stands, not in its font frame) and
-    /// scores them in one forward pass. The score is [`readable_prob`]. A character outside [`CLASSES`]
+    /// scores them in one forward pass. The score is `readable_prob`. A character outside `CLASSES`
     /// (space, punctuation, ...) gets 1.0 for every candidate; if the network
     /// fails (it should not) every candidate gets 0.
     fn probabilities(&self, candidates: &[MaskRect<'_>], _frame: &FontFrame, ch: char) -> Vec<f32> {

@@ -93,7 +93,7 @@ pub struct Evaluation {
     pub heldout_errors: Vec<(String, char, char)>,
     /// Top-1 on clean skeleton glyphs per capsule radius (font units).
     pub skeleton: Vec<(f32, f64)>,
-    /// Mean [`readable_prob`](super::readable_prob) of the right character on
+    /// Mean `readable_prob` of the right character on
     /// clean skeleton glyphs per radius, including radii beyond training (6.5, 8).
     pub skeleton_mean_prob: Vec<(f32, f64)>,
     /// Skeleton mistakes as (radius, wanted, got).

@@ -108,7 +108,7 @@ impl Canvas {
 }
 
 /// Forward result: per-letter masks plus what the backward pass needs.
-/// Reuse one value across iterations with [`render_into`] to avoid reallocating.
+/// Reuse one value across iterations with `render_into` to avoid reallocating.
 #[derive(Clone, Debug, Default)]
 pub struct Render {
     /// α_k per pixel, `K × H × W`, letter-major, row-major within a letter.
@@ -366,7 +366,7 @@ pub(super) fn fast_exp(x: f32) -> f32 {
     p * f32::from_bits(((k + 127) as u32) << 23)
 }
 
-/// Forward pass into fresh buffers. See [`render_into`].
+/// Forward pass into fresh buffers. See `render_into`.
 pub fn render(canvas: &Canvas, letters: &[LetterGeom]) -> Render {
     let mut out = Render::default();
     render_into(canvas, letters, &mut out);
@@ -496,7 +496,7 @@ avx2_dispatch! {
     }
 }
 
-/// Backward pass into fresh buffers. See [`backward_into`].
+/// Backward pass into fresh buffers. See `backward_into`.
 pub fn backward(
     canvas: &Canvas,
     letters: &[LetterGeom],

@@ -37,7 +37,7 @@ pub(crate) const MIN_GLYPH_FRACTION: f32 = 0.2;
 pub(crate) const CONTOUR_TOLERANCE: f32 = 0.5;
 
 /// Everything Stage 2 reads, in the units and the precision it computes
-/// with (f32; lengths in px at [`REFERENCE_SIZE`]). Made only by
+/// with (f32; lengths in px at `REFERENCE_SIZE`). Made only by
 /// [`from_params`](Self::from_params): each field is a `stage2` setting of
 /// [`Params`] or one of the constants above, and a config is valid once made.
 #[derive(Clone, Debug, PartialEq)]
@@ -92,7 +92,7 @@ impl Stage2Config {
     /// Stage 2's settings for `params`: the `stage2` section checked (the
     /// error names the first bad setting, as `Params::validate` does) and
     /// converted to f32, the fractions of the output size it gives as lengths
-    /// made px at [`REFERENCE_SIZE`], the rest the constants of this module.
+    /// made px at `REFERENCE_SIZE`, the rest the constants of this module.
     pub fn from_params(params: &Params) -> Result<Self> {
         params.validate_stage2()?;
         let p = &params.stage2;

@@ -112,7 +112,7 @@ pub struct LetterInput {
 /// Everything Stage 2 needs.
 #[derive(Clone, Debug)]
 pub struct Stage2Input {
-    /// Output image size in pixels, each side in 1..=[`MAX_OUTPUT_SIZE`](crate::params::MAX_OUTPUT_SIZE).
+    /// Output image size in pixels, each side in 1..=`MAX_OUTPUT_SIZE`.
     pub width: usize,
     /// Output image height in pixels, in the same bounds.
     pub height: usize,
@@ -168,7 +168,7 @@ pub struct Stage2Output {
     pub width: usize,
     /// Output image height in pixels (the input's).
     pub height: usize,
-    /// W·H row-major: the occupied pixels M ([`occupied`] of the input's occupancy).
+    /// W·H row-major: the occupied pixels M (`occupied` of the input's occupancy).
     pub occupied: Vec<bool>,
     /// W·H row-major: −1 background, else the index of the letter owning the pixel.
     pub labels: Vec<i32>,
