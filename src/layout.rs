@@ -16,28 +16,35 @@ use crate::params::LayoutParams;
 /// font unit, x and y in the letter's own frame) and rotation (radians).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
+    /// Translation x, canvas units.
     pub tx: f64,
+    /// Translation y, canvas units (y down).
     pub ty: f64,
+    /// Scale along the letter's x, canvas units per font unit.
     pub sx: f64,
+    /// Scale along the letter's y, canvas units per font unit.
     pub sy: f64,
+    /// Rotation, radians.
     pub rot: f64,
 }
 
 /// Bounds of a pose ([`Pose::out_of_bounds`]): canvas units for the
 /// translation, canvas units per font unit for the scales (the layout's are
 /// about 0.02).
-pub const MAX_POSE_TRANSLATION: f64 = 10.0;
-pub const MAX_POSE_SCALE: f64 = 1.0;
-pub const MAX_POSE_ROTATION: f64 = 1000.0;
+pub(crate) const MAX_POSE_TRANSLATION: f64 = 10.0;
+pub(crate) const MAX_POSE_SCALE: f64 = 1.0;
+pub(crate) const MAX_POSE_ROTATION: f64 = 1000.0;
 /// The largest local joint coordinate a saved state may hold (font units;
 /// glyphs span about 30).
-pub const MAX_JOINT: f64 = 1000.0;
+pub(crate) const MAX_JOINT: f64 = 1000.0;
 
 impl Pose {
+    /// A pose from its five numbers.
     pub fn new(tx: f64, ty: f64, sx: f64, sy: f64, rot: f64) -> Self {
         Pose { tx, ty, sx, sy, rot }
     }
 
+    /// Whether all five numbers are finite.
     pub fn is_finite(&self) -> bool {
         [self.tx, self.ty, self.sx, self.sy, self.rot]
             .iter()
@@ -45,9 +52,9 @@ impl Pose {
     }
 
     /// Why the pose is out of bounds, if it is: finite, translation within
-    /// [`MAX_POSE_TRANSLATION`] of the canvas, scales at most
-    /// [`MAX_POSE_SCALE`] (a letter some twenty canvases tall), rotation at
-    /// most [`MAX_POSE_ROTATION`] radians. Saved files can say anything;
+    /// `MAX_POSE_TRANSLATION` of the canvas, scales at most
+    /// `MAX_POSE_SCALE` (a letter some twenty canvases tall), rotation at
+    /// most `MAX_POSE_ROTATION` radians. Saved files can say anything;
     /// beyond these the work to draw a letter grows without a use.
     pub fn out_of_bounds(&self) -> Option<String> {
         if !self.is_finite() {
@@ -90,15 +97,18 @@ impl Pose {
 pub struct PlacedLetter {
     /// Position in reading order (spaces and line breaks not counted).
     pub index: usize,
+    /// The letter.
     pub ch: char,
     /// Line number, from 0.
     pub line: usize,
+    /// Its pose on the canvas.
     pub pose: Pose,
 }
 
 /// The laid-out text.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Layout {
+    /// The letters, in reading order.
     pub letters: Vec<PlacedLetter>,
     /// The uniform canvas-per-font-unit scale of the initial fit; the stroke
     /// radius in canvas units is `stroke_radius * base_scale` (radius freezing).
@@ -116,7 +126,7 @@ pub fn letters(text: &str) -> Vec<char> {
 }
 
 /// Checks the text against the font and the letter limit.
-pub fn validate_text(text: &str, font: &SkeletonFont, max_letters: usize) -> Result<()> {
+pub(crate) fn validate_text(text: &str, font: &SkeletonFont, max_letters: usize) -> Result<()> {
     let count = letters(text).len();
     if count == 0 {
         return Err(Error::EmptyText);

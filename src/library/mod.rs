@@ -10,14 +10,14 @@
 //! holes filled, fitted to the canvas with a margin ([`raster`]).
 //!
 //! ```
-//! let lib = telligram::library::Library::embedded().unwrap();
+//! let lib = telligram::Library::embedded().unwrap();
 //! let m = lib.resolve("Camels").unwrap();
 //! assert!(m.entries.iter().any(|&i| lib.records()[i].name == "camel"));
 //! ```
 
-pub mod lookup;
-pub mod raster;
-pub mod wordnet;
+pub(crate) mod lookup;
+pub(crate) mod raster;
+pub(crate) mod wordnet;
 
 use std::io::Read;
 use std::sync::OnceLock;
@@ -25,19 +25,23 @@ use std::sync::OnceLock;
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
-pub use lookup::PromptMatch;
-pub use raster::{Mask, SilhouetteSource};
+pub(crate) use lookup::PromptMatch;
+pub(crate) use raster::{Mask, SilhouetteSource};
 
 static EMBEDDED: &[u8] = include_bytes!("../../assets/silhouettes.json.gz");
 
 /// One icon of the library.
 #[derive(Clone, Debug, Deserialize)]
 pub struct Record {
+    /// The icon's name (prompts are matched against it).
     pub name: String,
     /// `game-icons`, `fluent-emoji-high-contrast`, `twemoji`, `noto` or `fluent-emoji-flat`.
     pub set: String,
+    /// Other words for it, also matched against prompts.
     pub keywords: Vec<String>,
+    /// Width of the SVG's view box.
     pub width: f64,
+    /// Height of the SVG's view box.
     pub height: f64,
     /// SVG inner markup.
     pub body: String,
@@ -88,6 +92,7 @@ impl Library {
         })
     }
 
+    /// Every icon, in the file's order.
     pub fn records(&self) -> &[Record] {
         &self.records
     }
@@ -96,7 +101,7 @@ impl Library {
         self.index.get_or_init(|| lookup::NameIndex::new(&self.records))
     }
 
-    /// Resolves a prompt to library entries (see [`lookup::resolve`]).
+    /// Resolves a prompt to library entries (see `lookup::resolve`).
     pub fn resolve(&self, prompt: &str) -> Result<PromptMatch> {
         lookup::resolve(self, prompt)
     }

@@ -8,7 +8,7 @@
 //! first lemma a caller accepts.
 //!
 //! ```
-//! use telligram::library::wordnet::{Relation, WordNet};
+//! use telligram::{Relation, WordNet};
 //! let wn = WordNet::embedded().unwrap();
 //! let (_, walk) = wn.nearest("cello", |w| (w == "violin").then_some(())).unwrap();
 //! assert_eq!(walk.relation, Relation::SisterTerm);
@@ -28,9 +28,9 @@ static EMBEDDED: &[u8] = include_bytes!("../../assets/wordnet_nouns.json.gz");
 /// words), this many down, and this many in all. Two up and one down reaches
 /// cousins' parents' children only through a common grandparent, which is
 /// where WordNet's neighbours stop looking alike.
-pub const MAX_UP: usize = 2;
-pub const MAX_DOWN: usize = 2;
-pub const MAX_STEPS: usize = 3;
+pub(crate) const MAX_UP: usize = 2;
+pub(crate) const MAX_DOWN: usize = 2;
+pub(crate) const MAX_STEPS: usize = 3;
 
 /// How the word the walk found is related to the word it started from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -38,13 +38,24 @@ pub enum Relation {
     /// Another lemma of one of the word's synsets.
     Synonym,
     /// A more general word, `steps` levels up.
-    Hypernym { steps: usize },
+    Hypernym {
+        /// Levels up.
+        steps: usize,
+    },
     /// A more specific word, `steps` levels down.
-    Hyponym { steps: usize },
+    Hyponym {
+        /// Levels down.
+        steps: usize,
+    },
     /// Another child of one of the word's hypernyms.
     SisterTerm,
     /// Up `up` levels, then down `down`.
-    Relative { up: usize, down: usize },
+    Relative {
+        /// Levels up.
+        up: usize,
+        /// Levels down after.
+        down: usize,
+    },
 }
 
 impl Relation {
@@ -78,7 +89,9 @@ impl std::fmt::Display for Relation {
 /// the accepted lemma) and how the two ends are related.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Walk {
+    /// The words from the start to the accepted lemma.
     pub words: Vec<String>,
+    /// How the two ends are related.
     pub relation: Relation,
 }
 
@@ -177,8 +190,8 @@ impl WordNet {
     /// Every lemma `accept` takes at the smallest distance where it takes any,
     /// in the order the walk found them; a lemma is offered only at the synset
     /// of its first sense. A walk goes up (hypernyms) and then
-    /// down (hyponyms), never up again after going down, within [`MAX_UP`],
-    /// [`MAX_DOWN`] and [`MAX_STEPS`]; at each distance, synsets reached from
+    /// down (hyponyms), never up again after going down, within `MAX_UP`,
+    /// `MAX_DOWN` and `MAX_STEPS`; at each distance, synsets reached from
     /// earlier ones come first, a synset's hypernyms before its hyponyms.
     pub fn nearest_all<T>(&self, word: &str, mut accept: impl FnMut(&str) -> Option<T>) -> Vec<(T, Walk)> {
         let mut visits: Vec<Visit> = Vec::new();

@@ -5,10 +5,10 @@
 //! predicts the clean image x0 from x_t = √ᾱ x0 + √(1 − ᾱ) ε; the ε
 //! prediction follows as ε̂ = (x_t − √ᾱ x̂0) / √(1 − ᾱ).
 
-pub mod schedule;
-pub mod silhouette;
-pub mod torchscript;
-pub mod vsd;
+pub(crate) mod schedule;
+pub(crate) mod silhouette;
+pub(crate) mod torchscript;
+pub(crate) mod vsd;
 
 use tch::Tensor;
 
@@ -17,6 +17,7 @@ use crate::error::Result;
 /// The text condition of a prior.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Condition {
+    /// The prompt the prior is guided by.
     pub prompt: String,
     /// Classifier-free guidance scale (ignored by the closed-form prior).
     pub guidance_scale: f64,

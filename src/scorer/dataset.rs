@@ -32,18 +32,21 @@ use crate::readability::{BASELINE, CAP_TOP, DESCENDER};
 
 /// What the generator draws from.
 #[derive(Clone, Debug)]
-pub struct GlyphBank {
-    pub fonts: Vec<GlyphSet>,
-    pub skeleton: GlyphSet,
+pub(crate) struct GlyphBank {
+    pub(crate) fonts: Vec<GlyphSet>,
+    pub(crate) skeleton: GlyphSet,
 }
 
 /// Mixture and augmentation settings.
 #[derive(Clone, Debug)]
 pub struct DataConfig {
+    /// Probability of a "not a character" sample (empty, blobs, scribbles, noise, a box).
     pub p_reject: f32,
-    /// Hard negatives made from real glyphs ([`hard_negative`]), labelled "not a character".
+    /// Hard negatives made from real glyphs (`hard_negative`), labelled "not a character".
     pub p_hard: f32,
+    /// Probability that a character is drawn from the skeleton font rather than a training font.
     pub p_skeleton: f32,
+    /// Probability that a character is left undistorted.
     pub p_clean: f32,
     /// Skeleton capsule radius range, font units.
     pub radius: (f32, f32),
@@ -51,6 +54,7 @@ pub struct DataConfig {
     pub delta: (f32, f32),
     /// Canvas size range in pixels over the (distorted) glyph's ink square.
     pub canvas: (f32, f32),
+    /// The distortion's ranges.
     pub ranges: AugmentRanges,
 }
 
@@ -71,16 +75,17 @@ impl Default for DataConfig {
 
 /// Crops (`n * CROP_LEN`, row-major) and labels (`n`).
 #[derive(Clone, Debug, Default)]
-pub struct Samples {
-    pub crops: Vec<f32>,
-    pub labels: Vec<i64>,
+pub(crate) struct Samples {
+    pub(crate) crops: Vec<f32>,
+    pub(crate) labels: Vec<i64>,
 }
 
 impl Samples {
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.labels.len()
     }
-    pub fn is_empty(&self) -> bool {
+    #[expect(dead_code, reason = "`len`'s companion")]
+    pub(crate) fn is_empty(&self) -> bool {
         self.labels.is_empty()
     }
     fn push(&mut self, crop: Vec<f32>, label: usize) {
@@ -91,7 +96,7 @@ impl Samples {
 }
 
 /// The RNG of item `index` of stream `stream` under `seed`.
-pub fn rng_for(seed: u64, stream: u64, index: u64) -> ChaCha8Rng {
+pub(crate) fn rng_for(seed: u64, stream: u64, index: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15));
     rng.set_stream(index);
     rng
@@ -173,7 +178,7 @@ fn draw<R: Rng>(rng: &mut R, glyph: &Glyph, style: &Style, size: usize) -> (Vec<
 }
 
 /// One augmented, readable crop of `glyph`.
-pub fn augmented_crop<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Vec<f32> {
+pub(crate) fn augmented_crop<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Vec<f32> {
     let style = random_style(rng, glyph, cfg, Kind::Readable);
     let size = random_size(rng, cfg);
     let (ink, canvas) = draw(rng, glyph, &style, size);
@@ -183,7 +188,7 @@ pub fn augmented_crop<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> V
 /// A hard negative made from a real glyph: turned sideways or over-stretched,
 /// counters closed, inflated into a blob, or with a stroke broken away.
 /// `None` when the glyph cannot give the drawn kind (no counter to close).
-pub fn hard_negative<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Option<Vec<f32>> {
+pub(crate) fn hard_negative<R: Rng>(rng: &mut R, glyph: &Glyph, cfg: &DataConfig) -> Option<Vec<f32>> {
     let which = rng.gen_range(0..10);
     let kind = if which < 4 { Kind::Extreme } else { Kind::Readable };
     let style = random_style(rng, glyph, cfg, kind);
@@ -248,7 +253,7 @@ fn ellipse(c: Pt, r: Pt, rot: f32) -> Vec<[Pt; 2]> {
 }
 
 /// One "not a character" crop.
-pub fn reject_crop<R: Rng>(rng: &mut R, cfg: &DataConfig) -> Vec<f32> {
+pub(crate) fn reject_crop<R: Rng>(rng: &mut R, cfg: &DataConfig) -> Vec<f32> {
     let advance = rng.gen_range(10.0f32..26.0);
     let canvas = Canvas::new(
         random_size(rng, cfg),
@@ -327,7 +332,7 @@ pub fn reject_crop<R: Rng>(rng: &mut R, cfg: &DataConfig) -> Vec<f32> {
 }
 
 /// Training batch `index` of stream `seed`: `size` samples.
-pub fn batch(bank: &GlyphBank, cfg: &DataConfig, seed: u64, index: u64, size: usize) -> Samples {
+pub(crate) fn batch(bank: &GlyphBank, cfg: &DataConfig, seed: u64, index: u64, size: usize) -> Samples {
     let mut rng = rng_for(seed, 1, index);
     let mut out = Samples::default();
     for _ in 0..size {
@@ -365,7 +370,7 @@ pub fn batch(bank: &GlyphBank, cfg: &DataConfig, seed: u64, index: u64, size: us
 
 /// Clean crops of every glyph of `sets` (skeletons at `radius`) on a canvas of
 /// `canvas` pixels (128 ≈ 3.5 px per font unit).
-pub fn clean_set(sets: &[GlyphSet], radius: f32, canvas: usize) -> Samples {
+pub(crate) fn clean_set(sets: &[GlyphSet], radius: f32, canvas: usize) -> Samples {
     let mut out = Samples::default();
     for set in sets {
         for (class, g) in set.glyphs.iter().enumerate() {

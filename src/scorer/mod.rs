@@ -15,35 +15,35 @@
 //! [`Scorer::classify`]. Characters outside [`CLASSES`] get a neutral 1.0 from
 //! [`Readability::probabilities`] and [`Scorer::probs`].
 
-pub mod crop;
-pub mod dataset;
-pub mod glyphs;
-pub mod model;
-pub mod render;
-pub mod train;
+pub(crate) mod crop;
+pub(crate) mod dataset;
+pub(crate) mod glyphs;
+pub(crate) mod model;
+pub(crate) mod render;
+pub(crate) mod train;
 
 use std::path::Path;
 
 use tch::{nn, Device, Kind, Tensor};
 
-pub use crop::crop_ink;
-pub use train::{train, TrainConfig, TrainReport};
+pub(crate) use crop::crop_ink;
 
-pub use crate::readability::{FontFrame, MaskRect, Readability, CROP_PX};
+pub(crate) use crate::readability::{FontFrame, MaskRect, Readability, CROP_PX};
 
 /// The characters the scorer knows, in output order.
-pub const CLASSES: &str = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz";
+pub(crate) const CLASSES: &str = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz";
 /// Number of characters (62).
-pub const NUM_CLASSES: usize = 62;
+pub(crate) const NUM_CLASSES: usize = 62;
 /// Index of the internal "not a character" output.
-pub const REJECT: usize = NUM_CLASSES;
+pub(crate) const REJECT: usize = NUM_CLASSES;
 /// Outputs of the network: the characters plus "not a character".
-pub const NUM_OUTPUTS: usize = NUM_CLASSES + 1;
+pub(crate) const NUM_OUTPUTS: usize = NUM_CLASSES + 1;
 /// Floats in one crop.
-pub const CROP_LEN: usize = CROP_PX * CROP_PX;
+pub(crate) const CROP_LEN: usize = CROP_PX * CROP_PX;
 
 /// The skeleton font of this crate (the engine's `fonts/hershey_simplex.json`).
-pub const DEFAULT_SKELETON_FONT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fonts/hershey_simplex.json");
+pub(crate) const DEFAULT_SKELETON_FONT: &str =
+    concat!(env!("CARGO_MANIFEST_DIR"), "/fonts/hershey_simplex.json");
 /// Where `telligram train-scorer` writes by default: the weights the engine embeds.
 pub const DEFAULT_WEIGHTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scorer.safetensors");
 
@@ -53,25 +53,30 @@ static EMBEDDED_WEIGHTS: &[u8] = include_bytes!("../../assets/scorer.safetensors
 /// Errors of the scorer.
 #[derive(Debug, thiserror::Error)]
 pub enum ScorerError {
+    /// A libtorch call failed.
     #[error("torch: {0}")]
     Torch(#[from] tch::TchError),
+    /// The weights are missing a variable, have a wrong shape, or cannot be read.
     #[error("weights: {0}")]
     Weights(String),
+    /// A training setting or input that cannot be used.
     #[error("input: {0}")]
     Input(String),
+    /// A font (a training font or the skeleton font) could not be read or lacks a glyph.
     #[error("font: {0}")]
     Font(String),
+    /// Reading or writing a file failed.
     #[error("io: {0}")]
     Io(String),
 }
 
-/// Index of `ch` in [`CLASSES`], if it is one.
+/// Index of `ch` in `CLASSES`, if it is one.
 pub fn class_index(ch: char) -> Option<usize> {
     CLASSES.find(ch).filter(|_| ch.is_ascii_alphanumeric())
 }
 
 /// The character of class `index` (`'\u{FFFD}'` for the reject output).
-pub fn class_char(index: usize) -> char {
+pub(crate) fn class_char(index: usize) -> char {
     CLASSES
         .as_bytes()
         .get(index)
@@ -94,20 +99,20 @@ impl Scorer {
         Scorer { _vs: vs, net }
     }
 
-    /// Loads weights saved by [`train()`] (`.safetensors`).
+    /// Loads weights saved by [`train_scorer`](crate::train_scorer) (`.safetensors`).
     pub fn load(path: impl AsRef<Path>) -> Result<Scorer, ScorerError> {
         let path = path.as_ref();
         let bytes = std::fs::read(path).map_err(|e| ScorerError::Io(format!("{}: {e}", path.display())))?;
         Scorer::from_bytes(&bytes)
     }
 
-    /// Loads weights from the bytes of a `.safetensors` file (for `include_bytes!`).
-    /// Every variable of the network must be present with its exact shape.
     /// The scorer with the weights shipped in `assets/`.
     pub fn embedded() -> Result<Scorer, ScorerError> {
         Self::from_bytes(EMBEDDED_WEIGHTS)
     }
 
+    /// Loads weights from the bytes of a `.safetensors` file (for `include_bytes!`).
+    /// Every variable of the network must be present with its exact shape.
     pub fn from_bytes(bytes: &[u8]) -> Result<Scorer, ScorerError> {
         let st =
             safetensors::SafeTensors::deserialize(bytes).map_err(|e| ScorerError::Weights(e.to_string()))?;
@@ -203,7 +208,7 @@ impl Scorer {
     }
 
     /// P(`chars[i]` | crop `i`). `chars` has one character per crop, or a single
-    /// character for all of them. Characters outside [`CLASSES`] get 1.0.
+    /// character for all of them. Characters outside `CLASSES` get 1.0.
     pub fn probs(&self, crops: &[f32], chars: &[char]) -> Result<Vec<f32>, ScorerError> {
         let n = crops.len() / CROP_LEN;
         if chars.len() != n && chars.len() != 1 {
@@ -222,9 +227,9 @@ impl Scorer {
             .collect())
     }
 
-    /// P(`chars[k]` | crop `k`) as [`readable_prob`] counts it, and, when
+    /// P(`chars[k]` | crop `k`) as `readable_prob` counts it, and, when
     /// `with_grad`, d(Σ_k −log P_k)/d crop (`N * CROP_LEN`, row-major) for the
-    /// readability term of Stage 1. Characters outside [`CLASSES`] get
+    /// readability term of Stage 1. Characters outside `CLASSES` get
     /// probability 1 and no gradient.
     pub fn readability_and_grad(
         &self,
@@ -297,13 +302,13 @@ fn top1(row: &[f32]) -> (char, f32) {
 /// Characters the skeleton font draws identically (Hershey Simplex `I` and `l`
 /// are the same vertical bar), so a Stage 2 glyph of one cannot be told from
 /// the other by any classifier.
-pub const SKELETON_TWINS: &[(char, char)] = &[('I', 'l')];
+pub(crate) const SKELETON_TWINS: &[(char, char)] = &[('I', 'l')];
 
 /// The classes that count as reading `ch`: the character itself, its other
 /// case (crops are judged in the image frame, where `o` and `O`, `s` and `S`
 /// ... differ only in size, which a crop no longer shows, and readers and
-/// OCR are judged case-insensitively) and its [`SKELETON_TWINS`] partner.
-/// Empty outside [`CLASSES`].
+/// OCR are judged case-insensitively) and its `SKELETON_TWINS` partner.
+/// Empty outside `CLASSES`.
 pub fn readable_classes(ch: char) -> Vec<usize> {
     let Some(k) = class_index(ch) else {
         return Vec::new();
@@ -335,7 +340,7 @@ pub fn readable_classes(ch: char) -> Vec<usize> {
 
 /// P(`ch`) from a softmax row for readability: the summed probability of
 /// [`readable_classes`]; 1.0 outside [`CLASSES`].
-pub fn readable_prob(row: &[f32], ch: char) -> f32 {
+pub(crate) fn readable_prob(row: &[f32], ch: char) -> f32 {
     let classes = readable_classes(ch);
     if classes.is_empty() {
         return 1.0;
@@ -350,7 +355,7 @@ pub fn readable_prob(row: &[f32], ch: char) -> f32 {
 impl Readability for Scorer {
     /// Crops every candidate in the image frame ([`crop_ink`]; `frame` is not
     /// used: a reader sees the glyph as it stands, not in its font frame) and
-    /// scores them in one forward pass. The score is [`readable_prob`]. A character outside [`CLASSES`]
+    /// scores them in one forward pass. The score is `readable_prob`. A character outside `CLASSES`
     /// (space, punctuation, ...) gets 1.0 for every candidate; if the network
     /// fails (it should not) every candidate gets 0.
     fn probabilities(&self, candidates: &[MaskRect<'_>], _frame: &FontFrame, ch: char) -> Vec<f32> {

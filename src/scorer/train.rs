@@ -32,13 +32,21 @@ pub struct TrainConfig {
     pub out: PathBuf,
     /// Directory the font lists are relative to.
     pub font_dir: PathBuf,
+    /// The skeleton font's JSON (its glyphs join the training data).
     pub skeleton_font: PathBuf,
+    /// Seed of the weights' initialisation and the generated batches.
     pub seed: u64,
+    /// Optimiser steps.
     pub steps: usize,
+    /// Crops per step.
     pub batch_size: usize,
+    /// Peak learning rate (AdamW), reached after the warm-up, then cosine-decayed to 2 % of it.
     pub lr: f64,
+    /// AdamW's weight decay.
     pub weight_decay: f64,
+    /// Steps of linear learning-rate warm-up.
     pub warmup_steps: usize,
+    /// Label smoothing of the cross-entropy (0: none).
     pub label_smoothing: f64,
     /// libtorch intra-op threads.
     pub torch_threads: i32,
@@ -46,6 +54,7 @@ pub struct TrainConfig {
     pub data_threads: usize,
     /// Evaluate and report every this many steps (0: only at the end).
     pub eval_every: usize,
+    /// How the training crops are made.
     pub data: DataConfig,
     /// No progress on stderr.
     pub quiet: bool,
@@ -78,12 +87,13 @@ impl Default for TrainConfig {
 pub struct Evaluation {
     /// Top-1 on clean glyphs of the held-out family, all 62 classes.
     pub heldout: f64,
+    /// The same per held-out font, as (font, top-1).
     pub heldout_per_font: Vec<(String, f64)>,
     /// Held-out mistakes as (font, wanted, got).
     pub heldout_errors: Vec<(String, char, char)>,
     /// Top-1 on clean skeleton glyphs per capsule radius (font units).
     pub skeleton: Vec<(f32, f64)>,
-    /// Mean [`readable_prob`](super::readable_prob) of the right character on
+    /// Mean `readable_prob` of the right character on
     /// clean skeleton glyphs per radius, including radii beyond training (6.5, 8).
     pub skeleton_mean_prob: Vec<(f32, f64)>,
     /// Skeleton mistakes as (radius, wanted, got).
@@ -95,21 +105,27 @@ pub struct Evaluation {
 /// What a training run did.
 #[derive(Clone, Debug, Serialize)]
 pub struct TrainReport {
+    /// Optimiser steps done.
     pub steps: usize,
+    /// Wall-clock time of the run, seconds.
     pub seconds: f64,
+    /// Mean training loss over the last evaluation interval.
     pub final_loss: f64,
+    /// Size of the saved weights file, bytes.
     pub weights_bytes: u64,
+    /// Training fonts read.
     pub train_fonts: usize,
+    /// The saved weights' accuracies.
     pub evaluation: Evaluation,
 }
 
 /// Skeleton radii the evaluation reports (training covers 0.8–5).
-pub const EVAL_RADII: [f32; 8] = [0.8, 1.5, 2.5, 3.5, 4.5, 5.0, 6.5, 8.0];
+pub(crate) const EVAL_RADII: [f32; 8] = [0.8, 1.5, 2.5, 3.5, 4.5, 5.0, 6.5, 8.0];
 const VAL_SAMPLES: usize = 2048;
 const VAL_SEED_STREAM: u64 = 0xE7A1;
 
 /// The fixed sets a scorer is measured on.
-pub struct EvalSets {
+pub(crate) struct EvalSets {
     heldout: Vec<GlyphSet>,
     skeleton: GlyphSet,
     validation: Samples,
@@ -118,7 +134,7 @@ pub struct EvalSets {
 impl EvalSets {
     /// Loads the held-out family and the skeleton font, and generates the
     /// validation set from `bank` (fixed seed, independent of the training seed).
-    pub fn new(font_dir: &Path, bank: &GlyphBank, data: &DataConfig) -> Result<EvalSets, ScorerError> {
+    pub(crate) fn new(font_dir: &Path, bank: &GlyphBank, data: &DataConfig) -> Result<EvalSets, ScorerError> {
         let heldout = load_fonts(font_dir, HELDOUT_FONTS)?;
         let mut validation = Samples::default();
         let per = 256;
@@ -135,7 +151,7 @@ impl EvalSets {
     }
 
     /// Measures `scorer`.
-    pub fn evaluate(&self, scorer: &Scorer) -> Result<Evaluation, ScorerError> {
+    pub(crate) fn evaluate(&self, scorer: &Scorer) -> Result<Evaluation, ScorerError> {
         let mut heldout_per_font = Vec::new();
         let mut heldout_errors = Vec::new();
         let (mut right, mut total) = (0usize, 0usize);
@@ -201,7 +217,7 @@ fn mistakes(scorer: &Scorer, s: &Samples) -> Result<Vec<(char, char)>, ScorerErr
 }
 
 /// Loads the training fonts and the skeleton font.
-pub fn load_bank(font_dir: &Path, skeleton_font: &Path) -> Result<GlyphBank, ScorerError> {
+pub(crate) fn load_bank(font_dir: &Path, skeleton_font: &Path) -> Result<GlyphBank, ScorerError> {
     Ok(GlyphBank {
         fonts: load_fonts(font_dir, TRAIN_FONTS)?,
         skeleton: load_skeleton(skeleton_font)?,

@@ -61,10 +61,10 @@ use super::threads::in_parallel;
 /// 10 rather than a larger value keeps the support small (render forward +
 /// backward ~25 % faster than 14) while the shift, softplus(-10) ≈ 4.5e-5 of
 /// A per capsule, stays far below anything visible in a mask.
-pub const CUTOFF: f32 = 10.0;
+pub(crate) const CUTOFF: f32 = 10.0;
 
 /// `softplus(-CUTOFF)`, the amount φ lowers softplus by.
-pub fn tail_shift() -> f64 {
+pub(crate) fn tail_shift() -> f64 {
     (-f64::from(CUTOFF)).exp().ln_1p()
 }
 
@@ -82,16 +82,22 @@ const LANES: usize = 8;
 /// One letter: points in pixel coordinates and edges as index pairs into `points`.
 #[derive(Clone, Copy, Debug)]
 pub struct LetterGeom<'a> {
+    /// Joints, pixels.
     pub points: &'a [[f32; 2]],
+    /// Edges, as pairs of indices into `points`.
     pub edges: &'a [[u32; 2]],
 }
 
 /// Image size and stroke parameters shared by all letters (radius and softness in pixels).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Canvas {
+    /// Width, pixels.
     pub width: usize,
+    /// Height, pixels.
     pub height: usize,
+    /// Capsule radius, pixels.
     pub radius: f32,
+    /// Width of the capsules' soft edge, pixels (> 0).
     pub softness: f32,
 }
 
@@ -102,7 +108,7 @@ impl Canvas {
 }
 
 /// Forward result: per-letter masks plus what the backward pass needs.
-/// Reuse one value across iterations with [`render_into`] to avoid reallocating.
+/// Reuse one value across iterations with `render_into` to avoid reallocating.
 #[derive(Clone, Debug, Default)]
 pub struct Render {
     /// α_k per pixel, `K × H × W`, letter-major, row-major within a letter.
@@ -360,7 +366,7 @@ pub(super) fn fast_exp(x: f32) -> f32 {
     p * f32::from_bits(((k + 127) as u32) << 23)
 }
 
-/// Forward pass into fresh buffers. See [`render_into`].
+/// Forward pass into fresh buffers. See `render_into`.
 pub fn render(canvas: &Canvas, letters: &[LetterGeom]) -> Render {
     let mut out = Render::default();
     render_into(canvas, letters, &mut out);
@@ -369,14 +375,14 @@ pub fn render(canvas: &Canvas, letters: &[LetterGeom]) -> Render {
 
 /// Forward pass reusing `out`'s allocations: fills `out.alpha` (`K × H × W`)
 /// and the transmittance kept for [`backward_into`].
-pub fn render_into(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render) {
+pub(crate) fn render_into(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render) {
     render_into_threads(canvas, letters, out, 1);
 }
 
 /// [`render_into`] with the letters split between up to `threads` (1 or 2)
 /// threads by their pixel work; the result is the same bit for bit, since
 /// every letter is drawn by one thread into its own buffer.
-pub fn render_into_threads(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render, threads: usize) {
+pub(crate) fn render_into_threads(canvas: &Canvas, letters: &[LetterGeom], out: &mut Render, threads: usize) {
     let hw = canvas.pixels();
     let total = letters.len().saturating_mul(hw);
     let dims = (canvas.width, canvas.height, letters.len());
@@ -490,7 +496,7 @@ avx2_dispatch! {
     }
 }
 
-/// Backward pass into fresh buffers. See [`backward_into`].
+/// Backward pass into fresh buffers. See `backward_into`.
 pub fn backward(
     canvas: &Canvas,
     letters: &[LetterGeom],
@@ -507,7 +513,7 @@ pub fn backward(
 /// same order as its points), reusing `out`'s allocations. If `fwd` was
 /// rendered for another canvas size or letter count, or `grad_alpha` has the
 /// wrong length, all gradients are zero.
-pub fn backward_into(
+pub(crate) fn backward_into(
     canvas: &Canvas,
     letters: &[LetterGeom],
     fwd: &Render,
@@ -519,7 +525,7 @@ pub fn backward_into(
 
 /// [`backward_into`] split between up to `threads` (1 or 2) threads like
 /// [`render_into_threads`]; the same result bit for bit.
-pub fn backward_into_threads(
+pub(crate) fn backward_into_threads(
     canvas: &Canvas,
     letters: &[LetterGeom],
     fwd: &Render,

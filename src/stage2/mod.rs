@@ -17,9 +17,8 @@
 //!
 //! ```
 //! use kurbo::{Affine, Point};
-//! use telligram::params::Params;
-//! use telligram::readability::{FontFrame, MaskRect, Readability};
-//! use telligram::stage2::{realize, LetterInput, Stage2Config, Stage2Input};
+//! use telligram::{realize_stage2, FontFrame, LetterInput, MaskRect, Params, Readability};
+//! use telligram::{Stage2Config, Stage2Input};
 //!
 //! /// A scorer that finds everything readable.
 //! struct Any;
@@ -51,7 +50,7 @@
 //! let input = Stage2Input { width: w, height: h, occupancy, letters: vec![letter] };
 //! // The product's Stage 2 settings.
 //! let config = Stage2Config::from_params(&Params::default())?;
-//! let out = realize(&input, &config, &Any)?;
+//! let out = realize_stage2(&input, &config, &Any)?;
 //! let glyph = &out.letters[0];
 //! assert!(glyph.glyph.area() > 0 && glyph.path.starts_with('M'));
 //! assert_eq!(out.max_region_ratio, 1.0);
@@ -59,27 +58,25 @@
 //! ```
 
 mod check;
-pub mod config;
-pub mod contour;
+pub(crate) mod config;
+pub(crate) mod contour;
 mod fallback;
 pub(crate) mod fill;
 pub(crate) mod fit;
 pub(crate) mod geom;
-pub mod hull;
+pub(crate) mod hull;
 pub(crate) mod radius;
 pub(crate) mod raster;
 pub(crate) mod regions;
 pub(crate) mod voronoi;
 
-mod pipeline;
+pub(crate) mod pipeline;
 mod work;
 
-pub use crate::error::Stage2Error;
-pub use config::Stage2Config;
-pub use contour::Polygon;
-pub use pipeline::realize;
-pub use radius::{CandidateScore, MIN_COUNTER_FRACTION};
-pub use raster::BoxMask;
+pub(crate) use config::Stage2Config;
+pub(crate) use pipeline::realize;
+pub(crate) use radius::CandidateScore;
+pub(crate) use raster::BoxMask;
 
 use kurbo::Point;
 
@@ -88,6 +85,7 @@ use crate::readability::FontFrame;
 /// One letter as Stage 1 left it, in reading order.
 #[derive(Clone, Debug)]
 pub struct LetterInput {
+    /// The letter.
     pub ch: char,
     /// Stage 1's final (deformed) skeleton joints, output pixels. Used to
     /// render the support when `support` is empty.
@@ -114,18 +112,21 @@ pub struct LetterInput {
 /// Everything Stage 2 needs.
 #[derive(Clone, Debug)]
 pub struct Stage2Input {
-    /// Output image size in pixels, each side in 1..=[`MAX_OUTPUT_SIZE`](crate::params::MAX_OUTPUT_SIZE).
+    /// Output image size in pixels, each side in 1..=`MAX_OUTPUT_SIZE`.
     pub width: usize,
+    /// Output image height in pixels, in the same bounds.
     pub height: usize,
     /// Stage 1 filled occupancy M at output resolution, W·H row-major, in
     /// [0, 1]; occupied means > 0.5 (NaN is unoccupied).
     pub occupancy: Vec<f32>,
+    /// The letters, in reading order.
     pub letters: Vec<LetterInput>,
 }
 
 /// One realised letter.
 #[derive(Clone, Debug)]
 pub struct LetterOutput {
+    /// The letter.
     pub ch: char,
     /// Fitted skeleton S_k (same joints and edges as the input), output pixels.
     pub fitted_joints: Vec<Point>,
@@ -163,9 +164,11 @@ pub struct LetterOutput {
 /// Stage 2's result.
 #[derive(Clone, Debug)]
 pub struct Stage2Output {
+    /// Output image width in pixels (the input's).
     pub width: usize,
+    /// Output image height in pixels (the input's).
     pub height: usize,
-    /// W·H row-major: the occupied pixels M ([`occupied`] of the input's occupancy).
+    /// W·H row-major: the occupied pixels M (`occupied` of the input's occupancy).
     pub occupied: Vec<bool>,
     /// W·H row-major: −1 background, else the index of the letter owning the pixel.
     pub labels: Vec<i32>,
@@ -173,6 +176,7 @@ pub struct Stage2Output {
     /// (thickened Voronoi separators plus the one-pixel seam where two regions
     /// meet, which guarantees glyphs of different letters never 4-touch).
     pub band: Vec<bool>,
+    /// The realised letters, in the input's order.
     pub letters: Vec<LetterOutput>,
     /// |M|: occupied pixels.
     pub occupied_area: usize,
@@ -183,7 +187,7 @@ pub struct Stage2Output {
 }
 
 /// The occupied pixels M of an occupancy: > 0.5 (NaN is unoccupied).
-pub fn occupied(occupancy: &[f32]) -> Vec<bool> {
+pub(crate) fn occupied(occupancy: &[f32]) -> Vec<bool> {
     occupancy.iter().map(|&v| v > 0.5).collect()
 }
 
