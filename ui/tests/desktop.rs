@@ -195,10 +195,11 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     let ids = h.state().target_ids();
     assert!(ids.len() >= 2, "camel shows fewer than two targets: {ids:?}");
 
-    // The base silhouettes of each target alone, as the prior sees them.
+    // The base silhouettes of each target alone, as the prior sees them (a
+    // target may hold more than one drawing: the prior's x0 can be any of them).
     let lib = Library::embedded().unwrap();
     let source = SilhouetteSource::from_prompt(lib, "camel").unwrap();
-    let alone = |keep: &str| {
+    let alone = |keep: &str| -> Vec<Vec<f32>> {
         let mut p = params.clone();
         p.prior.exclude = ids.iter().filter(|i| *i != keep).cloned().collect();
         let cond = telligram::Condition {
@@ -207,11 +208,14 @@ fn switching_a_target_off_steers_the_next_snapshot() {
         };
         telligram::build_prior(Some(&source), &cond, &p, 0, telligram::device_of(&p).unwrap())
             .unwrap()
-            .1[0]
-            .data
-            .clone()
+            .1
+            .iter()
+            .map(|s| s.data.clone())
+            .collect()
     };
-    let (kept, dropped) = (alone(&ids[0]), alone(&ids[1]));
+    let kept = alone(&ids[0]);
+    let dropped: Vec<Vec<f32>> = ids[1..].iter().flat_map(|i| alone(i)).collect();
+    let best = |x0: &[f32], drawings: &[Vec<f32>]| drawings.iter().map(|d| iou(x0, d)).fold(0.0, f64::max);
 
     // Every target but the first switched off (camel has the first sets' two
     // and the colour sets' three drawings), one click each.
@@ -236,7 +240,8 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     // iteration after the switch, while the suite ran; 1.0 alone).
     wait_for(&mut h, "a snapshot under the new prior", 30, |a| {
         a.latest_snapshot().is_some_and(|s| {
-            s.iteration > switched_at + 1 && s.particles[0].x0.as_ref().is_some_and(|x0| iou(x0, &kept) > 0.8)
+            s.iteration > switched_at + 1
+                && s.particles[0].x0.as_ref().is_some_and(|x0| best(x0, &kept) > 0.8)
         })
     });
     let snap = h.state().latest_snapshot().unwrap();
@@ -244,7 +249,7 @@ fn switching_a_target_off_steers_the_next_snapshot() {
         .x0
         .as_ref()
         .expect("the snapshot has the prior's x0");
-    let (to_kept, to_dropped) = (iou(x0, &kept), iou(x0, &dropped));
+    let (to_kept, to_dropped) = (best(x0, &kept), best(x0, &dropped));
     eprintln!("x0 IoU: kept {to_kept:.3}, switched off {to_dropped:.3}");
     assert!(
         to_kept > 0.8 && to_kept > to_dropped + 0.1,
