@@ -235,9 +235,9 @@ fn switching_a_target_off_steers_the_next_snapshot() {
     let switched_at = iteration(h.state());
     // The prior is rebuilt for the new targets; under a loaded machine (the
     // whole suite at once) that can take a few iterations, so the snapshot
-    // looked at is the first after the switch whose x0 has left the old
-    // prior's mix (seen once: x0 still 0.43 from the kept target one
-    // iteration after the switch, while the suite ran; 1.0 alone).
+    // looked at is the first after the switch whose x0 is one of the kept
+    // target's drawings; it must then be nearer them than any drawing that
+    // was switched off (a wait that never ends fails the test too).
     wait_for(&mut h, "a snapshot under the new prior", 30, |a| {
         a.latest_snapshot().is_some_and(|s| {
             s.iteration > switched_at + 1
