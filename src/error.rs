@@ -9,13 +9,23 @@ pub enum Error {
     /// The text has no letter.
     #[error("the text is empty: type at least one letter")]
     EmptyText,
-    /// The text has characters the skeleton font has no glyph for.
+    /// The text has characters the font has no glyph for.
     #[error(
-        "the font has no glyph for {chars}; supported: a-z, A-Z, 0-9, space, newline and basic punctuation"
+        "the font \"{font}\" has no glyph for {chars}; supported: a-z, A-Z, 0-9, space, newline and basic punctuation"
     )]
     UnsupportedCharacters {
+        /// The font (`layout.font`).
+        font: String,
         /// Those characters, each once: quoted, with their code points.
         chars: String,
+    },
+    /// The font `layout.font` names cannot be used.
+    #[error("the font \"{font}\" cannot be used: {reason}")]
+    Font {
+        /// The font as the settings name it.
+        font: String,
+        /// What is wrong.
+        reason: String,
     },
     /// The text has more letters than `layout.max_letters` allows.
     #[error("the text has {count} letters, more than the limit of {limit}")]

@@ -138,7 +138,10 @@ pub(crate) fn validate_text(text: &str, font: &SkeletonFont, max_letters: usize)
             .map(|c| format!("'{}' (U+{:04X})", c.escape_debug(), *c as u32))
             .collect::<Vec<_>>()
             .join(", ");
-        return Err(Error::UnsupportedCharacters { chars });
+        return Err(Error::UnsupportedCharacters {
+            font: font.name().to_owned(),
+            chars,
+        });
     }
     if count > max_letters {
         return Err(Error::TooManyLetters {

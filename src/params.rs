@@ -80,6 +80,12 @@ fields::params! {
             joint_spacing: f64 = 1.6, slider(0.5, 20.0);
             /// Most letters a text may have.
             max_letters: usize = 40, count(1, 200);
+            /// The letters' typeface: `Hershey Simplex` (the single-stroke skeleton
+            /// font), a shipped outline font (`DejaVu Sans`, `Liberation Serif`,
+            /// `League Spartan Black`, `Dancing Script`), the path of a TTF/OTF/TTC
+            /// file (`file.ttc#1` for a collection's second face) or an installed
+            /// family. Outline fonts become centre-line skeletons (README, "Fonts").
+            font: String = crate::font::HERSHEY.to_owned(), Kind::Font;
         }
 
         /// Stage 1: semantic occupancy formation.

@@ -39,7 +39,7 @@ impl Pipeline {
     pub fn from_run(run: Run) -> Result<Self> {
         let params = &run.params;
         params.validate()?;
-        let font = crate::font::SkeletonFont::embedded(params.layout.joint_spacing)?;
+        let font = crate::font::SkeletonFont::load(&params.layout.font, params.layout.joint_spacing)?;
         crate::layout::validate_text(&run.text, &font, params.layout.max_letters)?;
         if run.silhouette.is_empty() {
             return Err(Error::EmptyPrompt);

@@ -12,6 +12,7 @@
 //! ```
 
 pub(crate) mod graph;
+pub(crate) mod outline;
 
 use std::collections::BTreeMap;
 
@@ -77,6 +78,8 @@ pub struct SkeletonFont {
     glyphs: BTreeMap<char, Glyph>,
     /// The largest distance between neighbouring joints, font units.
     pub spacing: f64,
+    /// What messages call the font.
+    name: String,
 }
 
 impl SkeletonFont {
@@ -114,7 +117,11 @@ impl SkeletonFont {
                 },
             );
         }
-        Ok(SkeletonFont { glyphs, spacing })
+        Ok(SkeletonFont {
+            glyphs,
+            spacing,
+            name: HERSHEY.to_owned(),
+        })
     }
 
     /// The glyph for `ch`, if the font has it.
@@ -137,4 +144,168 @@ impl SkeletonFont {
         }
         out
     }
+}
+
+/// The name of the built-in single-stroke skeleton font (`layout.font`'s default).
+pub const HERSHEY: &str = "Hershey Simplex";
+
+/// The outline fonts shipped in `fonts/outline/` (built by
+/// `scripts/assets/build_fonts.sh` from their Debian packages): the names
+/// `layout.font` accepts for them, a sans, a serif, a heavy display face and a
+/// script face.
+pub const SHIPPED_FONTS: [&str; 4] = ["DejaVu Sans", "Liberation Serif", "League Spartan Black", "Dancing Script"];
+
+const SHIPPED_DATA: [&[u8]; 4] = [
+    include_bytes!("../../fonts/outline/DejaVuSans.ttf"),
+    include_bytes!("../../fonts/outline/LiberationSerif-Regular.ttf"),
+    include_bytes!("../../fonts/outline/LeagueSpartan-Black.otf"),
+    include_bytes!("../../fonts/outline/DancingScript-Regular.otf"),
+];
+
+/// The characters an outline font is asked for: printable ASCII, as the
+/// Hershey font has.
+const OUTLINE_CHARS: std::ops::RangeInclusive<char> = ' '..='~';
+
+/// Fonts already turned into skeletons, newest last: (choice, spacing bits, font).
+type Cache = Vec<(String, u64, SkeletonFont)>;
+static CACHE: std::sync::Mutex<Cache> = std::sync::Mutex::new(Vec::new());
+/// Fonts the cache keeps.
+const CACHE_LEN: usize = 8;
+
+impl SkeletonFont {
+    /// The font `choice` names (`layout.font`): [`HERSHEY`] (also `""` or
+    /// `hershey`), one of [`SHIPPED_FONTS`], a path to a TTF/OTF/TTC file
+    /// (`file.ttc#2` for a collection's third face), or the family name of
+    /// an installed font. Outline fonts become skeletons once per choice and
+    /// spacing (cached for the process).
+    pub fn load(choice: &str, spacing: f64) -> Result<Self> {
+        let key = choice.trim();
+        if is_hershey(key) {
+            return Self::embedded(spacing);
+        }
+        if let Ok(cache) = CACHE.lock() {
+            if let Some((_, _, f)) = cache.iter().find(|(c, s, _)| c == key && *s == spacing.to_bits()) {
+                return Ok(f.clone());
+            }
+        }
+        let (data, index) = font_bytes(key)?;
+        let font = Self::from_outline_font(key, data, index, spacing)?;
+        if let Ok(mut cache) = CACHE.lock() {
+            if cache.len() >= CACHE_LEN {
+                cache.remove(0);
+            }
+            cache.push((key.to_owned(), spacing.to_bits(), font.clone()));
+        }
+        Ok(font)
+    }
+
+    /// An outline font's glyphs (printable ASCII) as skeletons
+    /// ([`outline`]): `name` is what messages call the font.
+    pub fn from_outline_font(name: &str, data: Vec<u8>, index: u32, spacing: f64) -> Result<Self> {
+        use rayon::prelude::*;
+        if !(spacing.is_finite() && spacing > 0.0) {
+            return Err(Error::param("joint_spacing", "must be a positive number"));
+        }
+        let bad = |reason: String| Error::Font {
+            font: name.to_owned(),
+            reason,
+        };
+        let font = ab_glyph::FontVec::try_from_vec_and_index(data, index)
+            .map_err(|e| bad(format!("not a font file this app can read ({e})")))?;
+        let s = outline::frame_scale(&font)
+            .ok_or_else(|| bad("it has no usable 'H' to measure its cap height by".into()))?;
+        let chars: Vec<char> = OUTLINE_CHARS.collect();
+        let glyphs: Vec<Glyph> = chars
+            .par_iter()
+            .filter_map(|&ch| {
+                let (advance, segments) = outline::glyph_segments(&font, ch, s)?;
+                let strokes = match outline::GlyphRaster::fill(&segments) {
+                    Some(r) => outline::centre_lines(&r),
+                    None if ch.is_whitespace() => Vec::new(),
+                    None => return None,
+                };
+                let graph = build_joint_graph(&strokes, spacing);
+                Some(Glyph {
+                    ch,
+                    advance: f64::from(advance),
+                    joints: graph.joints,
+                    edges: graph.edges,
+                })
+            })
+            .collect();
+        if !glyphs.iter().any(|g| g.ch.is_ascii_alphanumeric()) {
+            return Err(bad("it draws none of a-z, A-Z, 0-9".into()));
+        }
+        Ok(SkeletonFont {
+            glyphs: glyphs.into_iter().map(|g| (g.ch, g)).collect(),
+            spacing,
+            name: name.to_owned(),
+        })
+    }
+
+    /// What messages call this font.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+fn is_hershey(choice: &str) -> bool {
+    choice.is_empty() || choice.eq_ignore_ascii_case("hershey") || choice.eq_ignore_ascii_case(HERSHEY)
+}
+
+/// True when `choice` reads as a file path rather than a family name.
+fn is_path(choice: &str) -> bool {
+    let lower = choice.to_ascii_lowercase();
+    let stem = lower.rsplit_once('#').map_or(lower.as_str(), |(a, _)| a);
+    choice.contains('/')
+        || choice.contains('\\')
+        || [".ttf", ".otf", ".ttc", ".otc"].iter().any(|e| stem.ends_with(e))
+}
+
+/// The bytes and face index of the font `choice` names (not Hershey).
+fn font_bytes(choice: &str) -> Result<(Vec<u8>, u32)> {
+    let missing = |reason: String| Error::Font {
+        font: choice.to_owned(),
+        reason,
+    };
+    if let Some(k) = SHIPPED_FONTS.iter().position(|n| n.eq_ignore_ascii_case(choice)) {
+        return Ok((SHIPPED_DATA[k].to_vec(), 0));
+    }
+    if is_path(choice) {
+        let (path, index) = match choice.rsplit_once('#') {
+            Some((p, i)) if i.chars().all(|c| c.is_ascii_digit()) && !i.is_empty() => {
+                (p, i.parse::<u32>().map_err(|_| missing(format!("face index {i} is too large")))?)
+            }
+            _ => (choice, 0),
+        };
+        let data = std::fs::read(path).map_err(|e| missing(format!("cannot read the file ({e})")))?;
+        return Ok((data, index));
+    }
+    let mut db = fontdb::Database::new();
+    db.load_system_fonts();
+    let wanted = choice.to_lowercase();
+    let mut best: Option<(u32, fontdb::ID)> = None;
+    for face in db.faces() {
+        let family = face.families.iter().any(|(f, _)| f.to_lowercase() == wanted);
+        let full = face.post_script_name.to_lowercase() == wanted.replace(' ', "-")
+            || face.post_script_name.to_lowercase() == wanted.replace(' ', "");
+        if !(family || full) {
+            continue;
+        }
+        // A family name picks its upright regular face where it has one.
+        let rank = u32::from(face.style != fontdb::Style::Normal) * 1000
+            + u32::from(face.weight.0.abs_diff(400))
+            + if full { 0 } else { 1 };
+        if best.is_none_or(|(r, _)| rank < r) {
+            best = Some((rank, face.id));
+        }
+    }
+    let Some((_, id)) = best else {
+        return Err(missing(format!(
+            "no such font is installed, and it is not a file; try {HERSHEY}, {}, a path to a .ttf/.otf/.ttc file or an installed family",
+            SHIPPED_FONTS.join(", ")
+        )));
+    };
+    db.with_face_data(id, |data, index| (data.to_vec(), index))
+        .ok_or_else(|| missing("the installed file could not be read".into()))
 }

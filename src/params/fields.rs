@@ -56,6 +56,9 @@ pub enum Kind {
     Color,
     /// The prior: `embedded` or `torchscript:DIR` ([`super::PriorChoice`]).
     Prior,
+    /// A font: the Hershey skeleton font, a shipped outline font, a font
+    /// file's path or an installed family (`crate::SkeletonFont::load`).
+    Font,
     /// A libtorch device: `cpu`, `cuda` or `cuda:N` ([`super::DeviceChoice`]).
     Device,
     /// A non-empty list of at most `max` numbers, each in `item`; `what` names one entry.
@@ -79,6 +82,8 @@ pub enum Kind {
 
 /// The longest entry of a list of strings.
 pub(crate) const MAX_STRING_LEN: usize = 256;
+/// The longest `layout.font` accepted, bytes (a path).
+pub(crate) const MAX_FONT_LEN: usize = 4096;
 
 /// How a count is edited.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -453,6 +458,16 @@ impl FieldSpec {
             (Kind::Color, Value::Text(s)) => super::parse_color(s)
                 .map(|_| ())
                 .ok_or_else(|| Error::param(field, format!("must be #rrggbb, got \"{s}\""))),
+            (Kind::Font, Value::Text(s)) => {
+                if s.len() > MAX_FONT_LEN || s.chars().any(char::is_control) {
+                    Err(Error::param(
+                        field,
+                        format!("must be a font name or path of at most {MAX_FONT_LEN} bytes without control characters"),
+                    ))
+                } else {
+                    Ok(())
+                }
+            }
             // Parsed as the settings loaded: any value is a valid one.
             (Kind::Prior, Value::Prior(_)) | (Kind::Device, Value::Device(_)) => Ok(()),
             (Kind::Numbers { item, what, max }, Value::Numbers(v)) => {

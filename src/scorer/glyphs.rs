@@ -12,14 +12,16 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use ab_glyph::{Font, FontVec, OutlineCurve};
+use ab_glyph::FontVec;
 use serde::Deserialize;
 
 use super::{ScorerError, CLASSES};
+use crate::font::outline;
+#[cfg(test)]
 use crate::readability::{BASELINE, CAP_TOP};
 
 /// A point in font units of the letter's frame.
-pub(crate) type Pt = [f32; 2];
+pub(crate) type Pt = outline::Pt;
 
 /// Training fonts, relative to the font directory (Debian: `/usr/share/fonts`).
 /// Packages: fonts-dejavu-core, fonts-liberation, fonts-freefont-ttf,
@@ -164,74 +166,18 @@ pub(crate) fn load_skeleton(path: &Path) -> Result<GlyphSet, ScorerError> {
     parse_skeleton(&json)
 }
 
-fn flatten_into(out: &mut Vec<[Pt; 2]>, pts: &[Pt]) {
-    // Bezier flattening by uniform parameter steps; control polygon length
-    // decides the step count (about one segment per font unit).
-    let len: f32 = pts.windows(2).map(|w| dist(w[0], w[1])).sum();
-    let steps = (len.ceil() as usize).clamp(1, 24);
-    let eval = |t: f32| -> Pt {
-        let u = 1.0 - t;
-        match pts.len() {
-            3 => {
-                let (a, b, c) = (u * u, 2.0 * u * t, t * t);
-                [
-                    a * pts[0][0] + b * pts[1][0] + c * pts[2][0],
-                    a * pts[0][1] + b * pts[1][1] + c * pts[2][1],
-                ]
-            }
-            4 => {
-                let (a, b, c, d) = (u * u * u, 3.0 * u * u * t, 3.0 * u * t * t, t * t * t);
-                [
-                    a * pts[0][0] + b * pts[1][0] + c * pts[2][0] + d * pts[3][0],
-                    a * pts[0][1] + b * pts[1][1] + c * pts[2][1] + d * pts[3][1],
-                ]
-            }
-            _ => [u * pts[0][0] + t * pts[1][0], u * pts[0][1] + t * pts[1][1]],
-        }
-    };
-    let mut prev = pts[0];
-    for k in 1..=steps {
-        let p = eval(k as f32 / steps as f32);
-        out.push([prev, p]);
-        prev = p;
-    }
-}
-
-fn dist(a: Pt, b: Pt) -> f32 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
-
 /// Loads an outline font (TTF/OTF bytes) and places all classes in the font frame.
 pub(crate) fn parse_outline_font(name: &str, data: Vec<u8>) -> Result<GlyphSet, ScorerError> {
     let font = FontVec::try_from_vec(data).map_err(|e| ScorerError::Font(format!("{name}: {e}")))?;
-    let cap = font
-        .outline(font.glyph_id('H'))
-        // ab_glyph stores the top (y up) in `bounds.min.y`; take the larger.
-        .map(|o| o.bounds.min.y.max(o.bounds.max.y))
-        .filter(|&c| c > 0.0)
+    let s = outline::frame_scale(&font)
         .ok_or_else(|| ScorerError::Font(format!("{name}: no usable 'H' for the cap height")))?;
-    let s = (BASELINE - CAP_TOP) / cap;
-    let map = |p: ab_glyph::Point| -> Pt { [p.x * s, BASELINE - p.y * s] };
     let mut glyphs = Vec::with_capacity(CLASSES.len());
     for ch in CLASSES.chars() {
-        let id = font.glyph_id(ch);
-        if id.0 == 0 {
-            return Err(ScorerError::Font(format!("{name}: no glyph for {ch:?}")));
+        let (advance, lines) = outline::glyph_segments(&font, ch, s)
+            .ok_or_else(|| ScorerError::Font(format!("{name}: no glyph for {ch:?}")))?;
+        if lines.is_empty() {
+            return Err(ScorerError::Font(format!("{name}: empty outline for {ch:?}")));
         }
-        let outline = font
-            .outline(id)
-            .ok_or_else(|| ScorerError::Font(format!("{name}: empty outline for {ch:?}")))?;
-        let mut lines = Vec::new();
-        for curve in &outline.curves {
-            match *curve {
-                OutlineCurve::Line(a, b) => lines.push([map(a), map(b)]),
-                OutlineCurve::Quad(a, b, c) => flatten_into(&mut lines, &[map(a), map(b), map(c)]),
-                OutlineCurve::Cubic(a, b, c, d) => {
-                    flatten_into(&mut lines, &[map(a), map(b), map(c), map(d)])
-                }
-            }
-        }
-        let advance = font.h_advance_unscaled(id) * s;
         glyphs.push(Glyph {
             ch,
             advance,

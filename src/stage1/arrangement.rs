@@ -132,7 +132,7 @@ pub(super) fn lay_out(
     params: &Params,
     overrides: &[Option<Pose>],
 ) -> Result<(SkeletonFont, Layout, Vec<LetterStatic>)> {
-    let font = SkeletonFont::embedded(params.layout.joint_spacing)?;
+    let font = SkeletonFont::load(&params.layout.font, params.layout.joint_spacing)?;
     let lay = layout::layout(text, &font, &params.layout, params.layout.max_letters, overrides)?;
     let letters = build_letters(&font, &lay, params);
     Ok((font, lay, letters))

@@ -211,10 +211,42 @@ fn value_ui(
         }
         (FieldKind::Strings { .. }, FieldValueMut::Strings(v)) => strings_ui(ui, v),
         (FieldKind::Prior, FieldValueMut::Prior(v)) => prior_ui(ui, path, v, text),
+        (FieldKind::Font, FieldValueMut::Text(v)) => font_ui(ui, path, v, text),
         (FieldKind::Device, FieldValueMut::Device(v)) => device_ui(ui, path, v),
         // Unreachable: the engine's tests check every entry fits its value.
         (_, _) => (ui.label("?"), false),
     }
+}
+
+/// The font: a list of the built-in fonts, and a text field for a font
+/// file's path or an installed family (applied as typed; a font that cannot
+/// be used says so under the canvas, naming it).
+fn font_ui(ui: &mut Ui, path: &str, v: &mut String, text: &mut String) -> (Response, bool) {
+    let mut changed = false;
+    let r = ui.vertical(|ui| {
+        let combo = egui::ComboBox::from_id_salt(path)
+            .selected_text(v.as_str())
+            .width(180.0)
+            .show_ui(ui, |ui| {
+                for name in std::iter::once(telligram::HERSHEY).chain(telligram::SHIPPED_FONTS) {
+                    if ui.selectable_label(v.as_str() == name, name).clicked() && v.as_str() != name {
+                        *v = name.to_owned();
+                        *text = name.to_owned();
+                        changed = true;
+                    }
+                }
+            })
+            .response;
+        let edit = ui
+            .add(egui::TextEdit::singleline(text).hint_text("font file path or installed family"))
+            .on_hover_text("A .ttf/.otf/.ttc file, or the family name of an installed font; Enter applies it");
+        if edit.lost_focus() && text.trim() != v.as_str() {
+            *v = text.trim().to_owned();
+            changed = true;
+        }
+        combo.union(edit)
+    });
+    (r.inner, changed)
 }
 
 /// `#rrggbb` as text beside a colour picker.

@@ -18,19 +18,20 @@ pub(super) struct Preview {
     pub(super) scene: Result<Scene, String>,
 }
 
-/// The skeleton font for the current joint spacing, parsed once per spacing.
+/// The skeleton font for the current font choice and joint spacing, loaded
+/// once per pair (the engine caches outline fonts' skeletons too).
 #[derive(Default)]
-pub(super) struct FontCache(Option<(f64, Result<SkeletonFont, String>)>);
+pub(super) struct FontCache(Option<(String, f64, Result<SkeletonFont, String>)>);
 
 impl FontCache {
-    pub(super) fn get(&mut self, spacing: f64) -> Result<&SkeletonFont, String> {
-        if !matches!(&self.0, Some((s, _)) if *s == spacing) {
-            let f = SkeletonFont::embedded(spacing).map_err(|e| e.to_string());
-            self.0 = Some((spacing, f));
+    pub(super) fn get(&mut self, font: &str, spacing: f64) -> Result<&SkeletonFont, String> {
+        if !matches!(&self.0, Some((n, s, _)) if n == font && *s == spacing) {
+            let f = SkeletonFont::load(font, spacing).map_err(|e| e.to_string());
+            self.0 = Some((font.to_owned(), spacing, f));
         }
         match &self.0 {
-            Some((_, Ok(f))) => Ok(f),
-            Some((_, Err(e))) => Err(e.clone()),
+            Some((_, _, Ok(f))) => Ok(f),
+            Some((_, _, Err(e))) => Err(e.clone()),
             None => Err("no font".into()),
         }
     }
@@ -99,7 +100,7 @@ impl TelligramApp {
             self.doc.run.overrides.clone(),
             self.doc.run.pins.clone(),
         );
-        let scene = self.fonts.get(params.joint_spacing).and_then(|f| {
+        let scene = self.fonts.get(&params.font, params.joint_spacing).and_then(|f| {
             telligram::layout(&text, f, &params, params.max_letters, &overrides)
                 .map(|l| Scene::from_layout(&l, f, params.stroke_radius, &pins))
                 .map_err(|e| e.to_string())
@@ -121,10 +122,11 @@ impl TelligramApp {
         if self.saved_scene.as_ref().is_some_and(|(s, _)| *s == state) {
             return;
         }
-        let radius = self.doc.run.params.layout.stroke_radius;
+        let layout = &self.doc.run.params.layout;
+        let radius = layout.stroke_radius;
         let scene = self
             .fonts
-            .get(self.doc.run.params.layout.joint_spacing)
+            .get(&layout.font, layout.joint_spacing)
             .map(|f| Scene::from_state(&state, 0, f, radius))
             .unwrap_or_default();
         self.saved_scene = Some((state, scene));
