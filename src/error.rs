@@ -10,12 +10,12 @@ pub enum Error {
     #[error("the text is empty: type at least one letter")]
     EmptyText,
     /// The text has characters the font has no glyph for.
-    #[error(
-        "the font \"{font}\" has no glyph for {chars}; supported: a-z, A-Z, 0-9, space, newline and basic punctuation"
-    )]
+    #[error("the font \"{font}\" has no glyph for {chars}; with it Telligram draws {supported}")]
     UnsupportedCharacters {
         /// The font (`layout.font`).
         font: String,
+        /// What kind of characters Telligram draws with that kind of font.
+        supported: &'static str,
         /// Those characters, each once: quoted, with their code points.
         chars: String,
     },

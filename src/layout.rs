@@ -140,6 +140,7 @@ pub(crate) fn validate_text(text: &str, font: &SkeletonFont, max_letters: usize)
             .join(", ");
         return Err(Error::UnsupportedCharacters {
             font: font.name().to_owned(),
+            supported: font.repertoire(),
             chars,
         });
     }

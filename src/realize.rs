@@ -75,6 +75,7 @@ pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
             support: Vec::new(),
             stroke_radius: radius,
             pinned: l.pinned,
+            outline: st.outline.clone(),
         });
     }
     Stage2Input {

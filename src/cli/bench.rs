@@ -134,7 +134,27 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         "whole Stage 1 run, camel/camel, 400 steps: {:.2} s",
         start.elapsed().as_secs_f64()
     );
-    stage2_times()
+    stage2_times()?;
+    font_times()
+}
+
+/// Turning each shipped outline font into skeletons (what picking it in the
+/// app costs the first time; the engine caches it after).
+fn font_times() -> Result<()> {
+    let spacing = Params::default().layout.joint_spacing;
+    for name in telligram::SHIPPED_FONTS {
+        let mut ms = Vec::new();
+        for _ in 0..3 {
+            let start = Instant::now();
+            telligram::SkeletonFont::load_uncached(name, spacing)?;
+            ms.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+        println!(
+            "font {name}: all 95 glyphs to skeletons in {:.0} ms (median of 3)",
+            median(&mut ms)
+        );
+    }
+    Ok(())
 }
 
 /// Stage 2 at 1024 px for a 5- and a 10-letter word after a full Stage 1.

@@ -93,6 +93,11 @@ pub struct RunOptions {
     /// its counters and the gaps between its strokes kept open): `stage2.fill`.
     #[arg(long, value_name = "0..1")]
     pub fill: Option<f64>,
+    /// The letters' font: `Hershey Simplex` (the default), a shipped one
+    /// (`DejaVu Sans`, `Liberation Serif`, `League Spartan Black`,
+    /// `Dancing Script`), a TTF/OTF/TTC file or an installed family: `layout.font`.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub font: Option<String>,
 }
 
 impl RunOptions {
@@ -122,6 +127,9 @@ impl RunOptions {
         }
         if let Some(f) = self.fill {
             p.stage2.fill = f;
+        }
+        if let Some(f) = &self.font {
+            p.layout.font = f.clone();
         }
         p.validate()?;
         Ok(p)

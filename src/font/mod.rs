@@ -35,6 +35,10 @@ pub struct Glyph {
     pub joints: Vec<Point>,
     /// The joint graph's edges, as pairs of joint indices.
     pub edges: Vec<[u32; 2]>,
+    /// An outline font's own outline, closed contours flattened to line
+    /// segments (font units, y down, non-zero fill); empty for the Hershey
+    /// font, whose letters are their strokes.
+    pub outline: Vec<[Point; 2]>,
 }
 
 impl Glyph {
@@ -114,6 +118,7 @@ impl SkeletonFont {
                     advance: g.advance,
                     joints: graph.joints,
                     edges: graph.edges,
+                    outline: Vec::new(),
                 },
             );
         }
@@ -153,7 +158,12 @@ pub const HERSHEY: &str = "Hershey Simplex";
 /// `scripts/assets/build_fonts.sh` from their Debian packages): the names
 /// `layout.font` accepts for them, a sans, a serif, a heavy display face and a
 /// script face.
-pub const SHIPPED_FONTS: [&str; 4] = ["DejaVu Sans", "Liberation Serif", "League Spartan Black", "Dancing Script"];
+pub const SHIPPED_FONTS: [&str; 4] = [
+    "DejaVu Sans",
+    "Liberation Serif",
+    "League Spartan Black",
+    "Dancing Script",
+];
 
 const SHIPPED_DATA: [&[u8]; 4] = [
     include_bytes!("../../fonts/outline/DejaVuSans.ttf"),
@@ -162,9 +172,18 @@ const SHIPPED_DATA: [&[u8]; 4] = [
     include_bytes!("../../fonts/outline/DancingScript-Regular.otf"),
 ];
 
-/// The characters an outline font is asked for: printable ASCII, as the
-/// Hershey font has.
-const OUTLINE_CHARS: std::ops::RangeInclusive<char> = ' '..='~';
+/// The characters an outline font is asked for: printable ASCII (what the
+/// Hershey font has), then Latin-1's and Latin Extended-A's.
+fn outline_chars() -> impl Iterator<Item = char> {
+    (' '..='~').chain('\u{a1}'..='\u{17f}')
+}
+
+/// What [`outline_chars`] covers, for messages.
+pub(crate) const OUTLINE_REPERTOIRE: &str =
+    "a-z, A-Z, 0-9, space, newline, basic punctuation and the Latin-1 and Latin Extended-A characters the font has";
+
+/// What the Hershey font covers, for messages.
+pub(crate) const HERSHEY_REPERTOIRE: &str = "a-z, A-Z, 0-9, space, newline and basic punctuation";
 
 /// Fonts already turned into skeletons, newest last: (choice, spacing bits, font).
 type Cache = Vec<(String, u64, SkeletonFont)>;
@@ -188,8 +207,7 @@ impl SkeletonFont {
                 return Ok(f.clone());
             }
         }
-        let (data, index) = font_bytes(key)?;
-        let font = Self::from_outline_font(key, data, index, spacing)?;
+        let font = Self::load_uncached(key, spacing)?;
         if let Ok(mut cache) = CACHE.lock() {
             if cache.len() >= CACHE_LEN {
                 cache.remove(0);
@@ -197,6 +215,16 @@ impl SkeletonFont {
             cache.push((key.to_owned(), spacing.to_bits(), font.clone()));
         }
         Ok(font)
+    }
+
+    /// [`SkeletonFont::load`] without the cache (for timing).
+    pub fn load_uncached(choice: &str, spacing: f64) -> Result<Self> {
+        let key = choice.trim();
+        if is_hershey(key) {
+            return Self::embedded(spacing);
+        }
+        let (data, index) = font_bytes(key)?;
+        Self::from_outline_font(key, data, index, spacing)
     }
 
     /// An outline font's glyphs (printable ASCII) as skeletons
@@ -214,7 +242,7 @@ impl SkeletonFont {
             .map_err(|e| bad(format!("not a font file this app can read ({e})")))?;
         let s = outline::frame_scale(&font)
             .ok_or_else(|| bad("it has no usable 'H' to measure its cap height by".into()))?;
-        let chars: Vec<char> = OUTLINE_CHARS.collect();
+        let chars: Vec<char> = outline_chars().collect();
         let glyphs: Vec<Glyph> = chars
             .par_iter()
             .filter_map(|&ch| {
@@ -225,11 +253,16 @@ impl SkeletonFont {
                     None => return None,
                 };
                 let graph = build_joint_graph(&strokes, spacing);
+                let outline = segments
+                    .iter()
+                    .map(|s| s.map(|p| Point::new(f64::from(p[0]), f64::from(p[1]))))
+                    .collect();
                 Some(Glyph {
                     ch,
                     advance: f64::from(advance),
                     joints: graph.joints,
                     edges: graph.edges,
+                    outline,
                 })
             })
             .collect();
@@ -246,6 +279,15 @@ impl SkeletonFont {
     /// What messages call this font.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// The characters this kind of font can draw at best, for messages.
+    pub(crate) fn repertoire(&self) -> &'static str {
+        if self.name == HERSHEY {
+            HERSHEY_REPERTOIRE
+        } else {
+            OUTLINE_REPERTOIRE
+        }
     }
 }
 
@@ -273,9 +315,11 @@ fn font_bytes(choice: &str) -> Result<(Vec<u8>, u32)> {
     }
     if is_path(choice) {
         let (path, index) = match choice.rsplit_once('#') {
-            Some((p, i)) if i.chars().all(|c| c.is_ascii_digit()) && !i.is_empty() => {
-                (p, i.parse::<u32>().map_err(|_| missing(format!("face index {i} is too large")))?)
-            }
+            Some((p, i)) if i.chars().all(|c| c.is_ascii_digit()) && !i.is_empty() => (
+                p,
+                i.parse::<u32>()
+                    .map_err(|_| missing(format!("face index {i} is too large")))?,
+            ),
             _ => (choice, 0),
         };
         let data = std::fs::read(path).map_err(|e| missing(format!("cannot read the file ({e})")))?;

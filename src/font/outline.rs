@@ -19,6 +19,7 @@ use ab_glyph::{Font, FontVec, OutlineCurve};
 use kurbo::Point;
 
 use super::metrics;
+use crate::flood::{self, Neighbours};
 
 /// Raster resolution of the extraction, pixels per font unit (a capital is
 /// 21 units, so 126 px tall).
@@ -143,43 +144,18 @@ impl GlyphRaster {
         let origin = Point::new(x0 - pad, y0 - pad);
         let w = ((x1 - x0) * PX_PER_UNIT).ceil() as usize + 5;
         let h = ((y1 - y0) * PX_PER_UNIT).ceil() as usize + 5;
-        let mut ink = vec![false; w * h];
-        let mut crossings: Vec<(f64, i32)> = Vec::new();
-        for y in 0..h {
-            let yc = origin.y + (y as f64 + 0.5) / PX_PER_UNIT;
-            crossings.clear();
-            for s in segments {
-                let (ax, ay, bx, by) = (
-                    f64::from(s[0][0]),
-                    f64::from(s[0][1]),
-                    f64::from(s[1][0]),
-                    f64::from(s[1][1]),
-                );
-                if (ay <= yc) == (by <= yc) {
-                    continue;
-                }
-                let t = (yc - ay) / (by - ay);
-                crossings.push((ax + t * (bx - ax), if by > ay { 1 } else { -1 }));
-            }
-            crossings.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut winding = 0;
-            for pair in crossings.windows(2) {
-                winding += pair[0].1;
-                if winding == 0 {
-                    continue;
-                }
-                let from = ((pair[0].0 - origin.x) * PX_PER_UNIT - 0.5).ceil().max(0.0) as usize;
-                let to = ((pair[1].0 - origin.x) * PX_PER_UNIT - 0.5).floor();
-                if to < 0.0 {
-                    continue;
-                }
-                for x in from..=(to as usize).min(w - 1) {
-                    ink[y * w + x] = true;
-                }
-            }
-        }
+        let to_px = |p: &Pt| {
+            Point::new(
+                (f64::from(p[0]) - origin.x) * PX_PER_UNIT,
+                (f64::from(p[1]) - origin.y) * PX_PER_UNIT,
+            )
+        };
+        let px: Vec<[Point; 2]> = segments.iter().map(|s| [to_px(&s[0]), to_px(&s[1])]).collect();
+        let mut ink = fill_nonzero(&px, w, h);
         fill_slivers(&mut ink, w, h);
-        ink.iter().any(|&b| b).then_some(GlyphRaster { w, h, origin, ink })
+        ink.iter()
+            .any(|&b| b)
+            .then_some(GlyphRaster { w, h, origin, ink })
     }
 
     /// Font-unit position of pixel (x, y)'s centre.
@@ -193,7 +169,9 @@ impl GlyphRaster {
     /// Connected parts of the ink (8-neighbours).
     #[cfg(test)]
     pub(crate) fn parts(&self) -> usize {
-        component_sizes(&self.ink, self.w, self.h, true).len()
+        flood::components(&self.ink, self.w, self.h, Neighbours::Eight)
+            .sizes
+            .len()
     }
 
     /// Enclosed holes: background parts (4-neighbours) that do not reach
@@ -201,53 +179,50 @@ impl GlyphRaster {
     #[cfg(test)]
     pub(crate) fn holes(&self) -> Vec<usize> {
         let bg: Vec<bool> = self.ink.iter().map(|&b| !b).collect();
-        // The border is all background, so its part (the first) is the one outside.
-        component_sizes(&bg, self.w, self.h, false).into_iter().skip(1).collect()
+        let c = flood::components(&bg, self.w, self.h, Neighbours::Four);
+        c.sizes
+            .iter()
+            .zip(&c.on_edge)
+            .filter(|(_, &e)| !e)
+            .map(|(&n, _)| n)
+            .collect()
     }
 }
 
-/// Connected components of `mask` (8- or 4-neighbours): their sizes, in
-/// the order of their first pixel.
-#[cfg(test)]
-fn component_sizes(mask: &[bool], w: usize, h: usize, eight: bool) -> Vec<usize> {
-    components(mask, w, h, eight).1
-}
-
-/// Connected components of `mask` (8- or 4-neighbours): a label per pixel
-/// (`usize::MAX` off the mask) and each component's size, in the order of
-/// their first pixel.
-fn components(mask: &[bool], w: usize, h: usize, eight: bool) -> (Vec<usize>, Vec<usize>) {
-    let mut label = vec![usize::MAX; mask.len()];
-    let mut stack = Vec::new();
-    let mut sizes = Vec::new();
-    for start in 0..mask.len() {
-        if !mask[start] || label[start] != usize::MAX {
-            continue;
+/// Fills closed contours given as line segments in pixel coordinates
+/// (non-zero winding) on a `w` × `h` grid: pixel (x, y), centred at
+/// (x + 0.5, y + 0.5), is ink when the contours wind around its centre.
+pub(crate) fn fill_nonzero(segments: &[[Point; 2]], w: usize, h: usize) -> Vec<bool> {
+    let mut ink = vec![false; w * h];
+    let mut crossings: Vec<(f64, i32)> = Vec::new();
+    for y in 0..h {
+        let yc = y as f64 + 0.5;
+        crossings.clear();
+        for &[a, b] in segments {
+            if (a.y <= yc) == (b.y <= yc) {
+                continue;
+            }
+            let t = (yc - a.y) / (b.y - a.y);
+            crossings.push((a.x + t * (b.x - a.x), if b.y > a.y { 1 } else { -1 }));
         }
-        let id = sizes.len();
-        sizes.push(0);
-        label[start] = id;
-        stack.push(start);
-        while let Some(i) = stack.pop() {
-            sizes[id] += 1;
-            let (x, y) = ((i % w) as i64, (i / w) as i64);
-            for (dx, dy) in NEIGHBOURS {
-                if !eight && dx != 0 && dy != 0 {
-                    continue;
-                }
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
-                    continue;
-                }
-                let j = ny as usize * w + nx as usize;
-                if mask[j] && label[j] == usize::MAX {
-                    label[j] = id;
-                    stack.push(j);
-                }
+        crossings.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut winding = 0;
+        for pair in crossings.windows(2) {
+            winding += pair[0].1;
+            if winding == 0 {
+                continue;
+            }
+            let from = (pair[0].0 - 0.5).ceil().max(0.0) as usize;
+            let to = (pair[1].0 - 0.5).floor();
+            if to < 0.0 {
+                continue;
+            }
+            for x in from..=(to as usize).min(w.saturating_sub(1)) {
+                ink[y * w + x] = true;
             }
         }
     }
-    (label, sizes)
+    ink
 }
 
 /// Holes smaller than this (font units squared) are slivers where two
@@ -258,11 +233,11 @@ pub(crate) const MIN_HOLE: f64 = 1.0;
 /// Fills the enclosed background parts smaller than [`MIN_HOLE`].
 fn fill_slivers(ink: &mut [bool], w: usize, h: usize) {
     let bg: Vec<bool> = ink.iter().map(|&b| !b).collect();
-    let (label, sizes) = components(&bg, w, h, false);
+    let c = flood::components(&bg, w, h, Neighbours::Four);
     let min = (MIN_HOLE * PX_PER_UNIT * PX_PER_UNIT) as usize;
-    // The first background part holds the (empty) border: the outside.
-    for (i, &l) in label.iter().enumerate() {
-        if l != usize::MAX && l > 0 && sizes[l] < min {
+    for (i, &l) in c.labels.iter().enumerate() {
+        let l = l as usize;
+        if l < c.sizes.len() && !c.on_edge[l] && c.sizes[l] < min {
             ink[i] = true;
         }
     }
@@ -298,7 +273,16 @@ fn break_blocks(m: &mut [bool], w: usize, h: usize) {
 }
 
 /// The eight neighbours, clockwise from north (Zhang–Suen's P2..P9).
-const NEIGHBOURS: [(i64, i64); 8] = [(0, -1), (1, -1), (1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1)];
+const NEIGHBOURS: [(i64, i64); 8] = [
+    (0, -1),
+    (1, -1),
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+    (-1, -1),
+];
 
 /// Zhang–Suen thinning: peels the boundary in two alternating sub-passes
 /// until only a one-pixel-wide centre line is left. Topology is kept (no
@@ -316,9 +300,8 @@ fn thin(ink: &[bool], w: usize, h: usize) -> Vec<bool> {
                     if !m[i] {
                         continue;
                     }
-                    let p: [bool; 8] = NEIGHBOURS.map(|(dx, dy)| {
-                        m[(y as i64 + dy) as usize * w + (x as i64 + dx) as usize]
-                    });
+                    let p: [bool; 8] =
+                        NEIGHBOURS.map(|(dx, dy)| m[(y as i64 + dy) as usize * w + (x as i64 + dx) as usize]);
                     let b = p.iter().filter(|&&v| v).count();
                     if !(2..=6).contains(&b) {
                         continue;
@@ -362,7 +345,11 @@ impl PixelGraph<'_> {
     fn neighbours(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
         let (x, y) = ((i % self.w) as i64, (i / self.w) as i64);
         let on = |x: i64, y: i64| -> bool {
-            x >= 0 && y >= 0 && x < self.w as i64 && y < self.h as i64 && self.on[y as usize * self.w + x as usize]
+            x >= 0
+                && y >= 0
+                && x < self.w as i64
+                && y < self.h as i64
+                && self.on[y as usize * self.w + x as usize]
         };
         NEIGHBOURS.into_iter().filter_map(move |(dx, dy)| {
             if !on(x + dx, y + dy) {
@@ -391,7 +378,9 @@ struct Branch {
 /// is not 2; neighbouring junction pixels are one node) plus closed loops.
 fn branches(on: &[bool], w: usize, h: usize) -> Vec<Branch> {
     let g = PixelGraph { on, w, h };
-    let deg: Vec<usize> = (0..on.len()).map(|i| if on[i] { g.degree(i) } else { 0 }).collect();
+    let deg: Vec<usize> = (0..on.len())
+        .map(|i| if on[i] { g.degree(i) } else { 0 })
+        .collect();
     let is_node = |i: usize| on[i] && deg[i] != 2;
     let mut used = vec![false; on.len()];
     let mut out = Vec::new();
@@ -478,7 +467,11 @@ fn half_width(ink: &[bool], w: usize, h: usize, i: usize) -> f64 {
                     continue;
                 }
                 let (nx, ny) = (x + dx, y + dy);
-                let bg = nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 || !ink[ny as usize * w + nx as usize];
+                let bg = nx < 0
+                    || ny < 0
+                    || nx >= w as i64
+                    || ny >= h as i64
+                    || !ink[ny as usize * w + nx as usize];
                 if bg {
                     best = best.min(((dx * dx + dy * dy) as f64).sqrt());
                 }
@@ -572,7 +565,11 @@ fn simplify(pts: &[Point], tol: f64) -> Vec<Point> {
             stack.push((far, b));
         }
     }
-    pts.iter().zip(&keep).filter(|(_, &k)| k).map(|(&p, _)| p).collect()
+    pts.iter()
+        .zip(&keep)
+        .filter(|(_, &k)| k)
+        .map(|(&p, _)| p)
+        .collect()
 }
 
 #[cfg(test)]
@@ -641,7 +638,11 @@ mod tests {
             // A script face draws its own loops (Dancing Script's `l`); the
             // check against the glyph above covers it.
             if name != "Dancing Script" {
-                assert_eq!([holes('o'), holes('B'), holes('8'), holes('l')], [1, 2, 2, 0], "{name}");
+                assert_eq!(
+                    [holes('o'), holes('B'), holes('8'), holes('l')],
+                    [1, 2, 2, 0],
+                    "{name}"
+                );
             }
         }
         assert!(wrong.is_empty(), "{}", wrong.join("\n"));

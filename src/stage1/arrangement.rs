@@ -34,6 +34,9 @@ pub struct LetterStatic {
     pub advance: f64,
     /// One bar (I, l, 1, ...): its width says nothing, so no aspect limit.
     pub thin: bool,
+    /// The outline font's own outline (font units; empty for Hershey): what
+    /// Stage 2 draws the letter from.
+    pub outline: Vec<[Point; 2]>,
     pub(super) skel: Smoother,
     pub(super) smooth: Smoother,
 }
@@ -279,6 +282,7 @@ pub(super) fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) 
             centre: g.centre(),
             advance: g.advance,
             thin: is_thin(&g.joints),
+            outline: g.outline.clone(),
             skel: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_skel),
             smooth: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_smooth),
         })

@@ -65,6 +65,7 @@ pub(crate) mod fill;
 pub(crate) mod fit;
 pub(crate) mod geom;
 pub(crate) mod hull;
+mod outline;
 pub(crate) mod radius;
 pub(crate) mod raster;
 pub(crate) mod regions;
@@ -107,6 +108,10 @@ pub struct LetterInput {
     /// Pinned letters were not moved by Stage 1: their template is kept as the
     /// fitted skeleton (no fitting).
     pub pinned: bool,
+    /// The outline font's own outline of the letter, font units (`frame`
+    /// places it), closed contours as line segments; empty: the letter is
+    /// drawn from its skeleton (the Hershey font).
+    pub outline: Vec<[Point; 2]>,
 }
 
 /// Everything Stage 2 needs.

@@ -11,6 +11,7 @@ use kurbo::{Affine, Point, Vec2};
 use super::fill::{self, GapRule, Skeleton};
 use super::geom::bounds;
 use super::hull;
+use super::outline;
 use super::radius::{self, Query, Region};
 use super::raster::{skeleton_mask, BoxMask, PixRect};
 use super::regions::{assign_regions, Segment};
@@ -203,6 +204,24 @@ fn realise_glyphs(
         };
         let selection = radius::select(&region, &radii, &query);
         let chosen = selection.candidates[selection.chosen];
+        // An outline font's letter starts from its own outline, a Hershey
+        // letter from the stroke the selection chose.
+        let (thin, thin_radius, thin_read) = if letter.outline.is_empty() {
+            (
+                selection.glyph,
+                f64::from(chosen.radius),
+                f64::from(chosen.readability),
+            )
+        } else {
+            let g = outline::outline_glyph(&letter.outline, l.frame, &region);
+            let half = outline::half_width(&g, &l.joints, &l.segs).max(ctx.min_radius);
+            let read = scorer
+                .probabilities(&[g.as_rect()], &frame, letter.ch)
+                .first()
+                .copied()
+                .map_or(0.0, f64::from);
+            (g, half.min(f64::from(chosen.radius)), read)
+        };
         let rule = GapRule {
             min_gap: f64::from(config.min_gap) * l.stroke,
             growth: f64::from(config.gap_growth),
@@ -216,9 +235,9 @@ fn realise_glyphs(
             &region,
             skeleton,
             &rule,
-            &selection.glyph,
-            f64::from(chosen.radius),
-            f64::from(chosen.readability),
+            &thin,
+            thin_radius,
+            thin_read,
             f64::from(config.fill),
             l.stroke,
             &query,
@@ -238,7 +257,7 @@ fn realise_glyphs(
             fitted_joints: l.joints,
             fitted_frame: frame,
             hull: l.hull,
-            radius: chosen.radius,
+            radius: thin_radius as f32,
             fill: filled.fill as f32,
             readability: filled.readability as f32,
             candidates: selection.candidates,

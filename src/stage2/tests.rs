@@ -80,6 +80,7 @@ fn letter(ch: char, s: f64, origin: (f64, f64), deform: impl Fn(Point) -> Point)
         support: Vec::new(),
         stroke_radius: (STROKE_FONT * s) as f32,
         pinned: false,
+        outline: Vec::new(),
     }
 }
 
@@ -648,4 +649,63 @@ fn timing_1024_ten_letters() {
 fn timing_4096_ten_letters() {
     let ms = time_realize(4096, 1);
     println!("realize 4096x4096, 10 letters: {ms:.1} ms per run");
+}
+
+/// An outline font's letter left where the layout put it (pinned, no fill)
+/// is the font's own outline: the glyph is the outline's fill pixel for
+/// pixel, and the path's vertices lie on the outline within 0.5 px (the
+/// issue's bound at 1024 px; here a capital is 420 px tall).
+#[test]
+fn an_undeformed_outline_letter_is_the_fonts_own_outline() {
+    for ch in ['o', 'B', 'e', 'n'] {
+        let font = crate::font::SkeletonFont::load("DejaVu Sans", 1.6).expect("a shipped font");
+        let g = font.glyph(ch).expect("the glyph");
+        let s = 20.0;
+        let fr = frame(s, Point::new(60.0, 40.0), g.advance as f32);
+        let template: Vec<Point> = g.joints.iter().map(|&p| fr.to_pixels * p).collect();
+        let outline_px: Vec<[Point; 2]> = g.outline.iter().map(|l| l.map(|p| fr.to_pixels * p)).collect();
+        let (w, h) = (420, 560);
+        let own = crate::font::outline::fill_nonzero(&outline_px, w, h);
+        let l = LetterInput {
+            ch,
+            joints: template.clone(),
+            template,
+            edges: g.edges.clone(),
+            frame: fr,
+            support: Vec::new(),
+            stroke_radius: (STROKE_FONT * s) as f32,
+            pinned: true,
+            outline: g.outline.clone(),
+        };
+        let inp = input(w, h, vec![l], |x, y| own[y * w + x]);
+        let mut params = Params::default();
+        params.stage2.fill = 0.0;
+        params.stage2.output_size = w.max(h);
+        let out = realize(&inp, &settings(&params), &SkeletonScorer::new()).expect("valid input");
+        let glyph = &out.letters[0].glyph;
+        let mut differ = 0;
+        for y in 0..h {
+            for x in 0..w {
+                differ += usize::from(glyph.contains(x, y) != own[y * w + x]);
+            }
+        }
+        assert_eq!(differ, 0, "{ch}: the glyph is the outline's own fill");
+        let nums: Vec<f64> = out.letters[0]
+            .path
+            .split(|c: char| c == 'M' || c == 'L' || c == 'Z' || c.is_whitespace())
+            .filter_map(|t| t.parse().ok())
+            .collect();
+        assert!(nums.len() > 20, "{ch}: a path");
+        let worst = nums
+            .chunks(2)
+            .map(|p| {
+                let q = Point::new(p[0], p[1]);
+                outline_px
+                    .iter()
+                    .map(|&[a, b]| segment_distance(q, a, b))
+                    .fold(f64::MAX, f64::min)
+            })
+            .fold(0.0, f64::max);
+        assert!(worst <= 0.5, "{ch}: a path vertex {worst:.2} px off the outline");
+    }
 }

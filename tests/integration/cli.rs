@@ -744,3 +744,64 @@ fn fuzzed_inputs_never_panic_or_hang() {
     }
     assert!(stdout.contains("0 panics, 0 cases over 5000 ms"), "{stdout}");
 }
+
+/// Fonts as a user names them: a shipped one runs; a corrupt file, a missing
+/// font and a character the font lacks each get a message naming the font
+/// (and the character), and a project whose font is not on this machine says
+/// which font it wants.
+#[test]
+fn fonts_are_named_in_every_message() {
+    let d = tmp("fonts");
+    let out_dir = d.join("out");
+    let mut args = gen("Camel", "camel", out_dir.to_str().unwrap());
+    args.extend(["--font", "DejaVu Sans"]);
+    let ok = telligram(&args);
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let project: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("project.json")).unwrap()).unwrap();
+    assert_eq!(
+        project["params"]["layout"]["font"], "DejaVu Sans",
+        "the project records the font"
+    );
+
+    std::fs::create_dir_all(&d).unwrap();
+    let corrupt = d.join("broken.ttf");
+    std::fs::write(&corrupt, b"not a font at all").unwrap();
+    let mut args = gen("camel", "camel", out_dir.to_str().unwrap());
+    args.extend(["--font", corrupt.to_str().unwrap()]);
+    fails_with(&telligram(&args), &["broken.ttf", "not a font file"]);
+
+    let mut args = gen("camel", "camel", out_dir.to_str().unwrap());
+    args.extend(["--font", "No Such Family Anywhere"]);
+    fails_with(
+        &telligram(&args),
+        &["No Such Family Anywhere", "no such font is installed"],
+    );
+
+    let mut args = gen("camel☃", "camel", out_dir.to_str().unwrap());
+    args.extend(["--font", "Liberation Serif"]);
+    fails_with(&telligram(&args), &["Liberation Serif", "'☃'", "U+2603"]);
+
+    // The project moved to a machine without its font.
+    let mut p = project.clone();
+    p["params"]["layout"]["font"] = serde_json::Value::String("/nowhere/Gone.otf".into());
+    let moved = d.join("moved.json");
+    std::fs::write(&moved, serde_json::to_string(&p).unwrap()).unwrap();
+    let params = d.join("params.json");
+    std::fs::write(&params, serde_json::to_string(&p["params"]).unwrap()).unwrap();
+    let mut args = gen("camel", "camel", out_dir.to_str().unwrap());
+    args.extend(["--params", params.to_str().unwrap()]);
+    fails_with(&telligram(&args), &["Gone.otf", "cannot read the file"]);
+    // Its Stage 1 state was formed on that font's skeletons: realising it
+    // needs the font, and says which.
+    fails_with(
+        &telligram(&[
+            "realize",
+            moved.to_str().unwrap(),
+            "--out-dir",
+            d.join("re").to_str().unwrap(),
+            "--quiet",
+        ]),
+        &["Gone.otf", "cannot read the file"],
+    );
+}

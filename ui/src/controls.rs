@@ -239,7 +239,9 @@ fn font_ui(ui: &mut Ui, path: &str, v: &mut String, text: &mut String) -> (Respo
             .response;
         let edit = ui
             .add(egui::TextEdit::singleline(text).hint_text("font file path or installed family"))
-            .on_hover_text("A .ttf/.otf/.ttc file, or the family name of an installed font; Enter applies it");
+            .on_hover_text(
+                "A .ttf/.otf/.ttc file, or the family name of an installed font; Enter applies it",
+            );
         if edit.lost_focus() && text.trim() != v.as_str() {
             *v = text.trim().to_owned();
             changed = true;
