@@ -7,7 +7,7 @@ root="$(cd "$(dirname "$0")/../.." && pwd)"
 out="$root/fonts/outline"
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-pkgs=(fonts-dejavu-core fonts-liberation fonts-league-spartan fonts-dancingscript)
+pkgs=(fonts-dejavu-core fonts-liberation2 fonts-league-spartan fonts-dancingscript)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -23,7 +23,7 @@ while IFS=: read -r src name lic; do
   install -m 644 "$lic" "$out/LICENSE.${name%.*}"
 done <<'LIST'
 /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf:DejaVuSans.ttf:/usr/share/doc/fonts-dejavu-core/copyright
-/usr/share/fonts/truetype/liberation/LiberationSerif-Regular.ttf:LiberationSerif-Regular.ttf:/usr/share/doc/fonts-liberation/copyright
+/usr/share/fonts/truetype/liberation2/LiberationSerif-Regular.ttf:LiberationSerif-Regular.ttf:/usr/share/doc/fonts-liberation2/copyright
 /usr/share/fonts/opentype/league-spartan/LeagueSpartan-Black.otf:LeagueSpartan-Black.otf:/usr/share/doc/fonts-league-spartan/copyright
 /usr/share/fonts/opentype/dancingscript/DancingScript-Regular.otf:DancingScript-Regular.otf:/usr/share/doc/fonts-dancingscript/copyright
 LIST
