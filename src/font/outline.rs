@@ -310,11 +310,12 @@ fn thin(ink: &[bool], w: usize, h: usize) -> Vec<bool> {
                     if a != 1 {
                         continue;
                     }
-                    // p[0]=N, p[2]=E, p[4]=S, p[6]=W.
+                    // p[0]=N, p[2]=E, p[4]=S, p[6]=W: the first pass peels south-east
+                    // boundaries and corners, the second north-west ones.
                     let ok = if pass == 0 {
-                        !(p[0] && p[2] && p[4]) && !(p[2] && p[4] && p[6])
+                        !(p[2] && p[4] && (p[0] || p[6]))
                     } else {
-                        !(p[0] && p[2] && p[6]) && !(p[0] && p[4] && p[6])
+                        !(p[0] && p[6] && (p[2] || p[4]))
                     };
                     if ok {
                         drop.push(i);

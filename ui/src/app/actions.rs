@@ -455,9 +455,10 @@ impl TelligramApp {
                 &["svg", "png"],
             ),
             EditorAction::MoveLine { line, up } => {
+                let layout = &self.doc.run.params.layout;
                 let moved = self
                     .fonts
-                    .get(self.doc.run.params.layout.joint_spacing)
+                    .get(&layout.font, layout.joint_spacing)
                     .ok()
                     .and_then(|f| {
                         editor::move_line(
