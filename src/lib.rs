@@ -21,6 +21,7 @@
 #![warn(missing_docs, unreachable_pub, unnameable_types, unsafe_op_in_unsafe_fn)]
 
 mod budget;
+mod controls;
 mod error;
 mod export;
 mod figure;
@@ -43,6 +44,7 @@ mod stage1;
 mod stage2;
 
 // A run and its settings.
+pub use controls::{Control, Controls};
 pub use error::{one_line, Error, Result, Stage2Error};
 pub use params::fields::{
     Choice as FieldChoice, CountWidget, FieldSpec, Kind as FieldKind, NumberWidget, Range as FieldRange,

@@ -9,11 +9,15 @@
 //! IoU with the prompt's silhouettes as it measured it, so `telligram realize`
 //! reports it without reading the silhouette library (optional: files without
 //! it, such as the app's, open as before); [`ProjectFile`] is the file with it.
+//! `"controls"` holds the designer's [`Controls`] as they were chosen; a file
+//! without them (older ones, or a params file's run) reads them back from its
+//! params and seed ([`Controls::from_run`]).
 
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::controls::Controls;
 use crate::error::{Error, Result};
 use crate::layout::Pose;
 use crate::params::Params;
@@ -32,6 +36,9 @@ pub struct Project {
     pub run: Run,
     /// The Stage 1 state, once it has run (a run continues from it).
     pub state: Option<State>,
+    /// The controls as the designer chose them (the run's params hold what
+    /// they mean; [`Controls::apply_to_run`]).
+    pub controls: Controls,
 }
 
 /// A project as its file holds it: with the IoU the job that saved it measured.
@@ -67,21 +74,30 @@ struct FileJson {
     state: Option<State>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     iou: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    controls: Option<Controls>,
 }
 
 impl Project {
     /// A run that has not started.
     pub fn new(run: Run) -> Self {
-        Project { run, state: None }
+        let controls = Controls::from_run(&run);
+        Project {
+            run,
+            state: None,
+            controls,
+        }
     }
 
     /// A run and the state it ended in; the run's pins become the state's
     /// (the letters pinned as it ended).
     pub fn ended(mut run: Run, state: State) -> Self {
         run.pins = state.pins();
+        let controls = Controls::from_run(&run);
         Project {
             run,
             state: Some(state),
+            controls,
         }
     }
 
@@ -173,21 +189,28 @@ impl ProjectFile {
                 "\"iou\" must be between 0 and 1, got {iou}"
             )));
         }
+        if let Some(c) = &f.controls {
+            c.validate()
+                .map_err(|e| Error::Project(format!("\"controls\": {e}")))?;
+        }
         let mut pins = f.pins;
         if pins.is_empty() {
             pins = f.state.as_ref().map(State::pins).unwrap_or_default();
         }
+        let run = Run {
+            text: f.text,
+            silhouette,
+            seed: f.seed,
+            params: f.params,
+            overrides: f.overrides,
+            pins,
+        };
+        let controls = f.controls.unwrap_or_else(|| Controls::from_run(&run));
         Ok(ProjectFile {
             project: Project {
-                run: Run {
-                    text: f.text,
-                    silhouette,
-                    seed: f.seed,
-                    params: f.params,
-                    overrides: f.overrides,
-                    pins,
-                },
+                run,
                 state: f.state.clone(),
+                controls,
             },
             // An IoU describes a state: without one it means nothing.
             iou: f.state.and(f.iou),
@@ -208,6 +231,7 @@ impl ProjectFile {
             pins: r.pins.clone(),
             state: state.clone(),
             iou: state.as_ref().and(self.iou),
+            controls: Some(self.project.controls),
         };
         serde_json::to_string_pretty(&f).map_err(|e| Error::Other(format!("cannot write the project: {e}")))
     }
@@ -228,5 +252,74 @@ impl ProjectFile {
         let tmp = path.with_extension("json.tmp");
         std::fs::write(&tmp, text + "\n").map_err(|e| Error::io(&tmp, e))?;
         std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn project() -> Project {
+        let mut run = Run {
+            text: "camel".into(),
+            silhouette: Silhouette::Prompt("camel".into()),
+            ..Run::default()
+        };
+        let controls = Controls {
+            figure: 0.8,
+            fill: 0.9,
+            weight: 0.3,
+            variation: 11,
+        };
+        controls.apply_to_run(&mut run);
+        Project {
+            run,
+            state: None,
+            controls,
+        }
+    }
+
+    #[test]
+    fn the_controls_are_saved_and_read_back() {
+        let p = project();
+        let text = p.to_json().unwrap();
+        assert!(text.contains("\"controls\""), "{text}");
+        assert_eq!(Project::from_json(&text).unwrap(), p);
+    }
+
+    #[test]
+    fn a_file_without_controls_reads_them_from_its_params() {
+        let p = project();
+        let mut v: serde_json::Value = serde_json::from_str(&p.to_json().unwrap()).unwrap();
+        v.as_object_mut().unwrap().remove("controls");
+        let back = Project::from_json(&v.to_string()).unwrap();
+        assert_eq!(back.run, p.run);
+        let c = back.controls;
+        assert!(
+            (c.figure - 0.8).abs() < 1e-9 && (c.fill - 0.9).abs() < 1e-9,
+            "{c:?}"
+        );
+        assert!((c.weight - 0.3).abs() < 1e-9 && c.variation == 11, "{c:?}");
+        // The oldest form: version 1, a prompt string, no params, no controls.
+        let old = r#"{"version": 1, "text": "ox", "prompt": "ox", "seed": 3}"#;
+        let back = Project::from_json(old).unwrap();
+        assert_eq!(
+            back.controls,
+            Controls {
+                variation: 3,
+                ..Controls::default()
+            }
+        );
+    }
+
+    #[test]
+    fn controls_out_of_range_are_refused_by_name() {
+        let p = project();
+        let text = p.to_json().unwrap().replace("\"figure\": 0.8", "\"figure\": 2.0");
+        let e = Project::from_json(&text).unwrap_err().to_string();
+        assert!(
+            e.contains("\"controls\": invalid parameter figure: must be between 0 and 1, got 2"),
+            "{e}"
+        );
     }
 }

@@ -37,7 +37,7 @@ pub fn generate(args: &GenerateArgs) -> Result<()> {
     let run = Run {
         text,
         silhouette,
-        seed: args.run.seed,
+        seed: args.run.seed(),
         params: args.run.params()?,
         ..Run::default()
     };

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
-use telligram::{DeviceChoice, Error, Params, PriorChoice, RendererKind, UpdateRule};
+use telligram::{Control, DeviceChoice, Error, Params, PriorChoice, RendererKind, UpdateRule};
 
 #[derive(Parser)]
 #[command(
@@ -70,6 +70,18 @@ pub struct RunOptions {
     pub params: Option<PathBuf>,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Which variation (the app's Variation control): the same as --seed.
+    #[arg(long, conflicts_with = "seed")]
+    pub variation: Option<u64>,
+    /// Figure ↔ Legibility, 0 (legibility first: less pull to the figure,
+    /// tighter pose limits) to 1 (the figure first: no readability force, no
+    /// pose limits); 0.5 is the defaults. Applied after --params (README, "Controls").
+    #[arg(long, value_name = "0..1")]
+    pub figure: Option<f64>,
+    /// Stroke thickness of the final letters, 0 (half the default width) to 1
+    /// (twice it); 0.5 is the defaults: `stage2.radius_factors`.
+    #[arg(long, value_name = "0..1")]
+    pub weight: Option<f64>,
     /// Stage 1 steps.
     #[arg(long)]
     pub steps: Option<usize>,
@@ -120,11 +132,25 @@ impl RunOptions {
         if let Some(d) = &self.device {
             p.stage1.device = DeviceChoice::parse(d).map_err(|reason| invalid("stage1.device", reason))?;
         }
-        if let Some(f) = self.fill {
-            p.stage2.fill = f;
+        for (control, value) in [
+            (Control::Figure, self.figure),
+            (Control::Fill, self.fill),
+            (Control::Weight, self.weight),
+        ] {
+            if let Some(v) = value {
+                if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                    anyhow::bail!("--{}: must be between 0 and 1, got {v}", control.name());
+                }
+                control.apply(v, &mut p);
+            }
         }
         p.validate()?;
         Ok(p)
+    }
+
+    /// The run's seed: --variation, else --seed.
+    pub fn seed(&self) -> u64 {
+        self.variation.unwrap_or(self.seed)
     }
 }
 

@@ -153,6 +153,39 @@ fn invalid_params_are_named() {
 }
 
 #[test]
+fn control_flags_are_checked_by_name_and_saved_with_the_project() {
+    let d = tmp("controls");
+    for (flag, value) in [("--figure", "1.5"), ("--fill", "-0.2"), ("--weight", "NaN")] {
+        let mut args = gen("camel", "camel", d.to_str().unwrap());
+        args.extend([flag, value]);
+        fails_with(&telligram(&args), &[flag, "must be between 0 and 1"]);
+    }
+    let mut args = gen("ox", "ox", d.to_str().unwrap());
+    args.extend([
+        "--stage1-only",
+        "--figure",
+        "1",
+        "--fill",
+        "0.2",
+        "--weight",
+        "1",
+        "--variation",
+        "5",
+    ]);
+    let out = telligram(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let p = telligram::Project::load(&d.join("project.json")).unwrap();
+    assert_eq!(p.run.params.stage1.lambda_read, 0.0);
+    assert_eq!(p.run.params.stage2.fill, 0.2);
+    assert_eq!(p.run.seed, 5);
+    let c = p.controls;
+    assert_eq!((c.figure, c.fill, c.weight, c.variation), (1.0, 0.2, 1.0, 5));
+    let mut args = gen("ox", "ox", d.to_str().unwrap());
+    args.extend(["--seed", "1", "--variation", "2"]);
+    fails_with(&telligram(&args), &["--variation", "--seed"]);
+}
+
+#[test]
 fn unwritable_out_dir_is_refused() {
     let d = tmp("unwritable");
     std::fs::create_dir_all(&d).unwrap();
