@@ -344,30 +344,3 @@ fn strings_ui(ui: &mut Ui, v: &mut Vec<String>) -> (Response, bool) {
     });
     (r.inner, changed)
 }
-
-/// The seed row. Returns `Some(true)` when a running Stage 1 should restart
-/// with the new seed, `Some(false)` when the seed changed for the next start.
-pub fn seed_ui(ui: &mut Ui, seed: &mut u64, running: bool) -> Option<bool> {
-    let mut out = None;
-    ui.horizontal(|ui| {
-        let label = ui.strong("Seed");
-        if ui
-            .add(DragValue::new(seed).speed(1.0))
-            .labelled_by(label.id)
-            .on_hover_text("The run's seed (noise and variants)")
-            .changed()
-        {
-            out = Some(false);
-        }
-        let hint = if running {
-            "Restart Stage 1 with the next seed"
-        } else {
-            "Use the next seed"
-        };
-        if ui.button("Next seed").on_hover_text(hint).clicked() {
-            *seed = seed.wrapping_add(1);
-            out = Some(running);
-        }
-    });
-    out
-}

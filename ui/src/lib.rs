@@ -4,7 +4,7 @@
 //! watches Stage 1 bend them into the prompt's figure live: the engine runs on
 //! a named worker thread ([`worker`]) that streams plain-data snapshots to the
 //! UI, which never waits for it. [`app`] is the window; its panels are one
-//! module each ([`toolbar`], [`editor`], [`canvas`], [`controls`],
+//! module each ([`toolbar`], [`editor`], [`canvas`], [`designer`], [`controls`],
 //! [`variants`], [`plot`]); [`scene`] and [`textures`] turn snapshots into
 //! drawable data once per arrival. The saved state ([`state`], [`history`],
 //! [`autosave`]) is apart from the live state ([`live`]). Files are asked for
@@ -24,6 +24,7 @@ pub mod autosave;
 pub mod canvas;
 pub mod capture;
 pub mod controls;
+pub mod designer;
 pub mod editor;
 pub mod export;
 pub mod file_dialog;

@@ -88,6 +88,8 @@ pub struct AppData {
     /// When the user last saved a project explicitly (ms since the Unix epoch).
     pub last_explicit_save_ms: Option<u64>,
     pub view: View,
+    /// Auto (type to see) as the user last set it; `None` until they do.
+    pub auto: Option<bool>,
 }
 
 /// How many recent files are kept.

@@ -17,6 +17,8 @@ use telligram_ui::{FixedDialog, TelligramApp};
 mod canvas_zoom;
 #[path = "app/controls_panel.rs"]
 mod controls_panel;
+#[path = "app/designer.rs"]
+mod designer;
 #[path = "app/live_calligram.rs"]
 mod live_calligram;
 
@@ -102,6 +104,8 @@ fn parameter_edit_reaches_the_worker() {
     let doc = Project::new(Run::new("CAMEL", "camel", 1, fast_params(100_000)));
     let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
     start_run(&mut h);
+    h.get_by_label("Advanced").click();
+    h.step();
     h.get_by_label("w_sem").set_value_accesskit(33.0);
     h.step();
     wait_for(&mut h, "w_sem in force", 20, |a| {

@@ -1,7 +1,8 @@
 //! How the panels' actions change the document and drive the worker.
 
-use super::{FilePurpose, TelligramApp};
+use super::{FilePurpose, Redo, TelligramApp};
 use crate::canvas::CanvasEvent;
+use crate::designer::DesignerAction;
 use crate::editor::{self, EditorAction};
 use crate::export::Answer;
 use crate::file_dialog::{DialogKind, DialogOutcome, FileDialog, FileRequest};
@@ -88,8 +89,9 @@ impl TelligramApp {
         };
         self.banner = None;
         self.sync_params = true;
-        if let Err(e) = self.live.start(req, ctx) {
-            self.banner = Some(Banner::error(format!("cannot start the Stage 1 worker: {e}")));
+        match self.live.start(req, ctx) {
+            Ok(()) => self.auto_state.runs_started += 1,
+            Err(e) => self.banner = Some(Banner::error(format!("cannot start the Stage 1 worker: {e}"))),
         }
     }
 
@@ -113,6 +115,7 @@ impl TelligramApp {
         let project = Project {
             run: self.doc.run.clone(),
             state: Some(state),
+            controls: self.doc.controls,
         };
         let ctx = ctx.clone();
         match RealizeJob::spawn(project, move || ctx.request_repaint()) {
@@ -144,6 +147,7 @@ impl TelligramApp {
                 });
                 let title = self.doc.run.title();
                 self.realized = Some(Realized::new(c, title));
+                self.auto_state.calligrams_made += 1;
                 self.autosave_now = true;
                 self.show_calligram = true;
             }
@@ -366,6 +370,8 @@ impl TelligramApp {
                 self.live.clear();
                 let mut doc = Project::default();
                 doc.run.params = self.doc.run.params.clone();
+                doc.controls = self.doc.controls;
+                doc.run.seed = doc.controls.variation;
                 self.doc = doc;
                 self.after_load(None);
             }
@@ -440,12 +446,14 @@ impl TelligramApp {
                     self.doc.run.pins.truncate(keep);
                 }
                 self.clear_result();
+                self.auto_edit(Redo::Stage1);
             }
             EditorAction::PromptChanged => {
                 if !self.live.is_active() && self.live.latest.is_some() {
                     // The shown result was for another prompt; the layout stays.
                     self.clear_result();
                 }
+                self.auto_edit(Redo::Stage1);
             }
             EditorAction::ChooseSilhouetteFile => self.ask_file(
                 FilePurpose::Silhouette,
@@ -495,6 +503,7 @@ impl TelligramApp {
             if self.doc.state.is_none() {
                 self.clear_result();
             }
+            self.auto_edit(Redo::Stage1);
         }
     }
 
@@ -525,6 +534,7 @@ impl TelligramApp {
                 if let Some(before) = self.drag_before.take() {
                     if before != LayoutDoc::of(&self.doc) {
                         self.history.record(before);
+                        self.auto_edit(Redo::Stage1);
                     }
                 }
             }
@@ -549,12 +559,39 @@ impl TelligramApp {
         }
     }
 
-    pub(super) fn apply_seed(&mut self, reset: bool) {
-        if reset {
-            self.live_calligram.clear();
-            self.live.send(Command::Reset {
-                seed: Some(self.doc.run.seed),
-            });
+    /// A designer control: writes it into the params being edited (the
+    /// engine's one mapping, [`telligram::Control::apply`]); true when the
+    /// params changed and need applying.
+    pub(super) fn apply_designer(&mut self, a: DesignerAction) -> bool {
+        match a {
+            DesignerAction::Moved(c) => {
+                c.apply(c.get(&self.doc.controls), &mut self.controls.edit);
+                // The Advanced rows typed as text (the radius list) show the new values.
+                let edit = self.controls.edit.clone();
+                self.controls.reset_to(&edit);
+                self.auto_edit(if c.moves_stage1() {
+                    Redo::Stage1
+                } else {
+                    Redo::Stage2
+                });
+                true
+            }
+            DesignerAction::Variation => {
+                self.doc.run.seed = self.doc.controls.variation;
+                if self.auto() {
+                    self.auto_edit(Redo::Stage1);
+                } else if self.live.is_active() {
+                    self.live_calligram.clear();
+                    self.live.send(Command::Reset {
+                        seed: Some(self.doc.run.seed),
+                    });
+                }
+                false
+            }
+            DesignerAction::Auto(on) => {
+                self.set_auto(on);
+                false
+            }
         }
     }
 }

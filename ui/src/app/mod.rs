@@ -1,11 +1,16 @@
 //! [`TelligramApp`]: the window and its panels. Drawing happens first; the
 //! actions the panels return are applied after (`actions.rs`), so no panel
 //! holds the app borrowed. `preview.rs` builds what the canvas shows;
-//! `files.rs` opens, saves, autosaves and recovers projects.
+//! `files.rs` opens, saves, autosaves and recovers projects; `auto.rs` is
+//! Auto (type to see).
 
 mod actions;
+mod auto;
 mod files;
 mod preview;
+
+use auto::AutoState;
+pub use auto::{Redo, AUTO_DEBOUNCE};
 
 use preview::{FontCache, Preview};
 
@@ -18,6 +23,7 @@ use telligram::{Run, Snapshot};
 use crate::autosave::{self, Autosave, Recovery};
 use crate::canvas::{self, CanvasState};
 use crate::controls::{self, ControlsState};
+use crate::designer;
 use crate::editor::{self, EditorInfo, EditorState};
 use crate::export::{InAppDialog, NoDialog, RfdDialog, SaveDialog};
 use crate::file_dialog::FileDialog;
@@ -49,6 +55,11 @@ pub struct AppConfig {
     pub offer_recovery: bool,
     /// Show it/s, ms and clock times (image snapshots turn them off).
     pub show_timings: bool,
+    /// Whether Auto is on where the app's data holds no choice yet: on in
+    /// the desktop app, off in headless tests (which start runs by hand).
+    pub auto: bool,
+    /// Auto's quiet time after the last edit ([`AUTO_DEBOUNCE`]).
+    pub auto_debounce: Duration,
 }
 
 impl AppConfig {
@@ -62,6 +73,8 @@ impl AppConfig {
             autosave_interval: Duration::from_secs(5),
             offer_recovery: true,
             show_timings: true,
+            auto: false,
+            auto_debounce: AUTO_DEBOUNCE,
         }
     }
 
@@ -76,6 +89,7 @@ impl AppConfig {
         AppConfig {
             dialog,
             document: Project::new(Run::new("CAMEL", "camel", 0, Default::default())),
+            auto: true,
             ..AppConfig::new(autosave::default_data_dir())
         }
     }
@@ -146,6 +160,10 @@ pub struct TelligramApp {
     space_armed: bool,
     /// The banner text last written to stderr.
     logged_banner: Option<String>,
+    /// Auto's timer and what it owes.
+    auto_state: AutoState,
+    /// Auto where the app's data has no choice.
+    auto_default: bool,
 }
 
 impl TelligramApp {
@@ -201,6 +219,8 @@ impl TelligramApp {
             targets: TargetsState::default(),
             space_armed: false,
             logged_banner: None,
+            auto_state: AutoState::new(config.auto_debounce),
+            auto_default: config.auto,
         };
         if let Some(p) = config.open {
             app.open_project(&p);
@@ -328,7 +348,7 @@ impl TelligramApp {
         let mut canvas_events = Vec::new();
         let mut picked = None;
         let mut params_changed = false;
-        let mut seed_action = None;
+        let mut designer_actions = Vec::new();
         let mut exclude = None;
 
         egui::Panel::top("toolbar").show(ui, |ui| {
@@ -368,7 +388,7 @@ impl TelligramApp {
                     let info = EditorInfo {
                         letters: &letters,
                         selected: self.selected,
-                        locked: self.live.is_active(),
+                        locked: self.live.is_active() && !self.auto(),
                         layout_error: layout_error.as_deref(),
                     };
                     editor_actions = editor::editor_ui(ui, &mut self.editor, &mut self.doc, &info);
@@ -386,8 +406,15 @@ impl TelligramApp {
             .default_size(300.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    seed_action = controls::seed_ui(ui, &mut self.doc.run.seed, self.live.is_active());
-                    params_changed |= controls::params_ui(ui, &mut self.controls, self.live.is_active());
+                    let mut auto = self.auto();
+                    designer_actions = designer::designer_ui(ui, &mut self.doc.controls, &mut auto);
+                    ui.add_space(4.0);
+                    egui::CollapsingHeader::new("Advanced")
+                        .default_open(false)
+                        .show(ui, |ui| {
+                            params_changed |=
+                                controls::params_ui(ui, &mut self.controls, self.live.is_active());
+                        });
                 });
             });
         egui::CentralPanel::default().show(ui, |ui| {
@@ -413,12 +440,13 @@ impl TelligramApp {
         if let Some(v) = exclude {
             self.controls.edit.prior.exclude = v;
             params_changed = true;
+            self.auto_edit(Redo::Stage1);
+        }
+        for a in designer_actions {
+            params_changed |= self.apply_designer(a);
         }
         if params_changed {
             self.apply_params();
-        }
-        if let Some(new_seed) = seed_action {
-            self.apply_seed(new_seed);
         }
         if let Some(j) = picked {
             self.live.send(Command::PickParticle(j));
@@ -432,6 +460,7 @@ impl TelligramApp {
         }
         drop_hint_ui(&ctx);
         self.file_dialog_ui(&ctx);
+        self.auto_tick(&ctx);
         self.autosave_tick(&ctx);
         self.log_banner();
     }

@@ -1,0 +1,89 @@
+//! The designer's controls at the top of the right panel: *Figure ↔
+//! Legibility*, *Fill*, *Weight*, *Variation* with *New variation*, and the
+//! *Auto* switch. They edit a [`telligram::Controls`]; what each one means in
+//! `Params` is the engine's ([`telligram::Control::apply`]), so the app, the
+//! CLI's `--figure`/`--fill`/`--weight`/`--variation` and the project file
+//! agree. Every engine setting stays below, under *Advanced*.
+
+use egui::{DragValue, Slider, Ui};
+use telligram::{Control, Controls};
+
+/// What the designer did this frame, for the app to apply after drawing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DesignerAction {
+    /// A control moved to the value now in the controls.
+    Moved(Control),
+    /// The variation (the run's seed) changed to the one now in the controls.
+    Variation,
+    /// Auto was switched on or off.
+    Auto(bool),
+}
+
+/// The slider's label (also its accessible name).
+pub fn label(c: Control) -> &'static str {
+    match c {
+        Control::Figure => "Figure – Legibility",
+        Control::Fill => "Fill",
+        Control::Weight => "Weight",
+    }
+}
+
+/// The panel: the three sliders, the variation row, Auto.
+pub fn designer_ui(ui: &mut Ui, controls: &mut Controls, auto: &mut bool) -> Vec<DesignerAction> {
+    let mut out = Vec::new();
+    egui::Grid::new("designer")
+        .num_columns(2)
+        .spacing([8.0, 6.0])
+        .show(ui, |ui| {
+            for c in Control::ALL {
+                let l = ui.strong(label(c)).on_hover_text(c.doc());
+                let mut v = c.get(controls);
+                // Figure reads left to right as its name does: the figure (1) on the left.
+                let range = if c == Control::Figure {
+                    1.0..=0.0
+                } else {
+                    0.0..=1.0
+                };
+                let r = ui
+                    .add(Slider::new(&mut v, range).show_value(false))
+                    .labelled_by(l.id)
+                    .on_hover_text(c.doc());
+                if r.changed() && v != c.get(controls) {
+                    c.set(controls, v);
+                    out.push(DesignerAction::Moved(c));
+                }
+                ui.end_row();
+            }
+            let l = ui.strong("Variation");
+            ui.horizontal(|ui| {
+                let r = ui
+                    .add(DragValue::new(&mut controls.variation).speed(1.0))
+                    .labelled_by(l.id)
+                    .on_hover_text("Which variation: the run's seed (its noise and starts)");
+                if r.changed() {
+                    out.push(DesignerAction::Variation);
+                }
+                if ui
+                    .button("New variation")
+                    .on_hover_text("The same word and figure from the next seed")
+                    .clicked()
+                {
+                    controls.variation = controls.variation.wrapping_add(1);
+                    out.push(DesignerAction::Variation);
+                }
+            });
+            ui.end_row();
+        });
+    if ui
+        .checkbox(auto, "Auto")
+        .on_hover_text(
+            "After an edit (text, prompt, layout, a control) and a short pause, run Stage 1 again \
+             from the layout and realise the calligram when it ends; Start and Realize stay for \
+             running by hand",
+        )
+        .changed()
+    {
+        out.push(DesignerAction::Auto(*auto));
+    }
+    out
+}

@@ -1,0 +1,177 @@
+//! The designer's controls and Auto, through the whole window: the four
+//! controls come first and the engine's settings sit under a closed Advanced
+//! header; each control's ends give the engine's documented Params; a burst
+//! of edits with Auto on starts one run (and its calligram is realised
+//! without Start or Realize), with Auto off none.
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use telligram::{Control, Controls, Params, Project, Run};
+use telligram_ui::{FixedDialog, TelligramApp};
+
+use super::*;
+
+fn has(h: &Harness<'_, TelligramApp>, label: &str) -> bool {
+    h.query_all_by_label(label).next().is_some()
+}
+
+/// The params `c` at `v` gives from the defaults, by the engine's mapping.
+fn expected(c: Control, v: f64) -> Params {
+    let mut p = Params::default();
+    c.apply(v, &mut p);
+    p
+}
+
+#[test]
+fn the_designer_controls_come_first_and_the_settings_are_under_advanced() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(TelligramApp::new(config(dir.path(), Project::default())));
+    h.run();
+    for l in [
+        "Figure – Legibility",
+        "Fill",
+        "Weight",
+        "Variation",
+        "New variation",
+        "Auto",
+        "Advanced",
+    ] {
+        assert!(has(&h, l), "no {l:?}");
+    }
+    assert!(!has(&h, "w_sem"), "Advanced starts closed");
+    h.get_by_label("Advanced").click();
+    h.run();
+    assert!(
+        has(&h, "w_sem") && has(&h, "steps"),
+        "Advanced opens the settings"
+    );
+}
+
+#[test]
+fn each_control_sets_its_documented_params() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(TelligramApp::new(config(dir.path(), Project::default())));
+    h.run();
+    assert_eq!(h.state().document().run.params, Params::default());
+    for (c, label) in [
+        (Control::Figure, "Figure – Legibility"),
+        (Control::Fill, "Fill"),
+        (Control::Weight, "Weight"),
+    ] {
+        for end in [0.0, 1.0] {
+            h.get_by_label(label).set_value_accesskit(end);
+            h.run();
+            let doc = h.state().document();
+            assert_eq!(doc.run.params, expected(c, end), "{label} at {end}");
+            assert_eq!(c.get(&doc.controls), end, "{label} at {end}");
+        }
+        // Back to the default point: the defaults again.
+        h.get_by_label(label)
+            .set_value_accesskit(c.get(&Controls::default()));
+        h.run();
+        assert_eq!(h.state().document().run.params, Params::default(), "{label}");
+    }
+    // The figure end the README names: no readability force, no pose limits.
+    h.get_by_label("Figure – Legibility").set_value_accesskit(1.0);
+    h.run();
+    let s1 = &h.state().document().run.params.stage1;
+    assert_eq!((s1.lambda_read, s1.limit_stiffness), (0.0, 0.0));
+    h.get_by_label("New variation").click();
+    h.run();
+    let doc = h.state().document();
+    assert_eq!((doc.run.seed, doc.controls.variation), (1, 1));
+}
+
+#[test]
+fn the_controls_are_saved_and_reopened() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("p.json");
+    let doc = Project::new(Run::new("OX", "ox", 0, fast_params(20)));
+    let cfg = config(&dir.path().join("data"), doc).with_dialog(FixedDialog(file.clone()));
+    let mut h = harness(TelligramApp::new(cfg));
+    h.run();
+    h.get_by_label("Fill").set_value_accesskit(0.9);
+    h.get_by_label("Figure – Legibility").set_value_accesskit(0.25);
+    h.run();
+    h.get_by_label("Save").click();
+    h.run();
+    let chosen = h.state().document().controls;
+    let saved = Project::load(&file).unwrap();
+    assert_eq!(saved.controls, chosen);
+    assert_eq!((chosen.fill, chosen.figure), (0.9, 0.25));
+    let cfg = config(&dir.path().join("data2"), Project::default()).with_dialog(FixedDialog(file));
+    let mut h = harness(TelligramApp::new(cfg));
+    h.get_by_label("Open").click();
+    h.run();
+    assert_eq!(h.state().document().controls, chosen);
+    assert_eq!(h.state().document().run.params.stage2.fill, 0.9);
+}
+
+fn auto_app(dir: &std::path::Path, on: bool) -> Harness<'static, TelligramApp> {
+    let mut p = fast_params(40);
+    p.stage2.output_size = 256;
+    let mut doc = Project::new(Run::new("", "", 0, p));
+    doc.controls = Controls::from_run(&doc.run);
+    let mut cfg = config(dir, doc);
+    cfg.auto = on;
+    // Long enough that the whole burst below falls inside it.
+    cfg.auto_debounce = Duration::from_millis(1500);
+    harness(TelligramApp::new(cfg))
+}
+
+/// Typing a word and a prompt, then moving a control: many edits.
+fn burst(h: &mut Harness<'_, TelligramApp>) -> Duration {
+    let start = Instant::now();
+    type_into(h, "Text", "OX");
+    type_into(h, "Prompt", "ox");
+    h.get_by_label("Fill").set_value_accesskit(0.7);
+    h.step();
+    h.get_by_label("Weight").set_value_accesskit(0.6);
+    h.step();
+    start.elapsed()
+}
+
+#[test]
+fn a_burst_of_edits_with_auto_on_starts_one_run_and_realises_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = auto_app(dir.path(), true);
+    h.run();
+    let took = burst(&mut h);
+    assert!(took < Duration::from_millis(1500), "the burst took {took:?}");
+    assert_eq!(h.state().runs_started(), 0, "a run started before the quiet");
+    assert!(h.state().auto_pending());
+    wait_for(&mut h, "Auto's run", 20, |a| a.runs_started() > 0);
+    wait_for(&mut h, "the realised calligram", 60, |a| a.calligram().is_some());
+    assert_eq!(h.state().runs_started(), 1, "one run for the whole burst");
+    assert_eq!(h.state().document().run.text, "OX");
+    assert_eq!(h.state().document().run.params.stage2.fill, 0.7);
+    // Fill alone on a finished run: Stage 2 again, no new Stage 1.
+    assert_eq!(h.state().calligrams_made(), 1);
+    h.get_by_label("Fill").set_value_accesskit(0.1);
+    h.step();
+    wait_for(&mut h, "Stage 2 again", 30, |a| a.calligrams_made() == 2);
+    assert_eq!(h.state().runs_started(), 1, "Fill started Stage 1 again");
+}
+
+#[test]
+fn with_auto_off_edits_start_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = auto_app(dir.path(), false);
+    h.run();
+    burst(&mut h);
+    let end = Instant::now() + Duration::from_millis(2000);
+    while Instant::now() < end {
+        h.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(h.state().runs_started(), 0);
+    assert!(!h.state().auto_pending());
+    // Switched on, the next edit runs.
+    h.get_by_label("Auto").click();
+    h.step();
+    assert!(h.state().auto());
+    type_into(&mut h, "Text", "O");
+    wait_for(&mut h, "Auto's run", 20, |a| a.runs_started() == 1);
+}
