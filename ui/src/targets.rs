@@ -158,76 +158,84 @@ pub fn targets_ui(
             );
         }
     });
-    ui.horizontal_wrapped(|ui| {
-        for t in targets {
-            let excluded = prior.exclude.contains(&t.id);
-            let active = used.contains(&t.id.as_str());
-            ui.vertical(|ui| {
-                ui.set_width(THUMB_PT + 8.0);
-                let tint = if active {
-                    Color32::WHITE
-                } else {
-                    Color32::from_white_alpha(70)
-                };
-                let frame = egui::Frame::new()
-                    .fill(Color32::from_rgb(250, 248, 242))
-                    .stroke(egui::Stroke::new(
-                        if active { 2.0 } else { 1.0 },
-                        if active {
-                            Color32::from_rgb(40, 140, 70)
-                        } else {
-                            Color32::from_gray(170)
-                        },
-                    ))
-                    .corner_radius(3.0)
-                    .inner_margin(2.0);
-                let img = frame
-                    .show(ui, |ui| {
-                        ui.add(
-                            egui::Image::new(&t.texture)
-                                .fit_to_exact_size(Vec2::splat(THUMB_PT))
-                                .tint(tint)
-                                .sense(egui::Sense::click())
-                                .alt_text(format!("silhouette {}", t.id)),
-                        )
-                    })
-                    .inner;
-                let mut on = !excluded;
-                let name = if t.name.chars().count() > 9 {
-                    format!("{}…", t.name.chars().take(8).collect::<String>())
-                } else {
-                    t.name.clone()
-                };
-                let check = ui
-                    .checkbox(&mut on, RichText::new(name).small())
-                    .on_hover_text(format!("{} ({})", t.name, t.set));
-                if check.changed() {
-                    toggle(&mut exclude, &t.id, on);
-                }
-                if img.clicked() {
-                    toggle(&mut exclude, &t.id, excluded);
-                }
-                img.on_hover_text(format!(
-                    "{} ({}){}",
-                    t.name,
-                    t.set,
-                    if active {
-                        ": in use"
-                    } else if excluded {
-                        ": switched off"
+    // Rows of as many thumbnails as fit: a wrapped layout let a sixth one
+    // overflow and widen the panel.
+    let gap = ui.spacing().item_spacing.x;
+    let per_row = ((ui.available_width() + gap) / (THUMB_PT + 8.0 + gap))
+        .floor()
+        .max(1.0) as usize;
+    for row in targets.chunks(per_row) {
+        ui.horizontal(|ui| {
+            for t in row {
+                let excluded = prior.exclude.contains(&t.id);
+                let active = used.contains(&t.id.as_str());
+                ui.vertical(|ui| {
+                    ui.set_width(THUMB_PT + 8.0);
+                    let tint = if active {
+                        Color32::WHITE
                     } else {
-                        ": not in use (prior.max_silhouettes)"
+                        Color32::from_white_alpha(70)
+                    };
+                    let frame = egui::Frame::new()
+                        .fill(Color32::from_rgb(250, 248, 242))
+                        .stroke(egui::Stroke::new(
+                            if active { 2.0 } else { 1.0 },
+                            if active {
+                                Color32::from_rgb(40, 140, 70)
+                            } else {
+                                Color32::from_gray(170)
+                            },
+                        ))
+                        .corner_radius(3.0)
+                        .inner_margin(2.0);
+                    let img = frame
+                        .show(ui, |ui| {
+                            ui.add(
+                                egui::Image::new(&t.texture)
+                                    .fit_to_exact_size(Vec2::splat(THUMB_PT))
+                                    .tint(tint)
+                                    .sense(egui::Sense::click())
+                                    .alt_text(format!("silhouette {}", t.id)),
+                            )
+                        })
+                        .inner;
+                    let mut on = !excluded;
+                    let name = if t.name.chars().count() > 9 {
+                        format!("{}…", t.name.chars().take(8).collect::<String>())
+                    } else {
+                        t.name.clone()
+                    };
+                    let check = ui
+                        .checkbox(&mut on, RichText::new(name).small())
+                        .on_hover_text(format!("{} ({})", t.name, t.set));
+                    if check.changed() {
+                        toggle(&mut exclude, &t.id, on);
                     }
-                ))
-                .context_menu(|ui| {
-                    if ui.button("Use only this").clicked() {
-                        exclude = Some(only(&ids, &t.id, prior));
-                        ui.close();
+                    if img.clicked() {
+                        toggle(&mut exclude, &t.id, excluded);
                     }
+                    img.on_hover_text(format!(
+                        "{} ({}){}",
+                        t.name,
+                        t.set,
+                        if active {
+                            ": in use"
+                        } else if excluded {
+                            ": switched off"
+                        } else {
+                            ": not in use (prior.max_silhouettes)"
+                        }
+                    ))
+                    .context_menu(|ui| {
+                        if ui.button("Use only this").clicked() {
+                            exclude = Some(only(&ids, &t.id, prior));
+                            ui.close();
+                        }
+                    });
                 });
-            });
-        }
-    });
+            }
+        });
+    }
     exclude.filter(|v| v != &prior.exclude)
 }
 
