@@ -76,11 +76,11 @@ pub struct RunOptions {
     /// Figure ↔ Legibility, 0 (legibility first: less pull to the figure,
     /// tighter pose limits) to 1 (the figure first: no readability force, no
     /// pose limits); 0.5 is the defaults. Applied after --params (README, "Controls").
-    #[arg(long, value_name = "0..1")]
+    #[arg(long, value_name = "0..1", allow_negative_numbers = true)]
     pub figure: Option<f64>,
     /// Stroke thickness of the final letters, 0 (half the default width) to 1
     /// (twice it); 0.5 is the defaults: `stage2.radius_factors`.
-    #[arg(long, value_name = "0..1")]
+    #[arg(long, value_name = "0..1", allow_negative_numbers = true)]
     pub weight: Option<f64>,
     /// Stage 1 steps.
     #[arg(long)]
@@ -103,7 +103,7 @@ pub struct RunOptions {
     pub device: Option<String>,
     /// How far each letter fills its region, 0 (thin strokes) to 1 (filled,
     /// its counters and the gaps between its strokes kept open): `stage2.fill`.
-    #[arg(long, value_name = "0..1")]
+    #[arg(long, value_name = "0..1", allow_negative_numbers = true)]
     pub fill: Option<f64>,
 }
 
