@@ -3,10 +3,30 @@
 //! *Auto* switch. They edit a [`telligram::Controls`]; what each one means in
 //! `Params` is the engine's ([`telligram::Control::apply`]), so the app, the
 //! CLI's `--figure`/`--fill`/`--weight`/`--variation` and the project file
-//! agree. Every engine setting stays below, under *Advanced*.
+//! agree. Every engine setting stays below, under *Advanced*. Presets are
+//! named sets of the three sliders, saved with the app's data.
 
 use egui::{DragValue, Slider, Ui};
+use serde::{Deserialize, Serialize};
 use telligram::{Control, Controls};
+
+/// A named set of controls (the app's data keeps the list). Picking one sets
+/// Figure, Fill and Weight; the variation stays.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Preset {
+    pub name: String,
+    pub controls: Controls,
+}
+
+impl Preset {
+    /// `to` with this preset's Figure, Fill and Weight.
+    pub fn applied_to(&self, to: &Controls) -> Controls {
+        Controls {
+            variation: to.variation,
+            ..self.controls
+        }
+    }
+}
 
 /// What the designer did this frame, for the app to apply after drawing.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,6 +37,10 @@ pub enum DesignerAction {
     Variation,
     /// Auto was switched on or off.
     Auto(bool),
+    /// Save the controls as a preset under the name typed.
+    SavePreset,
+    /// Use the preset at this index of the list.
+    PickPreset(usize),
 }
 
 /// The slider's label (also its accessible name).
@@ -28,8 +52,15 @@ pub fn label(c: Control) -> &'static str {
     }
 }
 
-/// The panel: the three sliders, the variation row, Auto.
-pub fn designer_ui(ui: &mut Ui, controls: &mut Controls, auto: &mut bool) -> Vec<DesignerAction> {
+/// The panel: the three sliders, the variation row, the presets, Auto.
+/// `name` is the preset name being typed.
+pub fn designer_ui(
+    ui: &mut Ui,
+    controls: &mut Controls,
+    auto: &mut bool,
+    presets: &[Preset],
+    name: &mut String,
+) -> Vec<DesignerAction> {
     let mut out = Vec::new();
     egui::Grid::new("designer")
         .num_columns(2)
@@ -73,6 +104,7 @@ pub fn designer_ui(ui: &mut Ui, controls: &mut Controls, auto: &mut bool) -> Vec
                 }
             });
             ui.end_row();
+            presets_row(ui, presets, name, &mut out);
         });
     if ui
         .checkbox(auto, "Auto")
@@ -86,4 +118,46 @@ pub fn designer_ui(ui: &mut Ui, controls: &mut Controls, auto: &mut bool) -> Vec
         out.push(DesignerAction::Auto(*auto));
     }
     out
+}
+
+/// The preset list (picking one applies it) and a name field with Save preset.
+fn presets_row(ui: &mut Ui, presets: &[Preset], name: &mut String, out: &mut Vec<DesignerAction>) {
+    let l = ui.strong("Preset");
+    ui.vertical(|ui| {
+        egui::ComboBox::from_id_salt("preset")
+            .selected_text(if presets.is_empty() {
+                "none saved"
+            } else {
+                "choose…"
+            })
+            .show_ui(ui, |ui| {
+                for (i, p) in presets.iter().enumerate() {
+                    if ui.selectable_label(false, &p.name).clicked() {
+                        out.push(DesignerAction::PickPreset(i));
+                    }
+                }
+            })
+            .response
+            .labelled_by(l.id)
+            .on_hover_text("Set Figure, Fill and Weight from a saved preset");
+        ui.horizontal(|ui| {
+            let field = ui
+                .add(
+                    egui::TextEdit::singleline(name)
+                        .hint_text("preset name")
+                        .desired_width(110.0),
+                )
+                .on_hover_text("The name to save the current controls under");
+            let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            let save = ui
+                .add_enabled(!name.trim().is_empty(), egui::Button::new("Save preset"))
+                .on_hover_text(
+                    "Save Figure, Fill and Weight under this name (one with the same name is replaced)",
+                );
+            if (save.clicked() || enter) && !name.trim().is_empty() {
+                out.push(DesignerAction::SavePreset);
+            }
+        });
+    });
+    ui.end_row();
 }

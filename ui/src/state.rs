@@ -90,6 +90,8 @@ pub struct AppData {
     pub view: View,
     /// Auto (type to see) as the user last set it; `None` until they do.
     pub auto: Option<bool>,
+    /// The designer's saved presets, in the order saved.
+    pub presets: Vec<crate::designer::Preset>,
 }
 
 /// How many recent files are kept.

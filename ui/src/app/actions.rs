@@ -592,6 +592,37 @@ impl TelligramApp {
                 self.set_auto(on);
                 false
             }
+            DesignerAction::SavePreset => {
+                let name = self.preset_name.trim().to_owned();
+                let preset = crate::designer::Preset {
+                    name: name.clone(),
+                    controls: self.doc.controls,
+                };
+                match self.data.presets.iter_mut().find(|p| p.name == name) {
+                    Some(p) => *p = preset,
+                    None => self.data.presets.push(preset),
+                }
+                self.save_app_data();
+                self.banner = Some(Banner::info(format!("Preset \"{name}\" saved")));
+                false
+            }
+            DesignerAction::PickPreset(i) => {
+                let Some(p) = self.data.presets.get(i) else {
+                    return false;
+                };
+                if let Err(e) = p.controls.validate() {
+                    self.banner = Some(Banner::error(format!("Preset \"{}\": {e}", p.name)));
+                    return false;
+                }
+                self.doc.controls = p.applied_to(&self.doc.controls);
+                for c in telligram::Control::ALL {
+                    c.apply(c.get(&self.doc.controls), &mut self.controls.edit);
+                }
+                let edit = self.controls.edit.clone();
+                self.controls.reset_to(&edit);
+                self.auto_edit(Redo::Stage1);
+                true
+            }
         }
     }
 }

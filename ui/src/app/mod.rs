@@ -164,6 +164,8 @@ pub struct TelligramApp {
     auto_state: AutoState,
     /// Auto where the app's data has no choice.
     auto_default: bool,
+    /// The preset name being typed.
+    preset_name: String,
 }
 
 impl TelligramApp {
@@ -221,6 +223,7 @@ impl TelligramApp {
             logged_banner: None,
             auto_state: AutoState::new(config.auto_debounce),
             auto_default: config.auto,
+            preset_name: String::new(),
         };
         if let Some(p) = config.open {
             app.open_project(&p);
@@ -407,7 +410,13 @@ impl TelligramApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     let mut auto = self.auto();
-                    designer_actions = designer::designer_ui(ui, &mut self.doc.controls, &mut auto);
+                    designer_actions = designer::designer_ui(
+                        ui,
+                        &mut self.doc.controls,
+                        &mut auto,
+                        &self.data.presets,
+                        &mut self.preset_name,
+                    );
                     ui.add_space(4.0);
                     egui::CollapsingHeader::new("Advanced")
                         .default_open(false)

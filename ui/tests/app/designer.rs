@@ -175,3 +175,46 @@ fn with_auto_off_edits_start_nothing() {
     type_into(&mut h, "Text", "O");
     wait_for(&mut h, "Auto's run", 20, |a| a.runs_started() == 1);
 }
+
+#[test]
+fn a_preset_saves_the_controls_and_picking_it_sets_them_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(TelligramApp::new(config(dir.path(), Project::default())));
+    h.run();
+    h.get_by_label("Fill").set_value_accesskit(0.2);
+    h.get_by_label("Figure – Legibility").set_value_accesskit(0.9);
+    h.run();
+    h.get_by(|n| n.placeholder() == Some("preset name")).focus();
+    h.run();
+    h.get_by(|n| n.placeholder() == Some("preset name"))
+        .type_text("Mine");
+    h.run();
+    h.get_by_label("Save preset").click();
+    h.run();
+    h.get_by_label("Fill").set_value_accesskit(0.9);
+    h.get_by_label("Figure – Legibility").set_value_accesskit(0.1);
+    h.run();
+    assert_eq!(h.state().document().run.params.stage2.fill, 0.9);
+    // A new window with the same app data lists it.
+    drop(h);
+    let mut doc = Project::default();
+    doc.run.seed = 4;
+    doc.controls.variation = 4;
+    let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
+    h.run();
+    h.get_by_label("Preset").click();
+    h.run();
+    h.get_by_label("Mine").click();
+    h.run();
+    let doc = h.state().document();
+    let want = Controls {
+        figure: 0.9,
+        fill: 0.2,
+        weight: 0.5,
+        variation: 4,
+    };
+    assert_eq!(doc.controls, want);
+    let mut p = Params::default();
+    want.apply(&mut p);
+    assert_eq!(doc.run.params, p);
+}
