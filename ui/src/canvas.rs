@@ -65,6 +65,9 @@ pub fn paint_scene(
     let painter = painter.with_clip_rect(rect);
     painter.rect_filled(rect, 0.0, PAPER);
     let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
+    if let Some(t) = layers.guide {
+        painter.image(t, rect, uv, Color32::WHITE);
+    }
     if let Some(t) = layers.occupancy {
         painter.image(t, rect, uv, Color32::WHITE);
     }
@@ -479,6 +482,10 @@ pub fn view_toggles_ui(ui: &mut Ui, view: &mut View, zoom: Option<&mut CanvasSta
         changed |= ui.checkbox(&mut view.skeleton, "Skeleton").changed();
         changed |= ui.checkbox(&mut view.occupancy, "Occupancy").changed();
         changed |= ui.checkbox(&mut view.x0, "Prior x0").changed();
+        changed |= ui
+            .checkbox(&mut view.guide, "Figure guide")
+            .on_hover_text("The target silhouettes in use, faint, behind the letters")
+            .changed();
         changed |= ui
             .checkbox(&mut view.calligram, "Live calligram")
             .on_hover_text("The final calligram, live: Stage 2 at preview size while Stage 1 runs")

@@ -65,6 +65,8 @@ pub struct View {
     pub letters: bool,
     /// The live final calligram (Stage 2 at preview size while Stage 1 runs).
     pub calligram: bool,
+    /// The figure guide: the target silhouettes, faint, behind the canvas.
+    pub guide: bool,
 }
 
 impl Default for View {
@@ -75,6 +77,7 @@ impl Default for View {
             skeleton: true,
             letters: true,
             calligram: false,
+            guide: false,
         }
     }
 }

@@ -2,7 +2,9 @@
 //! silhouettes the embedded prior pulls towards for this prompt, as
 //! thumbnails. The designer switches single ones off (or keeps only one);
 //! the choice is `prior.exclude` in the params, so it is saved with the
-//! project and reaches a running Stage 1 like any other parameter.
+//! project and reaches a running Stage 1 like any other parameter. The
+//! same silhouettes, the ones in use averaged, are the canvas's faint
+//! *Figure guide* ([`TargetsState::guide`]).
 
 use egui::{Color32, ColorImage, RichText, TextureHandle, TextureOptions, Ui, Vec2};
 use telligram::{Library, Mask, PriorParams, PromptMatch, SilhouetteSource};
@@ -13,6 +15,10 @@ pub const MAX_SHOWN: usize = 12;
 const THUMB_PX: usize = 64;
 /// Side of a thumbnail on screen, points.
 const THUMB_PT: f32 = 52.0;
+/// Side of the figure guide's texture, pixels.
+const GUIDE_PX: usize = 192;
+/// The guide's ink at full coverage, out of 255: faint behind the letters.
+const GUIDE_ALPHA: f32 = 70.0;
 
 /// One candidate silhouette of the prompt.
 pub struct Target {
@@ -34,7 +40,12 @@ enum Targets {
 #[derive(Default)]
 pub struct TargetsState {
     cache: Option<(String, Targets)>,
+    /// The figure guide and what it was made from (prompt, ids in use, margin).
+    guide: Option<(GuideKey, Option<TextureHandle>)>,
 }
+
+/// Prompt, `prior.exclude`, `prior.max_silhouettes`, `prior.margin`'s bits.
+type GuideKey = (String, Vec<String>, usize, u64);
 
 impl TargetsState {
     /// The ids of the thumbnails shown for `prompt` (tests, and "use all").
@@ -44,6 +55,75 @@ impl TargetsState {
             _ => Vec::new(),
         }
     }
+
+    /// The figure guide for `prompt`: the library silhouettes the prior uses
+    /// (`prior.exclude` and `prior.max_silhouettes` applied), framed as the
+    /// prior frames them (`prior.margin`) and averaged, as a faint texture
+    /// for the canvas's paper square. Made again only when they change;
+    /// `None` for a prompt with no library silhouettes or a neural prior.
+    pub fn guide(
+        &mut self,
+        ctx: &egui::Context,
+        prompt: &str,
+        prior: &PriorParams,
+    ) -> Option<egui::TextureId> {
+        if !prior.model.is_embedded() {
+            return None;
+        }
+        let p = prompt.trim();
+        if p.is_empty() || crate::editor::is_silhouette_path(p) {
+            return None;
+        }
+        let fresh = matches!(&self.guide, Some(((kp, ke, kn, km), _))
+            if kp == p && *ke == prior.exclude && *kn == prior.max_silhouettes && *km == prior.margin.to_bits());
+        if !fresh {
+            let key = (
+                p.to_owned(),
+                prior.exclude.clone(),
+                prior.max_silhouettes,
+                prior.margin.to_bits(),
+            );
+            let texture = Library::embedded()
+                .ok()
+                .and_then(|lib| guide_image(lib, p, prior))
+                .map(|img| ctx.load_texture("figure-guide", img, TextureOptions::LINEAR));
+            self.guide = Some((key, texture));
+        }
+        self.guide
+            .as_ref()
+            .and_then(|(_, t)| t.as_ref().map(TextureHandle::id))
+    }
+}
+
+/// The silhouettes of `prompt` the prior uses, averaged into one faint image.
+fn guide_image(lib: &Library, prompt: &str, prior: &PriorParams) -> Option<ColorImage> {
+    let mut m = lib.resolve(prompt).ok()?;
+    let ids: Vec<String> = m
+        .entries
+        .iter()
+        .filter_map(|&i| lib.records().get(i).map(|r| r.id()))
+        .collect();
+    let used = in_use(ids.iter().map(String::as_str), prior);
+    m.entries.retain(|&i| {
+        lib.records()
+            .get(i)
+            .is_some_and(|r| used.contains(&r.id().as_str()))
+    });
+    let masks = SilhouetteSource::Library(m)
+        .rasterise(lib, GUIDE_PX, prior.margin, used.len().max(1))
+        .ok()?;
+    let n = masks.len().max(1) as f32;
+    let px = (0..GUIDE_PX * GUIDE_PX)
+        .map(|k| {
+            let mean: f32 = masks
+                .iter()
+                .map(|mask| mask.data.get(k).copied().unwrap_or(0.0).clamp(0.0, 1.0))
+                .sum::<f32>()
+                / n;
+            Color32::from_rgba_unmultiplied(60, 90, 160, (mean * GUIDE_ALPHA).round() as u8)
+        })
+        .collect();
+    (!masks.is_empty()).then(|| ColorImage::new([GUIDE_PX, GUIDE_PX], px))
 }
 
 /// The prompt's library silhouettes, best first, at most [`MAX_SHOWN`].

@@ -55,6 +55,7 @@ impl CanvasTextures {
 
     pub fn layers(&self, j: usize, view: &View) -> Layers {
         Layers {
+            guide: None,
             occupancy: self
                 .occupancy
                 .get(j)
@@ -106,6 +107,8 @@ fn x0_image(res: usize, v: &[f32]) -> ColorImage {
 /// Textures to draw under the letters.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Layers {
+    /// The figure guide: the target silhouettes, faint, under everything.
+    pub guide: Option<TextureId>,
     pub occupancy: Option<TextureId>,
     pub x0: Option<TextureId>,
     /// The live calligram preview (drawn over the letters, under the skeleton lines).

@@ -166,6 +166,8 @@ pub struct TelligramApp {
     auto_default: bool,
     /// The preset name being typed.
     preset_name: String,
+    /// The canvas drew the figure guide in the last frame.
+    guide_shown: bool,
 }
 
 impl TelligramApp {
@@ -224,6 +226,7 @@ impl TelligramApp {
             auto_state: AutoState::new(config.auto_debounce),
             auto_default: config.auto,
             preset_name: String::new(),
+            guide_shown: false,
         };
         if let Some(p) = config.open {
             app.open_project(&p);
@@ -326,6 +329,11 @@ impl TelligramApp {
     /// The in-app file dialog's request, while it is open.
     pub fn open_file_dialog(&self) -> Option<(&crate::file_dialog::FileRequest, FilePurpose)> {
         self.file_dialog.as_ref().map(|(d, p)| (d.request(), *p))
+    }
+
+    /// Whether the canvas drew the figure guide in the last frame.
+    pub fn figure_guide_shown(&self) -> bool {
+        self.guide_shown
     }
 
     /// The ids of the target silhouettes shown for the prompt.

@@ -43,7 +43,17 @@ impl TelligramApp {
         self.refresh_preview();
         let editable = !self.live.is_active() && self.live.latest.is_none() && self.doc.state.is_none();
         let empty = Scene::default();
-        let (scene, layers, overlay): (&Scene, Layers, Option<String>) =
+        let guide = if self.data.view.guide {
+            self.targets.guide(
+                ui.ctx(),
+                &self.doc.run.silhouette.typed(),
+                &self.doc.run.params.prior,
+            )
+        } else {
+            None
+        };
+        self.guide_shown = guide.is_some();
+        let (scene, mut layers, overlay): (&Scene, Layers, Option<String>) =
             if let Some(s) = self.live.scenes.first() {
                 let mut layers = self.live.textures.layers(0, &self.data.view);
                 layers.calligram = self
@@ -68,6 +78,7 @@ impl TelligramApp {
                     _ => (&empty, Layers::default(), Some("Type a text to begin".to_owned())),
                 }
             };
+        layers.guide = guide;
         if self.live.status == Some(RunStatus::Preparing) && self.live.latest.is_none() {
             ui.weak("Preparing the prior...");
         }

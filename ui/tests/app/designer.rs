@@ -218,3 +218,21 @@ fn a_preset_saves_the_controls_and_picking_it_sets_them_again() {
     want.apply(&mut p);
     assert_eq!(doc.run.params, p);
 }
+
+#[test]
+fn the_figure_guide_shows_the_targets_behind_the_canvas() {
+    let dir = tempfile::tempdir().unwrap();
+    let doc = Project::new(Run::new("CAMEL", "camel", 0, fast_params(20)));
+    let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
+    h.run();
+    assert!(!h.state().view().guide, "off at the start");
+    assert!(!h.state().figure_guide_shown());
+    h.get_by_label("Figure guide").click();
+    h.run();
+    assert!(h.state().view().guide);
+    assert!(h.state().figure_guide_shown(), "no guide for camel");
+    // A prompt with no library silhouettes has none; nothing fails.
+    type_into(&mut h, "Prompt", "zzqx");
+    h.run();
+    assert!(!h.state().figure_guide_shown());
+}
