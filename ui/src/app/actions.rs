@@ -121,7 +121,9 @@ impl TelligramApp {
         match RealizeJob::spawn(project, move || ctx.request_repaint()) {
             Ok(job) => {
                 self.realizing = Some(job);
-                self.banner = Some(Banner::info("Realizing (Stage 2)…"));
+                if !self.auto_state.quiet_realize {
+                    self.banner = Some(Banner::info("Realizing (Stage 2)…"));
+                }
             }
             Err(e) => self.banner = Some(Banner::error(format!("cannot start Stage 2: {e}"))),
         }
@@ -140,18 +142,27 @@ impl TelligramApp {
                     .iter()
                     .flat_map(|l| l.warnings.iter().map(move |w| format!("'{}': {w}", l.ch)))
                     .collect();
-                self.banner = Some(if warnings.is_empty() {
-                    Banner::info(format!("Realized in {:.0} ms", c.stage2_ms))
+                let quiet = std::mem::take(&mut self.auto_state.quiet_realize);
+                if warnings.is_empty() && quiet {
+                    // Auto's: no banner, which would move the panels while the designer types.
+                    eprintln!("telligram-ui: Auto: realized in {:.0} ms", c.stage2_ms);
                 } else {
-                    Banner::info(format!("Realized with warnings: {}", warnings.join("; ")))
-                });
+                    self.banner = Some(if warnings.is_empty() {
+                        Banner::info(format!("Realized in {:.0} ms", c.stage2_ms))
+                    } else {
+                        Banner::info(format!("Realized with warnings: {}", warnings.join("; ")))
+                    });
+                }
                 let title = self.doc.run.title();
                 self.realized = Some(Realized::new(c, title));
                 self.auto_state.calligrams_made += 1;
                 self.autosave_now = true;
                 self.show_calligram = true;
             }
-            Err(e) => self.banner = Some(Banner::error(format!("Stage 2 failed: {e}"))),
+            Err(e) => {
+                self.auto_state.quiet_realize = false;
+                self.banner = Some(Banner::error(format!("Stage 2 failed: {e}")))
+            }
         }
     }
 

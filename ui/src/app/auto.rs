@@ -38,6 +38,9 @@ pub struct AutoState {
     pub(super) runs_started: usize,
     /// Calligrams Stage 2 made (by Auto or Realize) since the app started.
     pub(super) calligrams_made: usize,
+    /// The Stage 2 in flight is Auto's: it shows no banner (a banner coming
+    /// and going moves the panels under the designer's typing).
+    pub(super) quiet_realize: bool,
 }
 
 impl AutoState {
@@ -49,6 +52,7 @@ impl AutoState {
             realize_when_done: false,
             runs_started: 0,
             calligrams_made: 0,
+            quiet_realize: false,
         }
     }
 }
@@ -117,7 +121,16 @@ impl TelligramApp {
             && self.realizing.is_none()
         {
             self.auto_state.realize_when_done = false;
-            self.realize(ctx);
+            self.auto_realize(ctx);
+        }
+    }
+
+    /// Realize, without its banners.
+    fn auto_realize(&mut self, ctx: &egui::Context) {
+        self.auto_state.quiet_realize = true;
+        self.realize(ctx);
+        if self.realizing.is_none() {
+            self.auto_state.quiet_realize = false;
         }
     }
 
@@ -136,7 +149,7 @@ impl TelligramApp {
                 // realises with them when it ends.
                 return;
             }
-            self.realize(ctx);
+            self.auto_realize(ctx);
             return;
         }
         self.clear_result();
