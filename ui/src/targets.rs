@@ -120,7 +120,7 @@ fn guide_image(lib: &Library, prompt: &str, prior: &PriorParams) -> Option<Color
                 .map(|mask| mask.data.get(k).copied().unwrap_or(0.0).clamp(0.0, 1.0))
                 .sum::<f32>()
                 / n;
-            Color32::from_rgba_unmultiplied(60, 90, 160, (mean * GUIDE_ALPHA).round() as u8)
+            Color32::from_rgba_unmultiplied(70, 70, 80, (mean * GUIDE_ALPHA).round() as u8)
         })
         .collect();
     (!masks.is_empty()).then(|| ColorImage::new([GUIDE_PX, GUIDE_PX], px))
