@@ -236,3 +236,32 @@ fn the_figure_guide_shows_the_targets_behind_the_canvas() {
     h.run();
     assert!(!h.state().figure_guide_shown());
 }
+
+#[test]
+fn auto_keeps_pins_and_hand_set_poses_when_it_restarts() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut doc = Project::new(Run::new("OX", "ox", 0, fast_params(100_000)));
+    let pose = telligram::Pose::new(0.3, 0.4, 0.02, 0.02, 0.1);
+    doc.set_override(0, pose);
+    doc.set_pinned(1, true);
+    let mut cfg = config(dir.path(), doc);
+    cfg.auto = true;
+    cfg.auto_debounce = Duration::from_millis(100);
+    let mut h = harness(TelligramApp::new(cfg));
+    h.run();
+    h.get_by_label("Figure – Legibility").set_value_accesskit(0.8);
+    h.step();
+    wait_for(&mut h, "Auto's run", 30, |a| iteration(a) >= 2);
+    // Another control mid-run: Auto restarts the run, from the same layout.
+    h.get_by_label("Figure – Legibility").set_value_accesskit(0.6);
+    h.step();
+    wait_for(&mut h, "the second run", 30, |a| {
+        a.runs_started() == 2 && iteration(a) >= 2
+    });
+    let doc = h.state().document();
+    assert_eq!(doc.run.overrides.first().copied().flatten(), Some(pose));
+    assert!(doc.is_pinned(1));
+    let snap = h.state().latest_snapshot().unwrap();
+    let letters = &snap.particles[0].letters;
+    assert!(letters[1].pinned && !letters[0].pinned);
+}
