@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use serde::Deserialize;
 
-use telligram::{Params, Report, Run, Silhouette};
+use telligram::{Control, Params, Report, Run, Silhouette};
 
 use super::scorer;
 
 #[derive(clap::Args)]
 pub struct BatchArgs {
-    /// One JSON object per line: {"text": ..., "prompt": ..., "seed": 0, "params": {...}, "name": ...}.
+    /// One JSON object per line: {"text": ..., "prompt": ..., "seed": 0, "params": {...},
+    /// "controls": {"figure": 0.8, "fill": 0.3, "weight": 0.5}, "name": ...}.
     pub jobs: PathBuf,
     #[arg(long)]
     pub out_dir: PathBuf,
@@ -35,9 +36,42 @@ pub struct JobLine {
     seed: u64,
     #[serde(default)]
     params: Option<Params>,
+    /// The designer's controls, each optional, applied after `params` (as
+    /// `generate`'s `--figure`, `--fill`, `--weight`; the seed is `seed`).
+    #[serde(default)]
+    controls: Option<ControlValues>,
     /// Folder name; default `job-NNNNN` by line number.
     #[serde(default)]
     name: Option<String>,
+}
+
+/// A jobs line's `"controls"`: the ones given are applied.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ControlValues {
+    figure: Option<f64>,
+    fill: Option<f64>,
+    weight: Option<f64>,
+}
+
+impl ControlValues {
+    /// Writes the given controls into `p`; a value outside [0, 1] is an
+    /// error naming it.
+    fn apply(&self, p: &mut Params) -> Result<()> {
+        for (control, value) in [
+            (Control::Figure, self.figure),
+            (Control::Fill, self.fill),
+            (Control::Weight, self.weight),
+        ] {
+            if let Some(v) = value {
+                if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                    bail!("controls.{}: must be between 0 and 1, got {v}", control.name());
+                }
+                control.apply(v, p);
+            }
+        }
+        Ok(())
+    }
 }
 
 /// (index, count) of this shard.
@@ -107,10 +141,12 @@ pub fn parse_jobs(text: &str, file: &Path) -> Result<Vec<Job>> {
         }
         let j: JobLine =
             serde_json::from_str(line).with_context(|| format!("{} line {}", file.display(), i + 1))?;
-        let params = j.params.clone().unwrap_or_default();
-        params
-            .validate()
-            .with_context(|| format!("{} line {}", file.display(), i + 1))?;
+        let mut params = j.params.clone().unwrap_or_default();
+        let at = || format!("{} line {}", file.display(), i + 1);
+        if let Some(c) = &j.controls {
+            c.apply(&mut params).with_context(at)?;
+        }
+        params.validate().with_context(at)?;
         let folder = folder_name(jobs.len(), j.name.as_deref())
             .with_context(|| format!("{} line {}", file.display(), i + 1))?;
         // One folder per job: a second job into the same folder would read as
@@ -229,5 +265,27 @@ mod tests {
             _ => None,
         };
         assert_eq!(shard_from(None, &k8s).unwrap(), (1, 2));
+    }
+
+    #[test]
+    fn a_jobs_line_takes_controls_and_names_a_bad_one() {
+        let f = Path::new("jobs.jsonl");
+        let jobs = parse_jobs(
+            r#"{"text": "ox", "prompt": "ox", "params": {"stage2": {"fill": 0.9}}, "controls": {"figure": 1}}"#,
+            f,
+        )
+        .unwrap();
+        let p = &jobs[0].3;
+        assert_eq!(p.stage1.lambda_read, 0.0);
+        assert_eq!(p.stage2.fill, 0.9, "a control not given leaves the params alone");
+        let Err(e) = parse_jobs(r#"{"text": "ox", "prompt": "ox", "controls": {"fill": 2}}"#, f) else {
+            panic!("fill 2 was taken");
+        };
+        let m = format!("{e:#}");
+        assert!(
+            m.contains("jobs.jsonl line 1") && m.contains("controls.fill: must be between 0 and 1, got 2"),
+            "{m}"
+        );
+        assert!(parse_jobs(r#"{"text": "ox", "prompt": "ox", "controls": {"fil": 0.2}}"#, f).is_err());
     }
 }
