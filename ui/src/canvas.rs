@@ -51,6 +51,9 @@ fn to_canvas(rect: Rect, p: Pos2) -> [f32; 2] {
     [v.x, v.y]
 }
 
+/// The figure guide behind the letters: its texture at about two fifths.
+pub const GUIDE_TINT: Color32 = Color32::from_rgba_premultiplied(100, 100, 100, 100);
+
 /// Paints a scene into `rect` (square: the paper, zoomed or not), clipped to
 /// `painter`'s clip rect, so a zoomed paper stays inside its panel. Drawing
 /// cannot fail.
@@ -66,7 +69,7 @@ pub fn paint_scene(
     painter.rect_filled(rect, 0.0, PAPER);
     let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
     if let Some(t) = layers.guide {
-        painter.image(t, rect, uv, Color32::WHITE);
+        painter.image(t, rect, uv, GUIDE_TINT);
     }
     if let Some(t) = layers.occupancy {
         painter.image(t, rect, uv, Color32::WHITE);

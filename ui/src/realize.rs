@@ -130,7 +130,18 @@ pub fn letters_dir(path: &Path) -> std::path::PathBuf {
 }
 
 /// Draws the calligram into the available square.
-pub fn calligram_ui(ui: &mut egui::Ui, realized: &mut Realized, export: &ExportParams) {
+/// The realised calligram filling the panel; with `target` (the figure
+/// guide's texture) the calligram and its target side by side.
+pub fn calligram_ui(
+    ui: &mut egui::Ui,
+    realized: &mut Realized,
+    export: &ExportParams,
+    target: Option<egui::TextureId>,
+) {
+    if let Some(target) = target {
+        beside_target_ui(ui, realized, export, target);
+        return;
+    }
     let side = ui.available_width().min(ui.available_height()).max(64.0);
     let ctx = ui.ctx().clone();
     ui.vertical_centered(|ui| match realized.texture(&ctx, export) {
@@ -144,5 +155,45 @@ pub fn calligram_ui(ui: &mut egui::Ui, realized: &mut Realized, export: &ExportP
         None => {
             ui.label("The calligram could not be drawn.");
         }
+    });
+}
+
+/// The calligram and, beside it, the figure it was pulled towards.
+fn beside_target_ui(
+    ui: &mut egui::Ui,
+    realized: &mut Realized,
+    export: &ExportParams,
+    target: egui::TextureId,
+) {
+    let gap = 12.0;
+    let side = ((ui.available_width() - gap) / 2.0)
+        .min(ui.available_height() - 24.0)
+        .max(64.0);
+    let ctx = ui.ctx().clone();
+    let size = egui::vec2(side, side);
+    ui.horizontal_top(|ui| {
+        ui.vertical(|ui| {
+            match realized.texture(&ctx, export) {
+                Some(t) => {
+                    ui.add(
+                        egui::Image::new(t)
+                            .fit_to_exact_size(size)
+                            .alt_text("realised calligram"),
+                    );
+                }
+                None => {
+                    ui.allocate_exact_size(size, egui::Sense::hover());
+                }
+            }
+            ui.weak("Calligram");
+        });
+        ui.add_space(gap);
+        ui.vertical(|ui| {
+            let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+            ui.painter().rect_filled(rect, 0.0, egui::Color32::WHITE);
+            let uv = egui::Rect::from_min_max(egui::Pos2::ZERO, egui::pos2(1.0, 1.0));
+            ui.painter().image(target, rect, uv, egui::Color32::WHITE);
+            ui.weak("Target (the figure guide)");
+        });
     });
 }

@@ -17,8 +17,9 @@ const THUMB_PX: usize = 64;
 const THUMB_PT: f32 = 52.0;
 /// Side of the figure guide's texture, pixels.
 const GUIDE_PX: usize = 192;
-/// The guide's ink at full coverage, out of 255: faint behind the letters.
-const GUIDE_ALPHA: f32 = 70.0;
+/// The guide's ink at full coverage, out of 255 (the canvas draws it fainter:
+/// `canvas::GUIDE_TINT`).
+const GUIDE_ALPHA: f32 = 170.0;
 
 /// One candidate silhouette of the prompt.
 pub struct Target {

@@ -442,7 +442,17 @@ impl TelligramApp {
             }
             match &mut self.realized {
                 Some(r) if self.show_calligram => {
-                    crate::realize::calligram_ui(ui, r, &self.doc.run.params.export)
+                    let target = if self.data.view.guide {
+                        self.targets.guide(
+                            ui.ctx(),
+                            &self.doc.run.silhouette.typed(),
+                            &self.doc.run.params.prior,
+                        )
+                    } else {
+                        None
+                    };
+                    self.guide_shown = target.is_some();
+                    crate::realize::calligram_ui(ui, r, &self.doc.run.params.export, target)
                 }
                 _ => canvas_events = self.canvas_panel(ui),
             }

@@ -265,3 +265,27 @@ fn auto_keeps_pins_and_hand_set_poses_when_it_restarts() {
     let letters = &snap.particles[0].letters;
     assert!(letters[1].pinned && !letters[0].pinned);
 }
+
+#[test]
+fn the_final_calligram_shows_beside_its_target_with_the_guide_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut p = fast_params(20);
+    p.stage2.output_size = 256;
+    let doc = Project::new(Run::new("OX", "ox", 0, p));
+    let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
+    h.run();
+    h.get_by_label("Figure guide").click();
+    h.run();
+    start_run(&mut h);
+    wait_for(&mut h, "the end of the run", 60, |a| {
+        a.status() == Some(telligram_ui::worker::RunStatus::Finished)
+    });
+    h.get_by_label("Realize").click();
+    wait_for(&mut h, "the calligram", 60, |a| a.calligram().is_some());
+    h.run();
+    assert!(
+        has(&h, "Target (the figure guide)"),
+        "no target beside the calligram"
+    );
+    assert!(h.state().figure_guide_shown());
+}
