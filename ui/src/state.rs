@@ -65,6 +65,8 @@ pub struct View {
     pub letters: bool,
     /// The live final calligram (Stage 2 at preview size while Stage 1 runs).
     pub calligram: bool,
+    /// The figure guide: the target silhouettes, faint, behind the canvas.
+    pub guide: bool,
 }
 
 impl Default for View {
@@ -75,6 +77,7 @@ impl Default for View {
             skeleton: true,
             letters: true,
             calligram: false,
+            guide: false,
         }
     }
 }
@@ -88,6 +91,10 @@ pub struct AppData {
     /// When the user last saved a project explicitly (ms since the Unix epoch).
     pub last_explicit_save_ms: Option<u64>,
     pub view: View,
+    /// Auto (type to see) as the user last set it; `None` until they do.
+    pub auto: Option<bool>,
+    /// The designer's saved presets, in the order saved.
+    pub presets: Vec<crate::designer::Preset>,
 }
 
 /// How many recent files are kept.
