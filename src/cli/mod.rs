@@ -28,7 +28,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Generate a calligram from a text and a prompt (both stages).
-    Generate(GenerateArgs),
+    Generate(Box<GenerateArgs>),
     /// Realise (Stage 2) the Stage 1 state saved in a project.json.
     Realize(generate::RealizeArgs),
     /// Run many jobs from a JSON-lines file, one folder each, resumable and shardable.
