@@ -18,6 +18,7 @@
 use ab_glyph::{Font, FontVec, OutlineCurve};
 use kurbo::Point;
 
+use super::graph::MERGE_EPS;
 use super::metrics;
 use crate::flood::{self, Neighbours};
 
@@ -27,8 +28,10 @@ pub(crate) const PX_PER_UNIT: f64 = 6.0;
 
 /// A branch from a skeleton end to a junction is a spur (dropped) when it is
 /// shorter than this many times the stroke's half-width at the junction:
-/// thinning grows such branches into the corners of a stroke and along serifs.
-pub(crate) const SPUR: f64 = 2.0;
+/// thinning grows such branches into the corners of a stroke, and they end
+/// inside it; a real arm (of `T`, `r`, `f`, even in a black weight) reaches
+/// out past it.
+pub(crate) const SPUR: f64 = 1.2;
 
 /// Half-length of the bar a dot (`i`, `.`) becomes, font units.
 pub(crate) const DOT: f64 = 0.5;
@@ -513,8 +516,9 @@ pub(crate) fn centre_lines(r: &GlyphRaster) -> Vec<Vec<Point>> {
             break;
         }
     }
-    branches(&on, w, h)
-        .into_iter()
+    let all = branches(&on, w, h);
+    let on_ref = &on;
+    all.iter()
         .map(|b| {
             let pts: Vec<Point> = b
                 .pixels
@@ -525,7 +529,40 @@ pub(crate) fn centre_lines(r: &GlyphRaster) -> Vec<Vec<Point>> {
                 // A dot thinned to one pixel: a short bar across it, so that
                 // it has an edge to draw and bend (no loop: a dot is no counter).
                 [p] => vec![p - kurbo::Vec2::new(DOT, 0.0), p + kurbo::Vec2::new(DOT, 0.0)],
-                _ => simplify(&pts, SIMPLIFY),
+                _ => {
+                    let mut line = simplify(&pts, SIMPLIFY);
+                    // Thinning stops half a stroke short of each free end:
+                    // the centre line is carried on to the outline's end.
+                    for (end, free) in [(0, b.free[0]), (1, b.free[1])] {
+                        let n = b.pixels.len();
+                        let (tip, back) = if end == 0 {
+                            (0, (n - 1).min(3))
+                        } else {
+                            (n - 1, n.saturating_sub(4))
+                        };
+                        let dir = pts[tip] - pts[back];
+                        if !free || dir.hypot() < 1e-9 {
+                            continue;
+                        }
+                        let reach = half_width(&r.ink, w, h, b.pixels[tip]) / PX_PER_UNIT;
+                        let p = pts[tip] + dir.normalize() * reach;
+                        // Not where the joint graph would join it to another stroke.
+                        let near_other = (0..on_ref.len()).any(|i| {
+                            on_ref[i]
+                                && !b.pixels.contains(&i)
+                                && r.at((i % w) as f64, (i / w) as f64).distance(p) < 2.0 * MERGE_EPS
+                        });
+                        if near_other {
+                            continue;
+                        }
+                        if end == 0 {
+                            line[0] = p;
+                        } else if let Some(last) = line.last_mut() {
+                            *last = p;
+                        }
+                    }
+                    line
+                }
             }
         })
         .collect()
