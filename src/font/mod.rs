@@ -291,6 +291,23 @@ impl SkeletonFont {
     }
 }
 
+/// The family names of the fonts installed on this machine (system and user
+/// font folders), sorted, each once; looked up once per process.
+pub fn installed_font_families() -> &'static [String] {
+    static FAMILIES: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    FAMILIES.get_or_init(|| {
+        let mut db = fontdb::Database::new();
+        db.load_system_fonts();
+        let mut names: Vec<String> = db
+            .faces()
+            .filter_map(|f| f.families.first().map(|(n, _)| n.clone()))
+            .collect();
+        names.sort_by_key(|n| n.to_lowercase());
+        names.dedup();
+        names
+    })
+}
+
 fn is_hershey(choice: &str) -> bool {
     choice.is_empty() || choice.eq_ignore_ascii_case("hershey") || choice.eq_ignore_ascii_case(HERSHEY)
 }

@@ -228,11 +228,22 @@ fn font_ui(ui: &mut Ui, path: &str, v: &mut String, text: &mut String) -> (Respo
             .selected_text(v.as_str())
             .width(180.0)
             .show_ui(ui, |ui| {
-                for name in std::iter::once(telligram::HERSHEY).chain(telligram::SHIPPED_FONTS) {
+                let mut pick = |ui: &mut Ui, name: &str| {
                     if ui.selectable_label(v.as_str() == name, name).clicked() && v.as_str() != name {
                         *v = name.to_owned();
                         *text = name.to_owned();
                         changed = true;
+                    }
+                };
+                for name in std::iter::once(telligram::HERSHEY).chain(telligram::SHIPPED_FONTS) {
+                    pick(ui, name);
+                }
+                let installed = telligram::installed_font_families();
+                if !installed.is_empty() {
+                    ui.separator();
+                    ui.weak("Installed");
+                    for name in installed {
+                        pick(ui, name);
                     }
                 }
             })
