@@ -59,25 +59,15 @@ pub fn realize(
         .map(|(l, s)| prepare_letter(l, s, &ctx))
         .collect();
     // Step 3: regions.
-    // An outline font's letter also claims its own outline, so that the parts
-    // of it that reach towards a neighbour (the arm of `r`, the bar of `T`)
-    // stay its own rather than going to the nearer skeleton.
     let segments: Vec<Segment> = work
         .iter()
-        .zip(&input.letters)
         .enumerate()
-        .flat_map(|(k, (l, letter))| {
-            let bones = l.segs.iter().map(move |&[i, j]| Segment {
+        .flat_map(|(k, l)| {
+            l.segs.iter().map(move |&[i, j]| Segment {
                 a: l.joints[i],
                 b: l.joints[j],
                 letter: k as u32,
-            });
-            let outline = letter.outline.iter().map(move |&[a, b]| Segment {
-                a: l.frame * a,
-                b: l.frame * b,
-                letter: k as u32,
-            });
-            bones.chain(outline)
+            })
         })
         .collect();
     let (labels, dist) = assign_regions(&segments, w, h, &ctx.occupied);
