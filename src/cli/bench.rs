@@ -138,20 +138,31 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     font_times()
 }
 
-/// Turning each shipped outline font into skeletons (what picking it in the
-/// app costs the first time; the engine caches it after).
+/// Picking each shipped outline font: opening it and turning the letters
+/// of a word into skeletons (what the app's canvas waits for), then all 62
+/// alphanumerics. Glyphs are built on first use and cached with the font.
 fn font_times() -> Result<()> {
     let spacing = Params::default().layout.joint_spacing;
     for name in telligram::SHIPPED_FONTS {
-        let mut ms = Vec::new();
+        let (mut word, mut all) = (Vec::new(), Vec::new());
         for _ in 0..3 {
             let start = Instant::now();
-            telligram::SkeletonFont::load_uncached(name, spacing)?;
-            ms.push(start.elapsed().as_secs_f64() * 1e3);
+            let font = telligram::SkeletonFont::load_uncached(name, spacing)?;
+            "camel".chars().for_each(|c| {
+                font.glyph(c);
+            });
+            word.push(start.elapsed().as_secs_f64() * 1e3);
+            let start = Instant::now();
+            let font = telligram::SkeletonFont::load_uncached(name, spacing)?;
+            ('0'..='9').chain('a'..='z').chain('A'..='Z').for_each(|c| {
+                font.glyph(c);
+            });
+            all.push(start.elapsed().as_secs_f64() * 1e3);
         }
         println!(
-            "font {name}: all 95 glyphs to skeletons in {:.0} ms (median of 3)",
-            median(&mut ms)
+            "font {name}: opened with the skeletons of \"camel\" in {:.0} ms, of all 62 alphanumerics in {:.0} ms (medians of 3)",
+            median(&mut word),
+            median(&mut all)
         );
     }
     Ok(())

@@ -79,7 +79,11 @@ struct GlyphFile {
 /// The whole font with its joint graphs built at one joint spacing.
 #[derive(Clone, Debug)]
 pub struct SkeletonFont {
+    /// The Hershey font's glyphs (all built at once: they are a few polylines).
     glyphs: BTreeMap<char, Glyph>,
+    /// An outline font's glyphs, each turned into a skeleton the first time
+    /// it is asked for (shared by the clones of this font).
+    lazy: Option<std::sync::Arc<LazyOutline>>,
     /// The largest distance between neighbouring joints, font units.
     pub spacing: f64,
     /// What messages call the font.
@@ -124,6 +128,7 @@ impl SkeletonFont {
         }
         Ok(SkeletonFont {
             glyphs,
+            lazy: None,
             spacing,
             name: HERSHEY.to_owned(),
         })
@@ -131,23 +136,76 @@ impl SkeletonFont {
 
     /// The glyph for `ch`, if the font has it.
     pub fn glyph(&self, ch: char) -> Option<&Glyph> {
-        self.glyphs.get(&ch)
+        match &self.lazy {
+            Some(l) => l.glyph(ch, self.spacing),
+            None => self.glyphs.get(&ch),
+        }
     }
 
-    /// Every character the font can draw.
-    pub fn chars(&self) -> impl Iterator<Item = char> + '_ {
-        self.glyphs.keys().copied()
+    /// Every character the font may draw (an outline font's: those its
+    /// character map has in the repertoire Telligram asks for).
+    pub fn chars(&self) -> Box<dyn Iterator<Item = char> + '_> {
+        match &self.lazy {
+            Some(l) => Box::new(l.glyphs.keys().copied()),
+            None => Box::new(self.glyphs.keys().copied()),
+        }
     }
 
     /// The characters of `text` the font lacks (newlines are fine), deduplicated.
     pub fn missing(&self, text: &str) -> Vec<char> {
         let mut out: Vec<char> = Vec::new();
         for ch in text.chars() {
-            if ch != '\n' && ch != '\r' && !self.glyphs.contains_key(&ch) && !out.contains(&ch) {
+            if ch != '\n' && ch != '\r' && self.glyph(ch).is_none() && !out.contains(&ch) {
                 out.push(ch);
             }
         }
         out
+    }
+}
+
+/// An outline font and the skeletons of the glyphs asked for so far.
+struct LazyOutline {
+    font: ab_glyph::FontVec,
+    /// Font units to the letter frame's ([`outline::frame_scale`]).
+    scale: f32,
+    glyphs: BTreeMap<char, std::sync::OnceLock<Option<Glyph>>>,
+}
+
+impl std::fmt::Debug for LazyOutline {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LazyOutline")
+            .field("chars", &self.glyphs.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl LazyOutline {
+    /// `ch`'s skeleton, built on first use; `None` when the font has no
+    /// glyph for it (or one that draws nothing but is not a space).
+    fn glyph(&self, ch: char, spacing: f64) -> Option<&Glyph> {
+        self.glyphs
+            .get(&ch)?
+            .get_or_init(|| {
+                let (advance, segments) = outline::glyph_segments(&self.font, ch, self.scale)?;
+                let strokes = match outline::GlyphRaster::fill(&segments) {
+                    Some(r) => outline::centre_lines(&r),
+                    None if ch.is_whitespace() => Vec::new(),
+                    None => return None,
+                };
+                let graph = build_joint_graph(&strokes, spacing);
+                let outline = segments
+                    .iter()
+                    .map(|s| s.map(|p| Point::new(f64::from(p[0]), f64::from(p[1]))))
+                    .collect();
+                Some(Glyph {
+                    ch,
+                    advance: f64::from(advance),
+                    joints: graph.joints,
+                    edges: graph.edges,
+                    outline,
+                })
+            })
+            .as_ref()
     }
 }
 
@@ -230,7 +288,6 @@ impl SkeletonFont {
     /// An outline font's glyphs (printable ASCII) as skeletons
     /// ([`outline`]): `name` is what messages call the font.
     pub fn from_outline_font(name: &str, data: Vec<u8>, index: u32, spacing: f64) -> Result<Self> {
-        use rayon::prelude::*;
         if !(spacing.is_finite() && spacing > 0.0) {
             return Err(Error::param("joint_spacing", "must be a positive number"));
         }
@@ -240,37 +297,19 @@ impl SkeletonFont {
         };
         let font = ab_glyph::FontVec::try_from_vec_and_index(data, index)
             .map_err(|e| bad(format!("not a font file this app can read ({e})")))?;
-        let s = outline::frame_scale(&font)
+        let scale = outline::frame_scale(&font)
             .ok_or_else(|| bad("it has no usable 'H' to measure its cap height by".into()))?;
-        let chars: Vec<char> = outline_chars().collect();
-        let glyphs: Vec<Glyph> = chars
-            .par_iter()
-            .filter_map(|&ch| {
-                let (advance, segments) = outline::glyph_segments(&font, ch, s)?;
-                let strokes = match outline::GlyphRaster::fill(&segments) {
-                    Some(r) => outline::centre_lines(&r),
-                    None if ch.is_whitespace() => Vec::new(),
-                    None => return None,
-                };
-                let graph = build_joint_graph(&strokes, spacing);
-                let outline = segments
-                    .iter()
-                    .map(|s| s.map(|p| Point::new(f64::from(p[0]), f64::from(p[1]))))
-                    .collect();
-                Some(Glyph {
-                    ch,
-                    advance: f64::from(advance),
-                    joints: graph.joints,
-                    edges: graph.edges,
-                    outline,
-                })
-            })
+        use ab_glyph::Font as _;
+        let glyphs: BTreeMap<char, std::sync::OnceLock<Option<Glyph>>> = outline_chars()
+            .filter(|&ch| font.glyph_id(ch).0 != 0)
+            .map(|ch| (ch, std::sync::OnceLock::new()))
             .collect();
-        if !glyphs.iter().any(|g| g.ch.is_ascii_alphanumeric()) {
+        if !glyphs.keys().any(char::is_ascii_alphanumeric) {
             return Err(bad("it draws none of a-z, A-Z, 0-9".into()));
         }
         Ok(SkeletonFont {
-            glyphs: glyphs.into_iter().map(|g| (g.ch, g)).collect(),
+            glyphs: BTreeMap::new(),
+            lazy: Some(std::sync::Arc::new(LazyOutline { font, scale, glyphs })),
             spacing,
             name: name.to_owned(),
         })
