@@ -16,11 +16,17 @@ pub struct BenchArgs {
     /// Skip the (slow) reference renderer.
     #[arg(long)]
     pub fused_only: bool,
+    /// Only time opening the shipped fonts (the last part of the bench).
+    #[arg(long)]
+    pub fonts_only: bool,
 }
 
 const WORDS: [(&str, usize); 3] = [("camel", 5), ("CALLIGRAMS", 10), ("PACIFIC\nGRAPHICS\nCAMEL", 20)];
 
 pub fn bench(args: &BenchArgs) -> Result<()> {
+    if args.fonts_only {
+        return font_times();
+    }
     println!("each part of an iteration alone, fused against the libtorch reference (ms per call):");
     for (word, letters) in WORDS {
         let mut run = Pipeline::new(word, "camel", 1, Params::default())?;
