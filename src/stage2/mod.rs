@@ -46,6 +46,7 @@
 //!     support: Vec::new(), // rendered from `joints`
 //!     stroke_radius: 3.0,
 //!     pinned: false,
+//!     outline: Vec::new(),
 //! };
 //! let input = Stage2Input { width: w, height: h, occupancy, letters: vec![letter] };
 //! // The product's Stage 2 settings.
