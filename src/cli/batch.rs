@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use serde::Deserialize;
 
-use telligram::{Control, Params, Report, Run, Silhouette};
+use telligram::{Params, Report, Run, Silhouette};
 
 use super::scorer;
 
@@ -58,19 +58,11 @@ impl ControlValues {
     /// Writes the given controls into `p`; a value outside [0, 1] is an
     /// error naming it.
     fn apply(&self, p: &mut Params) -> Result<()> {
-        for (control, value) in [
-            (Control::Figure, self.figure),
-            (Control::Fill, self.fill),
-            (Control::Weight, self.weight),
-        ] {
-            if let Some(v) = value {
-                if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                    bail!("controls.{}: must be between 0 and 1, got {v}", control.name());
-                }
-                control.apply(v, p);
-            }
-        }
-        Ok(())
+        super::apply_controls(
+            [self.figure, self.fill, self.weight],
+            |c| format!("controls.{}", c.name()),
+            p,
+        )
     }
 }
 

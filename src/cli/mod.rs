@@ -137,18 +137,11 @@ impl RunOptions {
         if let Some(d) = &self.device {
             p.stage1.device = DeviceChoice::parse(d).map_err(|reason| invalid("stage1.device", reason))?;
         }
-        for (control, value) in [
-            (Control::Figure, self.figure),
-            (Control::Fill, self.fill),
-            (Control::Weight, self.weight),
-        ] {
-            if let Some(v) = value {
-                if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                    anyhow::bail!("--{}: must be between 0 and 1, got {v}", control.name());
-                }
-                control.apply(v, &mut p);
-            }
-        }
+        apply_controls(
+            [self.figure, self.fill, self.weight],
+            |c| format!("--{}", c.name()),
+            &mut p,
+        )?;
         if let Some(f) = &self.font {
             p.layout.font = f.clone();
         }
@@ -160,6 +153,25 @@ impl RunOptions {
     pub fn seed(&self) -> u64 {
         self.variation.unwrap_or(self.seed)
     }
+}
+
+/// Writes the controls given (Figure, Fill, Weight, in [`Control::ALL`]'s
+/// order) into `p`; a value outside [0, 1] is an error naming it as
+/// `label` does (`--fill`, `controls.fill`).
+pub(crate) fn apply_controls(
+    values: [Option<f64>; 3],
+    label: impl Fn(Control) -> String,
+    p: &mut Params,
+) -> Result<()> {
+    for (control, value) in Control::ALL.into_iter().zip(values) {
+        if let Some(v) = value {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                anyhow::bail!("{}: must be between 0 and 1, got {v}", label(control));
+            }
+            control.apply(v, p);
+        }
+    }
+    Ok(())
 }
 
 #[derive(clap::Args)]

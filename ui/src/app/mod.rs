@@ -440,21 +440,13 @@ impl TelligramApp {
             if canvas::view_toggles_ui(ui, &mut self.data.view, zoom) {
                 self.save_app_data();
             }
-            match &mut self.realized {
-                Some(r) if self.show_calligram => {
-                    let target = if self.data.view.guide {
-                        self.targets.guide(
-                            ui.ctx(),
-                            &self.doc.run.silhouette.typed(),
-                            &self.doc.run.params.prior,
-                        )
-                    } else {
-                        None
-                    };
-                    self.guide_shown = target.is_some();
-                    crate::realize::calligram_ui(ui, r, &self.doc.run.params.export, target)
+            if shows_calligram {
+                let target = self.guide_texture(ui.ctx());
+                if let Some(r) = &mut self.realized {
+                    crate::realize::calligram_ui(ui, r, &self.doc.run.params.export, target);
                 }
-                _ => canvas_events = self.canvas_panel(ui),
+            } else {
+                canvas_events = self.canvas_panel(ui);
             }
         });
 

@@ -40,20 +40,24 @@ impl FontCache {
 impl TelligramApp {
     // ---- canvas ----
 
-    pub(super) fn canvas_panel(&mut self, ui: &mut Ui) -> Vec<CanvasEvent> {
-        self.refresh_preview();
-        let editable = !self.live.is_active() && self.live.latest.is_none() && self.doc.state.is_none();
-        let empty = Scene::default();
+    /// The figure guide's texture when the guide is on and the prompt has
+    /// targets (and notes whether one is shown).
+    pub(super) fn guide_texture(&mut self, ctx: &egui::Context) -> Option<egui::TextureId> {
         let guide = if self.data.view.guide {
-            self.targets.guide(
-                ui.ctx(),
-                &self.doc.run.silhouette.typed(),
-                &self.doc.run.params.prior,
-            )
+            self.targets
+                .guide(ctx, &self.doc.run.silhouette.typed(), &self.doc.run.params.prior)
         } else {
             None
         };
         self.guide_shown = guide.is_some();
+        guide
+    }
+
+    pub(super) fn canvas_panel(&mut self, ui: &mut Ui) -> Vec<CanvasEvent> {
+        self.refresh_preview();
+        let editable = !self.live.is_active() && self.live.latest.is_none() && self.doc.state.is_none();
+        let empty = Scene::default();
+        let guide = self.guide_texture(ui.ctx());
         let (scene, mut layers, overlay): (&Scene, Layers, Option<String>) =
             if let Some(s) = self.live.scenes.first() {
                 let mut layers = self.live.textures.layers(0, &self.data.view);
