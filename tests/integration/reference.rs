@@ -152,6 +152,13 @@ fn check(case: &Case) {
     );
 }
 
+/// The environment that caps libtorch's CPU kernels at AVX2 (see `generate`).
+const PORTABLE_KERNELS: [(&str, &str); 3] = [
+    ("ATEN_CPU_CAPABILITY", "avx2"),
+    ("MKL_CBWR", "AVX2"),
+    ("ONEDNN_MAX_CPU_ISA", "AVX2"),
+];
+
 /// Runs `telligram generate` for the case into a fresh temporary folder.
 fn generate(case: &Case) -> PathBuf {
     let dir = std::env::temp_dir().join(format!(
@@ -165,6 +172,15 @@ fn generate(case: &Case) -> PathBuf {
     std::fs::write(&params, PARAMS).unwrap();
     let out = dir.join("out");
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_telligram"));
+    // libtorch picks its kernels by the CPU: AVX-512 ones round sums in
+    // another order than AVX2 ones, and the optimisation amplifies that past
+    // the tolerance (an AVX-512 machine moved 0.5–1.4 % of the calligrams'
+    // pixels). Capped at AVX2 — ATen's own kernels, MKL's and oneDNN's — the
+    // runs repeat across x86-64 machines that have it (the references were
+    // made so); on a CPU without AVX2 they may not.
+    for (k, v) in PORTABLE_KERNELS {
+        cmd.env(k, v);
+    }
     cmd.args(["generate", "--text", case.text, "--quiet", "--seed"])
         .arg(case.seed.to_string())
         .arg("--steps")
