@@ -206,6 +206,7 @@ def main():
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--short", action="store_true", help="only the set's short list")
     ap.add_argument("--param", action="append", default=[], help="section.key=value, repeatable")
+    ap.add_argument("--preset", help="a shipped preset (Legible, Balanced, Figure first), applied over --param")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--binary", default=ROOT / "target/release/telligram", type=Path)
     ap.add_argument("--measure-only", action="store_true", help="reuse finished runs in --out")
@@ -224,6 +225,8 @@ def main():
             job = {"text": e["text"], "prompt": e["prompt"], "seed": s, "name": folder_for(e["text"], e["prompt"], s)}
             if overlay:
                 job["params"] = overlay
+            if args.preset:
+                job["preset"] = args.preset
             jobs.append(job)
 
     start = time.time()
@@ -314,6 +317,7 @@ def main():
             for s in seeds
         },
         "params": overlay,
+        "preset": args.preset,
         "seeds": seeds,
     }
     with (args.out / "letters.csv").open("w", newline="") as f:

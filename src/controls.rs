@@ -123,6 +123,86 @@ impl Control {
     }
 }
 
+/// A named Figure, Fill and Weight that ships with Telligram: the app's
+/// preset list starts with these, the CLI takes `--preset NAME` and a batch
+/// job `"preset"`. Their quality set numbers are in the README ("Presets").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShippedPreset {
+    /// Its name, as the app lists it and `--preset` takes it.
+    pub name: &'static str,
+    /// [`Controls::figure`].
+    pub figure: f64,
+    /// [`Controls::fill`].
+    pub fill: f64,
+    /// [`Controls::weight`].
+    pub weight: f64,
+    /// What it is for, in a line.
+    pub doc: &'static str,
+}
+
+/// The shipped presets, legibility first to figure first. "Balanced" is the
+/// defaults.
+pub const PRESETS: [ShippedPreset; 3] = [
+    ShippedPreset {
+        name: "Legible",
+        figure: 0.2,
+        fill: 0.55,
+        weight: 0.5,
+        doc: "letters first: less pull to the figure and tighter pose limits",
+    },
+    ShippedPreset {
+        name: "Balanced",
+        figure: 0.5,
+        fill: 0.55,
+        weight: 0.5,
+        doc: "the defaults",
+    },
+    ShippedPreset {
+        name: "Figure first",
+        figure: 0.75,
+        fill: 1.0,
+        weight: 0.5,
+        doc: "the figure first: a quarter of the readability force, letters filling their regions",
+    },
+];
+
+impl ShippedPreset {
+    /// The shipped preset of this name (case and spaces ignored, so
+    /// `figure-first` names "Figure first"); the error lists them.
+    pub fn named(name: &str) -> Result<ShippedPreset> {
+        let key = |s: &str| {
+            s.chars()
+                .filter(|c| c.is_alphanumeric())
+                .flat_map(char::to_lowercase)
+                .collect::<String>()
+        };
+        PRESETS
+            .iter()
+            .find(|p| key(p.name) == key(name))
+            .copied()
+            .ok_or_else(|| {
+                let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
+                Error::param(
+                    "preset",
+                    format!(
+                        "there is no preset \"{name}\"; the presets are {}",
+                        names.join(", ")
+                    ),
+                )
+            })
+    }
+
+    /// `to` with this preset's Figure, Fill and Weight (the variation stays).
+    pub fn applied_to(&self, to: &Controls) -> Controls {
+        Controls {
+            figure: self.figure,
+            fill: self.fill,
+            weight: self.weight,
+            variation: to.variation,
+        }
+    }
+}
+
 /// Share of the default semantic weight left at the legibility end.
 const LEGIBLE_W_SEM: f64 = 0.25;
 /// Share of the default pose limits (rotation, aspect beyond 1, shear) left
@@ -282,6 +362,42 @@ mod tests {
         let mut p = Params::default();
         c.apply(&mut p);
         p
+    }
+
+    #[test]
+    fn balanced_is_the_defaults_and_presets_are_found_by_name() {
+        let balanced = ShippedPreset::named("balanced").unwrap();
+        assert_eq!(balanced.applied_to(&Controls::default()), Controls::default());
+        assert_eq!(ShippedPreset::named("figure-first").unwrap().name, "Figure first");
+        assert_eq!(ShippedPreset::named("Figure First").unwrap().fill, 1.0);
+        let err = ShippedPreset::named("bold").unwrap_err().to_string();
+        assert!(
+            err.contains("\"bold\"") && err.contains("Legible, Balanced, Figure first"),
+            "{err}"
+        );
+        for p in PRESETS {
+            let c = p.applied_to(&Controls {
+                variation: 7,
+                ..Controls::default()
+            });
+            c.validate().unwrap();
+            assert_eq!(c.variation, 7);
+        }
+        // Legibility first has less figure pull than the defaults, figure first less readability force.
+        let d = Params::default().stage1;
+        let legible = applied(
+            ShippedPreset::named("legible")
+                .unwrap()
+                .applied_to(&Controls::default()),
+        );
+        assert!(legible.stage1.w_sem < d.w_sem);
+        let figure = applied(
+            ShippedPreset::named("figure first")
+                .unwrap()
+                .applied_to(&Controls::default()),
+        );
+        assert!(figure.stage1.lambda_read < d.lambda_read);
+        assert_eq!(figure.stage2.fill, 1.0);
     }
 
     #[test]

@@ -23,7 +23,9 @@ use crate::stage1::{Arrangement, Stage1};
 use crate::stage2;
 
 pub(crate) mod folder;
+mod variants;
 use folder::Staging;
+pub use variants::{export_variants, variant_folder, CONTACT_SHEET};
 
 /// Builds the run, makes `dir`'s staging folder (so an unwritable folder
 /// fails before minutes of work), and measures the initial IoU.

@@ -44,7 +44,7 @@ mod stage1;
 mod stage2;
 
 // A run and its settings.
-pub use controls::{Control, Controls};
+pub use controls::{Control, Controls, ShippedPreset, PRESETS};
 pub use error::{one_line, Error, Result, Stage2Error};
 pub use params::fields::{
     Choice as FieldChoice, CountWidget, FieldSpec, Kind as FieldKind, NumberWidget, Range as FieldRange,
@@ -116,6 +116,6 @@ pub use export::{
 };
 pub use figure::{ink_at, Rank, Ranker};
 pub use job::folder::is_finished as job_is_finished;
-pub use job::{realize_project, run as run_job};
+pub use job::{export_variants, realize_project, run as run_job, variant_folder, CONTACT_SHEET};
 pub use limits::{read_text_capped, MAX_BATCH_BYTES};
 pub use report::{fmt_iou, Report, ReportLetter, ReportTimings};

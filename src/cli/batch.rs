@@ -13,7 +13,7 @@ use super::scorer;
 #[derive(clap::Args)]
 pub struct BatchArgs {
     /// One JSON object per line: {"text": ..., "prompt": ..., "seed": 0, "params": {...},
-    /// "controls": {"figure": 0.8, "fill": 0.3, "weight": 0.5}, "name": ...}.
+    /// "preset": "Legible", "controls": {"figure": 0.8, "fill": 0.3, "weight": 0.5}, "name": ...}.
     pub jobs: PathBuf,
     #[arg(long)]
     pub out_dir: PathBuf,
@@ -40,6 +40,10 @@ pub struct JobLine {
     /// `generate`'s `--figure`, `--fill`, `--weight`; the seed is `seed`).
     #[serde(default)]
     controls: Option<ControlValues>,
+    /// A shipped preset's Figure, Fill and Weight, applied after `params`
+    /// and before `controls`.
+    #[serde(default)]
+    preset: Option<String>,
     /// Folder name; default `job-NNNNN` by line number.
     #[serde(default)]
     name: Option<String>,
@@ -135,6 +139,9 @@ pub fn parse_jobs(text: &str, file: &Path) -> Result<Vec<Job>> {
             serde_json::from_str(line).with_context(|| format!("{} line {}", file.display(), i + 1))?;
         let mut params = j.params.clone().unwrap_or_default();
         let at = || format!("{} line {}", file.display(), i + 1);
+        if let Some(name) = &j.preset {
+            super::apply_preset(name, &mut params).with_context(at)?;
+        }
         if let Some(c) = &j.controls {
             c.apply(&mut params).with_context(at)?;
         }

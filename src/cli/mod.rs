@@ -73,6 +73,11 @@ pub struct RunOptions {
     /// Which variation (the app's Variation control): the same as --seed.
     #[arg(long, conflicts_with = "seed")]
     pub variation: Option<u64>,
+    /// A shipped preset of Figure, Fill and Weight: `Legible`, `Balanced`
+    /// (the defaults) or `Figure first`; --figure, --fill and --weight
+    /// override it (README, "Presets").
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
     /// Figure ↔ Legibility, 0 (legibility first: less pull to the figure,
     /// tighter pose limits) to 1 (the figure first: no readability force, no
     /// pose limits); 0.5 is the defaults. Applied after --params (README, "Controls").
@@ -137,6 +142,9 @@ impl RunOptions {
         if let Some(d) = &self.device {
             p.stage1.device = DeviceChoice::parse(d).map_err(|reason| invalid("stage1.device", reason))?;
         }
+        if let Some(name) = &self.preset {
+            apply_preset(name, &mut p)?;
+        }
         apply_controls(
             [self.figure, self.fill, self.weight],
             |c| format!("--{}", c.name()),
@@ -153,6 +161,13 @@ impl RunOptions {
     pub fn seed(&self) -> u64 {
         self.variation.unwrap_or(self.seed)
     }
+}
+
+/// Writes the shipped preset `name`'s Figure, Fill and Weight into `p`.
+pub(crate) fn apply_preset(name: &str, p: &mut Params) -> Result<()> {
+    let preset = telligram::ShippedPreset::named(name)?;
+    preset.applied_to(&telligram::Controls::default()).apply(p);
+    Ok(())
 }
 
 /// Writes the controls given (Figure, Fill, Weight, in [`Control::ALL`]'s

@@ -48,6 +48,19 @@ pub struct State {
 }
 
 impl State {
+    /// Particle `j` alone, as a one-particle state at the same iteration
+    /// (one variant of a VSD run, to realise, save or continue on its own);
+    /// `None` when there is no particle `j`.
+    pub fn particle_alone(&self, j: usize) -> Option<State> {
+        let p = self.particles.get(j)?;
+        Some(State {
+            iteration: self.iteration,
+            seed: self.seed,
+            base_scale: self.base_scale,
+            particles: vec![p.clone()],
+        })
+    }
+
     /// Which letters are pinned, in reading order (particle 0's: a pin holds
     /// a letter in every particle).
     pub fn pins(&self) -> Vec<bool> {

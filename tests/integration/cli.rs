@@ -186,6 +186,22 @@ fn control_flags_are_checked_by_name_and_saved_with_the_project() {
 }
 
 #[test]
+fn a_preset_sets_the_controls_and_the_flags_override_it() {
+    let d = tmp("preset");
+    let mut args = gen("ox", "ox", d.to_str().unwrap());
+    args.extend(["--preset", "bold"]);
+    fails_with(&telligram(&args), &["\"bold\"", "Legible, Balanced, Figure first"]);
+    let mut args = gen("ox", "ox", d.to_str().unwrap());
+    args.extend(["--stage1-only", "--preset", "figure first", "--fill", "0.3"]);
+    let out = telligram(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let p = telligram::Project::load(&d.join("project.json")).unwrap();
+    let c = p.controls;
+    assert_eq!((c.figure, c.fill, c.weight), (0.75, 0.3, 0.5));
+    assert_eq!(p.run.params.stage1.lambda_read, 5.0);
+}
+
+#[test]
 fn unwritable_out_dir_is_refused() {
     let d = tmp("unwritable");
     std::fs::create_dir_all(&d).unwrap();

@@ -477,3 +477,84 @@ fn the_fill_setting_moves_coverage_monotonically() {
     // Measured at the defaults: 0.39 → 0.44 (0.5) → 0.49 (0.75, centred) → 0.60.
     assert!(all[4] > all[0] + 0.15, "fill did little: {all:?}");
 }
+
+#[test]
+fn export_all_writes_each_variant_and_a_contact_sheet() {
+    let dir = std::env::temp_dir().join(format!("telligram-variants-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut params = Params::default();
+    params.stage1.steps = 30;
+    params.stage1.resolution = 64;
+    params.stage1.particles = 3;
+    params.stage2.output_size = 256;
+    params.export.png_size = 256;
+    let run = telligram::Run {
+        text: "OX".into(),
+        silhouette: telligram::Silhouette::Prompt("ox".into()),
+        seed: 1,
+        params,
+        ..Default::default()
+    };
+    let mut p = telligram::Pipeline::from_run(run.clone()).unwrap();
+    while !p.stage1.is_done() {
+        p.stage1.step().unwrap();
+    }
+    let state = p.stage1.state().clone();
+    assert_eq!(state.particles.len(), 3);
+    let scorer = Scorer::embedded().unwrap();
+    let mut calls = Vec::new();
+    let folders =
+        telligram::export_variants(&run, &state, &dir, &scorer, &mut |done, n| calls.push((done, n)))
+            .unwrap();
+    assert_eq!(calls, vec![(0, 3), (1, 3), (2, 3), (3, 3)]);
+    assert_eq!(folders.len(), 3);
+    for (j, f) in folders.iter().enumerate() {
+        assert_eq!(f, &dir.join(format!("variant-{}", j + 1)));
+        for file in [
+            "calligram.svg",
+            "calligram.png",
+            "report.json",
+            "project.json",
+            "occupancy.png",
+        ] {
+            assert!(f.join(file).is_file(), "{} has no {file}", f.display());
+        }
+        // Each variant's project is that particle alone, and it realises again.
+        let saved = telligram::ProjectFile::load(&f.join("project.json")).unwrap();
+        let alone = saved.project.state.clone().unwrap();
+        assert_eq!(alone.particles.len(), 1);
+        // JSON keeps the numbers to about their last bit: compared within 1e-9.
+        let poses = |p: &telligram::ParticleState| -> Vec<f64> {
+            p.letters
+                .iter()
+                .flat_map(|l| [l.pose.tx, l.pose.ty, l.pose.sx, l.pose.sy, l.pose.rot])
+                .collect()
+        };
+        let (a, b) = (poses(&alone.particles[0]), poses(&state.particles[j]));
+        assert!(
+            a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-9),
+            "{a:?} vs {b:?}"
+        );
+        assert_eq!(saved.project.run.params.stage1.particles, 1);
+    }
+    let sheet = image::open(dir.join(telligram::CONTACT_SHEET)).unwrap();
+    // Three variants: two columns, two rows of 384 px tiles and 16 px gaps.
+    assert_eq!(
+        (sheet.width(), sheet.height()),
+        (2 * 384 + 3 * 16, 2 * 384 + 3 * 16)
+    );
+    // The particles differ, so their calligrams do.
+    let a = std::fs::read(folders[0].join("calligram.svg")).unwrap();
+    let b = std::fs::read(folders[1].join("calligram.svg")).unwrap();
+    assert_ne!(a, b);
+    // An empty state is refused with a message, and writes nothing.
+    let empty = telligram::State {
+        particles: Vec::new(),
+        ..state
+    };
+    let other = dir.join("empty");
+    let err = telligram::export_variants(&run, &empty, &other, &scorer, &mut |_, _| {}).unwrap_err();
+    assert!(err.to_string().contains("no Stage 1 state"), "{err}");
+    assert!(!other.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

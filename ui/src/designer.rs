@@ -4,7 +4,8 @@
 //! `Params` is the engine's ([`telligram::Control::apply`]), so the app, the
 //! CLI's `--figure`/`--fill`/`--weight`/`--variation` and the project file
 //! agree. Every engine setting stays below, under *Advanced*. Presets are
-//! named sets of the three sliders, saved with the app's data.
+//! named sets of the three sliders: the shipped ones ([`telligram::PRESETS`])
+//! first, then the user's, saved with the app's data.
 
 use egui::{DragValue, Slider, Ui};
 use serde::{Deserialize, Serialize};
@@ -19,6 +20,14 @@ pub struct Preset {
 }
 
 impl Preset {
+    /// A preset Telligram ships, as the list shows it.
+    pub fn shipped(p: &telligram::ShippedPreset) -> Self {
+        Preset {
+            name: p.name.to_owned(),
+            controls: p.applied_to(&Controls::default()),
+        }
+    }
+
     /// `to` with this preset's Figure, Fill and Weight.
     pub fn applied_to(&self, to: &Controls) -> Controls {
         Controls {

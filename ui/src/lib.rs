@@ -11,7 +11,8 @@
 //! through [`export::SaveDialog`]: the desktop portal when one answers, else
 //! the app's own [`file_dialog`]. [`targets`] shows the prompt's silhouettes.
 //! [`live_calligram`] realises the running state at preview size on a
-//! background thread for the canvas's Live calligram view.
+//! background thread for the canvas's Live calligram view (each variant's
+//! too); [`export_all`] writes every variant on its own thread.
 //!
 //! ```no_run
 //! use telligram_ui::{AppConfig, TelligramApp};
@@ -27,6 +28,7 @@ pub mod controls;
 pub mod designer;
 pub mod editor;
 pub mod export;
+pub mod export_all;
 pub mod file_dialog;
 pub mod history;
 pub mod live;

@@ -109,6 +109,20 @@ impl Live {
         self.latest = Some(p);
     }
 
+    /// Makes particle `j` of the newest progress the first (the run has
+    /// ended: a live run swaps in the worker, `Command::PickParticle`), and
+    /// derives the scenes and textures again.
+    pub fn swap_particles(&mut self, ctx: &egui::Context, j: usize) {
+        let Some(mut p) = self.latest.take() else { return };
+        if j < p.state.particles.len() && j < p.snapshot.particles.len() {
+            p.state.particles.swap(0, j);
+            p.snapshot.particles.swap(0, j);
+        }
+        let received = self.received;
+        self.accept(ctx, p);
+        self.received = received;
+    }
+
     /// Ends the worker (if any) without waiting for it, and forgets the run.
     pub fn clear(&mut self) {
         self.retire();

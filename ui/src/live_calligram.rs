@@ -7,7 +7,9 @@
 //! then [`telligram::realize`] with the embedded scorer), on a clone
 //! of the params whose `stage2.output_size` is [`PREVIEW_SIZE`]; the thread
 //! also renders the glyphs into an image, so the UI only uploads a texture
-//! when a new result arrives. UI → thread: jobs over a channel (the thread
+//! when a new result arrives. With several particles (the variants grid) a
+//! job realises each of them, the others at [`VARIANT_SIZE`], and the
+//! cool-down below grows with the job. UI → thread: jobs over a channel (the thread
 //! realises only the newest one pending); thread → UI: results over another,
 //! taken with `try_recv` each frame. The UI never waits for the thread.
 //!
@@ -35,6 +37,11 @@ pub const PREVIEW_SIZE: usize = 320;
 /// Side of the preview image drawn on the canvas, pixels (the glyph polygons
 /// rendered larger than Stage 2 ran, so edges stay smooth on screen).
 const IMAGE_SIZE: usize = 512;
+/// Stage 2's output size for the other variants' previews (the grid's
+/// thumbnails), pixels: about 50 ms each, most of it the scorer's calls.
+pub const VARIANT_SIZE: usize = 192;
+/// Side of a variant's thumbnail image, pixels.
+const VARIANT_IMAGE_SIZE: usize = 256;
 /// The shortest time between the end of one preview and the start of the next.
 pub const MIN_INTERVAL: Duration = Duration::from_millis(300);
 /// After a realisation of `t`, the thread idles for at least `IDLE_FACTOR · t`
@@ -52,6 +59,8 @@ struct Job {
     state: State,
     export: ExportParams,
     generation: u64,
+    /// How many particles to realise (1: particle 0 only).
+    variants: usize,
 }
 
 /// Thread → UI: a preview (or why there is none).
@@ -62,7 +71,8 @@ struct Reply {
     text: String,
     /// The thread's time on the job (Stage 2 and the rendering).
     busy: Duration,
-    result: Result<(Calligram, ColorImage), String>,
+    /// Particle 0's calligram and image, then the other variants' images.
+    result: Result<(Calligram, ColorImage, Vec<ColorImage>), String>,
 }
 
 /// The preview thread: one per app, started on the first request.
@@ -136,25 +146,48 @@ fn serve(jobs: &Receiver<Job>, replies: &Sender<Reply>, repaint: &dyn Fn()) {
     }
 }
 
-/// Stage 2 at preview size, as the app's Realize runs it, and its image.
-fn preview(job: &Job, scorer: &mut Option<Scorer>) -> Result<(Calligram, ColorImage), String> {
-    let mut run = job.run.clone();
-    let size = &mut run.params.stage2.output_size;
-    *size = (*size).min(PREVIEW_SIZE);
-    let a = Arrangement::from_run(&run, job.state.clone()).map_err(|e| telligram::one_line(&e))?;
+type Previews = (Calligram, ColorImage, Vec<ColorImage>);
+
+/// Stage 2 at preview size, as the app's Realize runs it, and its image; then
+/// the other variants' at [`VARIANT_SIZE`].
+fn preview(job: &Job, scorer: &mut Option<Scorer>) -> Result<Previews, String> {
     let scorer = match scorer {
         Some(s) => s,
         None => scorer.insert(Scorer::embedded().map_err(|e| e.to_string())?),
     };
-    let c = telligram::realize(&a, &*scorer).map_err(|e| telligram::one_line(&e))?;
+    let (c, img) = realize_one(job, &job.state, PREVIEW_SIZE, IMAGE_SIZE, scorer)?;
+    let n = job.variants.min(job.state.particles.len());
+    let mut others = Vec::with_capacity(n.saturating_sub(1));
+    for j in 1..n {
+        let Some(alone) = job.state.particle_alone(j) else {
+            break;
+        };
+        others.push(realize_one(job, &alone, VARIANT_SIZE, VARIANT_IMAGE_SIZE, scorer)?.1);
+    }
+    Ok((c, img, others))
+}
+
+/// Particle 0 of `state` realised at `size` (at most the params' own) and
+/// drawn into an image of `image` pixels.
+fn realize_one(
+    job: &Job,
+    state: &State,
+    size: usize,
+    image: usize,
+    scorer: &Scorer,
+) -> Result<(Calligram, ColorImage), String> {
+    let mut run = job.run.clone();
+    let out = &mut run.params.stage2.output_size;
+    *out = (*out).min(size);
+    let a = Arrangement::from_run(&run, state.clone()).map_err(|e| telligram::one_line(&e))?;
+    let c = telligram::realize(&a, scorer).map_err(|e| telligram::one_line(&e))?;
     // Glyphs only, on a transparent ground: the canvas's paper shows through.
     let export = ExportParams {
         transparent: true,
         ..job.export.clone()
     };
-    let pm = telligram::render_png(&c, &export, IMAGE_SIZE).map_err(|e| telligram::one_line(&e))?;
-    let img = ColorImage::from_rgba_premultiplied([IMAGE_SIZE, IMAGE_SIZE], pm.data());
-    Ok((c, img))
+    let pm = telligram::render_png(&c, &export, image).map_err(|e| telligram::one_line(&e))?;
+    Ok((c, ColorImage::from_rgba_premultiplied([image, image], pm.data())))
 }
 
 /// How long to wait after a preview that kept the thread busy for `busy`.
@@ -168,6 +201,8 @@ struct Shown {
     texture: TextureHandle,
     iteration: usize,
     text: String,
+    /// The other variants' previews: particle `j` at `j − 1`.
+    variants: Vec<TextureHandle>,
 }
 
 /// The UI's side of the live calligram: what to ask for and when, and the
@@ -196,8 +231,9 @@ impl LiveCalligram {
     /// Once per frame: takes what the thread sent (never blocks), and asks
     /// for a preview of `want` — the document's run and the newest Stage 1
     /// state, `None` when no preview should be made now — when the throttle
-    /// allows. `ctx` is woken when a result arrives or the cool-down ends.
-    pub fn update(&mut self, ctx: &egui::Context, want: Option<(&Run, &State)>) {
+    /// allows; `variants`: how many of its particles to realise. `ctx` is
+    /// woken when a result arrives or the cool-down ends.
+    pub fn update(&mut self, ctx: &egui::Context, want: Option<(&Run, &State)>, variants: usize) {
         self.poll(ctx);
         let Some((run, state)) = want else { return };
         if self.busy || self.sent.as_ref() == Some(state) {
@@ -223,6 +259,7 @@ impl LiveCalligram {
             state: state.clone(),
             export: run.params.export.clone(),
             generation: self.generation,
+            variants: variants.max(1),
         };
         let sent = self
             .thread
@@ -271,7 +308,7 @@ impl LiveCalligram {
 
     fn accept(&mut self, ctx: &egui::Context, r: Reply) {
         match r.result {
-            Ok((calligram, img)) => {
+            Ok((calligram, img, others)) => {
                 match &mut self.shown {
                     Some(s) => {
                         s.texture.set(img, TextureOptions::LINEAR);
@@ -286,7 +323,21 @@ impl LiveCalligram {
                             texture,
                             iteration: r.iteration,
                             text: r.text,
+                            variants: Vec::new(),
                         });
+                    }
+                }
+                if let Some(s) = &mut self.shown {
+                    s.variants.truncate(others.len());
+                    for (i, img) in others.into_iter().enumerate() {
+                        match s.variants.get_mut(i) {
+                            Some(t) => t.set(img, TextureOptions::LINEAR),
+                            None => s.variants.push(ctx.load_texture(
+                                format!("live-calligram-{}", i + 1),
+                                img,
+                                TextureOptions::LINEAR,
+                            )),
+                        }
                     }
                 }
                 self.error = None;
@@ -319,6 +370,21 @@ impl LiveCalligram {
     /// The preview's texture, once one has arrived.
     pub fn texture_id(&self) -> Option<TextureId> {
         self.shown.as_ref().map(|s| s.texture.id())
+    }
+
+    /// The preview of variant (particle) `j`, once one has arrived: particle
+    /// 0's is [`texture_id`](Self::texture_id).
+    pub fn variant_texture_id(&self, j: usize) -> Option<TextureId> {
+        let s = self.shown.as_ref()?;
+        match j {
+            0 => Some(s.texture.id()),
+            _ => s.variants.get(j - 1).map(TextureHandle::id),
+        }
+    }
+
+    /// How many variants the newest preview shows (0 before the first).
+    pub fn variants_shown(&self) -> usize {
+        self.shown.as_ref().map_or(0, |s| 1 + s.variants.len())
     }
 
     /// The newest preview's calligram (at preview size).

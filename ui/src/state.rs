@@ -95,6 +95,8 @@ pub struct AppData {
     pub auto: Option<bool>,
     /// The designer's saved presets, in the order saved.
     pub presets: Vec<crate::designer::Preset>,
+    /// How many variants *Run variants* starts (`None`: the default, 4).
+    pub variants: Option<usize>,
 }
 
 /// How many recent files are kept.

@@ -6,8 +6,13 @@
 //! next one). Worker → UI: [`Event`]s over a small bounded channel filled with
 //! `try_send`, so neither side ever waits for the other: when the UI is slow
 //! (or its window hidden) the worker keeps stepping and coalesces its progress
-//! in an outbox, newest snapshot kept and the loss history merged. Every send
-//! wakes the UI through the `repaint` callback (`ctx.request_repaint()`).
+//! in an outbox, newest snapshot kept and the loss history merged. Progress
+//! goes out at most every [`PROGRESS_INTERVAL`] (the iterations between are
+//! merged into the next one, so the loss plot still gets every iteration);
+//! every other event goes at once. Every send wakes the UI through the
+//! `repaint` callback (`ctx.request_repaint()`): a repaint per iteration kept
+//! the UI drawing 200 frames a second, and on a software renderer those
+//! frames took the cores Stage 1 runs on.
 
 use std::collections::VecDeque;
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, SyncSender, TryRecvError, TrySendError};
@@ -20,6 +25,9 @@ use telligram::{Losses, Params, Pipeline, Project, SilhouetteSource, Snapshot, S
 pub const THREAD_NAME: &str = "stage1-worker";
 /// Events in flight at most; the rest wait, coalesced, in the worker's outbox.
 const CHANNEL_CAPACITY: usize = 8;
+/// The shortest time between two progress events (about 40 a second, more
+/// than a screen shows of a run).
+pub const PROGRESS_INTERVAL: Duration = Duration::from_millis(25);
 
 /// Everything a run starts from.
 #[derive(Clone, Debug)]
@@ -200,6 +208,8 @@ struct Outbox {
     queue: VecDeque<Event>,
     repaint: Box<dyn Fn() + Send>,
     closed: bool,
+    /// When the last progress went out.
+    last_progress: Option<Instant>,
 }
 
 impl Outbox {
@@ -209,6 +219,7 @@ impl Outbox {
             queue: VecDeque::new(),
             repaint,
             closed: false,
+            last_progress: None,
         }
     }
 
@@ -229,11 +240,30 @@ impl Outbox {
         self.flush();
     }
 
+    /// Sends what fits; a queue of progress alone waits until
+    /// [`PROGRESS_INTERVAL`] has passed since the last one went out.
     fn flush(&mut self) {
+        let only_progress = self.queue.iter().all(|e| matches!(e, Event::Progress(_)));
+        let early = self
+            .last_progress
+            .is_some_and(|t| t.elapsed() < PROGRESS_INTERVAL);
+        if only_progress && early {
+            return;
+        }
+        self.send_all();
+    }
+
+    fn send_all(&mut self) {
         let mut sent = false;
         while let Some(ev) = self.queue.pop_front() {
+            let progress = matches!(ev, Event::Progress(_));
             match self.tx.try_send(ev) {
-                Ok(()) => sent = true,
+                Ok(()) => {
+                    sent = true;
+                    if progress {
+                        self.last_progress = Some(Instant::now());
+                    }
+                }
                 Err(TrySendError::Full(ev)) => {
                     self.queue.push_front(ev);
                     break;
@@ -258,7 +288,7 @@ impl Outbox {
     fn flush_before_exit(&mut self) {
         let deadline = Instant::now() + Duration::from_secs(2);
         while self.has_pending() && !self.closed && Instant::now() < deadline {
-            self.flush();
+            self.send_all();
             if self.has_pending() {
                 (self.repaint)();
                 std::thread::sleep(Duration::from_millis(5));

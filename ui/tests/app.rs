@@ -21,6 +21,8 @@ mod controls_panel;
 mod designer;
 #[path = "app/live_calligram.rs"]
 mod live_calligram;
+#[path = "app/variants.rs"]
+mod variants;
 
 pub use common::*;
 
@@ -356,9 +358,9 @@ fn variants_side_by_side_and_pick() {
     let before = h.state().latest_snapshot().unwrap().clone();
     assert_eq!(before.particles.len(), 3);
     // The strip scrolls sideways: bring the third variant into view, then click it.
-    h.get_by_label("Pick variant 3").scroll_to_me();
+    h.get_by_label("Use variant 3").scroll_to_me();
     h.step();
-    h.get_by_label("Pick variant 3").click();
+    h.get_by_label("Use variant 3").click();
     h.step();
     let geometry = |l: &[telligram::LetterSnapshot]| -> Vec<_> {
         l.iter().map(|l| (l.pose, l.joints.clone())).collect()

@@ -72,7 +72,8 @@ impl TelligramApp {
             }
             _ => None,
         };
-        self.live_calligram.update(ctx, want);
+        let variants = self.live.scenes.len().max(1);
+        self.live_calligram.update(ctx, want, variants);
     }
 
     pub(super) fn start(&mut self, ctx: &egui::Context) {
@@ -285,6 +286,7 @@ impl TelligramApp {
             FilePurpose::ExportSvg => self.write_export(&path, true),
             FilePurpose::ExportPng => self.write_export(&path, false),
             FilePurpose::Silhouette => self.use_silhouette_file(&path),
+            FilePurpose::ExportVariants => self.export_variants(path),
         }
     }
 
@@ -606,6 +608,12 @@ impl TelligramApp {
             }
             DesignerAction::SavePreset => {
                 let name = self.preset_name.trim().to_owned();
+                if telligram::ShippedPreset::named(&name).is_ok() {
+                    self.banner = Some(Banner::error(format!(
+                        "\"{name}\" is a preset Telligram ships: save yours under another name"
+                    )));
+                    return false;
+                }
                 let preset = crate::designer::Preset {
                     name: name.clone(),
                     controls: self.doc.controls,
@@ -619,7 +627,7 @@ impl TelligramApp {
                 false
             }
             DesignerAction::PickPreset(i) => {
-                let Some(p) = self.data.presets.get(i) else {
+                let Some(p) = self.preset_list().into_iter().nth(i) else {
                     return false;
                 };
                 if let Err(e) = p.controls.validate() {

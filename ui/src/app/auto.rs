@@ -33,7 +33,7 @@ pub struct AutoState {
     /// An edit since the last action needs Stage 1 again.
     stage1: bool,
     /// The run Auto started realises when it finishes.
-    realize_when_done: bool,
+    pub(super) realize_when_done: bool,
     /// Runs started (by Auto or by hand) since the app started, for tests.
     pub(super) runs_started: usize,
     /// Calligrams Stage 2 made (by Auto or Realize) since the app started.

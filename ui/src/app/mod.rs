@@ -7,6 +7,7 @@
 mod actions;
 mod auto;
 mod files;
+mod grid;
 mod preview;
 
 use auto::AutoState;
@@ -37,7 +38,7 @@ use crate::state::{AppData, LayoutDoc};
 use crate::targets::{self, TargetsState};
 use crate::toolbar::{self, Banner, StatusInfo, ToolbarAction, ToolbarInfo};
 use crate::variants;
-use crate::worker::{Command, RunStatus};
+use crate::worker::RunStatus;
 use telligram::Project;
 
 /// How the app is set up: where its data lives, how it asks for files, and
@@ -113,6 +114,8 @@ pub enum FilePurpose {
     ExportSvg,
     ExportPng,
     Silhouette,
+    /// The folder Export all writes the variants into.
+    ExportVariants,
 }
 
 /// The Telligram desktop app.
@@ -168,6 +171,8 @@ pub struct TelligramApp {
     preset_name: String,
     /// The canvas drew the figure guide in the last frame.
     guide_shown: bool,
+    /// Export all in progress.
+    exporting: Option<crate::export_all::ExportAllJob>,
 }
 
 impl TelligramApp {
@@ -227,6 +232,7 @@ impl TelligramApp {
             auto_default: config.auto,
             preset_name: String::new(),
             guide_shown: false,
+            exporting: None,
         };
         if let Some(p) = config.open {
             app.open_project(&p);
@@ -293,6 +299,12 @@ impl TelligramApp {
         self.live_calligram.calligram()
     }
 
+    /// How many variants the newest live preview shows (each variant's own
+    /// calligram; 0 before the first preview).
+    pub fn live_variants_shown(&self) -> usize {
+        self.live_calligram.variants_shown()
+    }
+
     /// Live calligram previews received since the app started.
     pub fn live_calligrams_received(&self) -> usize {
         self.live_calligram.received
@@ -354,10 +366,11 @@ impl TelligramApp {
         self.poll_worker(&ctx);
         self.poll_realize();
         self.poll_live_calligram(&ctx);
+        self.poll_export_all(&ctx);
         let mut tool_actions = self.shortcuts(ui);
         let mut editor_actions = Vec::new();
         let mut canvas_events = Vec::new();
-        let mut picked = None;
+        let mut variant_actions = Vec::new();
         let mut params_changed = false;
         let mut designer_actions = Vec::new();
         let mut exclude = None;
@@ -380,13 +393,30 @@ impl TelligramApp {
                 ui.columns(2, |cols| {
                     cols[0].strong("Losses");
                     plot::loss_plot_ui(&mut cols[0], &self.live.losses);
-                    cols[1].strong("Variants");
-                    picked = variants::variants_ui(
-                        &mut cols[1],
-                        &self.live.scenes,
-                        &self.live.textures,
-                        &self.data.view,
-                    );
+                    let saved;
+                    let (scenes, textures) = if self.live.scenes.is_empty() {
+                        saved = self.saved_variant_scenes();
+                        (saved.as_slice(), None)
+                    } else {
+                        (self.live.scenes.as_slice(), Some(&self.live.textures))
+                    };
+                    let calligrams = (0..scenes.len())
+                        .map(|j| {
+                            self.live_calligram
+                                .variant_texture_id(j)
+                                .filter(|_| self.data.view.calligram && !self.live.scenes.is_empty())
+                        })
+                        .collect();
+                    let info = variants::VariantsInfo {
+                        scenes,
+                        textures,
+                        calligrams,
+                        view: &self.data.view,
+                        count: self.variants_count(),
+                        exporting: self.exporting.as_ref().map(|e| e.progress),
+                        running: self.live.is_active(),
+                    };
+                    variant_actions = variants::variants_ui(&mut cols[1], &info);
                 });
             });
         egui::Panel::left("editor")
@@ -418,11 +448,12 @@ impl TelligramApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     let mut auto = self.auto();
+                    let presets = self.preset_list();
                     designer_actions = designer::designer_ui(
                         ui,
                         &mut self.doc.controls,
                         &mut auto,
-                        &self.data.presets,
+                        &presets,
                         &mut self.preset_name,
                     );
                     ui.add_space(4.0);
@@ -467,8 +498,8 @@ impl TelligramApp {
         if params_changed {
             self.apply_params();
         }
-        if let Some(j) = picked {
-            self.live.send(Command::PickParticle(j));
+        for a in variant_actions {
+            self.apply_variants(&ctx, a);
         }
         for a in tool_actions {
             self.apply_toolbar(&ctx, a);
