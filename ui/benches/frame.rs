@@ -1,7 +1,8 @@
 //! UI frame time while Stage 1 runs on the worker with a 10-letter word, with
 //! the live calligram (Stage 2 previews on `stage2-preview`) off and on.
 //!
-//! `cargo bench -p telligram-ui --bench frame [-- FRAMES [PARTICLES]]` runs the app's own
+//! `cargo bench -p telligram-ui --bench frame [-- FRAMES [PARTICLES]]` (PARTICLES 4:
+//! the variants grid's default, every cell with its live calligram) runs the app's own
 //! frame (`ui_root` inside `Context::run_ui`, then tessellation) headless at a
 //! 60 Hz pace, FRAMES per mode in alternating blocks, and prints mean / p95 /
 //! max milliseconds and the worker's iterations per second for each mode.
@@ -82,6 +83,8 @@ fn main() {
     let mut cfg = AppConfig::new(&dir).with_document(Project::new(Run::new(WORD, "camel", 0, params)));
     cfg.offer_recovery = false;
     cfg.autosave_interval = Duration::from_secs(5);
+    // Auto on, as in the desktop app (it acts on edits; the bench makes none).
+    cfg.auto = true;
     let mut app = TelligramApp::new(cfg);
     let ctx = egui::Context::default();
     let t0 = Instant::now();

@@ -32,12 +32,16 @@ pub struct Live {
     pub fresh: bool,
     /// Workers let go of, still finishing their last iteration.
     retired: Vec<JoinHandle<()>>,
+    /// When the run started, and the iteration it started from.
+    started: Option<(Instant, usize)>,
 }
 
 impl Live {
     /// Spawns the worker; `ctx` is woken after every event it sends.
     pub fn start(&mut self, req: RunRequest, ctx: &egui::Context) -> std::io::Result<()> {
         let continuing = req.project.state.is_some();
+        let from = req.project.state.as_ref().map_or(0, |s| s.iteration);
+        self.started = Some((Instant::now(), from));
         let ctx = ctx.clone();
         let worker = Worker::spawn(req, move || ctx.request_repaint())?;
         self.retire();
@@ -81,6 +85,10 @@ impl Live {
         }
         for e in &drained.events {
             match e {
+                Event::Status(RunStatus::Finished) => {
+                    self.status = Some(RunStatus::Finished);
+                    self.log_finished();
+                }
                 Event::Status(s) => self.status = Some(*s),
                 Event::Failed(_) => self.status = Some(RunStatus::Stopped),
                 _ => {}
@@ -95,6 +103,20 @@ impl Live {
             }
         }
         drained.events
+    }
+
+    /// Writes the finished run's rate to stderr (what a real-window check
+    /// reads; the status bar shows it live).
+    fn log_finished(&mut self) {
+        let (Some((t, from)), Some(p)) = (self.started.take(), &self.latest) else {
+            return;
+        };
+        let secs = t.elapsed().as_secs_f64();
+        let done = p.snapshot.iteration.saturating_sub(from);
+        eprintln!(
+            "telligram-ui: Stage 1 finished: {done} iterations in {secs:.2} s ({:.0} it/s, preparing included)",
+            done as f64 / secs.max(1e-9)
+        );
     }
 
     fn accept(&mut self, ctx: &egui::Context, p: Box<Progress>) {

@@ -6,7 +6,22 @@ use eframe::egui;
 use telligram_ui::capture::Capture;
 use telligram_ui::{AppConfig, TelligramApp};
 
+/// Rasteriser threads for Mesa's software renderers (lavapipe, llvmpipe)
+/// unless `LP_NUM_THREADS` says otherwise: the cores Stage 1 leaves, at least
+/// one. Stage 1 keeps two or three threads busy; on the 2-core machine
+/// lavapipe's default of one thread per core took them, and the app's Stage 1
+/// ran at about 150 iterations a second instead of about 530 (README, "The
+/// app"). A hardware GPU's driver ignores it.
+fn software_renderer_threads() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    cores.saturating_sub(3).max(1)
+}
+
 fn main() -> eframe::Result {
+    // Before any thread starts (and before the Vulkan driver loads).
+    if std::env::var_os("LP_NUM_THREADS").is_none() {
+        std::env::set_var("LP_NUM_THREADS", software_renderer_threads().to_string());
+    }
     let mut config = AppConfig::desktop();
     let mut args = std::env::args().skip(1);
     let (mut shot, mut after) = (None, 150);

@@ -13,6 +13,16 @@ use crate::canvas::{paint_scene, CanvasTextures, Layers};
 use crate::scene::Scene;
 use crate::state::View;
 
+/// What a cell shows once its calligram has arrived: that alone.
+const CALLIGRAM_ONLY: View = View {
+    occupancy: false,
+    x0: false,
+    skeleton: false,
+    letters: false,
+    calligram: true,
+    guide: false,
+};
+
 /// Side of one variant's cell, points.
 const THUMB: f32 = 132.0;
 /// The variants a run gets when the user has not chosen.
@@ -104,12 +114,22 @@ pub fn variants_ui(ui: &mut Ui, info: &VariantsInfo<'_>) -> Vec<VariantsAction> 
             for (j, scene) in info.scenes.iter().enumerate() {
                 ui.vertical(|ui| {
                     let (rect, resp) = ui.allocate_exact_size(Vec2::splat(THUMB), Sense::click());
-                    let mut layers = match info.textures {
-                        Some(t) => t.layers(j, info.view),
-                        None => Layers::default(),
-                    };
-                    layers.calligram = info.calligrams.get(j).copied().flatten();
-                    paint_scene(ui.painter(), rect, scene, layers, info.view, None);
+                    let calligram = info.calligrams.get(j).copied().flatten();
+                    if calligram.is_some() {
+                        // The variant's calligram alone: its letters and skeleton
+                        // under it would only blur a cell this small.
+                        let layers = Layers {
+                            calligram,
+                            ..Layers::default()
+                        };
+                        paint_scene(ui.painter(), rect, scene, layers, &CALLIGRAM_ONLY, None);
+                    } else {
+                        let layers = match info.textures {
+                            Some(t) => t.layers(j, info.view),
+                            None => Layers::default(),
+                        };
+                        paint_scene(ui.painter(), rect, scene, layers, info.view, None);
+                    }
                     let colour = if j == 0 {
                         egui::Color32::from_rgb(255, 196, 0)
                     } else if resp.hovered() {

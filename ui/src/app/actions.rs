@@ -60,19 +60,21 @@ impl TelligramApp {
         if stale && !self.live_calligram.is_empty() {
             self.live_calligram.clear();
         }
+        let variants = self.live.scenes.len().max(1);
         let want = match &self.live.latest {
             Some(p)
                 // Not only while running: a finished or stopped run gets one
                 // preview of its last state (the state check in `update`).
+                // The realised calligram covering the canvas needs none, but
+                // the variants grid's cells still do.
                 if self.data.view.calligram
                     && self.realizing.is_none()
-                    && !(self.show_calligram && self.realized.is_some()) =>
+                    && (variants > 1 || !(self.show_calligram && self.realized.is_some())) =>
             {
                 Some((&self.doc.run, &p.state))
             }
             _ => None,
         };
-        let variants = self.live.scenes.len().max(1);
         self.live_calligram.update(ctx, want, variants);
     }
 
@@ -146,7 +148,10 @@ impl TelligramApp {
                 let quiet = std::mem::take(&mut self.auto_state.quiet_realize);
                 if warnings.is_empty() && quiet {
                     // Auto's: no banner, which would move the panels while the designer types.
-                    eprintln!("telligram-ui: Auto: realized in {:.0} ms", c.stage2_ms);
+                    let since = self.auto_state.last_edit.map_or(String::new(), |t| {
+                        format!(", {:.2} s after the last edit", t.elapsed().as_secs_f64())
+                    });
+                    eprintln!("telligram-ui: Auto: realized in {:.0} ms{since}", c.stage2_ms);
                 } else {
                     self.banner = Some(if warnings.is_empty() {
                         Banner::info(format!("Realized in {:.0} ms", c.stage2_ms))

@@ -41,6 +41,8 @@ pub struct AutoState {
     /// The Stage 2 in flight is Auto's: it shows no banner (a banner coming
     /// and going moves the panels under the designer's typing).
     pub(super) quiet_realize: bool,
+    /// When the last edit Auto heard of happened (its log measures from it).
+    pub(super) last_edit: Option<Instant>,
 }
 
 impl AutoState {
@@ -53,6 +55,7 @@ impl AutoState {
             runs_started: 0,
             calligrams_made: 0,
             quiet_realize: false,
+            last_edit: None,
         }
     }
 }
@@ -96,7 +99,9 @@ impl TelligramApp {
         if !self.auto() {
             return;
         }
-        self.auto_state.due = Some(Instant::now() + self.auto_state.debounce);
+        let now = Instant::now();
+        self.auto_state.last_edit = Some(now);
+        self.auto_state.due = Some(now + self.auto_state.debounce);
         self.auto_state.stage1 |= redo == Redo::Stage1;
     }
 
