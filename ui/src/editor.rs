@@ -320,11 +320,12 @@ fn prompt_ui(ui: &mut Ui, st: &mut EditorState, doc: &mut Project, actions: &mut
 }
 
 /// "3 silhouettes: violin, …", or for a prompt WordNet led elsewhere
-/// "cello → violin: 3 silhouettes" (the whole walk shows on hover).
+/// "cello, as violin: 3 silhouettes" (the whole walk shows on hover; no
+/// arrow: the app's UI font has none).
 pub fn matched_line(prompt: &str, names: &[String], count: usize, via: Option<&Via>) -> String {
     let plural = if count == 1 { "" } else { "s" };
     match via {
-        Some(v) => format!("{prompt} → {}: {count} silhouette{plural}", v.word),
+        Some(v) => format!("{prompt}, as {}: {count} silhouette{plural}", v.word),
         None => format!("{count} silhouette{plural}: {}", names.join(", ")),
     }
 }
@@ -528,7 +529,7 @@ mod tests {
         assert_eq!(via.word, "violin");
         assert!(via.line.contains("sister term"), "{}", via.line);
         let line = matched_line("cello", names, *count, Some(via));
-        assert_eq!(line, format!("cello → violin: {count} silhouettes"));
+        assert_eq!(line, format!("cello, as violin: {count} silhouettes"));
         let (status, _) = PromptStatus::of("camel");
         assert!(
             matches!(status, PromptStatus::Matched { via: None, .. }),

@@ -22,9 +22,39 @@ impl TelligramApp {
                 self.data.add_recent(path);
                 self.save_app_data();
                 self.banner = Some(Banner::info(format!("Opened {}", path.display())));
+                self.fall_back_if_font_missing();
             }
             Err(e) => self.banner = Some(Banner::error(file_error("open", path, e))),
         }
+    }
+
+    /// A project whose font this machine lacks (or cannot read) opens in
+    /// the Hershey font instead, with a banner that names the font and why;
+    /// its Stage 1 state was made with the other font's skeletons, so it
+    /// starts from the layout. The file stays as it is until saved.
+    fn fall_back_if_font_missing(&mut self) {
+        let layout = &self.doc.run.params.layout;
+        if layout.font == telligram::HERSHEY {
+            return;
+        }
+        let Err(e) = telligram::SkeletonFont::load(&layout.font, layout.joint_spacing) else {
+            return;
+        };
+        self.doc.run.params.layout.font = telligram::HERSHEY.to_owned();
+        let had_state = self.doc.state.take().is_some();
+        self.controls.reset_to(&self.doc.run.params);
+        self.preview = None;
+        self.saved_scene = None;
+        self.banner = Some(Banner::error(format!(
+            "{}. Showing the project in {} instead{}; pick another font under Advanced (Layout). The file is unchanged until you save.",
+            telligram::one_line(&e),
+            telligram::HERSHEY,
+            if had_state {
+                " (its Stage 1 state needs the missing font's skeletons: it starts again from the layout)"
+            } else {
+                ""
+            },
+        )));
     }
 
     pub(super) fn after_load(&mut self, path: Option<PathBuf>) {

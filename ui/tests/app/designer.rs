@@ -289,3 +289,34 @@ fn the_final_calligram_shows_beside_its_target_with_the_guide_on() {
     );
     assert!(h.state().figure_guide_shown());
 }
+
+#[test]
+fn a_project_whose_font_is_missing_opens_in_hershey_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut params = fast_params(5);
+    params.layout.font = "No Such Family Anywhere".into();
+    let path = dir.path().join("elsewhere.json");
+    let mut doc = Project::new(Run::new("ox", "ox", 0, params));
+    doc.state = None;
+    telligram::ProjectFile {
+        project: doc,
+        iou: None,
+    }
+    .save(&path)
+    .unwrap();
+    let before = std::fs::read(&path).unwrap();
+    let mut cfg = config(dir.path(), Project::default());
+    cfg.open = Some(path.clone());
+    let mut h = harness(TelligramApp::new(cfg));
+    h.run();
+    let banner = h.state().banner_text().unwrap_or_default().to_owned();
+    assert!(
+        banner.contains("No Such Family Anywhere") && banner.contains(telligram::HERSHEY),
+        "{banner}"
+    );
+    assert_eq!(h.state().document().run.params.layout.font, telligram::HERSHEY);
+    assert_eq!(h.state().document().run.text, "ox");
+    // The file is as it was, and the letters are on the canvas.
+    assert_eq!(std::fs::read(&path).unwrap(), before);
+    assert!(has(&h, "Pin o (1)"));
+}
