@@ -207,6 +207,7 @@ def main():
     ap.add_argument("--short", action="store_true", help="only the set's short list")
     ap.add_argument("--param", action="append", default=[], help="section.key=value, repeatable")
     ap.add_argument("--preset", help="a shipped preset (Legible, Balanced, Figure first), applied over --param")
+    ap.add_argument("--control", action="append", default=[], help="figure|fill|weight=V, applied last, repeatable")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--binary", default=ROOT / "target/release/telligram", type=Path)
     ap.add_argument("--measure-only", action="store_true", help="reuse finished runs in --out")
@@ -227,6 +228,8 @@ def main():
                 job["params"] = overlay
             if args.preset:
                 job["preset"] = args.preset
+            if args.control:
+                job["controls"] = {k: float(v) for k, _, v in (c.partition("=") for c in args.control)}
             jobs.append(job)
 
     start = time.time()
@@ -318,6 +321,7 @@ def main():
         },
         "params": overlay,
         "preset": args.preset,
+        "controls": args.control,
         "seeds": seeds,
     }
     with (args.out / "letters.csv").open("w", newline="") as f:

@@ -6,7 +6,6 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use kurbo::Vec2;
 use serde::Serialize;
 
 use resvg::tiny_skia::{self, FillRule, Paint, PathBuilder, Pixmap, Transform};
@@ -15,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::params::{parse_color, ExportParams, MAX_OUTPUT_SIZE};
 use crate::realize::Calligram;
 use crate::scorer::crop::ink_square;
-use crate::stage2::contour::{trace, Polygon};
+
 use crate::stage2::raster::PixRect;
 
 /// Telligram's one palette of distinct colours (sRGB): the letters of a
@@ -101,29 +100,20 @@ fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// A glyph's outline polygons in output pixels.
-pub(crate) fn glyph_polygons(c: &Calligram, k: usize) -> Vec<Polygon> {
-    let g = &c.output.letters[k].glyph;
-    trace(
-        &g.ink,
-        g.width,
-        g.height,
-        Vec2::new(g.x0 as f64, g.y0 as f64),
-        0.5,
-    )
-}
-
-fn polygon_path(polys: &[Polygon]) -> Option<tiny_skia::Path> {
+/// A letter's SVG path data (what the SVG holds) as a tiny-skia path, so the
+/// PNG is drawn from the very curves the SVG has.
+fn letter_path(d: &str) -> Option<tiny_skia::Path> {
+    let bez = kurbo::BezPath::from_svg(d).ok()?;
     let mut pb = PathBuilder::new();
-    for p in polys {
-        for ring in std::iter::once(&p.outer).chain(&p.holes) {
-            let mut it = ring.iter();
-            let Some(first) = it.next() else { continue };
-            pb.move_to(first.x as f32, first.y as f32);
-            for q in it {
-                pb.line_to(q.x as f32, q.y as f32);
-            }
-            pb.close();
+    for el in bez.elements() {
+        match *el {
+            kurbo::PathEl::MoveTo(p) => pb.move_to(p.x as f32, p.y as f32),
+            kurbo::PathEl::LineTo(p) => pb.line_to(p.x as f32, p.y as f32),
+            kurbo::PathEl::QuadTo(a, b) => pb.quad_to(a.x as f32, a.y as f32, b.x as f32, b.y as f32),
+            kurbo::PathEl::CurveTo(a, b, c) => pb.cubic_to(
+                a.x as f32, a.y as f32, b.x as f32, b.y as f32, c.x as f32, c.y as f32,
+            ),
+            kurbo::PathEl::ClosePath => pb.close(),
         }
     }
     pb.finish()
@@ -145,7 +135,7 @@ pub fn render_png(c: &Calligram, export: &ExportParams, size: usize) -> Result<P
     let scale = size as f32 / c.size as f32;
     let t = Transform::from_scale(scale, scale);
     for k in 0..c.output.letters.len() {
-        let Some(path) = polygon_path(&glyph_polygons(c, k)) else {
+        let Some(path) = letter_path(&c.output.letters[k].path) else {
             continue;
         };
         let [r, g, b] = letter_color(export, k);

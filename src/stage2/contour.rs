@@ -12,7 +12,7 @@
 //! same pixels under SVG `fill-rule` `nonzero` and `evenodd`. Pixels outside the
 //! mask's rectangle count as background, so masks touching the border close.
 
-use kurbo::{Point, Vec2};
+use kurbo::{BezPath, PathEl, Point, Vec2};
 
 use super::geom::{segment_distance, shoelace_area};
 use crate::flood::{self, Neighbours};
@@ -167,9 +167,17 @@ fn follow(
 /// is split at its first point and the point farthest from it; an explicit
 /// stack avoids deep recursion on long loops.
 pub(crate) fn simplify_closed(pts: &[Point], tolerance: f64) -> Vec<Point> {
+    simplify_indices(pts, tolerance)
+        .into_iter()
+        .map(|i| pts[i])
+        .collect()
+}
+
+/// The indices [`simplify_closed`] keeps, in order.
+fn simplify_indices(pts: &[Point], tolerance: f64) -> Vec<usize> {
     let n = pts.len();
     if n <= 3 || tolerance <= 0.0 {
-        return pts.to_vec();
+        return (0..n).collect();
     }
     let pt = |i: usize| pts[i % n];
     let far = (1..n)
@@ -195,11 +203,162 @@ pub(crate) fn simplify_closed(pts: &[Point], tolerance: f64) -> Vec<Point> {
             stack.push((best.1, e));
         }
     }
-    (0..n).filter(|&i| keep[i]).map(|i| pts[i]).collect()
+    (0..n).filter(|&i| keep[i]).collect()
+}
+
+/// How far the smoothed outline's vertices may lie from it after
+/// simplification, px (the curves pass through them).
+const CURVE_TOLERANCE: f64 = 0.25;
+/// A vertex where the outline turns by more than this (its cosine: 55°),
+/// measured over [`CORNER_REACH`] vertices each side, stays a corner: its
+/// curve handles are empty. The traced outline turns by 45° at each step of
+/// a staircase, so a slope's steps smooth into one stroke while a letter's
+/// own corners stay sharp.
+const CORNER_COS: f64 = 0.7;
+/// How many traced vertices each side a corner is measured over.
+const CORNER_REACH: usize = 3;
+/// Passes of the [1, 2, 1] / 4 smoothing before simplification (corners held).
+const SMOOTHING_PASSES: usize = 3;
+
+/// The polygons as smooth curves, in each loop's own orientation: the traced
+/// outline (unit-edge midpoints) smoothed with its corners held, simplified
+/// (Ramer–Douglas–Peucker, [`CURVE_TOLERANCE`]) and drawn through its
+/// vertices as cubic Béziers (Catmull–Rom tangents scaled to the segments'
+/// lengths; none at corners). What the SVG holds and the PNG is drawn from.
+pub(crate) fn curves(polygons: &[Polygon]) -> BezPath {
+    let mut out = BezPath::new();
+    for poly in polygons {
+        for lp in std::iter::once(&poly.outer).chain(&poly.holes) {
+            if lp.len() < 3 {
+                continue;
+            }
+            let corner = corners(lp);
+            let smooth = smooth_closed(lp, &corner);
+            // Simplify with the corners as fixed vertices: RDP keeps index 0
+            // and its farthest point; corners are re-added after.
+            let kept = simplify_indices(&smooth, CURVE_TOLERANCE);
+            let mut idx: Vec<usize> = kept
+                .into_iter()
+                .chain((0..lp.len()).filter(|&i| corner[i]))
+                .collect();
+            idx.sort_unstable();
+            idx.dedup();
+            let pts: Vec<Point> = idx.iter().map(|&i| smooth[i]).collect();
+            let sharp: Vec<bool> = idx.iter().map(|&i| corner[i]).collect();
+            append_loop(&mut out, &pts, &sharp);
+        }
+    }
+    out
+}
+
+/// Which vertices of a closed loop are corners ([`CORNER_COS`]).
+fn corners(pts: &[Point]) -> Vec<bool> {
+    let n = pts.len();
+    (0..n)
+        .map(|i| {
+            if n < 2 * CORNER_REACH + 1 {
+                return false;
+            }
+            let (a, b, c) = (
+                pts[(i + n - CORNER_REACH) % n],
+                pts[i],
+                pts[(i + CORNER_REACH) % n],
+            );
+            let (u, v) = (b - a, c - b);
+            let (lu, lv) = (u.hypot(), v.hypot());
+            lu > 0.0 && lv > 0.0 && u.dot(v) < CORNER_COS * lu * lv
+        })
+        .collect()
+}
+
+/// [`SMOOTHING_PASSES`] of [1, 2, 1] / 4 along a closed loop, corners held.
+fn smooth_closed(pts: &[Point], fixed: &[bool]) -> Vec<Point> {
+    let n = pts.len();
+    let mut cur = pts.to_vec();
+    for _ in 0..SMOOTHING_PASSES {
+        cur = (0..n)
+            .map(|i| {
+                if fixed[i] {
+                    return cur[i];
+                }
+                let (a, b, c) = (cur[(i + n - 1) % n], cur[i], cur[(i + 1) % n]);
+                Point::new((a.x + 2.0 * b.x + c.x) / 4.0, (a.y + 2.0 * b.y + c.y) / 4.0)
+            })
+            .collect();
+    }
+    cur
+}
+
+/// One closed loop through `pts` as cubic Béziers: at each vertex the
+/// tangent is the chord of its neighbours, each handle a third of its
+/// segment's length along it; a `sharp` vertex has none (a corner).
+fn append_loop(out: &mut BezPath, pts: &[Point], sharp: &[bool]) {
+    let n = pts.len();
+    if n < 3 {
+        return;
+    }
+    // Unit-length-scaled tangent at each vertex (zero at corners).
+    let tangent: Vec<Vec2> = (0..n)
+        .map(|i| {
+            let (a, b, c) = (pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]);
+            let span = (b - a).hypot() + (c - b).hypot();
+            if sharp[i] || span <= 0.0 {
+                Vec2::ZERO
+            } else {
+                (c - a) / span
+            }
+        })
+        .collect();
+    out.move_to(pts[0]);
+    for i in 0..n {
+        let j = (i + 1) % n;
+        let len = (pts[j] - pts[i]).hypot();
+        if tangent[i] == Vec2::ZERO && tangent[j] == Vec2::ZERO {
+            out.line_to(pts[j]);
+        } else {
+            out.curve_to(
+                pts[i] + tangent[i] * (len / 3.0),
+                pts[j] - tangent[j] * (len / 3.0),
+                pts[j],
+            );
+        }
+    }
+    out.close_path();
+}
+
+/// SVG path data of a path: absolute `M`, `L`, `Q`, `C` and `Z`, two decimals.
+pub(crate) fn bez_svg(path: &BezPath) -> String {
+    use std::fmt::Write;
+    let mut d = String::new();
+    let mut put = |cmd: char, pts: &[Point]| {
+        if !d.is_empty() {
+            d.push(' ');
+        }
+        d.push(cmd);
+        for (i, p) in pts.iter().enumerate() {
+            if i > 0 {
+                d.push(' ');
+            }
+            // Writing to a String cannot fail.
+            let _ = write!(d, "{:.2} {:.2}", p.x, p.y);
+        }
+    };
+    for el in path.elements() {
+        match *el {
+            PathEl::MoveTo(p) => put('M', &[p]),
+            PathEl::LineTo(p) => put('L', &[p]),
+            PathEl::QuadTo(a, b) => put('Q', &[a, b]),
+            PathEl::CurveTo(a, b, c) => put('C', &[a, b, c]),
+            PathEl::ClosePath => put('Z', &[]),
+        }
+    }
+    d
 }
 
 /// SVG path data for polygons: absolute `M x y L x y ... Z` per loop, two
-/// decimals, loops separated by spaces.
+/// decimals, loops separated by spaces (the traced polygons as they are; the
+/// product writes [`curves`]).
+#[cfg(test)]
 pub(crate) fn svg_path(polygons: &[Polygon]) -> String {
     use std::fmt::Write;
     let mut d = String::new();
@@ -318,6 +477,64 @@ mod tests {
         let polys = trace(&m, 3, 3, Vec2::ZERO, 0.0);
         assert_eq!(polys.len(), 1);
         assert_eq!(polys[0].holes.len(), 1);
+    }
+
+    /// The loops of a curve path, each as its signed area.
+    fn loop_areas(path: &BezPath) -> Vec<f64> {
+        use kurbo::Shape;
+        let mut areas = Vec::new();
+        let mut cur = BezPath::new();
+        for el in path.elements() {
+            cur.push(*el);
+            if *el == PathEl::ClosePath {
+                areas.push(cur.area());
+                cur = BezPath::new();
+            }
+        }
+        areas
+    }
+
+    #[test]
+    fn curves_are_smooth_few_and_keep_area_orientation_and_corners() {
+        let (w, h) = (96, 96);
+        // A disc: one loop of a few curves, its area kept, on the circle.
+        let m = disc(w, h, 48.0, 46.0, 30.0, 0.0);
+        let n = m.iter().filter(|&&b| b).count() as f64;
+        let path = curves(&trace(&m, w, h, Vec2::ZERO, 0.0));
+        let areas = loop_areas(&path);
+        assert_eq!(areas.len(), 1);
+        assert_approx(areas[0], n, 0.02 * n);
+        let segments = path.elements().iter().filter(|e| matches!(e, PathEl::CurveTo(..))).count();
+        assert!((4..60).contains(&segments), "{segments} curves");
+        let mut worst: f64 = 0.0;
+        kurbo::flatten(&path, 0.05, |el| {
+            if let PathEl::MoveTo(p) | PathEl::LineTo(p) = el {
+                worst = worst.max(((p - Point::new(48.0, 46.0)).hypot() - 30.0).abs());
+            }
+        });
+        assert!(worst < 0.6, "{worst:.2} px off the circle");
+        // A ring: outer loop positive, hole negative.
+        let ring = disc(w, h, 48.0, 48.0, 30.0, 14.0);
+        let areas = loop_areas(&curves(&trace(&ring, w, h, Vec2::ZERO, 0.0)));
+        assert_eq!(areas.len(), 2);
+        assert!(areas[0] > 0.0 && areas[1] < 0.0, "{areas:?}");
+        // A square keeps its corners: the path comes within a pixel of each.
+        let sq: Vec<bool> = (0..w * h)
+            .map(|i| (20..60).contains(&(i % w)) && (20..60).contains(&(i / w)))
+            .collect();
+        let path = curves(&trace(&sq, w, h, Vec2::ZERO, 0.0));
+        for c in [(20.0, 20.0), (60.0, 20.0), (60.0, 60.0), (20.0, 60.0)] {
+            let c = Point::new(c.0, c.1);
+            let mut near = f64::MAX;
+            kurbo::flatten(&path, 0.05, |el| {
+                if let PathEl::MoveTo(p) | PathEl::LineTo(p) = el {
+                    near = near.min((p - c).hypot());
+                }
+            });
+            assert!(near < 1.0, "corner {c:?}: {near:.2} px");
+        }
+        assert!(bez_svg(&curves(&[])).is_empty());
+        assert!(bez_svg(&path).starts_with('M') && bez_svg(&path).ends_with('Z'));
     }
 
     #[test]

@@ -279,9 +279,9 @@ fn realise_glyphs(
             g.width,
             g.height,
             Vec2::new(g.x0 as f64, g.y0 as f64),
-            config.contour_tolerance,
+            0.0,
         );
-        out.path = contour::svg_path(&polygons);
+        out.path = contour::bez_svg(&contour::curves(&polygons));
     }
     letters
 }

@@ -690,22 +690,29 @@ fn an_undeformed_outline_letter_is_the_fonts_own_outline() {
             }
         }
         assert_eq!(differ, 0, "{ch}: the glyph is the outline's own fill");
-        let nums: Vec<f64> = out.letters[0]
-            .path
-            .split(|c: char| c == 'M' || c == 'L' || c == 'Z' || c.is_whitespace())
-            .filter_map(|t| t.parse().ok())
-            .collect();
-        assert!(nums.len() > 20, "{ch}: a path");
-        let worst = nums
-            .chunks(2)
-            .map(|p| {
-                let q = Point::new(p[0], p[1]);
+        // The path's curves, sampled finely, lie on the font's outline.
+        let curves = kurbo::BezPath::from_svg(&out.letters[0].path).expect("path data");
+        let mut samples = Vec::new();
+        kurbo::flatten(&curves, 0.05, |el| match el {
+            kurbo::PathEl::MoveTo(p) | kurbo::PathEl::LineTo(p) => samples.push(p),
+            _ => {}
+        });
+        assert!(samples.len() > 20, "{ch}: a path");
+        let off: Vec<f64> = samples
+            .iter()
+            .map(|&q| {
                 outline_px
                     .iter()
                     .map(|&[a, b]| segment_distance(q, a, b))
                     .fold(f64::MAX, f64::min)
             })
-            .fold(0.0, f64::max);
-        assert!(worst <= 0.5, "{ch}: a path vertex {worst:.2} px off the outline");
+            .collect();
+        let worst = off.iter().copied().fold(0.0, f64::max);
+        let mean = off.iter().sum::<f64>() / off.len() as f64;
+        // The curves are fitted to the glyph's pixels, which lie up to half a
+        // pixel either side of the outline: measured worst 0.44 (o) to
+        // 0.56 px (B, e) at a few points, mean 0.16 (o) to 0.20 px (B).
+        assert!(mean <= 0.25, "{ch}: the path is {mean:.2} px off the outline on average");
+        assert!(worst <= 0.6, "{ch}: the path passes {worst:.2} px off the outline");
     }
 }

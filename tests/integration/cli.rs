@@ -190,7 +190,10 @@ fn a_preset_sets_the_controls_and_the_flags_override_it() {
     let d = tmp("preset");
     let mut args = gen("ox", "ox", d.to_str().unwrap());
     args.extend(["--preset", "bold"]);
-    fails_with(&telligram(&args), &["\"bold\"", "Legible, Balanced, Figure first"]);
+    fails_with(
+        &telligram(&args),
+        &["\"bold\"", "Legible, Balanced, Figure first"],
+    );
     let mut args = gen("ox", "ox", d.to_str().unwrap());
     args.extend(["--stage1-only", "--preset", "figure first", "--fill", "0.3"]);
     let out = telligram(&args);
