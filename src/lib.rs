@@ -77,7 +77,7 @@ pub use prior::torchscript::{
 pub use prior::{Condition, ScorePrior};
 
 // Stage 1, and its parts the tests check one by one.
-pub use pipeline::{build_prior, device_of, prior_changed, silhouette_source, Pipeline};
+pub use pipeline::{build_prior, device_of, prior_changed, silhouette_source, Pipeline, PORTABLE_KERNELS};
 pub use stage1::arrangement::{Arrangement, LetterStatic};
 pub use stage1::legibility::{judge as judge_letters, Judgement, LetterView};
 pub use stage1::losses::{particle_terms, ParticleTerms};

@@ -14,6 +14,19 @@ use crate::prior::{Condition, ScorePrior};
 use crate::run::{Run, Silhouette};
 use crate::stage1::Stage1;
 
+/// The environment that caps libtorch's CPU kernels at AVX2 — its own (ATen),
+/// MKL's and oneDNN's —, for runs that must repeat to the pixel across
+/// x86-64 machines (the reference images, the app's snapshot tests). Set
+/// before libtorch first runs. AVX-512 kernels sum in another order than AVX2
+/// ones, and Stage 1 amplifies the difference past any pixel tolerance; capped,
+/// an AVX-512 machine reproduces an AVX2 machine's runs (README, "Reference
+/// images").
+pub const PORTABLE_KERNELS: [(&str, &str); 3] = [
+    ("ATEN_CPU_CAPABILITY", "avx2"),
+    ("MKL_CBWR", "AVX2"),
+    ("ONEDNN_MAX_CPU_ISA", "AVX2"),
+];
+
 /// A prepared run: the source of the prompt's silhouettes and Stage 1.
 pub struct Pipeline {
     /// The library's silhouettes for the prompt (or the user's file). A neural

@@ -504,7 +504,11 @@ mod tests {
         let areas = loop_areas(&path);
         assert_eq!(areas.len(), 1);
         assert_approx(areas[0], n, 0.02 * n);
-        let segments = path.elements().iter().filter(|e| matches!(e, PathEl::CurveTo(..))).count();
+        let segments = path
+            .elements()
+            .iter()
+            .filter(|e| matches!(e, PathEl::CurveTo(..)))
+            .count();
         assert!((4..60).contains(&segments), "{segments} curves");
         let mut worst: f64 = 0.0;
         kurbo::flatten(&path, 0.05, |el| {

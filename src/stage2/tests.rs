@@ -712,7 +712,13 @@ fn an_undeformed_outline_letter_is_the_fonts_own_outline() {
         // The curves are fitted to the glyph's pixels, which lie up to half a
         // pixel either side of the outline: measured worst 0.44 (o) to
         // 0.56 px (B, e) at a few points, mean 0.16 (o) to 0.20 px (B).
-        assert!(mean <= 0.25, "{ch}: the path is {mean:.2} px off the outline on average");
-        assert!(worst <= 0.6, "{ch}: the path passes {worst:.2} px off the outline");
+        assert!(
+            mean <= 0.25,
+            "{ch}: the path is {mean:.2} px off the outline on average"
+        );
+        assert!(
+            worst <= 0.6,
+            "{ch}: the path passes {worst:.2} px off the outline"
+        );
     }
 }

@@ -152,13 +152,6 @@ fn check(case: &Case) {
     );
 }
 
-/// The environment that caps libtorch's CPU kernels at AVX2 (see `generate`).
-const PORTABLE_KERNELS: [(&str, &str); 3] = [
-    ("ATEN_CPU_CAPABILITY", "avx2"),
-    ("MKL_CBWR", "AVX2"),
-    ("ONEDNN_MAX_CPU_ISA", "AVX2"),
-];
-
 /// Runs `telligram generate` for the case into a fresh temporary folder.
 fn generate(case: &Case) -> PathBuf {
     let dir = std::env::temp_dir().join(format!(
@@ -178,7 +171,7 @@ fn generate(case: &Case) -> PathBuf {
     // pixels). Capped at AVX2 — ATen's own kernels, MKL's and oneDNN's — the
     // runs repeat across x86-64 machines that have it (the references were
     // made so); on a CPU without AVX2 they may not.
-    for (k, v) in PORTABLE_KERNELS {
+    for (k, v) in telligram::PORTABLE_KERNELS {
         cmd.env(k, v);
     }
     cmd.args(["generate", "--text", case.text, "--quiet", "--seed"])

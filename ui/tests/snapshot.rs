@@ -11,6 +11,11 @@ use telligram_ui::worker::RunStatus;
 use telligram_ui::{AppConfig, TelligramApp};
 
 fn app(dir: &std::path::Path, steps: usize) -> TelligramApp {
+    // Stage 1 runs in this process: libtorch's kernels capped at AVX2 before
+    // it first runs, so the snapshot repeats across x86-64 machines.
+    for (k, v) in telligram::PORTABLE_KERNELS {
+        std::env::set_var(k, v);
+    }
     let mut p = Params::default();
     p.stage1.steps = steps;
     p.stage1.resolution = 64;
