@@ -145,15 +145,15 @@ pub struct ShippedPreset {
 pub const PRESETS: [ShippedPreset; 3] = [
     ShippedPreset {
         name: "Legible",
-        figure: 0.2,
-        fill: 0.55,
+        figure: 0.5,
+        fill: 0.0,
         weight: 0.5,
-        doc: "letters first: less pull to the figure and tighter pose limits",
+        doc: "letters first: each drawn as its thin stroke, unfilled (less pull to the figure read no better)",
     },
     ShippedPreset {
         name: "Balanced",
         figure: 0.5,
-        fill: 0.55,
+        fill: 0.6,
         weight: 0.5,
         doc: "the defaults",
     },
@@ -383,14 +383,15 @@ mod tests {
             c.validate().unwrap();
             assert_eq!(c.variation, 7);
         }
-        // Legibility first has less figure pull than the defaults, figure first less readability force.
+        // Legible draws thin strokes, figure first has less readability force.
         let d = Params::default().stage1;
         let legible = applied(
             ShippedPreset::named("legible")
                 .unwrap()
                 .applied_to(&Controls::default()),
         );
-        assert!(legible.stage1.w_sem < d.w_sem);
+        assert_eq!(legible.stage2.fill, 0.0);
+        assert_eq!(legible.stage1, d);
         let figure = applied(
             ShippedPreset::named("figure first")
                 .unwrap()

@@ -235,8 +235,11 @@ fields::params! {
             // readability alone (52.1 % → 55.3 % Tesseract against
             // [1, 1.25, 1.5, 2] with coverage 0.1, 3 seeds, same figure). With
             // Stage 1 at stroke radius 3 the letters are drawn thinner than it
-            // (0.6–0.8: 55.6 % against 53.5 % at 1–1.25 with fill 0.25).
-            radius_factors: Vec<f64> = vec![0.6, 0.8],
+            // (0.6–0.8: 55.6 % against 53.5 % at 1–1.25 with fill 0.25); 0.8–1.0
+            // with fill 0.6 since 2026-12-18: the same reading on seeds 0–2
+            // (56.6 % against 56.3 %), the final calligram's IoU 0.403 → 0.463
+            // and coverage 0.48 → 0.56 (README, "Bolder final letters").
+            radius_factors: Vec<f64> = vec![0.8, 1.0],
                 // Each candidate is one more realisation of every letter.
                 Kind::Numbers { item: Range::POSITIVE, what: "candidate", max: 16 };
             /// Weight of readability in the radius score.
@@ -258,8 +261,10 @@ fields::params! {
             // Measured (README, "Letters that fill their region"; full set, 3 seeds,
             // the same Stage 1 states): 0.55 (strokes centred a fifth of the way)
             // reads 56.8 % with coverage 0.47 against 55.6 % and 0.46 for the
-            // uncentred stroke at 0.5; 0.6 and 0.625 cover 0.49-0.50 but read 54.9 %.
-            fill: f64 = 0.55, slider(0.0, 1.0);
+            // uncentred stroke at 0.5; 0.6 and 0.625 cover 0.49-0.50 but read 54.9 %
+            // (with the letters drawn at 0.6–0.8). With them at 0.8–1.0 (since
+            // 2026-12-18) 0.6 reads 56.6 % at coverage 0.56, 0.55 56.8 % at 0.54.
+            fill: f64 = 0.6, slider(0.0, 1.0);
             /// Smallest gap kept open between parts of a letter that are far apart
             /// along its skeleton (legs of `n`, arms of `E`, sides of a counter), in
             /// multiples of the stroke radius.
