@@ -148,7 +148,8 @@ pub const PRESETS: [ShippedPreset; 3] = [
         figure: 0.5,
         fill: 0.0,
         weight: 0.5,
-        doc: "letters first: each drawn as its thin stroke, unfilled (less pull to the figure read no better)",
+        doc:
+            "letters first: each drawn as its thin stroke, unfilled (less pull to the figure read no better)",
     },
     ShippedPreset {
         name: "Balanced",

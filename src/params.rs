@@ -235,11 +235,11 @@ fields::params! {
             // readability alone (52.1 % → 55.3 % Tesseract against
             // [1, 1.25, 1.5, 2] with coverage 0.1, 3 seeds, same figure). With
             // Stage 1 at stroke radius 3 the letters are drawn thinner than it
-            // (0.6–0.8: 55.6 % against 53.5 % at 1–1.25 with fill 0.25); 0.8–1.0
-            // with fill 0.6 since 2026-12-18: the same reading on seeds 0–2
-            // (56.6 % against 56.3 %), the final calligram's IoU 0.403 → 0.463
-            // and coverage 0.48 → 0.56 (README, "Bolder final letters").
-            radius_factors: Vec<f64> = vec![0.8, 1.0],
+            // (0.6–0.8: 55.6 % against 53.5 % at 1–1.25 with fill 0.25); 0.7–0.9
+            // with fill 0.6 since 2026-12-18: seeds 0–2 57.6 % against 56.3 %,
+            // seeds 3–5 51.8 % against 51.1 %, the final calligram's IoU 0.40 →
+            // 0.44 and coverage 0.48 → 0.52 on both (README, "Bolder final letters").
+            radius_factors: Vec<f64> = vec![0.7, 0.9],
                 // Each candidate is one more realisation of every letter.
                 Kind::Numbers { item: Range::POSITIVE, what: "candidate", max: 16 };
             /// Weight of readability in the radius score.
@@ -262,8 +262,8 @@ fields::params! {
             // the same Stage 1 states): 0.55 (strokes centred a fifth of the way)
             // reads 56.8 % with coverage 0.47 against 55.6 % and 0.46 for the
             // uncentred stroke at 0.5; 0.6 and 0.625 cover 0.49-0.50 but read 54.9 %
-            // (with the letters drawn at 0.6–0.8). With them at 0.8–1.0 (since
-            // 2026-12-18) 0.6 reads 56.6 % at coverage 0.56, 0.55 56.8 % at 0.54.
+            // (with the letters drawn at 0.6–0.8). With them at 0.7–0.9 (since
+            // 2026-12-18) 0.6 reads 57.6 % at coverage 0.52, 0.55 56.8 % at 0.51.
             fill: f64 = 0.6, slider(0.0, 1.0);
             /// Smallest gap kept open between parts of a letter that are far apart
             /// along its skeleton (legs of `n`, arms of `E`, sides of a counter), in

@@ -424,10 +424,11 @@ fn filled_glyphs_keep_their_counters_and_the_gaps_between_their_strokes() {
         }
     }
     // The word fills (a letter as tight as `e`, whose counter leaves no room,
-    // may not). Measured at the defaults: 1.58× (gaps of 2 Stage 1 stroke radii).
+    // may not). Measured at the defaults: 1.41× (1.58× when the thin strokes
+    // were drawn at 0.6–0.8 of the Stage 1 stroke, before 2026-12-18).
     let area = |o: &telligram::Stage2Output| o.letters.iter().map(|l| l.glyph.area()).sum::<usize>();
     assert!(
-        area(&filled) as f64 >= 1.4 * area(&thin) as f64,
+        area(&filled) as f64 >= 1.3 * area(&thin) as f64,
         "the word did not fill: {} px against {} thin",
         area(&filled),
         area(&thin)
@@ -474,8 +475,9 @@ fn the_fill_setting_moves_coverage_monotonically() {
         assert!(cov >= last - 1e-9, "coverage fell: {all:?}");
         last = cov;
     }
-    // Measured at the defaults: 0.39 → 0.44 (0.5) → 0.49 (0.75, centred) → 0.60.
-    assert!(all[4] > all[0] + 0.15, "fill did little: {all:?}");
+    // Measured at the defaults: 0.49 → 0.51 (0.5) → 0.56 (0.75, centred) →
+    // 0.64 (0.39 → 0.60 with the thinner strokes before 2026-12-18).
+    assert!(all[4] > all[0] + 0.12, "fill did little: {all:?}");
 }
 
 #[test]
