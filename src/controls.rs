@@ -147,9 +147,8 @@ pub const PRESETS: [ShippedPreset; 3] = [
         name: "Legible",
         figure: 0.5,
         fill: 0.0,
-        weight: 0.5,
-        doc:
-            "letters first: each drawn as its thin stroke, unfilled (less pull to the figure read no better)",
+        weight: 0.39,
+        doc: "letters first: each drawn as a thin stroke (0.6-0.77 of Stage 1's), unfilled",
     },
     ShippedPreset {
         name: "Balanced",
