@@ -33,8 +33,6 @@ pub(crate) const MAX_JOINT_SHIFT: f32 = 1.0;
 /// A glyph smaller than this fraction of Dilate(S_k, r_min) (the letter's
 /// thinnest unconstrained rendering) counts as erased and is rescued.
 pub(crate) const MIN_GLYPH_FRACTION: f32 = 0.2;
-/// Ramer–Douglas–Peucker tolerance of the glyph contours, output pixels.
-pub(crate) const CONTOUR_TOLERANCE: f32 = 0.5;
 
 /// Everything Stage 2 reads, in the units and the precision it computes
 /// with (f32; lengths in px at `REFERENCE_SIZE`). Made only by
@@ -77,8 +75,6 @@ pub struct Stage2Config {
     /// extent (longer side of the skeleton's box) of a fallback glyph whose
     /// skeleton collapsed.
     pub(crate) min_glyph_extent: f32,
-    /// [`CONTOUR_TOLERANCE`].
-    pub(crate) contour_tolerance: f32,
     /// `stage2.fill`: how far a letter fills its region, in [0, 1] (0: the thin stroke).
     pub(crate) fill: f32,
     /// `stage2.min_gap`: smallest gap between far parts of a letter, multiples
@@ -111,7 +107,6 @@ impl Stage2Config {
             max_joint_shift: MAX_JOINT_SHIFT,
             min_glyph_fraction: MIN_GLYPH_FRACTION,
             min_glyph_extent: (p.min_glyph_height * f64::from(REFERENCE_SIZE)) as f32,
-            contour_tolerance: CONTOUR_TOLERANCE,
             fill: p.fill as f32,
             min_gap: p.min_gap as f32,
             gap_growth: p.gap_growth as f32,
@@ -139,13 +134,8 @@ mod tests {
         assert_eq!(c.gap_growth, p.gap_growth as f32);
         assert_eq!(c.min_glyph_extent, (p.min_glyph_height * 1024.0) as f32);
         assert_eq!(
-            (
-                c.reference_size,
-                c.site_spacing,
-                c.min_radius,
-                c.contour_tolerance
-            ),
-            (REFERENCE_SIZE, SITE_SPACING, MIN_RADIUS, CONTOUR_TOLERANCE)
+            (c.reference_size, c.site_spacing, c.min_radius),
+            (REFERENCE_SIZE, SITE_SPACING, MIN_RADIUS)
         );
         assert_eq!(
             (

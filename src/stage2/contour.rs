@@ -209,7 +209,7 @@ fn simplify_indices(pts: &[Point], tolerance: f64) -> Vec<usize> {
 /// How far the smoothed outline's vertices may lie from it after
 /// simplification, px (the curves pass through them).
 const CURVE_TOLERANCE: f64 = 0.25;
-/// A vertex where the outline turns by more than this (its cosine: 55°),
+/// A vertex where the outline turns by more than this (its cosine: about 46°),
 /// measured over [`CORNER_REACH`] vertices each side, stays a corner: its
 /// curve handles are empty. The traced outline turns by 45° at each step of
 /// a staircase, so a slope's steps smooth into one stroke while a letter's
@@ -218,6 +218,7 @@ const CORNER_COS: f64 = 0.7;
 /// How many traced vertices each side a corner is measured over.
 const CORNER_REACH: usize = 3;
 /// Passes of the [1, 2, 1] / 4 smoothing before simplification (corners held).
+/// The curves start from every traced midpoint (`trace` with tolerance 0).
 const SMOOTHING_PASSES: usize = 3;
 
 /// The polygons as smooth curves, in each loop's own orientation: the traced

@@ -103,13 +103,7 @@ impl TelligramApp {
         if self.realizing.is_some() {
             return;
         }
-        let state = self
-            .live
-            .latest
-            .as_ref()
-            .map(|p| p.state.clone())
-            .or_else(|| self.doc.state.clone());
-        let Some(state) = state else {
+        let Some(state) = self.current_state().cloned() else {
             self.banner = Some(Banner::error(
                 "run Stage 1 first: there is nothing to realise yet",
             ));

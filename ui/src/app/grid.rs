@@ -125,7 +125,7 @@ impl TelligramApp {
     }
 
     /// The newest state: the live run's, else the document's.
-    fn current_state(&self) -> Option<&telligram::State> {
+    pub(super) fn current_state(&self) -> Option<&telligram::State> {
         self.live
             .latest
             .as_ref()
