@@ -1,4 +1,5 @@
-//! The canvas: the letters (thick skeletons), their skeleton lines, the
+//! The canvas: the letters (thick skeletons; an outline font's letters filled
+//! from their own outlines in the editor's layout), their skeleton lines, the
 //! occupancy, the prior's x0 estimate and the live calligram as textures; in
 //! the editor, letters are dragged to move them, shift-dragged (or by the
 //! corner handle) to scale, ctrl/alt-dragged (or by the round handle) to
@@ -84,7 +85,11 @@ pub fn paint_scene(
     if view.letters {
         for (i, l) in scene.letters.iter().enumerate() {
             let color = if l.pinned { PINNED } else { letter_color(i) };
-            stroke_letter(&painter, rect, l, r, color);
+            if l.outline.is_empty() {
+                stroke_letter(&painter, rect, l, r, color);
+            } else {
+                fill_outline(&painter, rect, &l.outline, color);
+            }
         }
     }
     // The live calligram covers the same paper square as the occupancy.
@@ -164,6 +169,62 @@ fn stroke_letter(painter: &Painter, rect: Rect, l: &SceneLetter, r: f32, color: 
             }
         }
     }
+}
+
+/// An outline font's letter, filled (non-zero winding) row by row at the
+/// screen's pixel rows, its edge drawn over with an anti-aliased line.
+fn fill_outline(painter: &Painter, rect: Rect, outline: &[[[f32; 2]; 2]], color: Color32) {
+    let segs: Vec<[Pos2; 2]> = outline
+        .iter()
+        .map(|[a, b]| [to_screen(rect, *a), to_screen(rect, *b)])
+        .collect();
+    let mut mesh = egui::Mesh::default();
+    for (y, x0, x1) in outline_spans(&segs, painter.clip_rect()) {
+        mesh.add_colored_rect(
+            Rect::from_min_max(Pos2::new(x0, y), Pos2::new(x1, y + 1.0)),
+            color,
+        );
+    }
+    painter.add(Shape::mesh(mesh));
+    let edge = Stroke::new(1.0, color);
+    for [a, b] in segs {
+        painter.line_segment([a, b], edge);
+    }
+}
+
+/// The spans (row top, x from, x to) inside a closed outline of line
+/// segments by the non-zero rule, one per unit row of `clip`.
+fn outline_spans(segs: &[[Pos2; 2]], clip: Rect) -> Vec<(f32, f32, f32)> {
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for [a, b] in segs {
+        lo = lo.min(a.y.min(b.y));
+        hi = hi.max(a.y.max(b.y));
+    }
+    let (lo, hi) = (lo.max(clip.top()).floor(), hi.min(clip.bottom()).ceil());
+    let mut spans = Vec::new();
+    let mut crossings: Vec<(f32, i32)> = Vec::new();
+    let mut y = lo;
+    while y < hi {
+        let c = y + 0.5;
+        crossings.clear();
+        for [a, b] in segs {
+            if (a.y <= c) != (b.y <= c) {
+                let t = (c - a.y) / (b.y - a.y);
+                crossings.push((a.x + t * (b.x - a.x), if b.y > a.y { 1 } else { -1 }));
+            }
+        }
+        crossings.sort_by(|p, q| p.0.total_cmp(&q.0));
+        let mut winding = 0;
+        for w in crossings.windows(2) {
+            winding += w[0].1;
+            if winding != 0 && w[1].0 > w[0].0 {
+                spans.push((y, w[0].0.max(clip.left()), w[1].0.min(clip.right())));
+            }
+        }
+        y += 1.0;
+    }
+    spans.retain(|s| s.2 > s.1);
+    spans
 }
 
 /// A push pin, sized to the canvas (small in the variant thumbnails).
@@ -508,6 +569,35 @@ mod tests {
 
     fn approx(a: f64, b: f64) {
         assert!((a - b).abs() < 1e-6, "{a} != {b}");
+    }
+
+    #[test]
+    fn an_outline_fills_by_the_non_zero_rule_and_keeps_its_counter() {
+        // A 10 × 10 square with a 4 × 4 counter wound the other way.
+        let ring = |pts: [(f32, f32); 4]| {
+            (0..4)
+                .map(|k| {
+                    [
+                        Pos2::new(pts[k].0, pts[k].1),
+                        Pos2::new(pts[(k + 1) % 4].0, pts[(k + 1) % 4].1),
+                    ]
+                })
+                .collect::<Vec<_>>()
+        };
+        let mut segs = ring([(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)]);
+        segs.extend(ring([(3.0, 3.0), (3.0, 7.0), (7.0, 7.0), (7.0, 3.0)]));
+        let clip = Rect::from_min_max(Pos2::new(-5.0, -5.0), Pos2::new(20.0, 20.0));
+        let spans = outline_spans(&segs, clip);
+        let area: f32 = spans.iter().map(|s| s.2 - s.1).sum();
+        assert_eq!(area, 100.0 - 16.0);
+        // Row 5 crosses the counter: two spans, the hole left open.
+        let row: Vec<_> = spans.iter().filter(|s| s.0 == 5.0).collect();
+        assert_eq!(row.len(), 2, "{row:?}");
+        assert_eq!((row[0].1, row[0].2, row[1].1, row[1].2), (0.0, 3.0, 7.0, 10.0));
+        // Clipped to the paper.
+        let small = Rect::from_min_max(Pos2::new(0.0, 0.0), Pos2::new(5.0, 5.0));
+        let area: f32 = outline_spans(&segs, small).iter().map(|s| s.2 - s.1).sum();
+        assert_eq!(area, 25.0 - 4.0);
     }
 
     #[test]

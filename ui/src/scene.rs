@@ -21,6 +21,10 @@ pub struct SceneLetter {
     pub local_box: [f64; 4],
     /// P(letter | its crop) by the readability scorer, while a run shows it.
     pub readability: Option<f32>,
+    /// An outline font's outline of the letter placed by its pose (canvas
+    /// units, line segments, non-zero fill); empty for the Hershey letters
+    /// and in a live run's scenes, which draw the skeleton strokes.
+    pub outline: Vec<[[f32; 2]; 2]>,
 }
 
 /// Letters and their common stroke radius.
@@ -53,6 +57,7 @@ impl Scene {
                     pinned: pins.get(i).copied().unwrap_or(false),
                     local_box: local_box(&g.joints, g.centre()),
                     readability: None,
+                    outline: outline_on_canvas(g, &l.pose),
                 })
             })
             .collect();
@@ -81,6 +86,7 @@ impl Scene {
                     pinned: l.pinned,
                     local_box: [0.0; 4],
                     readability: l.readability,
+                    outline: Vec::new(),
                 }
             })
             .collect();
@@ -120,6 +126,7 @@ impl Scene {
                     pinned: l.pinned,
                     local_box: local_box(&g.joints, g.centre()),
                     readability: None,
+                    outline: outline_on_canvas(g, &l.pose),
                 })
             })
             .collect();
@@ -162,6 +169,16 @@ impl SceneLetter {
     fn joint(&self, i: u32) -> [f32; 2] {
         self.joints.get(i as usize).copied().unwrap_or([0.0, 0.0])
     }
+}
+
+/// A glyph's outline (font units) placed on the canvas by `pose`.
+fn outline_on_canvas(g: &telligram::Glyph, pose: &Pose) -> Vec<[[f32; 2]; 2]> {
+    let m = pose.to_canvas(g.centre());
+    let c = |p: Point| {
+        let q = m * p;
+        [q.x as f32, q.y as f32]
+    };
+    g.outline.iter().map(|&[a, b]| [c(a), c(b)]).collect()
 }
 
 fn local_box(joints: &[Point], centre: Point) -> [f64; 4] {
@@ -273,6 +290,7 @@ mod tests {
             pinned: false,
             local_box: [0.0; 4],
             readability: None,
+            outline: Vec::new(),
         };
         let s = Scene {
             letters: vec![letter(0.3), letter(0.5)],

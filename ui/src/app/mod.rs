@@ -294,6 +294,12 @@ impl TelligramApp {
         self.realized.as_ref().map(|r| &r.calligram)
     }
 
+    /// The editor's layout as the canvas draws it (before a run), if the
+    /// text lays out.
+    pub fn layout_scene(&self) -> Option<&crate::scene::Scene> {
+        self.preview.as_ref().and_then(|p| p.scene.as_ref().ok())
+    }
+
     /// The newest live calligram preview (Stage 2 at preview size), if any.
     pub fn live_calligram(&self) -> Option<&telligram::Calligram> {
         self.live_calligram.calligram()

@@ -320,3 +320,48 @@ fn a_project_whose_font_is_missing_opens_in_hershey_and_says_so() {
     assert_eq!(std::fs::read(&path).unwrap(), before);
     assert!(has(&h, "Pin o (1)"));
 }
+
+/// The editor's layout of "ox" in `font`, as the canvas draws it.
+fn layout_in(font: &str) -> telligram_ui::scene::Scene {
+    let dir = tempfile::tempdir().unwrap();
+    let mut params = fast_params(5);
+    params.layout.font = font.into();
+    let cfg = config(dir.path(), Project::new(Run::new("ox", "ox", 0, params)));
+    let mut h = harness(TelligramApp::new(cfg));
+    h.run();
+    h.state().layout_scene().expect("the layout of \"ox\"").clone()
+}
+
+#[test]
+fn an_outline_font_shows_its_own_letters_on_the_canvas_at_once() {
+    let scene = layout_in("DejaVu Sans");
+    assert_eq!(scene.letters.len(), 2);
+    for l in &scene.letters {
+        // The font's outline, placed where the letter's skeleton is: every
+        // joint lies inside the outline's box (within half a percent of the
+        // paper: the centre line runs out to each stroke's end).
+        assert!(
+            l.outline.len() > 8,
+            "{}: {} outline segments",
+            l.ch,
+            l.outline.len()
+        );
+        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+        for p in l.outline.iter().flatten() {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+        let e = 5e-3;
+        for j in &l.joints {
+            assert!(
+                (lo[0] - e..=hi[0] + e).contains(&j[0]) && (lo[1] - e..=hi[1] + e).contains(&j[1]),
+                "{}: joint {j:?} outside the outline's box {lo:?}..{hi:?}",
+                l.ch
+            );
+        }
+    }
+    // The Hershey letters are their strokes: no outline.
+    let scene = layout_in(telligram::HERSHEY);
+    assert_eq!(scene.letters.len(), 2);
+    assert!(scene.letters.iter().all(|l| l.outline.is_empty()));
+}
