@@ -239,7 +239,11 @@ fields::params! {
             // with fill 0.6 since 2026-12-18: seeds 0–2 57.6 % against 56.3 %,
             // seeds 3–5 51.8 % against 51.1 %, the final calligram's IoU 0.40 →
             // 0.44 and coverage 0.48 → 0.52 on both (README, "Bolder final letters").
-            radius_factors: Vec<f64> = vec![0.7, 0.9],
+            // Since 2026-12-22 the factors apply to each letter's own size
+            // (`weight_follows_size`): 0.5–0.65 with fill 0.3 read 55.9 % against
+            // 56.8 % at the defaults before, the final calligram's IoU 0.44 → 0.49
+            // and coverage 0.52 → 0.60 (README, "Letters as bold as they are large").
+            radius_factors: Vec<f64> = vec![0.5, 0.65],
                 // Each candidate is one more realisation of every letter.
                 Kind::Numbers { item: Range::POSITIVE, what: "candidate", max: 16 };
             /// Weight of readability in the radius score.
@@ -264,7 +268,10 @@ fields::params! {
             // uncentred stroke at 0.5; 0.6 and 0.625 cover 0.49-0.50 but read 54.9 %
             // (with the letters drawn at 0.6–0.8). With them at 0.7–0.9 (since
             // 2026-12-18) 0.6 reads 57.6 % at coverage 0.52, 0.55 56.8 % at 0.51.
-            fill: f64 = 0.6, slider(0.0, 1.0);
+            // With the letters' weight following their size (since 2026-12-22) the
+            // strokes are bold already: 0.3 reads 55.9 % at coverage 0.60, 0
+            // 55.8 % at 0.60, 0.6 54.4 % at 0.61.
+            fill: f64 = 0.3, slider(0.0, 1.0);
             /// Smallest gap kept open between parts of a letter that are far apart
             /// along its skeleton (legs of `n`, arms of `E`, sides of a counter), in
             /// multiples of the stroke radius.
@@ -272,6 +279,15 @@ fields::params! {
             /// Growth of those gaps with the strokes' thickness: 1 keeps the white
             /// between two filled strokes about as wide as half of each stroke.
             gap_growth: f64 = 0.5, drag(Range::NON_NEGATIVE, 0.05);
+            /// How far a letter's drawn weight follows its size: 0 draws every
+            /// letter with the layout's one stroke (a letter Stage 1 made twice as
+            /// large looks half as bold), 1 scales each letter's stroke with its
+            /// size against the layout's (the font's proportions kept; at most
+            /// 2.5 times the stroke, at least 0.75 times).
+            // Measured (README, "Letters as bold as they are large"): Stage 1
+            // leaves most letters 1.6–2.6 times their layout size, so with one
+            // stroke they are drawn light and much of the figure stays white.
+            weight_follows_size: f64 = 1.0, slider(0.0, 1.0);
         }
 
         /// How results are written.

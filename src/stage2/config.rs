@@ -82,6 +82,12 @@ pub struct Stage2Config {
     pub(crate) min_gap: f32,
     /// `stage2.gap_growth`: growth of those gaps with the distance to the nearer part.
     pub(crate) gap_growth: f32,
+    /// `stage2.weight_follows_size`: the exponent of a letter's scale (against
+    /// the layout's) in its stroke radius.
+    pub(crate) weight_follows_size: f32,
+    /// `layout.stroke_radius`: the stroke radius in font units, which gives the
+    /// layout's scale (input stroke px / this = px per font unit).
+    pub(crate) stroke_font_units: f32,
 }
 
 impl Stage2Config {
@@ -110,6 +116,8 @@ impl Stage2Config {
             fill: p.fill as f32,
             min_gap: p.min_gap as f32,
             gap_growth: p.gap_growth as f32,
+            weight_follows_size: p.weight_follows_size as f32,
+            stroke_font_units: params.layout.stroke_radius as f32,
         })
     }
 }
@@ -132,6 +140,8 @@ mod tests {
         assert_eq!(c.fill, p.fill as f32);
         assert_eq!(c.min_gap, p.min_gap as f32);
         assert_eq!(c.gap_growth, p.gap_growth as f32);
+        assert_eq!(c.weight_follows_size, p.weight_follows_size as f32);
+        assert_eq!(c.stroke_font_units, params.layout.stroke_radius as f32);
         assert_eq!(c.min_glyph_extent, (p.min_glyph_height * 1024.0) as f32);
         assert_eq!(
             (c.reference_size, c.site_spacing, c.min_radius),

@@ -8,7 +8,9 @@
 //! 3. every occupied pixel goes to the nearest fitted skeleton, giving M_k (`regions.rs`);
 //! 4. Voronoi separators between different letters' skeletons, thickened, give
 //!    the protection band C (`voronoi.rs`);
-//! 5. candidate radii are scored by readability and coverage and the glyph is
+//! 5. candidate radii (multiples of the letter's stroke: the layout's stroke
+//!    times the letter's size against the layout's, `stage2.weight_follows_size`)
+//!    are scored by readability and coverage and the glyph is
 //!    Ĝ_k = (Dilate(S_k, r_k) ∩ M_k) \ C_k (`radius.rs`); a letter is never erased;
 //! 6. glyphs become vector paths (`contour.rs`).
 //!

@@ -139,16 +139,40 @@ fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) ->
         affine = Affine::translate(shift) * affine;
     }
     let template_frame = letter.frame.to_pixels;
+    let frame = affine * template_frame;
     Work {
         segs,
         template,
         joints,
-        frame: affine * template_frame,
+        frame,
         template_frame,
         hull: hull_pts,
-        stroke,
+        stroke: sized_stroke(stroke, frame, config).max(ctx.min_radius),
         warnings,
     }
+}
+
+/// Smallest and largest factor [`sized_stroke`] applies.
+const SIZE_WEIGHT_RANGE: (f64, f64) = (0.75, 2.5);
+
+/// The stroke radius a letter is drawn with: `stroke` (the layout's, px)
+/// times the letter's scale against the layout's to the power
+/// `weight_follows_size`. The letter's scale is the geometric mean of its
+/// fitted frame's axes (px per font unit); the layout's is `stroke` over the
+/// stroke radius in font units.
+fn sized_stroke(stroke: f64, frame: Affine, config: &Stage2Config) -> f64 {
+    let gamma = f64::from(config.weight_follows_size);
+    let units = f64::from(config.stroke_font_units);
+    if gamma <= 0.0 || units <= 0.0 {
+        return stroke;
+    }
+    let letter_scale = frame.determinant().abs().sqrt();
+    let ratio = letter_scale / (stroke / units);
+    if !ratio.is_finite() || ratio <= 0.0 {
+        return stroke;
+    }
+    let (lo, hi) = SIZE_WEIGHT_RANGE;
+    stroke * ratio.powf(gamma).clamp(lo, hi)
 }
 
 /// The whole-image maps the glyph step reads.

@@ -181,9 +181,12 @@ fn product() -> Stage2Config {
     settings(&Params::default())
 }
 
-/// Stage 2's settings for `params`.
+/// Stage 2's settings for `params`, with the test font's stroke radius as
+/// the layout's (a letter at its frame's scale is at the layout's size).
 fn settings(params: &Params) -> Stage2Config {
-    Stage2Config::from_params(params).expect("valid Stage 2 settings")
+    let mut params = params.clone();
+    params.layout.stroke_radius = STROKE_FONT;
+    Stage2Config::from_params(&params).expect("valid Stage 2 settings")
 }
 
 fn run(input: &Stage2Input) -> Stage2Output {
@@ -720,5 +723,34 @@ fn an_undeformed_outline_letter_is_the_fonts_own_outline() {
             worst <= 0.6,
             "{ch}: the path passes {worst:.2} px off the outline"
         );
+    }
+}
+
+/// Two `I`s drawn with the layout's one stroke, the second twice as large
+/// (as Stage 1 often leaves a letter): with `weight_follows_size` 0 both get
+/// the same stroke, with 1 the larger one is drawn twice as bold (the font's
+/// proportions kept), with 0.5 √2 as bold; the smaller, at the layout's own
+/// size, keeps the layout's stroke throughout.
+#[test]
+fn a_letters_weight_follows_its_size() {
+    let s = 4.0;
+    let mut small = letter('I', s, (40.0, 40.0), |p| p);
+    let mut large = letter('I', 2.0 * s, (120.0, 20.0), |p| p);
+    let stroke = (STROKE_FONT * s) as f32;
+    small.stroke_radius = stroke;
+    large.stroke_radius = stroke;
+    let inp = input(260, 240, vec![small, large], |_, _| false);
+    let mut params = Params::default();
+    params.stage2.fill = 0.0;
+    params.stage2.radius_factors = vec![1.0];
+    for (gamma, ratio) in [(0.0, 1.0), (0.5, 2f64.sqrt()), (1.0, 2.0)] {
+        params.stage2.weight_follows_size = gamma;
+        let out = match realize(&inp, &settings(&params), &SkeletonScorer::new()) {
+            Ok(out) => out,
+            Err(e) => panic!("realize failed: {e}"),
+        };
+        let (a, b) = (f64::from(out.letters[0].radius), f64::from(out.letters[1].radius));
+        assert_approx(a, f64::from(stroke), 0.05 * f64::from(stroke));
+        assert_approx(b / a, ratio, 0.05 * ratio);
     }
 }

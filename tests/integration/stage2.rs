@@ -475,9 +475,11 @@ fn the_fill_setting_moves_coverage_monotonically() {
         assert!(cov >= last - 1e-9, "coverage fell: {all:?}");
         last = cov;
     }
-    // Measured at the defaults: 0.49 → 0.51 (0.5) → 0.56 (0.75, centred) →
-    // 0.64 (0.39 → 0.60 with the thinner strokes before 2026-12-18).
-    assert!(all[4] > all[0] + 0.12, "fill did little: {all:?}");
+    // Measured at the defaults (each letter's weight following its size,
+    // since 2026-12-22): 0.625 → 0.632 → 0.639 (0.5) → 0.659 (0.75, centred) →
+    // 0.679; the strokes are bold already, so the fill adds less than with
+    // the one light stroke before (0.49 → 0.64).
+    assert!(all[4] > all[0] + 0.035, "fill did little: {all:?}");
 }
 
 #[test]

@@ -323,13 +323,16 @@ fn a_project_whose_font_is_missing_opens_in_hershey_and_says_so() {
 
 /// The editor's layout of "ox" in `font`, as the canvas draws it.
 fn layout_in(font: &str) -> telligram_ui::scene::Scene {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("temp dir: {e}"));
     let mut params = fast_params(5);
     params.layout.font = font.into();
     let cfg = config(dir.path(), Project::new(Run::new("ox", "ox", 0, params)));
     let mut h = harness(TelligramApp::new(cfg));
     h.run();
-    h.state().layout_scene().expect("the layout of \"ox\"").clone()
+    match h.state().layout_scene() {
+        Some(scene) => scene.clone(),
+        None => panic!("no layout of \"ox\" in {font}"),
+    }
 }
 
 #[test]
