@@ -8,6 +8,9 @@ each seed, then measures
   `tesseract-ocr`, `--psm 10` on the single-character crops of
   `letters/NNN_C.png`, each cut to its ink and scaled to 28 px of ink height
   with a 10 px white border, compared case-insensitively),
+* the same reading in place (`tesseract_in_context`): each letter's ink box
+  (report.json `bbox`) cut from the whole `calligram.png`, its neighbours' ink
+  and the white between letters included, as a reader sees the letter,
 * per-letter readability by the product's own scorer (report.json),
 * the figure of Stage 1: IoU of the occupancy with the prompt's silhouette,
 * the figure of the final calligram: its IoU with the prompt's silhouette seen
@@ -126,6 +129,28 @@ def tesseract_read(paths, workdir, workers):
         return pool.map(tesseract_one, jobs)
 
 
+def context_crop(calligram, bbox, folder, i):
+    """The letter's ink box cut from the whole calligram (its neighbours' ink and
+    the white between letters included): the letter as a reader sees it in place.
+    The path of the crop written, or None without a box."""
+    if not bbox or bbox[2] <= bbox[0] or bbox[3] <= bbox[1] or not calligram.exists():
+        return None
+    from PIL import Image
+
+    img = Image.open(calligram)
+    if img.mode in ("RGBA", "LA"):
+        white = Image.new("RGBA", img.size, (255, 255, 255, 255))
+        img = Image.alpha_composite(white, img.convert("RGBA"))
+    img = img.convert("L")
+    w, h = img.size
+    box = (int(bbox[0] * w), int(bbox[1] * h), max(int(bbox[0] * w) + 1, round(bbox[2] * w)),
+           max(int(bbox[1] * h) + 1, round(bbox[3] * h)))
+    folder.mkdir(parents=True, exist_ok=True)
+    dst = folder / f"{i:05d}.png"
+    img.crop(box).point(lambda v: 255 if v >= 128 else 0).save(dst)
+    return str(dst)
+
+
 def letter_ok(want, read):
     """Case-insensitive: the reading is the letter, in one case or both
     (Tesseract answers "Cc" or "xX" for letters whose cases look alike)."""
@@ -164,6 +189,7 @@ def figure_summary(word_rows, letter_rows):
         "words": len(word_rows),
         "letters": n,
         "tesseract_accuracy": sum(r["ocr_ok"] for r in letter_rows) / max(n, 1),
+        "tesseract_in_context": sum(r.get("context_ok", False) for r in letter_rows) / max(n, 1),
         "scorer_mean": statistics.fmean([r["scorer"] for r in letter_rows]) if n else 0.0,
         "iou_median": median_of(word_rows, "iou"),
         "calligram_iou_median": median_of(word_rows, "calligram_iou"),
@@ -239,7 +265,7 @@ def main():
         run_batch(args.binary, jobs, args.out, args.workers)
     wall = time.time() - start
 
-    letter_rows, word_rows, crops = [], [], []
+    letter_rows, word_rows, crops, context = [], [], [], []
     for job in jobs:
         d = args.out / job["name"]
         rep_path = d / "report.json"
@@ -250,6 +276,7 @@ def main():
         files = sorted((d / "letters").glob("*.png"))
         for f, letter in zip(files, rep["letters"]):
             crops.append(str(f))
+            context.append(context_crop(d / "calligram.png", letter.get("bbox"), args.out / "context-crops", len(context)))
             letter_rows.append(
                 {
                     "dir": str(d),
@@ -288,6 +315,14 @@ def main():
         row["tesseract"] = read
         row["ocr_ok"] = letter_ok(row["ch"], read)
         row["scorer_ok"] = row["scorer"] >= 0.5
+    present = [i for i, c in enumerate(context) if c]
+    context_reads = tesseract_read([context[i] for i in present], args.out / "ocr-context", args.workers)
+    for row in letter_rows:
+        row["tesseract_context"] = ""
+        row["context_ok"] = False
+    for i, read in zip(present, context_reads):
+        letter_rows[i]["tesseract_context"] = read
+        letter_rows[i]["context_ok"] = letter_ok(letter_rows[i]["ch"], read)
     for w in word_rows:
         mine = [r for r in letter_rows if r["dir"] == w["dir"]]
         w["letters"] = len(mine)
@@ -325,7 +360,8 @@ def main():
         "seeds": seeds,
     }
     with (args.out / "letters.csv").open("w", newline="") as f:
-        cols = ["text", "seed", "index", "ch", "tesseract", "ocr_ok", "scorer", "scorer_ok", "file"]
+        cols = ["text", "seed", "index", "ch", "tesseract", "ocr_ok", "tesseract_context", "context_ok", "scorer",
+                "scorer_ok", "file"]
         wr = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
         wr.writeheader()
         wr.writerows(letter_rows)

@@ -242,6 +242,16 @@ fn add_stage2(report: &mut Report, c: &Calligram) {
         r.radius = l.radius as f64;
         r.readability = l.readability as f64;
         r.fill = l.fill as f64;
+        let g = l.glyph.cropped();
+        if g.area() > 0 {
+            let (w, h) = (c.output.width.max(1) as f64, c.output.height.max(1) as f64);
+            r.bbox = [
+                g.x0 as f64 / w,
+                g.y0 as f64 / h,
+                (g.x0 + g.width) as f64 / w,
+                (g.y0 + g.height) as f64 / h,
+            ];
+        }
         r.warnings = l.warnings.clone();
         for w in &l.warnings {
             report

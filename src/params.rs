@@ -288,6 +288,10 @@ fields::params! {
             // leaves most letters 1.6–2.6 times their layout size, so with one
             // stroke they are drawn light and much of the figure stays white.
             weight_follows_size: f64 = 1.0, slider(0.0, 1.0);
+            /// Where two letters cross, whether each keeps its whole stroke (the
+            /// strokes overprint, as two pen strokes do) instead of both being cut
+            /// along the boundary between their regions.
+            overprint: bool = false, Kind::Bool;
         }
 
         /// How results are written.

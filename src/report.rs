@@ -79,6 +79,11 @@ pub struct ReportLetter {
     /// Stage 2: how far the glyph fills its region (0: the thin stroke).
     #[serde(default)]
     pub fill: f64,
+    /// Stage 2: the glyph's ink box in the calligram, `[left, top, right,
+    /// bottom]` as fractions of the image's width and height (all 0 before
+    /// Stage 2 or for an empty glyph).
+    #[serde(default)]
+    pub bbox: [f64; 4],
     /// Stage 2's warnings about this letter.
     pub warnings: Vec<String>,
 }

@@ -152,27 +152,32 @@ fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) ->
     }
 }
 
-/// Smallest and largest factor [`sized_stroke`] applies.
+/// Smallest and largest factor [`size_weight`] gives.
 const SIZE_WEIGHT_RANGE: (f64, f64) = (0.75, 2.5);
 
+/// How much bolder than the layout's stroke a letter `ratio` times its
+/// layout size is drawn: `ratio` to the power `gamma`
+/// (`stage2.weight_follows_size`), kept within [`SIZE_WEIGHT_RANGE`]; 1 for
+/// `gamma` 0 or a ratio that is not a positive number.
+fn size_weight(ratio: f64, gamma: f64) -> f64 {
+    if gamma <= 0.0 || !ratio.is_finite() || ratio <= 0.0 {
+        return 1.0;
+    }
+    let (lo, hi) = SIZE_WEIGHT_RANGE;
+    ratio.powf(gamma).clamp(lo, hi)
+}
+
 /// The stroke radius a letter is drawn with: `stroke` (the layout's, px)
-/// times the letter's scale against the layout's to the power
-/// `weight_follows_size`. The letter's scale is the geometric mean of its
+/// times its [`size_weight`]. The letter's scale is the geometric mean of its
 /// fitted frame's axes (px per font unit); the layout's is `stroke` over the
 /// stroke radius in font units.
 fn sized_stroke(stroke: f64, frame: Affine, config: &Stage2Config) -> f64 {
-    let gamma = f64::from(config.weight_follows_size);
     let units = f64::from(config.stroke_font_units);
-    if gamma <= 0.0 || units <= 0.0 {
+    if units <= 0.0 {
         return stroke;
     }
-    let letter_scale = frame.determinant().abs().sqrt();
-    let ratio = letter_scale / (stroke / units);
-    if !ratio.is_finite() || ratio <= 0.0 {
-        return stroke;
-    }
-    let (lo, hi) = SIZE_WEIGHT_RANGE;
-    stroke * ratio.powf(gamma).clamp(lo, hi)
+    let ratio = frame.determinant().abs().sqrt() / (stroke / units);
+    stroke * size_weight(ratio, f64::from(config.weight_follows_size))
 }
 
 /// The whole-image maps the glyph step reads.
@@ -266,6 +271,14 @@ fn realise_glyphs(
             l.stroke,
             &query,
         );
+        let mut filled = filled;
+        if config.overprint && letter.outline.is_empty() {
+            // The letter's own stroke wherever it runs, across its neighbours'
+            // regions and the band between them: crossing strokes overprint.
+            let stroke = skeleton_mask(&l.joints, &l.segs, thin_radius, ctx.image);
+            let stroke = masked(&stroke, |x, y| ctx.occupied[y * w + x]);
+            filled.glyph = filled.glyph.union(&stroke);
+        }
         let limits = fallback::Limits {
             r_min: radii[0],
             min_fraction: f64::from(config.min_glyph_fraction),

@@ -276,6 +276,24 @@ impl BoxMask {
         out
     }
 
+    /// The ink of both masks over the rectangle that holds both.
+    pub fn union(&self, other: &BoxMask) -> BoxMask {
+        if other.area() == 0 {
+            return self.clone();
+        }
+        if self.area() == 0 {
+            return other.clone();
+        }
+        let mut rect = self.rect();
+        rect.include(other.x0, other.y0);
+        rect.include(other.x0 + other.width - 1, other.y0 + other.height - 1);
+        let mut out = BoxMask::empty_over(rect);
+        for (x, y) in self.pixels().chain(other.pixels()) {
+            out.ink[(y - rect.y0) * rect.width() + x - rect.x0] = true;
+        }
+        out
+    }
+
     /// A view for the readability scorer.
     pub fn as_rect(&self) -> crate::readability::MaskRect<'_> {
         crate::readability::MaskRect {

@@ -754,3 +754,48 @@ fn a_letters_weight_follows_its_size() {
         assert_approx(b / a, ratio, 0.05 * ratio);
     }
 }
+
+/// An `L` whose foot runs through the middle of an `I`, both as the font
+/// draws them: cut along their regions' boundary (the default) each loses its
+/// stroke where the other crosses it; with `stage2.overprint` each keeps its
+/// whole stroke through the crossing, so each glyph is its letter unbroken.
+#[test]
+fn crossing_letters_overprint_their_whole_strokes() {
+    let s = 6.0;
+    // L: stem x = 58, y 26..152; foot y = 152, x 58..130.
+    let el = letter('L', s, (40.0, 20.0), |p| p);
+    // I: stem x = 94, y 89..215, crossed by the foot at its middle.
+    let i = letter('I', s, (70.0, 83.0), |p| p);
+    let inp = input(240, 240, vec![el, i], |_, _| false);
+    let mut params = Params::default();
+    params.stage2.fill = 0.0;
+    let foot = |out: &Stage2Output| {
+        (64..124)
+            .filter(|&x| !out.letters[0].glyph.contains(x, 152))
+            .count()
+    };
+    let stem = |out: &Stage2Output| {
+        (95..209)
+            .filter(|&y| !out.letters[1].glyph.contains(94, y))
+            .count()
+    };
+    let cut = match realize(&inp, &settings(&params), &SkeletonScorer::new()) {
+        Ok(out) => out,
+        Err(e) => panic!("realize failed: {e}"),
+    };
+    assert!(foot(&cut) > 0 && stem(&cut) > 0, "cut letters lose the crossing");
+    params.stage2.overprint = true;
+    let over = match realize(&inp, &settings(&params), &SkeletonScorer::new()) {
+        Ok(out) => out,
+        Err(e) => panic!("realize failed: {e}"),
+    };
+    assert_eq!(foot(&over), 0, "the L's foot runs unbroken through the I");
+    assert_eq!(stem(&over), 0, "the I's stem runs unbroken through the L's foot");
+    for l in &over.letters {
+        assert_eq!(l.glyph.counters(0.0), 0);
+        let mut g = l.glyph.clone();
+        let area = g.area();
+        g.drop_islands(0.5);
+        assert_eq!(g.area(), area, "one piece, not cut in two");
+    }
+}
