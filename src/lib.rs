@@ -51,8 +51,8 @@ pub use params::fields::{
     Value as FieldValue, ValueMut as FieldValueMut,
 };
 pub use params::{
-    cuda_devices, parse_color, DeviceChoice, ExportParams, LayoutParams, Params, PriorChoice, PriorParams,
-    RendererKind, Stage1Params, Stage2Params, UpdateRule, FIELDS,
+    cuda_devices, parse_color, Crossings, DeviceChoice, ExportParams, LayoutParams, Params, PriorChoice,
+    PriorParams, RendererKind, Stage1Params, Stage2Params, UpdateRule, FIELDS,
 };
 pub use project::{Project, ProjectFile};
 pub use run::{Run, Silhouette};

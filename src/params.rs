@@ -50,6 +50,28 @@ fields::choice_enum!(UpdateRule {
     Direct = "direct",
 });
 
+/// What Stage 2 does where two letters' strokes cross.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Crossings {
+    /// Both letters are cut along the boundary between their regions (a thin
+    /// white seam through the crossing).
+    Cut,
+    /// Each letter keeps its whole stroke; the strokes overprint, as two pen
+    /// strokes do, and merge where they cross.
+    Overprint,
+    /// Each letter keeps its whole stroke and the later letter passes over the
+    /// earlier one with a thin white outline (the band's width) knocked out
+    /// of the earlier one, as interlocking lettering is drawn.
+    Knockout,
+}
+
+fields::choice_enum!(Crossings {
+    Cut = "cut",
+    Overprint = "overprint",
+    Knockout = "knockout",
+});
+
 fields::choice_enum!(RendererKind {
     Fused = "fused",
     Reference = "reference",
@@ -288,10 +310,12 @@ fields::params! {
             // leaves most letters 1.6–2.6 times their layout size, so with one
             // stroke they are drawn light and much of the figure stays white.
             weight_follows_size: f64 = 1.0, slider(0.0, 1.0);
-            /// Where two letters cross, whether each keeps its whole stroke (the
-            /// strokes overprint, as two pen strokes do) instead of both being cut
-            /// along the boundary between their regions.
-            overprint: bool = false, Kind::Bool;
+            /// Where two letters' strokes cross: cut (both cut along the boundary
+            /// between their regions), overprint (each keeps its whole stroke, the
+            /// strokes merge) or knockout (each keeps its whole stroke, the later
+            /// letter passes over the earlier one with a thin white outline).
+            crossings: Crossings = Crossings::Cut,
+                Kind::Choice { names: Crossings::NAMES };
         }
 
         /// How results are written.

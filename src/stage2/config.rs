@@ -88,8 +88,8 @@ pub struct Stage2Config {
     /// `layout.stroke_radius`: the stroke radius in font units, which gives the
     /// layout's scale (input stroke px / this = px per font unit).
     pub(crate) stroke_font_units: f32,
-    /// `stage2.overprint`: crossing letters keep their whole strokes.
-    pub(crate) overprint: bool,
+    /// `stage2.crossings`: what happens where two letters' strokes cross.
+    pub(crate) crossings: crate::params::Crossings,
 }
 
 impl Stage2Config {
@@ -120,7 +120,7 @@ impl Stage2Config {
             gap_growth: p.gap_growth as f32,
             weight_follows_size: p.weight_follows_size as f32,
             stroke_font_units: params.layout.stroke_radius as f32,
-            overprint: p.overprint,
+            crossings: p.crossings,
         })
     }
 }

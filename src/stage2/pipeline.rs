@@ -1,5 +1,6 @@
 //! [`realize`]: the Stage 2 steps in order, plus input checks and fallbacks.
 
+use crate::params::Crossings;
 use crate::readability::{FontFrame, Readability};
 
 use super::check::check_input;
@@ -272,7 +273,7 @@ fn realise_glyphs(
             &query,
         );
         let mut filled = filled;
-        if config.overprint && letter.outline.is_empty() {
+        if config.crossings != Crossings::Cut && letter.outline.is_empty() {
             // The letter's own stroke wherever it runs, across its neighbours'
             // regions and the band between them: crossing strokes overprint.
             let stroke = skeleton_mask(&l.joints, &l.segs, thin_radius, ctx.image);
@@ -307,6 +308,9 @@ fn realise_glyphs(
         });
     }
     fallback::apply(&mut letters, rescues, w, ctx.h);
+    if config.crossings == Crossings::Knockout {
+        knock_out(&mut letters, f64::from(config.band_width) * ctx.scale);
+    }
     for out in &mut letters {
         // Slivers cut off by the band read as noise, not as part of the letter.
         out.glyph.drop_islands(ISLAND_FRACTION);
@@ -321,6 +325,18 @@ fn realise_glyphs(
         out.path = contour::bez_svg(&contour::curves(&polygons));
     }
     letters
+}
+
+/// Each letter passes over every earlier one: its ink, widened by `outline`
+/// px, is taken out of theirs (a white outline where strokes cross).
+fn knock_out(letters: &mut [LetterOutput], outline: f64) {
+    for j in 1..letters.len() {
+        let (below, above) = letters.split_at_mut(j);
+        let top = &above[0].glyph;
+        for l in below {
+            l.glyph = l.glyph.knocked_out_by(top, outline);
+        }
+    }
 }
 
 /// Fills each letter's area ratio and returns (|M|, max_k |M_k| / |M|,

@@ -294,6 +294,39 @@ impl BoxMask {
         out
     }
 
+    /// This mask without its pixels within `r` pixels (centre to centre) of
+    /// `other`'s ink, cropped: `other` knocked out of it with a white outline
+    /// `r` wide (`r` 0 removes only the pixels both hold).
+    pub fn knocked_out_by(&self, other: &BoxMask, r: f64) -> BoxMask {
+        let reach = r.max(0.0).ceil() as usize;
+        let r2 = r.max(0.0) * r.max(0.0);
+        let near = |x: usize, y: usize| {
+            let (x0, x1) = (x.saturating_sub(reach), x + reach);
+            let (y0, y1) = (y.saturating_sub(reach), y + reach);
+            (y0..=y1).any(|oy| {
+                (x0..=x1).any(|ox| {
+                    let (dx, dy) = (ox as f64 - x as f64, oy as f64 - y as f64);
+                    dx * dx + dy * dy <= r2 && other.contains(ox, oy)
+                })
+            })
+        };
+        let mut out = self.clone();
+        let touches = other.area() > 0
+            && self.x0 < other.x0 + other.width + reach
+            && other.x0 < self.x0 + self.width + reach
+            && self.y0 < other.y0 + other.height + reach
+            && other.y0 < self.y0 + self.height + reach;
+        if !touches {
+            return out;
+        }
+        for (i, ink) in out.ink.iter_mut().enumerate() {
+            if *ink && near(self.x0 + i % self.width, self.y0 + i / self.width) {
+                *ink = false;
+            }
+        }
+        out.cropped()
+    }
+
     /// A view for the readability scorer.
     pub fn as_rect(&self) -> crate::readability::MaskRect<'_> {
         crate::readability::MaskRect {

@@ -10,7 +10,7 @@ use super::geom::{segment_distance, tests::assert_approx};
 use super::raster::{skeleton_mask, PixRect};
 use super::*;
 use crate::error::Stage2Error;
-use crate::params::Params;
+use crate::params::{Crossings, Params};
 use crate::readability::{FontFrame, MaskRect, Readability};
 
 /// Stroke radius of the test font, font units.
@@ -756,46 +756,75 @@ fn a_letters_weight_follows_its_size() {
 }
 
 /// An `L` whose foot runs through the middle of an `I`, both as the font
-/// draws them: cut along their regions' boundary (the default) each loses its
-/// stroke where the other crosses it; with `stage2.overprint` each keeps its
-/// whole stroke through the crossing, so each glyph is its letter unbroken.
-#[test]
-fn crossing_letters_overprint_their_whole_strokes() {
+/// draws them (L: stem x = 58, y 26..152, foot y = 152, x 58..130; I: stem
+/// x = 94, y 89..215), realised with `crossings`, unfilled.
+fn crossing_l_and_i(crossings: Crossings) -> Stage2Output {
     let s = 6.0;
-    // L: stem x = 58, y 26..152; foot y = 152, x 58..130.
     let el = letter('L', s, (40.0, 20.0), |p| p);
-    // I: stem x = 94, y 89..215, crossed by the foot at its middle.
     let i = letter('I', s, (70.0, 83.0), |p| p);
     let inp = input(240, 240, vec![el, i], |_, _| false);
     let mut params = Params::default();
     params.stage2.fill = 0.0;
-    let foot = |out: &Stage2Output| {
-        (64..124)
-            .filter(|&x| !out.letters[0].glyph.contains(x, 152))
-            .count()
-    };
-    let stem = |out: &Stage2Output| {
-        (95..209)
-            .filter(|&y| !out.letters[1].glyph.contains(94, y))
-            .count()
-    };
-    let cut = match realize(&inp, &settings(&params), &SkeletonScorer::new()) {
+    params.stage2.crossings = crossings;
+    match realize(&inp, &settings(&params), &SkeletonScorer::new()) {
         Ok(out) => out,
         Err(e) => panic!("realize failed: {e}"),
-    };
-    assert!(foot(&cut) > 0 && stem(&cut) > 0, "cut letters lose the crossing");
-    params.stage2.overprint = true;
-    let over = match realize(&inp, &settings(&params), &SkeletonScorer::new()) {
-        Ok(out) => out,
-        Err(e) => panic!("realize failed: {e}"),
-    };
-    assert_eq!(foot(&over), 0, "the L's foot runs unbroken through the I");
-    assert_eq!(stem(&over), 0, "the I's stem runs unbroken through the L's foot");
+    }
+}
+
+/// Pixels of the L's foot (row 152) and of the I's stem (column 94) that
+/// their glyphs miss.
+fn foot_and_stem_missing(out: &Stage2Output) -> (usize, usize) {
+    let foot = (64..124)
+        .filter(|&x| !out.letters[0].glyph.contains(x, 152))
+        .count();
+    let stem = (95..209)
+        .filter(|&y| !out.letters[1].glyph.contains(94, y))
+        .count();
+    (foot, stem)
+}
+
+/// Cut along their regions' boundary, both letters lose their stroke where
+/// the other crosses it; overprinted, each keeps its whole stroke through
+/// the crossing, in one piece.
+#[test]
+fn crossing_letters_overprint_their_whole_strokes() {
+    let (foot, stem) = foot_and_stem_missing(&crossing_l_and_i(Crossings::Cut));
+    assert!(foot > 0 && stem > 0, "cut letters lose the crossing");
+    let over = crossing_l_and_i(Crossings::Overprint);
+    assert_eq!(
+        foot_and_stem_missing(&over),
+        (0, 0),
+        "both run unbroken through the crossing"
+    );
     for l in &over.letters {
         assert_eq!(l.glyph.counters(0.0), 0);
         let mut g = l.glyph.clone();
         let area = g.area();
         g.drop_islands(0.5);
         assert_eq!(g.area(), area, "one piece, not cut in two");
+    }
+}
+
+/// Knocked out, the later letter (the `I`) runs whole over the `L`, whose
+/// foot stops a white outline short of it on both sides and goes on beyond.
+#[test]
+fn a_knocked_out_crossing_keeps_the_later_letter_whole_with_a_white_outline() {
+    let out = crossing_l_and_i(Crossings::Knockout);
+    let (foot, stem) = foot_and_stem_missing(&out);
+    assert_eq!(stem, 0, "the I runs unbroken over the L");
+    assert!(foot > 0, "the L's foot is cut where the I passes over it");
+    let (l, i) = (&out.letters[0].glyph, &out.letters[1].glyph);
+    assert!(
+        l.contains(70, 152) && l.contains(115, 152),
+        "the foot goes on past the I"
+    );
+    // The white outline: no pixel of the L within the band's width of the I.
+    let outline = f64::from(product().band_width) * 240.0 / f64::from(product().reference_size);
+    for (x, y) in l.pixels() {
+        for (ix, iy) in i.pixels() {
+            let d = ((x as f64 - ix as f64).powi(2) + (y as f64 - iy as f64).powi(2)).sqrt();
+            assert!(d > outline, "L pixel ({x}, {y}) is {d:.2} px from the I");
+        }
     }
 }
