@@ -265,7 +265,7 @@ fields::params! {
             // (`weight_follows_size`): 0.5–0.65 with fill 0.3 read 55.9 % against
             // 56.8 % at the defaults before, the final calligram's IoU 0.44 → 0.49
             // and coverage 0.52 → 0.60 (README, "Letters as bold as they are large").
-            radius_factors: Vec<f64> = vec![0.5, 0.65],
+            radius_factors: Vec<f64> = vec![0.65, 0.85],
                 // Each candidate is one more realisation of every letter.
                 Kind::Numbers { item: Range::POSITIVE, what: "candidate", max: 16 };
             /// Weight of readability in the radius score.
@@ -293,7 +293,7 @@ fields::params! {
             // With the letters' weight following their size (since 2026-12-22) the
             // strokes are bold already: 0.3 reads 55.9 % at coverage 0.60, 0
             // 55.8 % at 0.60, 0.6 54.4 % at 0.61.
-            fill: f64 = 0.3, slider(0.0, 1.0);
+            fill: f64 = 0.6, slider(0.0, 1.0);
             /// Smallest gap kept open between parts of a letter that are far apart
             /// along its skeleton (legs of `n`, arms of `E`, sides of a counter), in
             /// multiples of the stroke radius.
@@ -314,7 +314,7 @@ fields::params! {
             /// between their regions), overprint (each keeps its whole stroke, the
             /// strokes merge) or knockout (each keeps its whole stroke, the later
             /// letter passes over the earlier one with a thin white outline).
-            crossings: Crossings = Crossings::Cut,
+            crossings: Crossings = Crossings::Overprint,
                 Kind::Choice { names: Crossings::NAMES };
         }
 

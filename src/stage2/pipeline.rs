@@ -274,10 +274,16 @@ fn realise_glyphs(
         );
         let mut filled = filled;
         if config.crossings != Crossings::Cut && letter.outline.is_empty() {
-            // The letter's own stroke wherever it runs, across its neighbours'
+            // The letter's own stroke where it runs across its neighbours'
             // regions and the band between them: crossing strokes overprint.
+            // Inside its own region the glyph stays as the fill drew it (its
+            // counters and gaps kept open).
             let stroke = skeleton_mask(&l.joints, &l.segs, thin_radius, ctx.image);
-            let stroke = masked(&stroke, |x, y| ctx.occupied[y * w + x]);
+            let own = k as i32;
+            let stroke = masked(&stroke, |x, y| {
+                let i = y * w + x;
+                ctx.occupied[i] && (maps.labels[i] != own || maps.band[i])
+            });
             filled.glyph = filled.glyph.union(&stroke);
         }
         let limits = fallback::Limits {

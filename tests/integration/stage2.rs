@@ -4,7 +4,17 @@
 use telligram::{Calligram, MaskRect, Params, Pipeline, Scorer};
 
 fn realized(text: &str, prompt: &str, steps: usize, size: usize) -> (Pipeline, Calligram) {
-    let mut params = Params::default();
+    realized_with(text, prompt, steps, size, Params::default())
+}
+
+/// [`realized`] from `params` instead of the defaults.
+fn realized_with(
+    text: &str,
+    prompt: &str,
+    steps: usize,
+    size: usize,
+    mut params: Params,
+) -> (Pipeline, Calligram) {
     params.stage1.steps = steps.max(1);
     params.stage2.output_size = size;
     let mut run = Pipeline::new(text, prompt, 11, params).unwrap();
@@ -18,7 +28,11 @@ fn realized(text: &str, prompt: &str, steps: usize, size: usize) -> (Pipeline, C
 
 #[test]
 fn regions_partition_the_occupancy_and_the_band_separates_letters() {
-    let (run, c) = realized("camel", "camel", 150, 512);
+    // Cut crossings: every glyph within its own region, the band between them
+    // (overprinted crossings are the stage 2 unit tests').
+    let mut params = Params::default();
+    params.stage2.crossings = telligram::Crossings::Cut;
+    let (run, c) = realized_with("camel", "camel", 150, 512, params);
     let occ = run.stage1.occupancy_at(0, 512);
     let out = &c.output;
     for (i, (&o, &l)) in occ.iter().zip(&out.labels).enumerate() {
@@ -110,6 +124,16 @@ fn undeformed_layouts_come_out_readable() {
     );
 }
 
+/// `glyph`'s ink inside region `k` of `out` outside the band, cropped.
+fn own_part(glyph: &telligram::BoxMask, out: &telligram::Stage2Output, k: usize) -> telligram::BoxMask {
+    let mut own = glyph.clone();
+    for (i, ink) in own.ink.iter_mut().enumerate() {
+        let p = (glyph.y0 + i / glyph.width) * out.width + glyph.x0 + i % glyph.width;
+        *ink = *ink && out.labels[p] == k as i32 && !out.band[p];
+    }
+    own.cropped()
+}
+
 #[test]
 fn stage2_keeps_every_counter_of_the_template() {
     // Counters each skeleton letter has (Hershey Simplex); Stage 2 must not
@@ -137,11 +161,15 @@ fn stage2_keeps_every_counter_of_the_template() {
         ("aeobdpqg", "fish", 60),
     ] {
         let (_, c) = realized(text, prompt, steps, 1024);
-        for l in &c.output.letters {
+        for (k, l) in c.output.letters.iter().enumerate() {
             let Some(&(_, want)) = holes.iter().find(|(ch, _)| *ch == l.ch) else {
                 continue;
             };
-            let got = l.glyph.counters(telligram::MIN_COUNTER_FRACTION);
+            // The glyph within its own region, the band left out: where its
+            // stroke overprints a neighbour's (`stage2.crossings`) the glyph's
+            // box grows, but none of its counters does, and a counter is
+            // measured against the box.
+            let got = own_part(&l.glyph, &c.output, k).counters(telligram::MIN_COUNTER_FRACTION);
             if steps == 0 {
                 assert!(
                     got >= want,
