@@ -265,6 +265,9 @@ fields::params! {
             // (`weight_follows_size`): 0.5–0.65 with fill 0.3 read 55.9 % against
             // 56.8 % at the defaults before, the final calligram's IoU 0.44 → 0.49
             // and coverage 0.52 → 0.60 (README, "Letters as bold as they are large").
+            // With crossings overprinted (since 2026-12-22) a bolder weight no
+            // longer costs the letters their crossings: 0.65–0.85 with fill 0.6
+            // cover the occupancy 0.73 (README, "Where letters cross").
             radius_factors: Vec<f64> = vec![0.65, 0.85],
                 // Each candidate is one more realisation of every letter.
                 Kind::Numbers { item: Range::POSITIVE, what: "candidate", max: 16 };
@@ -292,7 +295,8 @@ fields::params! {
             // 2026-12-18) 0.6 reads 57.6 % at coverage 0.52, 0.55 56.8 % at 0.51.
             // With the letters' weight following their size (since 2026-12-22) the
             // strokes are bold already: 0.3 reads 55.9 % at coverage 0.60, 0
-            // 55.8 % at 0.60, 0.6 54.4 % at 0.61.
+            // 55.8 % at 0.60, 0.6 54.4 % at 0.61. Overprinted, 0.6 and 0.3 read
+            // alike (73.9 % both at 0.6–0.8, coverage 0.70 against 0.70).
             fill: f64 = 0.6, slider(0.0, 1.0);
             /// Smallest gap kept open between parts of a letter that are far apart
             /// along its skeleton (legs of `n`, arms of `E`, sides of a counter), in
@@ -314,6 +318,12 @@ fields::params! {
             /// between their regions), overprint (each keeps its whole stroke, the
             /// strokes merge) or knockout (each keeps its whole stroke, the later
             /// letter passes over the earlier one with a thin white outline).
+            // Measured (README, "Where letters cross"; full set, 3 seeds, the
+            // defaults of before otherwise): Tesseract on each letter's own crop
+            // 55.9 % cut, 75.4 % overprinted, 49.7 % knocked out; on the letter's
+            // box cut from the calligram 28.1, 27.0 and 26.8 %: the crossings
+            // were most of what the own crops missed, and in place the three
+            // read alike.
             crossings: Crossings = Crossings::Overprint,
                 Kind::Choice { names: Crossings::NAMES };
         }
