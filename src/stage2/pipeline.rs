@@ -261,7 +261,7 @@ fn realise_glyphs(
             joints: &l.joints,
             segs: &l.segs,
         };
-        let filled = fill::fill(
+        let mut filled = fill::fill(
             &region,
             skeleton,
             &rule,
@@ -272,7 +272,6 @@ fn realise_glyphs(
             l.stroke,
             &query,
         );
-        let mut filled = filled;
         if config.crossings != Crossings::Cut && letter.outline.is_empty() {
             // The letter's own stroke where it runs across its neighbours'
             // regions and the band between them: crossing strokes overprint.

@@ -298,8 +298,8 @@ impl BoxMask {
     /// `other`'s ink, cropped: `other` knocked out of it with a white outline
     /// `r` wide (`r` 0 removes only the pixels both hold).
     pub fn knocked_out_by(&self, other: &BoxMask, r: f64) -> BoxMask {
-        let reach = r.max(0.0).ceil() as usize;
-        let r2 = r.max(0.0) * r.max(0.0);
+        let r = r.max(0.0);
+        let (reach, r2) = (r.ceil() as usize, r * r);
         let near = |x: usize, y: usize| {
             let (x0, x1) = (x.saturating_sub(reach), x + reach);
             let (y0, y1) = (y.saturating_sub(reach), y + reach);
