@@ -79,7 +79,9 @@ pub use prior::{Condition, ScorePrior};
 // Stage 1, and its parts the tests check one by one.
 pub use pipeline::{build_prior, device_of, prior_changed, silhouette_source, Pipeline, PORTABLE_KERNELS};
 pub use stage1::arrangement::{Arrangement, LetterStatic};
-pub use stage1::legibility::{judge as judge_letters, Judgement, LetterView};
+pub use stage1::legibility::{
+    judge as judge_letters, judge_in_place as judge_letters_in_place, Judgement, LetterView,
+};
 pub use stage1::losses::{particle_terms, ParticleTerms};
 pub use stage1::morphology::{border_band, border_band_values};
 pub use stage1::objective::{MaskTerms, Masks as ObjectiveMasks, ParticleObjective};

@@ -199,6 +199,11 @@ fields::params! {
             /// already has; below it the force rises to its full weight over 0.2 of
             /// probability. 1 applies the term to every letter at full weight.
             read_target: f64 = 1.0, slider(0.0, 1.0);
+            /// How much of its neighbours' ink the readability term shows a letter:
+            /// 0 judges each letter alone in its crop; 1 judges it in place, its
+            /// square cut from the whole drawing as a reader sees it, so a neighbour's
+            /// stroke that spoils its reading is pushed out of it.
+            read_in_place: f64 = 0.0, slider(0.0, 1.0);
             /// Soft limit on a letter's rotation, degrees.
             max_rotation: f64 = 20.0, slider(0.0, 180.0);
             /// Soft limit on a letter's aspect ratio against its template (≥ 1; one-bar

@@ -27,6 +27,8 @@ pub(crate) struct ReadInputs {
     /// Per particle: the crop jitter's seed.
     pub(crate) seeds: Vec<u64>,
     pub(crate) with_grad: bool,
+    /// How much of the neighbours' ink a letter's crop shows (`stage1.read_in_place`).
+    pub(crate) context: f64,
 }
 
 /// One evaluation's results, per particle and letter.
@@ -68,10 +70,11 @@ fn evaluate(scorer: &Scorer, renders: &mut Vec<Render>, inputs: &ReadInputs) -> 
             .zip(&inputs.edges)
             .map(|((points, &ch), edges)| LetterView { ch, points, edges })
             .collect();
-        let judged = legibility::judge(
+        let judged = legibility::judge_in_place(
             scorer,
             &views,
             inputs.radius,
+            inputs.context,
             Some(*seed),
             inputs.with_grad,
             renders,

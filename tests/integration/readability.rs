@@ -3,7 +3,7 @@
 //! gradient turns a badly rotated letter back towards upright.
 
 use kurbo::Point;
-use telligram::{judge_letters, LetterView, Scorer, SkeletonFont};
+use telligram::{judge_letters, judge_letters_in_place, LetterView, Scorer, SkeletonFont};
 
 /// A skeleton letter placed at the middle of a 96 px image, 1.6 px per font
 /// unit, turned by `rot` (radians) and scaled by (sx, sy) about its centre.
@@ -103,5 +103,58 @@ fn the_readability_gradient_turns_a_rotated_letter_back() {
         right >= cases.len() - 1,
         "the gradient turned only {right} of {} letters back",
         cases.len()
+    );
+}
+
+#[test]
+fn judged_in_place_a_neighbour_through_a_letter_spoils_it_and_is_pushed_out() {
+    let font = SkeletonFont::embedded(1.6).unwrap();
+    let scorer = Scorer::embedded().unwrap();
+    // An `o` with a neighbour's bar (an `l`) standing across its middle.
+    let (o, o_edges) = placed(&font, 'o', 0.0, 1.0, 1.0);
+    let (bar, bar_edges) = placed(&font, 'l', 0.0, 1.0, 0.6);
+    // A little right of the o's middle, so the push has a side.
+    let bar: Vec<[f32; 2]> = bar.iter().map(|p| [p[0] + 2.5, p[1]]).collect();
+    let views = [
+        LetterView {
+            ch: 'o',
+            points: &o,
+            edges: &o_edges,
+        },
+        LetterView {
+            ch: 'l',
+            points: &bar,
+            edges: &bar_edges,
+        },
+    ];
+    let alone = judge_letters(&scorer, &views, 2.4, None, true, &mut Vec::new()).unwrap();
+    let at_zero = judge_letters_in_place(&scorer, &views, 2.4, 0.0, None, true, &mut Vec::new()).unwrap();
+    assert_eq!(
+        alone.readability, at_zero.readability,
+        "context 0 is the letter alone"
+    );
+    assert_eq!(alone.grads, at_zero.grads);
+    let in_place = judge_letters_in_place(&scorer, &views, 2.4, 1.0, None, true, &mut Vec::new()).unwrap();
+    eprintln!(
+        "o alone {:.3}, in place {:.3}",
+        alone.readability[0], in_place.readability[0]
+    );
+    assert!(
+        in_place.readability[0] < alone.readability[0] - 0.2,
+        "a bar through the o should spoil it in place: {} against {} alone",
+        in_place.readability[0],
+        alone.readability[0]
+    );
+    // The bar gets a force from the o's reading; descent moves it by −g.
+    let g_bar = |j: &telligram::Judgement| {
+        j.grads[1]
+            .iter()
+            .fold([0.0f64; 2], |s, g| [s[0] + g[0] as f64, s[1] + g[1] as f64])
+    };
+    let (a, b) = (g_bar(&alone), g_bar(&in_place));
+    eprintln!("bar's summed gradient alone {a:?}, in place {b:?}");
+    assert!(
+        b[0].hypot(b[1]) > a[0].hypot(a[1]),
+        "in place the o's reading should reach the bar"
     );
 }

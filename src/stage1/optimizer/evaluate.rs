@@ -345,6 +345,7 @@ impl Stage1 {
             radius,
             seeds,
             with_grad,
+            context: self.spec.params.stage1.read_in_place,
         }
     }
 }
