@@ -7,7 +7,7 @@
 use kurbo::{Affine, Point};
 
 use super::radius::Region;
-use super::raster::BoxMask;
+use super::raster::{BoxMask, PixRect};
 use crate::font::outline::fill_nonzero;
 
 /// The outline `segments` (font units) under `to_pixels`, clipped to letter
@@ -29,6 +29,39 @@ pub(crate) fn outline_glyph(segments: &[[Point; 2]], to_pixels: Affine, region: 
         let i = (rect.y0 + j / rw) * region.width + rect.x0 + j % rw;
         *ink = *ink && region.labels[i] == region.letter && !region.band[i];
     }
+    m.cropped()
+}
+
+/// The whole outline `segments` (font units) under `to_pixels`, filled within
+/// `clip` (the image), not kept to any region: what a crossing letter keeps
+/// where it runs over its neighbours (`stage2.crossings`). Cropped to its ink.
+pub(crate) fn whole_outline(segments: &[[Point; 2]], to_pixels: Affine, clip: PixRect) -> BoxMask {
+    let mut bbox = PixRect::default();
+    let px: Vec<[Point; 2]> = segments.iter().map(|s| s.map(|p| to_pixels * p)).collect();
+    for p in px.iter().flatten() {
+        if p.x.is_finite() && p.y.is_finite() {
+            let x =
+                p.x.floor()
+                    .clamp(clip.x0 as f64, clip.x1.saturating_sub(1) as f64) as usize;
+            let y =
+                p.y.floor()
+                    .clamp(clip.y0 as f64, clip.y1.saturating_sub(1) as f64) as usize;
+            bbox.include(x, y);
+        }
+    }
+    if bbox.is_empty() || clip.is_empty() {
+        return BoxMask::default();
+    }
+    bbox = PixRect {
+        x0: bbox.x0,
+        y0: bbox.y0,
+        x1: (bbox.x1 + 1).min(clip.x1),
+        y1: (bbox.y1 + 1).min(clip.y1),
+    };
+    let origin = Point::new(bbox.x0 as f64, bbox.y0 as f64);
+    let local: Vec<[Point; 2]> = px.iter().map(|s| s.map(|p| (p - origin).to_point())).collect();
+    let mut m = BoxMask::empty_over(bbox);
+    m.ink = fill_nonzero(&local, bbox.width(), bbox.height());
     m.cropped()
 }
 

@@ -272,12 +272,17 @@ fn realise_glyphs(
             l.stroke,
             &query,
         );
-        if config.crossings != Crossings::Cut && letter.outline.is_empty() {
-            // The letter's own stroke where it runs across its neighbours'
-            // regions and the band between them: crossing strokes overprint.
-            // Inside its own region the glyph stays as the fill drew it (its
-            // counters and gaps kept open).
-            let stroke = skeleton_mask(&l.joints, &l.segs, thin_radius, ctx.image);
+        if config.crossings != Crossings::Cut {
+            // The letter's own stroke (an outline font's letter: its whole
+            // outline) where it runs across its neighbours' regions and the
+            // band between them: crossing strokes overprint. Inside its own
+            // region the glyph stays as the fill drew it (its counters and
+            // gaps kept open).
+            let stroke = if letter.outline.is_empty() {
+                skeleton_mask(&l.joints, &l.segs, thin_radius, ctx.image)
+            } else {
+                outline::whole_outline(&letter.outline, l.frame, ctx.image)
+            };
             let own = k as i32;
             let stroke = masked(&stroke, |x, y| {
                 let i = y * w + x;

@@ -828,3 +828,55 @@ fn a_knocked_out_crossing_keeps_the_later_letter_whole_with_a_white_outline() {
         }
     }
 }
+
+/// An outline font's `L` whose foot runs through an `I` (DejaVu Sans, both
+/// pinned where the layout put them, unfilled, the occupancy their two
+/// outlines): cut, each loses its outline where the other's region takes
+/// it; overprinted, each glyph holds its whole outline.
+#[test]
+fn crossing_outline_letters_overprint_their_whole_outlines() {
+    let font = crate::font::SkeletonFont::load("DejaVu Sans", 1.6).expect("a shipped font");
+    let s = 10.0;
+    let (w, h) = (300, 300);
+    let mut letters = Vec::new();
+    let mut fills = Vec::new();
+    for (ch, at) in [('L', Point::new(40.0, 30.0)), ('I', Point::new(95.0, 110.0))] {
+        let g = font.glyph(ch).expect("the glyph");
+        let fr = frame(s, at, g.advance as f32);
+        let template: Vec<Point> = g.joints.iter().map(|&p| fr.to_pixels * p).collect();
+        let px: Vec<[Point; 2]> = g.outline.iter().map(|l| l.map(|p| fr.to_pixels * p)).collect();
+        fills.push(crate::font::outline::fill_nonzero(&px, w, h));
+        letters.push(LetterInput {
+            ch,
+            joints: template.clone(),
+            template,
+            edges: g.edges.clone(),
+            frame: fr,
+            support: Vec::new(),
+            stroke_radius: (STROKE_FONT * s) as f32,
+            pinned: true,
+            outline: g.outline.clone(),
+        });
+    }
+    let both = |i: usize| fills[0][i] && fills[1][i];
+    assert!((0..w * h).any(both), "the test letters cross");
+    let inp = input(w, h, letters, |x, y| fills[0][y * w + x] || fills[1][y * w + x]);
+    let missing = |crossings: Crossings| {
+        let mut params = Params::default();
+        params.stage2.fill = 0.0;
+        params.stage2.output_size = w.max(h);
+        params.stage2.crossings = crossings;
+        let out = realize(&inp, &settings(&params), &SkeletonScorer::new()).expect("valid input");
+        (0..2)
+            .map(|k| {
+                (0..w * h)
+                    .filter(|&i| fills[k][i] && !out.letters[k].glyph.contains(i % w, i / w))
+                    .count()
+            })
+            .collect::<Vec<_>>()
+    };
+    let cut = missing(Crossings::Cut);
+    assert!(cut.iter().all(|&m| m > 0), "cut, both lose the crossing: {cut:?}");
+    let over = missing(Crossings::Overprint);
+    assert_eq!(over, vec![0, 0], "overprinted, each keeps its whole outline");
+}
