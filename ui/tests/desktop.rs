@@ -497,3 +497,23 @@ fn a_neural_prior_runs_a_prompt_the_library_does_not_know() {
         .query_by_label_contains("scripts/export_prior.py embed")
         .is_some());
 }
+
+/// Start on a finished run has nothing left to run: it says so (how to go on,
+/// how to run again) and leaves the run and what the canvas shows of it as
+/// they were, instead of running no iteration and clearing the readings.
+#[test]
+fn start_on_a_finished_run_says_so_and_keeps_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = finished_run(dir.path(), small_params(30), dir.path().join("unused.svg"));
+    let before = h.state().document().state.as_ref().map(|s| s.iteration);
+    assert_eq!(before, Some(30), "the finished run is the document's state");
+    h.get_by_label("Start").click();
+    h.step();
+    let banner = h.state().banner_text().unwrap_or_default().to_owned();
+    assert!(
+        banner.contains("finished") && banner.contains("steps") && banner.contains("Reset"),
+        "{banner}"
+    );
+    assert_eq!(h.state().status(), Some(RunStatus::Finished));
+    assert_eq!(h.state().document().state.as_ref().map(|s| s.iteration), before);
+}

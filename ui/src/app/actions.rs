@@ -86,6 +86,21 @@ impl TelligramApp {
             self.banner = Some(Banner::error(e.to_string()));
             return;
         }
+        let steps = self.doc.run.params.stage1.steps;
+        if let Some(done) = self
+            .doc
+            .state
+            .as_ref()
+            .map(|s| s.iteration)
+            .filter(|&i| i >= steps)
+        {
+            // Continuing a finished run would run no iteration and only clear
+            // what the canvas shows of it.
+            self.banner = Some(Banner::info(format!(
+                "Stage 1 is finished ({done} of {steps} iterations): raise steps (Advanced › Run) to go on from here, or Reset to run again from the layout"
+            )));
+            return;
+        }
         let req = RunRequest {
             project: self.doc.clone(),
             start_paused: false,
