@@ -66,14 +66,15 @@ impl TelligramApp {
                     .texture_id()
                     .filter(|_| self.data.view.calligram);
                 (s, layers, None)
-            } else if self.doc.state.is_some() {
+            } else if let Some(done) = self.doc.state.as_ref().map(|s| s.iteration) {
                 self.refresh_saved_scene();
                 let s = self.saved_scene.as_ref().map_or(&empty, |(_, s)| s);
-                (
-                    s,
-                    Layers::default(),
-                    Some("Saved Stage 1 state: Start continues it, Reset returns to the layout".to_owned()),
-                )
+                let note = if done >= self.doc.run.params.stage1.steps {
+                    "Saved Stage 1 state, finished: Realize draws it, Reset returns to the layout"
+                } else {
+                    "Saved Stage 1 state: Start continues it, Reset returns to the layout"
+                };
+                (s, Layers::default(), Some(note.to_owned()))
             } else {
                 match self.preview.as_ref().map(|p| &p.scene) {
                     Some(Ok(s)) if !s.letters.is_empty() => (s, Layers::default(), None),
