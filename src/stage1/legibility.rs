@@ -139,7 +139,11 @@ fn render_crops(
 ) -> (Vec<f32>, Vec<Placed>) {
     renders.resize_with(letters.len(), Default::default);
     let n = CROP_PX * CROP_PX;
-    let boxes: Vec<[f64; 4]> = letters.iter().map(|l| ink_box(l.points, radius)).collect();
+    let boxes: Vec<[f64; 4]> = if context > 0.0 {
+        letters.iter().map(|l| ink_box(l.points, radius)).collect()
+    } else {
+        Vec::new()
+    };
     let mut crops = Vec::with_capacity(letters.len() * n);
     let mut placed = Vec::with_capacity(letters.len());
     for (k, (l, render)) in letters.iter().zip(renders.iter_mut()).enumerate() {

@@ -10,31 +10,28 @@ use super::radius::Region;
 use super::raster::{BoxMask, PixRect};
 use crate::font::outline::fill_nonzero;
 
-/// The outline `segments` (font units) under `to_pixels`, clipped to letter
-/// k's room in `region`; cropped to its ink (empty when none is left).
-pub(crate) fn outline_glyph(segments: &[[Point; 2]], to_pixels: Affine, region: &Region<'_>) -> BoxMask {
+/// A letter's whole outline (from [`whole_outline`]) kept to letter k's room
+/// in `region` (M_k, the band removed); cropped to its ink (empty when none
+/// is left).
+pub(crate) fn in_region(whole: &BoxMask, region: &Region<'_>) -> BoxMask {
     let rect = region.rect;
-    if rect.is_empty() || segments.is_empty() {
+    if rect.is_empty() {
         return BoxMask::default();
     }
-    let origin = Point::new(rect.x0 as f64, rect.y0 as f64);
-    let px: Vec<[Point; 2]> = segments
-        .iter()
-        .map(|s| s.map(|p| (to_pixels * p - origin).to_point()))
-        .collect();
-    let (rw, rh) = (rect.width(), rect.height());
     let mut m = BoxMask::empty_over(rect);
-    m.ink = fill_nonzero(&px, rw, rh);
+    let rw = rect.width();
     for (j, ink) in m.ink.iter_mut().enumerate() {
-        let i = (rect.y0 + j / rw) * region.width + rect.x0 + j % rw;
-        *ink = *ink && region.labels[i] == region.letter && !region.band[i];
+        let (x, y) = (rect.x0 + j % rw, rect.y0 + j / rw);
+        let i = y * region.width + x;
+        *ink = whole.contains(x, y) && region.labels[i] == region.letter && !region.band[i];
     }
     m.cropped()
 }
 
 /// The whole outline `segments` (font units) under `to_pixels`, filled within
-/// `clip` (the image), not kept to any region: what a crossing letter keeps
-/// where it runs over its neighbours (`stage2.crossings`). Cropped to its ink.
+/// `clip` (the image), not kept to any region: [`in_region`] keeps it to the
+/// letter's room, and a crossing letter keeps the rest of it where it runs
+/// over its neighbours (`stage2.crossings`). Cropped to its ink.
 pub(crate) fn whole_outline(segments: &[[Point; 2]], to_pixels: Affine, clip: PixRect) -> BoxMask {
     let mut bbox = PixRect::default();
     let px: Vec<[Point; 2]> = segments.iter().map(|s| s.map(|p| to_pixels * p)).collect();

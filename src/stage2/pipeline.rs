@@ -236,14 +236,10 @@ fn realise_glyphs(
         let chosen = selection.candidates[selection.chosen];
         // An outline font's letter starts from its own outline, a Hershey
         // letter from the stroke the selection chose.
-        let (thin, thin_radius, thin_read) = if letter.outline.is_empty() {
-            (
-                selection.glyph,
-                f64::from(chosen.radius),
-                f64::from(chosen.readability),
-            )
-        } else {
-            let g = outline::outline_glyph(&letter.outline, l.frame, &region);
+        let whole =
+            (!letter.outline.is_empty()).then(|| outline::whole_outline(&letter.outline, l.frame, ctx.image));
+        let (thin, thin_radius, thin_read) = if let Some(whole) = &whole {
+            let g = outline::in_region(whole, &region);
             let half = outline::half_width(&g, &l.joints, &l.segs).max(ctx.min_radius);
             let read = scorer
                 .probabilities(&[g.as_rect()], &frame, letter.ch)
@@ -251,6 +247,12 @@ fn realise_glyphs(
                 .copied()
                 .map_or(0.0, f64::from);
             (g, half.min(f64::from(chosen.radius)), read)
+        } else {
+            (
+                selection.glyph,
+                f64::from(chosen.radius),
+                f64::from(chosen.readability),
+            )
         };
         let rule = GapRule {
             min_gap: f64::from(config.min_gap) * l.stroke,
@@ -278,10 +280,9 @@ fn realise_glyphs(
             // band between them: crossing strokes overprint. Inside its own
             // region the glyph stays as the fill drew it (its counters and
             // gaps kept open).
-            let stroke = if letter.outline.is_empty() {
-                skeleton_mask(&l.joints, &l.segs, thin_radius, ctx.image)
-            } else {
-                outline::whole_outline(&letter.outline, l.frame, ctx.image)
+            let stroke = match whole {
+                Some(whole) => whole,
+                None => skeleton_mask(&l.joints, &l.segs, thin_radius, ctx.image),
             };
             let own = k as i32;
             let stroke = masked(&stroke, |x, y| {

@@ -654,6 +654,32 @@ fn timing_4096_ten_letters() {
     println!("realize 4096x4096, 10 letters: {ms:.1} ms per run");
 }
 
+/// An outline font's letter `ch` pinned where the layout puts it (`s` px per
+/// font unit, its origin at `at`), and its outline in pixels.
+fn pinned_outline_letter(
+    font: &crate::font::SkeletonFont,
+    ch: char,
+    s: f64,
+    at: Point,
+) -> (LetterInput, Vec<[Point; 2]>) {
+    let g = font.glyph(ch).expect("the glyph");
+    let fr = frame(s, at, g.advance as f32);
+    let template: Vec<Point> = g.joints.iter().map(|&p| fr.to_pixels * p).collect();
+    let outline_px = g.outline.iter().map(|l| l.map(|p| fr.to_pixels * p)).collect();
+    let letter = LetterInput {
+        ch,
+        joints: template.clone(),
+        template,
+        edges: g.edges.clone(),
+        frame: fr,
+        support: Vec::new(),
+        stroke_radius: (STROKE_FONT * s) as f32,
+        pinned: true,
+        outline: g.outline.clone(),
+    };
+    (letter, outline_px)
+}
+
 /// An outline font's letter left where the layout put it (pinned, no fill)
 /// is the font's own outline: the glyph is the outline's fill pixel for
 /// pixel, and the path's vertices lie on the outline within 0.5 px (the
@@ -662,24 +688,9 @@ fn timing_4096_ten_letters() {
 fn an_undeformed_outline_letter_is_the_fonts_own_outline() {
     for ch in ['o', 'B', 'e', 'n'] {
         let font = crate::font::SkeletonFont::load("DejaVu Sans", 1.6).expect("a shipped font");
-        let g = font.glyph(ch).expect("the glyph");
-        let s = 20.0;
-        let fr = frame(s, Point::new(60.0, 40.0), g.advance as f32);
-        let template: Vec<Point> = g.joints.iter().map(|&p| fr.to_pixels * p).collect();
-        let outline_px: Vec<[Point; 2]> = g.outline.iter().map(|l| l.map(|p| fr.to_pixels * p)).collect();
         let (w, h) = (420, 560);
+        let (l, outline_px) = pinned_outline_letter(&font, ch, 20.0, Point::new(60.0, 40.0));
         let own = crate::font::outline::fill_nonzero(&outline_px, w, h);
-        let l = LetterInput {
-            ch,
-            joints: template.clone(),
-            template,
-            edges: g.edges.clone(),
-            frame: fr,
-            support: Vec::new(),
-            stroke_radius: (STROKE_FONT * s) as f32,
-            pinned: true,
-            outline: g.outline.clone(),
-        };
         let inp = input(w, h, vec![l], |x, y| own[y * w + x]);
         let mut params = Params::default();
         params.stage2.fill = 0.0;
@@ -841,22 +852,9 @@ fn crossing_outline_letters_overprint_their_whole_outlines() {
     let mut letters = Vec::new();
     let mut fills = Vec::new();
     for (ch, at) in [('L', Point::new(40.0, 30.0)), ('I', Point::new(95.0, 110.0))] {
-        let g = font.glyph(ch).expect("the glyph");
-        let fr = frame(s, at, g.advance as f32);
-        let template: Vec<Point> = g.joints.iter().map(|&p| fr.to_pixels * p).collect();
-        let px: Vec<[Point; 2]> = g.outline.iter().map(|l| l.map(|p| fr.to_pixels * p)).collect();
+        let (l, px) = pinned_outline_letter(&font, ch, s, at);
         fills.push(crate::font::outline::fill_nonzero(&px, w, h));
-        letters.push(LetterInput {
-            ch,
-            joints: template.clone(),
-            template,
-            edges: g.edges.clone(),
-            frame: fr,
-            support: Vec::new(),
-            stroke_radius: (STROKE_FONT * s) as f32,
-            pinned: true,
-            outline: g.outline.clone(),
-        });
+        letters.push(l);
     }
     let both = |i: usize| fills[0][i] && fills[1][i];
     assert!((0..w * h).any(both), "the test letters cross");
