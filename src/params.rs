@@ -285,6 +285,15 @@ fields::params! {
             // joint refinement towards the support bent strokes and cost
             // readability (44.7 → 56.3 % Tesseract on the quality set, seed 0).
             fit_iterations: usize = 0, count(0, 1000);
+            /// How far the final letters keep Stage 1's bends: 0 draws each letter
+            /// as its readable form placed on its region (an affine fit), 1 as
+            /// Stage 1 bent it; between, each joint goes that far from the one to
+            /// the other. An outline font's outline follows its skeleton's bones.
+            // Measured (README, "Letters that keep Stage 1's bends"; full set, 3
+            // seeds, Tesseract on the letters' own crops): 0 reads 71.9 % at
+            // final IoU 0.593 and coverage 0.73, 0.5 72.0 % at 0.608 and 0.76,
+            // 0.75 71.0 % at 0.625 and 0.78, 1 65.3 % at 0.635 and 0.79.
+            bend: f64 = 0.75, slider(0.0, 1.0);
             /// Smallest glyph height, fraction of the output size, for collapsed letters.
             min_glyph_height: f64 = 0.016, slider(0.0, 0.5);
             /// How far each letter fills its region: 0 draws the letter as a thin

@@ -61,6 +61,8 @@ pub struct Stage2Config {
     /// `stage2.fit_iterations`: refinement iterations after the affine fit
     /// (0: affine only).
     pub(crate) fit_iterations: usize,
+    /// `stage2.bend`: how far the letters keep Stage 1's bends, in [0, 1].
+    pub(crate) bend: f32,
     /// [`FIT_STEP`].
     pub(crate) fit_step: f32,
     /// [`FIT_SMOOTHING`].
@@ -109,6 +111,7 @@ impl Stage2Config {
             readability_weight: p.readability_weight as f32,
             coverage_weight: p.coverage_weight as f32,
             fit_iterations: p.fit_iterations,
+            bend: p.bend as f32,
             fit_step: FIT_STEP,
             fit_smoothing: FIT_SMOOTHING,
             max_fit_scale: MAX_FIT_SCALE,
@@ -140,6 +143,7 @@ mod tests {
         assert_eq!(c.readability_weight, p.readability_weight as f32);
         assert_eq!(c.coverage_weight, p.coverage_weight as f32);
         assert_eq!(c.fit_iterations, p.fit_iterations);
+        assert_eq!(c.bend, p.bend as f32);
         assert_eq!(c.fill, p.fill as f32);
         assert_eq!(c.min_gap, p.min_gap as f32);
         assert_eq!(c.gap_growth, p.gap_growth as f32);
@@ -180,6 +184,7 @@ mod tests {
             ),
             (|p| p.stage2.coverage_weight = -1.0, "stage2.coverage_weight"),
             (|p| p.stage2.fill = 1.5, "stage2.fill"),
+            (|p| p.stage2.bend = -0.1, "stage2.bend"),
             (|p| p.stage2.fit_iterations = 5000, "stage2.fit_iterations"),
             (
                 |p| {

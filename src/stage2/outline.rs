@@ -1,10 +1,13 @@
 //! Letters drawn from an outline font's own outline: the font's contours,
-//! placed by the letter's fitted frame (font units → output pixels), filled
-//! with the non-zero rule and kept inside the letter's region M_k with the
-//! protection band removed — the same room a skeleton letter's stroke has.
-//! The fill then grows it from there like a thin stroke.
+//! placed by the letter's fitted frame (font units → output pixels), carried
+//! along with its skeleton's bends ([`Bones`]), filled with the non-zero rule
+//! and kept inside the letter's region M_k with the protection band removed —
+//! the same room a skeleton letter's stroke has. The fill then grows it from
+//! there like a thin stroke.
 
-use kurbo::{Affine, Point};
+use kurbo::{Affine, Point, Vec2};
+
+use super::geom::project_on_segment;
 
 use super::radius::Region;
 use super::raster::{BoxMask, PixRect};
@@ -28,13 +31,119 @@ pub(crate) fn in_region(whole: &BoxMask, region: &Region<'_>) -> BoxMask {
     m.cropped()
 }
 
-/// The whole outline `segments` (font units) under `to_pixels`, filled within
-/// `clip` (the image), not kept to any region: [`in_region`] keeps it to the
-/// letter's room, and a crossing letter keeps the rest of it where it runs
-/// over its neighbours (`stage2.crossings`). Cropped to its ink.
-pub(crate) fn whole_outline(segments: &[[Point; 2]], to_pixels: Affine, clip: PixRect) -> BoxMask {
+/// A letter's skeleton before and after its bends (output pixels, the same
+/// joints and segments): each point of its outline follows the bones near it
+/// (linear blend skinning). A bone maps its rest segment onto its bent one —
+/// the distance along it stretched with the bone, the distance across it kept,
+/// so a stroke keeps its width — and a point takes the weighted mean of its
+/// bones' maps, weight 1 / (d² + reach²)² for a bone d px away: the bones of
+/// its own stroke carry it, a stroke across a counter hardly does.
+/// The longest piece of an outline edge carried as a straight line, px.
+const PIECE: f64 = 2.0;
+
+/// At most this many pieces per edge (a degenerate, huge edge stays cheap).
+const MAX_PIECES: usize = 4096;
+
+#[derive(Clone, Copy)]
+pub(crate) struct Bones<'a> {
+    pub(crate) rest: &'a [Point],
+    pub(crate) bent: &'a [Point],
+    pub(crate) segs: &'a [[usize; 2]],
+    /// About the stroke's half-width, px (at least 1 is used).
+    pub(crate) reach: f64,
+}
+
+impl Bones<'_> {
+    /// Whether the bones moved at all (else every point stays where it is).
+    fn moved(&self) -> bool {
+        self.rest.len() == self.bent.len() && self.rest.iter().zip(self.bent).any(|(a, b)| a != b)
+    }
+
+    /// An outline's segments (output pixels, on the rest pose) carried with
+    /// the bones, each cut first into pieces of at most [`PIECE`] px so that
+    /// a long straight edge (the side of a stem) bends with them.
+    pub(crate) fn carry_outline(&self, segments: impl Iterator<Item = [Point; 2]>) -> Vec<[Point; 2]> {
+        if !self.moved() {
+            return segments.collect();
+        }
+        let mut out = Vec::new();
+        for [a, b] in segments {
+            let len = a.distance(b);
+            let pieces = if len.is_finite() {
+                ((len / PIECE).ceil() as usize).clamp(1, MAX_PIECES)
+            } else {
+                1
+            };
+            let mut from = self.carry(a);
+            for k in 1..=pieces {
+                let to = self.carry(a.lerp(b, k as f64 / pieces as f64));
+                out.push([from, to]);
+                from = to;
+            }
+        }
+        out
+    }
+
+    /// Where `p` (output pixels, on the rest pose) goes with the bones.
+    pub(crate) fn carry(&self, p: Point) -> Point {
+        if !self.moved() || !p.is_finite() {
+            return p;
+        }
+        let s2 = self.reach.max(1.0).powi(2);
+        let weight = |d: f64| 1.0 / (d * d + s2).powi(2);
+        let (mut sum, mut total) = (Vec2::ZERO, 0.0);
+        let mut add = |moved: Point, d: f64| {
+            let w = weight(d);
+            sum += (moved - p) * w;
+            total += w;
+        };
+        let n = self.rest.len();
+        let mut any_bone = false;
+        for &[a, b] in self.segs {
+            if a >= n || b >= n {
+                continue;
+            }
+            any_bone = true;
+            let (a0, b0, a1, b1) = (self.rest[a], self.rest[b], self.bent[a], self.bent[b]);
+            let (_, q) = project_on_segment(p, a0, b0);
+            let d = p.distance(q);
+            let (l0, l1) = ((b0 - a0).hypot(), (b1 - a1).hypot());
+            if l0 < 1e-9 || l1 < 1e-9 {
+                add(p + ((a1 - a0) + (b1 - b0)) * 0.5, d);
+                continue;
+            }
+            let (u0, u1) = ((b0 - a0) / l0, (b1 - a1) / l1);
+            let along = (p - a0).dot(u0) / l0;
+            let across = (p - a0).cross(u0);
+            add(a1 + (b1 - a1) * along + Vec2::new(u1.y, -u1.x) * across, d);
+        }
+        if !any_bone {
+            // Dots only: each joint carries the points near it.
+            for (a0, a1) in self.rest.iter().zip(self.bent) {
+                add(p + (*a1 - *a0), p.distance(*a0));
+            }
+        }
+        if total > 0.0 && total.is_finite() {
+            p + sum / total
+        } else {
+            p
+        }
+    }
+}
+
+/// The whole outline `segments` (font units) under `to_pixels`, carried along
+/// with the letter's `bones`, filled within `clip` (the image), not kept to
+/// any region: [`in_region`] keeps it to the letter's room, and a crossing
+/// letter keeps the rest of it where it runs over its neighbours
+/// (`stage2.crossings`). Cropped to its ink.
+pub(crate) fn whole_outline(
+    segments: &[[Point; 2]],
+    to_pixels: Affine,
+    bones: &Bones<'_>,
+    clip: PixRect,
+) -> BoxMask {
     let mut bbox = PixRect::default();
-    let px: Vec<[Point; 2]> = segments.iter().map(|s| s.map(|p| to_pixels * p)).collect();
+    let px = bones.carry_outline(segments.iter().map(|s| s.map(|p| to_pixels * p)));
     for p in px.iter().flatten() {
         if p.x.is_finite() && p.y.is_finite() {
             let x =
@@ -73,5 +182,63 @@ pub(crate) fn half_width(glyph: &BoxMask, joints: &[Point], segs: &[[usize; 2]])
         glyph.area() as f64 / len / 2.0
     } else {
         0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bones that did not move leave every point where it is; a bone turned
+    /// a quarter turn about its start carries a point beside it round with
+    /// it, the same distance across, and a point halfway along stays halfway.
+    #[test]
+    fn points_follow_their_bones_and_keep_their_distance_across() {
+        let rest = [Point::new(0.0, 0.0), Point::new(100.0, 0.0)];
+        let segs = [[0, 1]];
+        let still = Bones {
+            rest: &rest,
+            bent: &rest,
+            segs: &segs,
+            reach: 5.0,
+        };
+        let p = Point::new(37.25, 6.5);
+        assert_eq!(still.carry(p), p);
+        let turned = [Point::new(0.0, 0.0), Point::new(0.0, 200.0)];
+        let bones = Bones {
+            rest: &rest,
+            bent: &turned,
+            segs: &segs,
+            reach: 5.0,
+        };
+        let q = bones.carry(Point::new(50.0, 6.0));
+        assert!(q.distance(Point::new(-6.0, 100.0)) < 1e-9, "{q:?}");
+    }
+
+    /// Two strokes 60 px apart, one bent: the points of the other stroke
+    /// hardly move (its own bone carries them), and the bent stroke's do.
+    #[test]
+    fn a_far_bone_hardly_moves_a_point() {
+        let rest = [
+            Point::new(0.0, 0.0),
+            Point::new(0.0, 100.0),
+            Point::new(60.0, 0.0),
+            Point::new(60.0, 100.0),
+        ];
+        let mut bent = rest;
+        bent[1] = Point::new(30.0, 100.0);
+        let segs = [[0, 1], [2, 3]];
+        let bones = Bones {
+            rest: &rest,
+            bent: &bent,
+            segs: &segs,
+            reach: 5.0,
+        };
+        let p = Point::new(65.0, 100.0);
+        assert!(bones.carry(p).distance(p) < 0.2, "{:?}", bones.carry(p));
+        let on_bent = bones.carry(Point::new(5.0, 100.0));
+        // The bent stroke's own point: 5 px across its moved end, as before.
+        let across = on_bent.distance(Point::new(30.0, 100.0));
+        assert!((across - 5.0).abs() < 0.2 && on_bent.x > 30.0, "{on_bent:?}");
     }
 }

@@ -134,9 +134,18 @@ fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) ->
     } else {
         fit_letter(&template, &segs, &support, &hull_pts, stroke, ctx.image, &params)
     };
+    let mut rest = joints.clone();
+    let bend = f64::from(config.bend);
+    if !letter.pinned && bend > 0.0 && letter.joints.len() == joints.len() {
+        // Towards Stage 1's bent skeleton (the support was drawn from it).
+        for (j, &bent) in joints.iter_mut().zip(&letter.joints) {
+            *j = j.lerp(bent, bend);
+        }
+    }
     if let Some(shift) = shift_into_image(&joints, w, ctx.h) {
         warnings.push("the letter lay outside the image; moved inside".to_string());
         joints.iter_mut().for_each(|p| *p += shift);
+        rest.iter_mut().for_each(|p| *p += shift);
         affine = Affine::translate(shift) * affine;
     }
     let template_frame = letter.frame.to_pixels;
@@ -145,6 +154,7 @@ fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) ->
         segs,
         template,
         joints,
+        rest,
         frame,
         template_frame,
         hull: hull_pts,
@@ -236,8 +246,14 @@ fn realise_glyphs(
         let chosen = selection.candidates[selection.chosen];
         // An outline font's letter starts from its own outline, a Hershey
         // letter from the stroke the selection chose.
-        let whole =
-            (!letter.outline.is_empty()).then(|| outline::whole_outline(&letter.outline, l.frame, ctx.image));
+        let bones = outline::Bones {
+            rest: &l.rest,
+            bent: &l.joints,
+            segs: &l.segs,
+            reach: l.stroke,
+        };
+        let whole = (!letter.outline.is_empty())
+            .then(|| outline::whole_outline(&letter.outline, l.frame, &bones, ctx.image));
         let (thin, thin_radius, thin_read) = if let Some(whole) = &whole {
             let g = outline::in_region(whole, &region);
             let half = outline::half_width(&g, &l.joints, &l.segs).max(ctx.min_radius);

@@ -878,3 +878,112 @@ fn crossing_outline_letters_overprint_their_whole_outlines() {
     let over = missing(Crossings::Overprint);
     assert_eq!(over, vec![0, 0], "overprinted, each keeps its whole outline");
 }
+
+/// A DejaVu Sans `l` that Stage 1 bent into an arc (its middle 24 px to the
+/// right, its ends in place), unfilled: with `bend` 0 Stage 2 draws the
+/// font's straight stem placed on the arc's mass; with `bend` 1 the font's
+/// outline follows the arc, and the stem keeps its width on the way.
+#[test]
+fn an_outline_letter_follows_its_skeletons_bends() {
+    let font = crate::font::SkeletonFont::load("DejaVu Sans", 1.6).expect("a shipped font");
+    let (w, h) = (320, 420);
+    let (mut l, _) = pinned_outline_letter(&font, 'l', 12.0, Point::new(120.0, 30.0));
+    l.pinned = false;
+    let (y0, y1) = l
+        .template
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.y), b.max(p.y))
+        });
+    assert!(y1 - y0 > 100.0, "a tall stem: {y0}..{y1}");
+    let arc = 24.0;
+    l.joints = l
+        .template
+        .iter()
+        .map(|p| {
+            let t = (p.y - y0) / (y1 - y0);
+            Point::new(p.x + arc * 4.0 * t * (1.0 - t), p.y)
+        })
+        .collect();
+    let inp = input(w, h, vec![l], |_, _| true);
+    // Each glyph row's ink: (centre, width), at a fraction of the glyph's height.
+    let rows = |bend: f64| {
+        let mut params = Params::default();
+        params.stage2.fill = 0.0;
+        params.stage2.bend = bend;
+        params.stage2.output_size = w.max(h);
+        let out = realize(&inp, &settings(&params), &SkeletonScorer::new()).expect("valid input");
+        let g = out.letters[0].glyph.clone();
+        [0.12, 0.5, 0.88].map(|f| {
+            let y = g.y0 + (f * g.height as f64) as usize;
+            let xs: Vec<usize> = (g.x0..g.x0 + g.width).filter(|&x| g.contains(x, y)).collect();
+            let (lo, hi) = (xs[0] as f64, *xs.last().expect("ink on the row") as f64 + 1.0);
+            ((lo + hi) / 2.0, hi - lo)
+        })
+    };
+    let straight = rows(0.0);
+    let bent = rows(1.0);
+    let lean = |r: [(f64, f64); 3]| r[1].0 - (r[0].0 + r[2].0) / 2.0;
+    assert!(lean(straight).abs() < 3.0, "bend 0: a straight stem {straight:?}");
+    assert!(
+        lean(bent) > 0.5 * arc,
+        "bend 1: the stem follows the arc {bent:?}"
+    );
+    for k in 0..3 {
+        let (a, b) = (straight[k].1, bent[k].1);
+        assert!(
+            (b - a).abs() <= 0.2 * a,
+            "row {k}: the stem keeps its width ({a} → {b})"
+        );
+    }
+}
+
+/// A Hershey letter: `bend` 0 draws the template as the fit placed it, 1
+/// Stage 1's bent skeleton, 0.5 half way.
+#[test]
+fn bend_draws_a_skeleton_letter_from_its_template_to_stage1s_skeleton() {
+    let (w, h) = (200, 200);
+    let template = vec![
+        Point::new(100.0, 40.0),
+        Point::new(100.0, 100.0),
+        Point::new(100.0, 160.0),
+    ];
+    let joints = vec![
+        Point::new(100.0, 40.0),
+        Point::new(130.0, 100.0),
+        Point::new(100.0, 160.0),
+    ];
+    let letter = LetterInput {
+        ch: 'l',
+        joints: joints.clone(),
+        template,
+        edges: vec![[0, 1], [1, 2]],
+        frame: frame(10.0, Point::new(90.0, 40.0), 10.0),
+        support: Vec::new(),
+        stroke_radius: 6.0,
+        pinned: false,
+        outline: Vec::new(),
+    };
+    let inp = input(w, h, vec![letter], |_, _| true);
+    let middle = |bend: f64| {
+        let mut params = Params::default();
+        params.stage2.fill = 0.0;
+        params.stage2.bend = bend;
+        params.stage2.output_size = w;
+        let out = realize(&inp, &settings(&params), &SkeletonScorer::new()).expect("valid input");
+        let j = &out.letters[0].fitted_joints;
+        (
+            j[1].x - (j[0].x + j[2].x) / 2.0,
+            out.letters[0].glyph.contains(128, 100),
+        )
+    };
+    let (m0, ink0) = middle(0.0);
+    let (m5, _) = middle(0.5);
+    let (m1, ink1) = middle(1.0);
+    // The fit keeps the template's joints inside the support's hull, which
+    // bows the ends in a little towards the arc.
+    assert!(m0.abs() < 8.0, "bend 0: the template as the fit placed it ({m0})");
+    assert!((m1 - 30.0).abs() < 1e-9, "bend 1: Stage 1's joint ({m1})");
+    assert!((m5 - (m0 + m1) / 2.0).abs() < 1e-9, "bend 0.5: half way ({m5})");
+    assert!(!ink0 && ink1, "the glyph is drawn from the joints it keeps");
+}

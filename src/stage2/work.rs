@@ -8,6 +8,10 @@ pub(super) struct Work {
     pub(super) segs: Vec<[usize; 2]>,
     pub(super) template: Vec<Point>,
     pub(super) joints: Vec<Point>,
+    /// Where the joints were before they took Stage 1's bends
+    /// (`stage2.bend`): the template as the fit placed it, under `frame`.
+    /// An outline letter's outline follows the bones from here to `joints`.
+    pub(super) rest: Vec<Point>,
     /// Fitted frame (fit ∘ input frame) and the input frame itself.
     pub(super) frame: Affine,
     pub(super) template_frame: Affine,

@@ -503,11 +503,12 @@ fn the_fill_setting_moves_coverage_monotonically() {
         assert!(cov >= last - 1e-9, "coverage fell: {all:?}");
         last = cov;
     }
-    // Measured at the defaults (each letter's weight following its size,
-    // since 2026-12-22): 0.625 → 0.632 → 0.639 (0.5) → 0.659 (0.75, centred) →
-    // 0.679; the strokes are bold already, so the fill adds less than with
-    // the one light stroke before (0.49 → 0.64).
-    assert!(all[4] > all[0] + 0.035, "fill did little: {all:?}");
+    // Measured at the defaults: 0.868 → 0.870 → 0.872 (0.5) → 0.885 (0.75,
+    // centred) → 0.897 with the letters keeping Stage 1's bends (`bend` 0.75,
+    // since 2026-12-22), which cover most of this early occupancy; 0.625 →
+    // 0.679 drawn from their templates (`bend` 0), 0.49 → 0.64 with the one
+    // light stroke before 2026-12-22.
+    assert!(all[4] > all[0] + 0.02, "fill did little: {all:?}");
 }
 
 #[test]
