@@ -31,6 +31,12 @@ pub(crate) fn in_region(whole: &BoxMask, region: &Region<'_>) -> BoxMask {
     m.cropped()
 }
 
+/// The longest piece of an outline edge carried as a straight line, px.
+const PIECE: f64 = 2.0;
+
+/// At most this many pieces per edge (a degenerate, huge edge stays cheap).
+const MAX_PIECES: usize = 4096;
+
 /// A letter's skeleton before and after its bends (output pixels, the same
 /// joints and segments): each point of its outline follows the bones near it
 /// (linear blend skinning). A bone maps its rest segment onto its bent one —
@@ -38,12 +44,6 @@ pub(crate) fn in_region(whole: &BoxMask, region: &Region<'_>) -> BoxMask {
 /// so a stroke keeps its width — and a point takes the weighted mean of its
 /// bones' maps, weight 1 / (d² + reach²)² for a bone d px away: the bones of
 /// its own stroke carry it, a stroke across a counter hardly does.
-/// The longest piece of an outline edge carried as a straight line, px.
-const PIECE: f64 = 2.0;
-
-/// At most this many pieces per edge (a degenerate, huge edge stays cheap).
-const MAX_PIECES: usize = 4096;
-
 #[derive(Clone, Copy)]
 pub(crate) struct Bones<'a> {
     pub(crate) rest: &'a [Point],
@@ -84,9 +84,11 @@ impl Bones<'_> {
         out
     }
 
-    /// Where `p` (output pixels, on the rest pose) goes with the bones.
-    pub(crate) fn carry(&self, p: Point) -> Point {
-        if !self.moved() || !p.is_finite() {
+    /// Where `p` (output pixels, on the rest pose) goes with the bones (on
+    /// bones that did not move: `p`, up to rounding; [`Bones::carry_outline`]
+    /// then leaves the outline as it is).
+    fn carry(&self, p: Point) -> Point {
+        if !p.is_finite() {
             return p;
         }
         let s2 = self.reach.max(1.0).powi(2);
@@ -189,7 +191,7 @@ pub(crate) fn half_width(glyph: &BoxMask, joints: &[Point], segs: &[[usize; 2]])
 mod tests {
     use super::*;
 
-    /// Bones that did not move leave every point where it is; a bone turned
+    /// Bones that did not move leave the outline as it is; a bone turned
     /// a quarter turn about its start carries a point beside it round with
     /// it, the same distance across, and a point halfway along stays halfway.
     #[test]
@@ -202,8 +204,8 @@ mod tests {
             segs: &segs,
             reach: 5.0,
         };
-        let p = Point::new(37.25, 6.5);
-        assert_eq!(still.carry(p), p);
+        let edge = [Point::new(37.25, 6.5), Point::new(80.0, -3.0)];
+        assert_eq!(still.carry_outline([edge].into_iter()), vec![edge]);
         let turned = [Point::new(0.0, 0.0), Point::new(0.0, 200.0)];
         let bones = Bones {
             rest: &rest,
