@@ -889,12 +889,8 @@ fn an_outline_letter_follows_its_skeletons_bends() {
     let (w, h) = (320, 420);
     let (mut l, _) = pinned_outline_letter(&font, 'l', 12.0, Point::new(120.0, 30.0));
     l.pinned = false;
-    let (y0, y1) = l
-        .template
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            (a.min(p.y), b.max(p.y))
-        });
+    let stem = super::geom::bounds(&l.template).expect("joints");
+    let (y0, y1) = (stem.y0, stem.y1);
     assert!(y1 - y0 > 100.0, "a tall stem: {y0}..{y1}");
     let arc = 24.0;
     l.joints = l
