@@ -51,6 +51,32 @@ impl Glyph {
     pub fn centre(&self) -> Point {
         Point::new(self.advance / 2.0, (metrics::CAP_TOP + metrics::BASELINE) / 2.0)
     }
+
+    /// An outline font's outline placed by `place` (font units → canvas) and
+    /// bent from the glyph's joints (placed the same way) to `joints` (the
+    /// same joints on the canvas, as Stage 1 left them), the way Stage 2
+    /// carries it along the skeleton's bones (`stage2.bend` 1): along a bone
+    /// it stretches, across it keeps its width. `reach` is the stroke's
+    /// half-width and `px` the pixels a canvas unit spans on screen (the
+    /// finer, the smoother the bends). Line segments, non-zero fill; empty
+    /// for the Hershey font; only placed when `joints` are not this glyph's.
+    pub fn bent_outline(
+        &self,
+        place: kurbo::Affine,
+        joints: &[Point],
+        reach: f64,
+        px: f64,
+    ) -> Vec<[Point; 2]> {
+        crate::stage2::outline::bent_outline(
+            &self.outline,
+            &self.joints,
+            &self.edges,
+            place,
+            joints,
+            reach,
+            px,
+        )
+    }
 }
 
 /// Vertical metrics of the font, in font units (y down).

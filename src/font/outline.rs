@@ -569,7 +569,7 @@ pub(crate) fn centre_lines(r: &GlyphRaster) -> Vec<Vec<Point>> {
 }
 
 /// Douglas–Peucker simplification of a polyline (ends kept).
-fn simplify(pts: &[Point], tol: f64) -> Vec<Point> {
+pub(crate) fn simplify(pts: &[Point], tol: f64) -> Vec<Point> {
     if pts.len() <= 2 {
         return pts.to_vec();
     }

@@ -68,7 +68,7 @@ pub(crate) mod fill;
 pub(crate) mod fit;
 pub(crate) mod geom;
 pub(crate) mod hull;
-mod outline;
+pub(crate) mod outline;
 pub(crate) mod radius;
 pub(crate) mod raster;
 pub(crate) mod regions;

@@ -11,7 +11,7 @@ use super::geom::project_on_segment;
 
 use super::radius::Region;
 use super::raster::{BoxMask, PixRect};
-use crate::font::outline::fill_nonzero;
+use crate::font::outline::{fill_nonzero, simplify};
 
 /// A letter's whole outline (from [`whole_outline`]) kept to letter k's room
 /// in `region` (M_k, the band removed); cropped to its ink (empty when none
@@ -51,6 +51,11 @@ pub(crate) struct Bones<'a> {
     pub(crate) segs: &'a [[usize; 2]],
     /// About the stroke's half-width, px (at least 1 is used).
     pub(crate) reach: f64,
+    /// Bones farther than this from a point, px, are left out of its mean
+    /// (their weight is tiny; a point with no bone this near takes them all).
+    /// Infinite for Stage 2; the app's canvas, which bends outlines on every
+    /// snapshot, leaves out bones beyond [`CANVAS_CUTOFF`] reaches.
+    pub(crate) cutoff: f64,
 }
 
 impl Bones<'_> {
@@ -91,6 +96,17 @@ impl Bones<'_> {
         if !p.is_finite() {
             return p;
         }
+        if self.cutoff.is_finite() {
+            if let Some(q) = self.carry_within(p, self.cutoff) {
+                return q;
+            }
+        }
+        self.carry_within(p, f64::INFINITY).unwrap_or(p)
+    }
+
+    /// [`Bones::carry`] by the bones within `cutoff` px of `p`; `None` when
+    /// there is none.
+    fn carry_within(&self, p: Point, cutoff: f64) -> Option<Point> {
         let s2 = self.reach.max(1.0).powi(2);
         let weight = |d: f64| 1.0 / (d * d + s2).powi(2);
         let (mut sum, mut total) = (Vec2::ZERO, 0.0);
@@ -107,8 +123,19 @@ impl Bones<'_> {
             }
             any_bone = true;
             let (a0, b0, a1, b1) = (self.rest[a], self.rest[b], self.bent[a], self.bent[b]);
+            if cutoff.is_finite() {
+                // The bone's box farther than the cutoff: the bone is too.
+                let gx = (a0.x.min(b0.x) - p.x).max(p.x - a0.x.max(b0.x));
+                let gy = (a0.y.min(b0.y) - p.y).max(p.y - a0.y.max(b0.y));
+                if gx > cutoff || gy > cutoff {
+                    continue;
+                }
+            }
             let (_, q) = project_on_segment(p, a0, b0);
             let d = p.distance(q);
+            if d > cutoff {
+                continue;
+            }
             let (l0, l1) = ((b0 - a0).hypot(), (b1 - a1).hypot());
             if l0 < 1e-9 || l1 < 1e-9 {
                 add(p + ((a1 - a0) + (b1 - b0)) * 0.5, d);
@@ -126,9 +153,11 @@ impl Bones<'_> {
             }
         }
         if total > 0.0 && total.is_finite() {
-            p + sum / total
+            Some(p + sum / total)
+        } else if cutoff.is_finite() {
+            None
         } else {
-            p
+            Some(p)
         }
     }
 }
@@ -173,6 +202,67 @@ pub(crate) fn whole_outline(
     m.cropped()
 }
 
+/// A glyph's outline (font units) placed by `place` (font units → canvas)
+/// and carried from its template's joints, placed the same way, to `joints`
+/// (the same joints on the canvas, bent) as Stage 2 carries it at `bend` 1:
+/// what the app's canvas draws for a live run's outline letters. `px` is the
+/// pixels one canvas unit spans (the outline's edges are cut into pieces of
+/// [`PIECE`] px of it) and `reach` the stroke's half-width, canvas units.
+/// With joints that do not match the template's, the outline is only placed.
+pub(crate) fn bent_outline(
+    outline: &[[Point; 2]],
+    template: &[Point],
+    edges: &[[u32; 2]],
+    place: Affine,
+    joints: &[Point],
+    reach: f64,
+    px: f64,
+) -> Vec<[Point; 2]> {
+    let px = if px.is_finite() && px > 0.0 { px } else { 1.0 };
+    let to_px = Affine::scale(px) * place;
+    let mismatch = template.len() != joints.len();
+    let rest: Vec<Point> = template.iter().map(|&p| to_px * p).collect();
+    let bent: Vec<Point> = joints.iter().map(|&p| (p.to_vec2() * px).to_point()).collect();
+    let segs: Vec<[usize; 2]> = edges.iter().map(|&[a, b]| [a as usize, b as usize]).collect();
+    let bones = Bones {
+        rest: &rest,
+        bent: if mismatch { &rest } else { &bent },
+        segs: &segs,
+        reach: reach * px,
+        cutoff: CANVAS_CUTOFF * (reach * px).max(1.0),
+    };
+    let back = Affine::scale(1.0 / px);
+    let carried = bones.carry_outline(outline.iter().map(|s| s.map(|p| to_px * p)));
+    // The pieces joined again into runs and simplified, so a canvas drawing
+    // them each frame has about the outline's own number of edges.
+    let mut out = Vec::with_capacity(outline.len());
+    let mut run: Vec<Point> = Vec::new();
+    let flush = |run: &mut Vec<Point>, out: &mut Vec<[Point; 2]>| {
+        for w in simplify(run, DRAWN_TOLERANCE).windows(2) {
+            out.push([back * w[0], back * w[1]]);
+        }
+        run.clear();
+    };
+    for [a, b] in carried {
+        if run.last() != Some(&a) {
+            flush(&mut run, &mut out);
+            run.push(a);
+        }
+        run.push(b);
+    }
+    flush(&mut run, &mut out);
+    out
+}
+
+/// Bones this many reaches from a point are left out when [`bent_outline`]
+/// carries it (their weight is under 1/100 of a bone at the point's own
+/// stroke): a letter's far strokes cost nothing per point.
+const CANVAS_CUTOFF: f64 = 3.0;
+
+/// How far [`bent_outline`]'s simplified edges may stray from the carried
+/// outline, px.
+const DRAWN_TOLERANCE: f64 = 1.0;
+
 /// Half the mean width of a glyph's strokes, pixels: its area over the
 /// length of its skeleton, halved (0 for no skeleton).
 pub(crate) fn half_width(glyph: &BoxMask, joints: &[Point], segs: &[[usize; 2]]) -> f64 {
@@ -203,6 +293,7 @@ mod tests {
             bent: &rest,
             segs: &segs,
             reach: 5.0,
+            cutoff: f64::INFINITY,
         };
         let edge = [Point::new(37.25, 6.5), Point::new(80.0, -3.0)];
         assert_eq!(still.carry_outline([edge].into_iter()), vec![edge]);
@@ -212,6 +303,7 @@ mod tests {
             bent: &turned,
             segs: &segs,
             reach: 5.0,
+            cutoff: f64::INFINITY,
         };
         let q = bones.carry(Point::new(50.0, 6.0));
         assert!(q.distance(Point::new(-6.0, 100.0)) < 1e-9, "{q:?}");
@@ -235,6 +327,7 @@ mod tests {
             bent: &bent,
             segs: &segs,
             reach: 5.0,
+            cutoff: f64::INFINITY,
         };
         let p = Point::new(65.0, 100.0);
         assert!(bones.carry(p).distance(p) < 0.2, "{:?}", bones.carry(p));
@@ -242,5 +335,87 @@ mod tests {
         // The bent stroke's own point: 5 px across its moved end, as before.
         let across = on_bent.distance(Point::new(30.0, 100.0));
         assert!((across - 5.0).abs() < 0.2 && on_bent.x > 30.0, "{on_bent:?}");
+    }
+
+    /// The canvas's bent outline of a DejaVu Sans `l`: with its joints
+    /// where the pose puts the template, the placed outline itself; with
+    /// them moved as a whole, the outline moved the same; with the top half
+    /// of the stem pushed sideways, the top of the outline follows it and
+    /// the foot stays; with joints that are not the glyph's, only placed.
+    #[test]
+    fn the_canvas_outline_follows_the_joints() {
+        let font = crate::font::SkeletonFont::load("DejaVu Sans", 1.6).expect("a shipped font");
+        let g = font.glyph('l').expect("a glyph for l");
+        let place = Affine::translate((0.3, 0.2)) * Affine::scale(0.01);
+        let placed: Vec<[Point; 2]> = g.outline.iter().map(|s| s.map(|p| place * p)).collect();
+        let on_canvas: Vec<Point> = g.joints.iter().map(|&p| place * p).collect();
+        let (reach, px) = (0.01, 1024.0);
+        // Unmoved, the outline is only placed (and simplified within 1 px:
+        // a straight run of the font's flattened curve may merge).
+        let still = g.bent_outline(place, &on_canvas, reach, px);
+        assert!(still.len() <= placed.len() && still.len() * 2 > placed.len());
+        for p in still.iter().flatten() {
+            let d = placed
+                .iter()
+                .map(|s| s[0].distance(*p))
+                .fold(f64::INFINITY, f64::min);
+            assert!(d < 1e-9, "{p:?} is a vertex of the placed outline");
+        }
+        let shift = Vec2::new(0.05, -0.02);
+        let moved: Vec<Point> = on_canvas.iter().map(|&p| p + shift).collect();
+        let out = g.bent_outline(place, &moved, reach, px);
+        let (lo, hi) = bounds_of(&out);
+        let (plo, phi) = bounds_of(&placed);
+        assert!((lo - (plo + shift)).hypot() < 1e-6 && (hi - (phi + shift)).hypot() < 1e-6);
+        // The top half of the stem pushed right by 0.05, the foot kept (the
+        // outline's top and foot edges compared).
+        let (top, foot) = (plo.y, phi.y);
+        let mid = (top + foot) / 2.0;
+        let leaned: Vec<Point> = on_canvas
+            .iter()
+            .map(|&p| p + Vec2::new(0.05 * ((mid - p.y) / (mid - top)).clamp(0.0, 1.0), 0.0))
+            .collect();
+        let out = g.bent_outline(place, &leaned, reach, px);
+        let xs_near = |y: f64| -> f64 {
+            let xs: Vec<f64> = out
+                .iter()
+                .flatten()
+                .filter(|p| (p.y - y).abs() < 0.004)
+                .map(|p| p.x)
+                .collect();
+            xs.iter().sum::<f64>() / xs.len().max(1) as f64
+        };
+        let (lo, hi) = bounds_of(&out);
+        let (x_top, x_foot) = (xs_near(lo.y), xs_near(hi.y));
+        let x_placed = (plo.x + phi.x) / 2.0;
+        assert!(
+            x_top - x_placed > 0.03,
+            "the top leans: {x_top} against {x_placed}"
+        );
+        assert!(
+            (x_foot - x_placed).abs() < 0.01,
+            "the foot stays: {x_foot} against {x_placed}"
+        );
+        assert_eq!(g.bent_outline(place, &moved[1..], reach, px).len(), still.len());
+        // Bent, the 2 px pieces are joined again and simplified: far fewer edges.
+        let pieces: f64 = placed
+            .iter()
+            .map(|s| (s[0].distance(s[1]) * px / PIECE).ceil())
+            .sum();
+        assert!(
+            ((out.len() * 10) as f64) < pieces,
+            "{} edges for {pieces} pieces",
+            out.len()
+        );
+    }
+
+    fn bounds_of(segs: &[[Point; 2]]) -> (Vec2, Vec2) {
+        let mut lo = Vec2::new(f64::INFINITY, f64::INFINITY);
+        let mut hi = -lo;
+        for p in segs.iter().flatten() {
+            lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        (lo, hi)
     }
 }

@@ -251,6 +251,7 @@ fn realise_glyphs(
             bent: &l.joints,
             segs: &l.segs,
             reach: l.stroke,
+            cutoff: f64::INFINITY,
         };
         let whole = (!letter.outline.is_empty())
             .then(|| outline::whole_outline(&letter.outline, l.frame, &bones, ctx.image));

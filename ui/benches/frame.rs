@@ -1,8 +1,9 @@
 //! UI frame time while Stage 1 runs on the worker with a 10-letter word, with
 //! the live calligram (Stage 2 previews on `stage2-preview`) off and on.
 //!
-//! `cargo bench -p telligram-ui --bench frame [-- FRAMES [PARTICLES]]` (PARTICLES 4:
-//! the variants grid's default, every cell with its live calligram) runs the app's own
+//! `cargo bench -p telligram-ui --bench frame [-- FRAMES [PARTICLES] [FONT]]` (PARTICLES 4:
+//! the variants grid's default, every cell with its live calligram; FONT a
+//! `layout.font`, e.g. "DejaVu Sans", whose outlines the canvas then bends) runs the app's own
 //! frame (`ui_root` inside `Context::run_ui`, then tessellation) headless at a
 //! 60 Hz pace, FRAMES per mode in alternating blocks, and prints mean / p95 /
 //! max milliseconds and the worker's iterations per second for each mode.
@@ -76,10 +77,19 @@ fn main() {
     let numbers: Vec<usize> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
     let frames = numbers.first().copied().unwrap_or(300).max(1);
     let particles = numbers.get(1).copied().unwrap_or(1);
+    // A font name among the arguments (`-- 300 1 "DejaVu Sans"`): the word set
+    // in it, so the canvas draws outline letters bent with their skeletons.
+    let font = std::env::args()
+        .skip(1)
+        .find(|a| a.parse::<usize>().is_err() && !a.starts_with("--"));
     let dir = std::env::temp_dir().join(format!("telligram-bench-{}", std::process::id()));
     let mut params = Params::default();
     params.stage1.steps = 1_000_000;
     params.stage1.particles = particles;
+    if let Some(f) = &font {
+        params.layout.font = f.clone();
+        println!("font: {f}");
+    }
     let mut cfg = AppConfig::new(&dir).with_document(Project::new(Run::new(WORD, "camel", 0, params)));
     cfg.offer_recovery = false;
     cfg.autosave_interval = Duration::from_secs(5);

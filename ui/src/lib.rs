@@ -33,6 +33,7 @@ pub mod file_dialog;
 pub mod history;
 pub mod live;
 pub mod live_calligram;
+pub mod live_outlines;
 pub mod plot;
 pub mod portal;
 pub mod realize;

@@ -7,6 +7,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::canvas::CanvasTextures;
+use crate::live_outlines::{self, OutlineThread, Outlines};
 use crate::plot::LossHistory;
 use crate::scene::Scene;
 use crate::worker::{Command, Event, Progress, RunRequest, RunStatus, Worker};
@@ -34,6 +35,11 @@ pub struct Live {
     retired: Vec<JoinHandle<()>>,
     /// When the run started, and the iteration it started from.
     started: Option<(Instant, usize)>,
+    /// Builds an outline font's bent outlines off the UI thread (started on
+    /// the first snapshot that needs it).
+    outline_thread: Option<OutlineThread>,
+    /// The newest outlines built, on the scenes until newer ones come.
+    outlines: Option<Outlines>,
 }
 
 impl Live {
@@ -72,6 +78,10 @@ impl Live {
     /// returns the other events for the app to handle. Never blocks.
     pub fn poll(&mut self, ctx: &egui::Context) -> Vec<Event> {
         self.retired.retain(|t| !t.is_finished());
+        if let Some((_, o)) = self.outline_thread.as_mut().and_then(OutlineThread::take) {
+            live_outlines::attach(&mut self.scenes, &o);
+            self.outlines = Some(o);
+        }
         let Some(w) = &mut self.worker else {
             return Vec::new();
         };
@@ -122,8 +132,22 @@ impl Live {
     fn accept(&mut self, ctx: &egui::Context, p: Box<Progress>) {
         let base = p.state.base_scale;
         self.scenes = (0..p.snapshot.particles.len())
-            .map(|j| Scene::from_snapshot(&p.snapshot, j, base))
+            .map(|j| Scene::from_snapshot(&p.snapshot, j, base, None))
             .collect();
+        // An outline font's letters: their outlines, bent with the skeletons,
+        // come from the outline thread; the newest ones stay on until then.
+        if live_outlines::uses_outlines(&p.snapshot.params.layout.font) {
+            if let Some(o) = &self.outlines {
+                live_outlines::attach(&mut self.scenes, o);
+            }
+            if self.outline_thread.is_none() {
+                let c = ctx.clone();
+                self.outline_thread = OutlineThread::spawn(move || c.request_repaint()).ok();
+            }
+            if let Some(t) = &mut self.outline_thread {
+                t.submit(&p.snapshot, base);
+            }
+        }
         self.textures.update(ctx, &p.snapshot);
         self.rate.record(p.snapshot.iteration);
         self.received += 1;
@@ -139,6 +163,9 @@ impl Live {
         if j < p.state.particles.len() && j < p.snapshot.particles.len() {
             p.state.particles.swap(0, j);
             p.snapshot.particles.swap(0, j);
+            if let Some(o) = self.outlines.as_mut().filter(|o| j < o.len()) {
+                o.swap(0, j);
+            }
         }
         let received = self.received;
         self.accept(ctx, p);
@@ -151,6 +178,7 @@ impl Live {
         self.status = None;
         self.latest = None;
         self.scenes.clear();
+        self.outlines = None;
         self.textures.clear();
         self.losses.clear();
         self.rate = RateMeter::default();

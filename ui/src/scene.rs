@@ -21,9 +21,9 @@ pub struct SceneLetter {
     pub local_box: [f64; 4],
     /// P(letter | its crop) by the readability scorer, while a run shows it.
     pub readability: Option<f32>,
-    /// An outline font's outline of the letter placed by its pose (canvas
-    /// units, line segments, non-zero fill); empty for the Hershey letters
-    /// and in a live run's scenes, which draw the skeleton strokes.
+    /// An outline font's outline of the letter placed by its pose and bent
+    /// with its skeleton (canvas units, line segments, non-zero fill); empty
+    /// for the Hershey letters, which draw their skeleton strokes.
     pub outline: Vec<[[f32; 2]; 2]>,
 }
 
@@ -67,17 +67,33 @@ impl Scene {
         }
     }
 
-    /// Particle `j` of a live snapshot; `base_scale` comes from the run's state.
-    pub fn from_snapshot(s: &Snapshot, j: usize, base_scale: f64) -> Scene {
+    /// Particle `j` of a live snapshot; `base_scale` comes from the run's
+    /// state. With the run's `font`, an outline font's letters carry their
+    /// own outlines bent along with their skeletons (Hershey letters, and
+    /// letters whose joints are not the font's, draw their strokes).
+    pub fn from_snapshot(s: &Snapshot, j: usize, base_scale: f64, font: Option<&SkeletonFont>) -> Scene {
         let Some(p) = s.particles.get(j) else {
             return Scene::default();
         };
+        let radius = s.params.layout.stroke_radius * base_scale;
         let letters = p
             .letters
             .iter()
             .enumerate()
             .map(|(k, l)| {
                 let edges = s.edges.get(k).map(Vec::as_slice).unwrap_or(&[]);
+                let outline = font
+                    .and_then(|f| f.glyph(l.ch))
+                    .filter(|g| !g.outline.is_empty() && g.joints.len() == l.joints.len())
+                    .map(|g| {
+                        let joints: Vec<Point> = l
+                            .joints
+                            .iter()
+                            .map(|q| Point::new(f64::from(q[0]), f64::from(q[1])))
+                            .collect();
+                        bent_on_canvas(g, &l.pose, &joints, radius)
+                    })
+                    .unwrap_or_default();
                 SceneLetter {
                     ch: l.ch,
                     pose: l.pose,
@@ -86,13 +102,13 @@ impl Scene {
                     pinned: l.pinned,
                     local_box: [0.0; 4],
                     readability: l.readability,
-                    outline: Vec::new(),
+                    outline,
                 }
             })
             .collect();
         Scene {
             letters,
-            radius: (s.params.layout.stroke_radius * base_scale) as f32,
+            radius: radius as f32,
         }
     }
 
@@ -110,14 +126,13 @@ impl Scene {
                     return None;
                 }
                 let m = l.pose.to_canvas(g.centre());
-                let joints = l
-                    .joints
-                    .iter()
-                    .map(|q| {
-                        let c = m * Point::new(q[0], q[1]);
-                        [c.x as f32, c.y as f32]
-                    })
-                    .collect();
+                let on_canvas: Vec<Point> = l.joints.iter().map(|q| m * Point::new(q[0], q[1])).collect();
+                let joints = on_canvas.iter().map(|c| [c.x as f32, c.y as f32]).collect();
+                let outline = if g.outline.is_empty() {
+                    Vec::new()
+                } else {
+                    bent_on_canvas(g, &l.pose, &on_canvas, stroke_radius * state.base_scale)
+                };
                 Some(SceneLetter {
                     ch: l.ch,
                     pose: l.pose,
@@ -126,7 +141,7 @@ impl Scene {
                     pinned: l.pinned,
                     local_box: local_box(&g.joints, g.centre()),
                     readability: None,
-                    outline: outline_on_canvas(g, &l.pose),
+                    outline,
                 })
             })
             .collect();
@@ -179,6 +194,20 @@ fn outline_on_canvas(g: &telligram::Glyph, pose: &Pose) -> Vec<[[f32; 2]; 2]> {
         [q.x as f32, q.y as f32]
     };
     g.outline.iter().map(|&[a, b]| [c(a), c(b)]).collect()
+}
+
+/// Pixels a canvas unit spans when a scene's outlines are bent: their edges
+/// are cut into pieces of 2 px of it (the canvas is shown at about this size).
+const BEND_PX: f64 = 512.0;
+
+/// A glyph's outline placed on the canvas by `pose` and bent with its
+/// skeleton to `joints` (canvas units), as Stage 2 bends it.
+fn bent_on_canvas(g: &telligram::Glyph, pose: &Pose, joints: &[Point], radius: f64) -> Vec<[[f32; 2]; 2]> {
+    let c = |q: Point| [q.x as f32, q.y as f32];
+    g.bent_outline(pose.to_canvas(g.centre()), joints, radius, BEND_PX)
+        .iter()
+        .map(|&[a, b]| [c(a), c(b)])
+        .collect()
 }
 
 fn local_box(joints: &[Point], centre: Point) -> [f64; 4] {
@@ -278,6 +307,111 @@ mod tests {
         assert_eq!(c.iter().filter(|p| p.len() == 2).count(), 3, "{c:?}");
         let cycle = c.iter().find(|p| p.len() == 4).unwrap();
         assert_eq!(cycle.first(), cycle.last());
+    }
+
+    /// A live run's scene draws an outline font's letter from its own
+    /// outline, bent with its joints: a DejaVu Sans `l` whose top half Stage 1
+    /// pushed sideways leans at the top and keeps its foot; a saved state's
+    /// scene draws the same; the Hershey font (no font given) draws strokes.
+    #[test]
+    fn a_live_outline_letter_bends_with_its_skeleton() {
+        let spacing = telligram::LayoutParams::default().joint_spacing;
+        let font = SkeletonFont::load("DejaVu Sans", spacing).expect("a shipped font");
+        let g = font.glyph('l').expect("a glyph for l");
+        let pose = Pose::new(0.5, 0.5, 0.01, 0.01, 0.0);
+        let m = pose.to_canvas(g.centre());
+        let (top, foot) = g
+            .joints
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.y), b.max(p.y))
+            });
+        let mid = (top + foot) / 2.0;
+        // Joints in the letter's frame, the top half pushed 10 font units right.
+        let local: Vec<[f64; 2]> = g
+            .joints
+            .iter()
+            .map(|p| [p.x + 10.0 * ((mid - p.y) / (mid - top)).clamp(0.0, 1.0), p.y])
+            .collect();
+        let letter = telligram::LetterState {
+            ch: 'l',
+            pose,
+            joints: local.clone(),
+            pinned: false,
+            force_ms: 0.0,
+            area0: 0.0,
+        };
+        let state = State {
+            iteration: 10,
+            seed: 0,
+            base_scale: 0.01,
+            particles: vec![telligram::ParticleState {
+                letters: vec![letter],
+            }],
+        };
+        let lean = |outline: &[[[f32; 2]; 2]]| {
+            let pts: Vec<[f32; 2]> = outline.iter().flatten().copied().collect();
+            let (y0, y1) = pts.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), p| {
+                (a.min(p[1]), b.max(p[1]))
+            });
+            let mean_x = |near: f32| {
+                let xs: Vec<f32> = pts
+                    .iter()
+                    .filter(|p| (p[1] - near).abs() < 0.01)
+                    .map(|p| p[0])
+                    .collect();
+                xs.iter().sum::<f32>() / xs.len().max(1) as f32
+            };
+            mean_x(y0 + 0.01) - mean_x(y1 - 0.01)
+        };
+        let saved = Scene::from_state(&state, 0, &font, 3.0);
+        assert!(!saved.letters[0].outline.is_empty());
+        assert!(
+            lean(&saved.letters[0].outline) > 0.06,
+            "{}",
+            lean(&saved.letters[0].outline)
+        );
+        let joints: Vec<[f32; 2]> = local
+            .iter()
+            .map(|q| {
+                let c = m * Point::new(q[0], q[1]);
+                [c.x as f32, c.y as f32]
+            })
+            .collect();
+        let snapshot = Snapshot {
+            iteration: 10,
+            steps: 400,
+            resolution: 96,
+            t: 0.5,
+            losses: Default::default(),
+            timings: Default::default(),
+            params: telligram::Params::default(),
+            edges: vec![g.edges.clone()],
+            particles: vec![telligram::ParticleSnapshot {
+                letters: vec![telligram::LetterSnapshot {
+                    ch: 'l',
+                    pose,
+                    joints,
+                    pinned: false,
+                    area_share: 0.2,
+                    area_kept: 1.0,
+                    readability: None,
+                }],
+                occupancy: Vec::new(),
+                x0: None,
+            }],
+        };
+        let live = Scene::from_snapshot(&snapshot, 0, 0.01, Some(&font));
+        assert!(
+            lean(&live.letters[0].outline) > 0.06,
+            "{}",
+            lean(&live.letters[0].outline)
+        );
+        let (a, b) = (lean(&live.letters[0].outline), lean(&saved.letters[0].outline));
+        assert!((a - b).abs() < 1e-3, "live {a} and saved {b} bend alike");
+        let strokes = Scene::from_snapshot(&snapshot, 0, 0.01, None);
+        assert!(strokes.letters[0].outline.is_empty());
+        assert_eq!(strokes.letters[0].joints, live.letters[0].joints);
     }
 
     #[test]

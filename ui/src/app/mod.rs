@@ -300,6 +300,13 @@ impl TelligramApp {
         self.preview.as_ref().and_then(|p| p.scene.as_ref().ok())
     }
 
+    /// The live run's scene of particle `j` as the canvas draws it (its
+    /// outline letters' bent outlines included once the outline thread has
+    /// built them), if a run has shown one.
+    pub fn live_scene(&self, j: usize) -> Option<&crate::scene::Scene> {
+        self.live.scenes.get(j)
+    }
+
     /// The newest live calligram preview (Stage 2 at preview size), if any.
     pub fn live_calligram(&self) -> Option<&telligram::Calligram> {
         self.live_calligram.calligram()

@@ -97,3 +97,67 @@ fn live_calligram_arrives_while_stage1_runs_and_never_blocks_a_frame() {
     }
     assert_eq!(h.state().live_calligrams_received(), received);
 }
+
+/// A run in an outline font: the canvas's letters are the font's outlines,
+/// bent with Stage 1's skeletons (built on the `live-outlines` thread), and
+/// frames keep coming while they are built.
+#[test]
+fn an_outline_fonts_live_letters_are_its_outlines_bent_with_the_skeletons() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut params = fast_params(100_000);
+    params.layout.font = "DejaVu Sans".into();
+    let doc = Project::new(Run::new("camel", "camel", 0, params));
+    let mut h = harness(TelligramApp::new(config(dir.path(), doc)));
+    h.step();
+    start_run(&mut h);
+    let outlined = |a: &TelligramApp| {
+        a.live_scene(0)
+            .is_some_and(|s| s.letters.len() == 5 && s.letters.iter().all(|l| !l.outline.is_empty()))
+    };
+    let start = Instant::now();
+    let mut worst = Duration::ZERO;
+    while !outlined(h.state()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no outlines in time; banner: {:?}",
+            h.state().banner_text()
+        );
+        let t = Instant::now();
+        h.step();
+        worst = worst.max(t.elapsed());
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    assert!(worst < FRAME_BOUND, "a frame took {worst:?}");
+    // Let Stage 1 bend the letters a while: the outlines follow.
+    wait_for(&mut h, "a bent state", 60, |a| {
+        a.latest_snapshot().is_some_and(|s| s.iteration >= 60)
+    });
+    for _ in 0..20 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let scene = h.state().live_scene(0).expect("a live scene").clone();
+    for l in &scene.letters {
+        // Each letter's outline lies around its current joints: its box holds
+        // them (a stroke's width around), so it moved with the skeleton.
+        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+        for p in l.outline.iter().flatten() {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let slack = 2.0 * scene.radius;
+        let inside = l
+            .joints
+            .iter()
+            .filter(|j| (0..2).all(|k| j[k] >= lo[k] - slack && j[k] <= hi[k] + slack))
+            .count();
+        assert!(
+            inside * 10 >= l.joints.len() * 9,
+            "{}: {inside} of {} joints inside its outline's box",
+            l.ch,
+            l.joints.len()
+        );
+    }
+}
