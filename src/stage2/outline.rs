@@ -56,6 +56,13 @@ pub(crate) struct Bones<'a> {
     /// Infinite for Stage 2; the app's canvas, which bends outlines on every
     /// snapshot, leaves out bones beyond [`CANVAS_CUTOFF`] reaches.
     pub(crate) cutoff: f64,
+    /// How the rest pose was placed (font units → px), to keep the font's
+    /// own stroke width across each bone: a placement that stretches a
+    /// letter more one way than the other widens or thins its strokes, and
+    /// the distance across a bone is then scaled back to the font's width
+    /// times the placement's mean scale (the square root of its
+    /// determinant). `None` keeps the placed width.
+    pub(crate) font_frame: Option<Affine>,
 }
 
 impl Bones<'_> {
@@ -68,7 +75,8 @@ impl Bones<'_> {
     /// the bones, each cut first into pieces of at most [`PIECE`] px so that
     /// a long straight edge (the side of a stem) bends with them.
     pub(crate) fn carry_outline(&self, segments: impl Iterator<Item = [Point; 2]>) -> Vec<[Point; 2]> {
-        if !self.moved() {
+        let widths = self.width_factors();
+        if !self.moved() && widths.iter().all(|&k| (k - 1.0).abs() < 1e-9) {
             return segments.collect();
         }
         let mut out = Vec::new();
@@ -79,9 +87,9 @@ impl Bones<'_> {
             } else {
                 1
             };
-            let mut from = self.carry(a);
+            let mut from = self.carry(a, &widths);
             for k in 1..=pieces {
-                let to = self.carry(a.lerp(b, k as f64 / pieces as f64));
+                let to = self.carry(a.lerp(b, k as f64 / pieces as f64), &widths);
                 out.push([from, to]);
                 from = to;
             }
@@ -89,24 +97,57 @@ impl Bones<'_> {
         out
     }
 
+    /// Per bone, the factor on the distance across it that gives the font's
+    /// own width at the placement's mean scale (1 without a `font_frame`,
+    /// for an even placement and for a zero-length bone): for a bone along
+    /// u (px), 1 / (√|det A| · |A⁻¹u|), A the placement's linear part.
+    fn width_factors(&self) -> Vec<f64> {
+        let n = self.rest.len();
+        self.segs
+            .iter()
+            .map(|&[a, b]| {
+                let Some(frame) = self.font_frame else { return 1.0 };
+                if a >= n || b >= n {
+                    return 1.0;
+                }
+                let c = frame.as_coeffs();
+                let det = c[0] * c[3] - c[1] * c[2];
+                let u = self.rest[b] - self.rest[a];
+                let len = u.hypot();
+                if !(det.abs() > 1e-12 && len > 1e-9 && det.is_finite()) {
+                    return 1.0;
+                }
+                let u = u / len;
+                // A⁻¹u for A = [[c0, c2], [c1, c3]].
+                let inv = Vec2::new(c[3] * u.x - c[2] * u.y, -c[1] * u.x + c[0] * u.y) / det;
+                let k = 1.0 / (det.abs().sqrt() * inv.hypot());
+                if k.is_finite() && k > 0.0 {
+                    k
+                } else {
+                    1.0
+                }
+            })
+            .collect()
+    }
+
     /// Where `p` (output pixels, on the rest pose) goes with the bones (on
     /// bones that did not move: `p`, up to rounding; [`Bones::carry_outline`]
     /// then leaves the outline as it is).
-    fn carry(&self, p: Point) -> Point {
+    fn carry(&self, p: Point, widths: &[f64]) -> Point {
         if !p.is_finite() {
             return p;
         }
         if self.cutoff.is_finite() {
-            if let Some(q) = self.carry_within(p, self.cutoff) {
+            if let Some(q) = self.carry_within(p, self.cutoff, widths) {
                 return q;
             }
         }
-        self.carry_within(p, f64::INFINITY).unwrap_or(p)
+        self.carry_within(p, f64::INFINITY, widths).unwrap_or(p)
     }
 
     /// [`Bones::carry`] by the bones within `cutoff` px of `p`; `None` when
     /// there is none.
-    fn carry_within(&self, p: Point, cutoff: f64) -> Option<Point> {
+    fn carry_within(&self, p: Point, cutoff: f64, widths: &[f64]) -> Option<Point> {
         let s2 = self.reach.max(1.0).powi(2);
         let weight = |d: f64| 1.0 / (d * d + s2).powi(2);
         let (mut sum, mut total) = (Vec2::ZERO, 0.0);
@@ -117,7 +158,7 @@ impl Bones<'_> {
         };
         let n = self.rest.len();
         let mut any_bone = false;
-        for &[a, b] in self.segs {
+        for (s, &[a, b]) in self.segs.iter().enumerate() {
             if a >= n || b >= n {
                 continue;
             }
@@ -143,7 +184,7 @@ impl Bones<'_> {
             }
             let (u0, u1) = ((b0 - a0) / l0, (b1 - a1) / l1);
             let along = (p - a0).dot(u0) / l0;
-            let across = (p - a0).cross(u0);
+            let across = (p - a0).cross(u0) * widths.get(s).copied().unwrap_or(1.0);
             add(a1 + (b1 - a1) * along + Vec2::new(u1.y, -u1.x) * across, d);
         }
         if !any_bone {
@@ -230,6 +271,7 @@ pub(crate) fn bent_outline(
         segs: &segs,
         reach: reach * px,
         cutoff: CANVAS_CUTOFF * (reach * px).max(1.0),
+        font_frame: Some(to_px),
     };
     let back = Affine::scale(1.0 / px);
     let carried = bones.carry_outline(outline.iter().map(|s| s.map(|p| to_px * p)));
@@ -294,6 +336,7 @@ mod tests {
             segs: &segs,
             reach: 5.0,
             cutoff: f64::INFINITY,
+            font_frame: None,
         };
         let edge = [Point::new(37.25, 6.5), Point::new(80.0, -3.0)];
         assert_eq!(still.carry_outline([edge].into_iter()), vec![edge]);
@@ -304,8 +347,9 @@ mod tests {
             segs: &segs,
             reach: 5.0,
             cutoff: f64::INFINITY,
+            font_frame: None,
         };
-        let q = bones.carry(Point::new(50.0, 6.0));
+        let q = bones.carry(Point::new(50.0, 6.0), &bones.width_factors());
         assert!(q.distance(Point::new(-6.0, 100.0)) < 1e-9, "{q:?}");
     }
 
@@ -328,13 +372,59 @@ mod tests {
             segs: &segs,
             reach: 5.0,
             cutoff: f64::INFINITY,
+            font_frame: None,
         };
         let p = Point::new(65.0, 100.0);
-        assert!(bones.carry(p).distance(p) < 0.2, "{:?}", bones.carry(p));
-        let on_bent = bones.carry(Point::new(5.0, 100.0));
+        let w = bones.width_factors();
+        assert!(bones.carry(p, &w).distance(p) < 0.2, "{:?}", bones.carry(p, &w));
+        let on_bent = bones.carry(Point::new(5.0, 100.0), &bones.width_factors());
         // The bent stroke's own point: 5 px across its moved end, as before.
         let across = on_bent.distance(Point::new(30.0, 100.0));
         assert!((across - 5.0).abs() < 0.2 && on_bent.x > 30.0, "{on_bent:?}");
+    }
+
+    /// A placement that stretches x three times more than y: a point 6 px
+    /// beside a vertical bone (2 font units) is drawn at the font's 2 units
+    /// times the mean scale √3; beside a horizontal bone (6 units across)
+    /// at 6√3 px; without the placement it stays where it is.
+    #[test]
+    fn a_stretched_placement_keeps_the_fonts_width_across_a_bone() {
+        let rest = [
+            Point::new(0.0, 0.0),
+            Point::new(0.0, 100.0),
+            Point::new(200.0, 300.0),
+            Point::new(400.0, 300.0),
+        ];
+        let segs = [[0, 1], [2, 3]];
+        let bones = |frame| Bones {
+            rest: &rest,
+            bent: &rest,
+            segs: &segs,
+            reach: 5.0,
+            cutoff: f64::INFINITY,
+            font_frame: frame,
+        };
+        let stretched = bones(Some(Affine::scale_non_uniform(3.0, 1.0)));
+        let w = stretched.width_factors();
+        assert!(
+            (w[0] - 1.0 / 3f64.sqrt()).abs() < 1e-12 && (w[1] - 3f64.sqrt()).abs() < 1e-12,
+            "{w:?}"
+        );
+        let q = stretched.carry(Point::new(6.0, 50.0), &w);
+        assert!(
+            (q.x - 2.0 * 3f64.sqrt()).abs() < 0.05 && (q.y - 50.0).abs() < 0.05,
+            "{q:?}"
+        );
+        let q = stretched.carry(Point::new(300.0, 306.0), &w);
+        assert!((q.y - (300.0 + 6.0 * 3f64.sqrt())).abs() < 0.05, "{q:?}");
+        let plain = bones(None);
+        let p = Point::new(6.0, 50.0);
+        assert!(plain.carry(p, &plain.width_factors()).distance(p) < 1e-9);
+        let even = bones(Some(Affine::scale(2.5)));
+        assert!(even.width_factors().iter().all(|&k| (k - 1.0).abs() < 1e-12));
+        // An even placement with still bones leaves the outline as it is.
+        let edge = [Point::new(1.0, 2.0), Point::new(30.0, 40.0)];
+        assert_eq!(even.carry_outline([edge].into_iter()), vec![edge]);
     }
 
     /// The canvas's bent outline of a DejaVu Sans `l`: with its joints

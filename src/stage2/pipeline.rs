@@ -252,6 +252,7 @@ fn realise_glyphs(
             segs: &l.segs,
             reach: l.stroke,
             cutoff: f64::INFINITY,
+            font_frame: Some(l.frame),
         };
         let whole = (!letter.outline.is_empty())
             .then(|| outline::whole_outline(&letter.outline, l.frame, &bones, ctx.image));
