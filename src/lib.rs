@@ -59,7 +59,7 @@ pub use run::{Run, Silhouette};
 
 // Letters and their layout.
 pub use font::graph::{components as graph_components, MERGE_EPS};
-pub use font::{installed_font_families, Glyph, SkeletonFont, HERSHEY, SHIPPED_FONTS};
+pub use font::{installed_font_families, is_hershey, Glyph, SkeletonFont, HERSHEY, SHIPPED_FONTS};
 pub use layout::{layout, letters as text_letters, lines as text_lines, Layout, PlacedLetter, Pose};
 
 // The silhouette library and the priors.

@@ -373,7 +373,9 @@ pub fn installed_font_families() -> &'static [String] {
     })
 }
 
-fn is_hershey(choice: &str) -> bool {
+/// Whether a `layout.font` choice names the built-in Hershey font (`""`,
+/// `hershey` or [`HERSHEY`], any case; trim it first).
+pub fn is_hershey(choice: &str) -> bool {
     choice.is_empty() || choice.eq_ignore_ascii_case("hershey") || choice.eq_ignore_ascii_case(HERSHEY)
 }
 

@@ -103,22 +103,24 @@ impl Bones<'_> {
     /// u (px), 1 / (√|det A| · |A⁻¹u|), A the placement's linear part.
     fn width_factors(&self) -> Vec<f64> {
         let n = self.rest.len();
+        // A = [[c0, c2], [c1, c3]].
+        let c = self.font_frame.map(|f| f.as_coeffs());
+        let det = c.map_or(0.0, |c| c[0] * c[3] - c[1] * c[2]);
         self.segs
             .iter()
             .map(|&[a, b]| {
-                let Some(frame) = self.font_frame else { return 1.0 };
+                let Some(c) = c.filter(|_| det.abs() > 1e-12 && det.is_finite()) else {
+                    return 1.0;
+                };
                 if a >= n || b >= n {
                     return 1.0;
                 }
-                let c = frame.as_coeffs();
-                let det = c[0] * c[3] - c[1] * c[2];
                 let u = self.rest[b] - self.rest[a];
                 let len = u.hypot();
-                if !(det.abs() > 1e-12 && len > 1e-9 && det.is_finite()) {
+                if len <= 1e-9 {
                     return 1.0;
                 }
                 let u = u / len;
-                // A⁻¹u for A = [[c0, c2], [c1, c3]].
                 let inv = Vec2::new(c[3] * u.x - c[2] * u.y, -c[1] * u.x + c[0] * u.y) / det;
                 let k = 1.0 / (det.abs().sqrt() * inv.hypot());
                 if k.is_finite() && k > 0.0 {

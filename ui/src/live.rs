@@ -78,7 +78,7 @@ impl Live {
     /// returns the other events for the app to handle. Never blocks.
     pub fn poll(&mut self, ctx: &egui::Context) -> Vec<Event> {
         self.retired.retain(|t| !t.is_finished());
-        if let Some((_, o)) = self.outline_thread.as_mut().and_then(OutlineThread::take) {
+        if let Some(o) = self.outline_thread.as_mut().and_then(OutlineThread::take) {
             live_outlines::attach(&mut self.scenes, &o);
             self.outlines = Some(o);
         }

@@ -12,10 +12,9 @@
 //! [`MIN_INTERVAL`], so that Stage 1 keeps its cores.
 
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use telligram::{SkeletonFont, Snapshot};
+use telligram::{ParticleSnapshot, SkeletonFont, Snapshot};
 
 use crate::scene::Scene;
 
@@ -32,11 +31,11 @@ struct Job {
     base_scale: f64,
 }
 
-/// The thread and its one job in flight.
+/// The thread and its one job in flight. Dropping it ends the thread after
+/// its build in flight (it is not waited for).
 pub struct OutlineThread {
-    jobs: Option<Sender<Job>>,
-    done: Receiver<(usize, Outlines)>,
-    handle: Option<JoinHandle<()>>,
+    jobs: Sender<Job>,
+    done: Receiver<Outlines>,
     busy: bool,
     waiting: Option<Job>,
 }
@@ -44,9 +43,7 @@ pub struct OutlineThread {
 /// Whether a run in `font` draws its letters from outlines (the Hershey
 /// font draws strokes, and needs no thread).
 pub fn uses_outlines(font: &str) -> bool {
-    !font.trim().is_empty()
-        && font.trim() != telligram::HERSHEY
-        && !font.trim().eq_ignore_ascii_case("hershey")
+    !telligram::is_hershey(font.trim())
 }
 
 impl OutlineThread {
@@ -54,13 +51,13 @@ impl OutlineThread {
     pub fn spawn(repaint: impl Fn() + Send + 'static) -> std::io::Result<Self> {
         let (jobs, job_rx) = mpsc::channel::<Job>();
         let (done_tx, done) = mpsc::channel();
-        let handle = std::thread::Builder::new()
+        std::thread::Builder::new()
             .name("live-outlines".into())
             .spawn(move || {
                 while let Ok(job) = job_rx.recv() {
                     let began = Instant::now();
                     let out = build(&job);
-                    if done_tx.send((job.snapshot.iteration, out)).is_err() {
+                    if done_tx.send(out).is_err() {
                         break;
                     }
                     repaint();
@@ -69,9 +66,8 @@ impl OutlineThread {
                 }
             })?;
         Ok(OutlineThread {
-            jobs: Some(jobs),
+            jobs,
             done,
-            handle: Some(handle),
             busy: false,
             waiting: None,
         })
@@ -81,11 +77,21 @@ impl OutlineThread {
     /// blocks: with a build in flight the snapshot waits, replacing any
     /// older one waiting.
     pub fn submit(&mut self, snapshot: &Snapshot, base_scale: f64) {
-        let mut snapshot = snapshot.clone();
-        for p in &mut snapshot.particles {
-            p.occupancy = Vec::new();
-            p.x0 = None;
-        }
+        let particles = snapshot
+            .particles
+            .iter()
+            .map(|p| ParticleSnapshot {
+                letters: p.letters.clone(),
+                occupancy: Vec::new(),
+                x0: None,
+            })
+            .collect();
+        let snapshot = Snapshot {
+            params: snapshot.params.clone(),
+            edges: snapshot.edges.clone(),
+            particles,
+            ..*snapshot
+        };
         let job = Job { snapshot, base_scale };
         if self.busy {
             self.waiting = Some(job);
@@ -95,14 +101,12 @@ impl OutlineThread {
     }
 
     fn send(&mut self, job: Job) {
-        if let Some(tx) = &self.jobs {
-            self.busy = tx.send(job).is_ok();
-        }
+        self.busy = self.jobs.send(job).is_ok();
     }
 
-    /// The newest finished outlines (iteration, outlines), if any arrived;
-    /// sends the waiting snapshot on. Never blocks.
-    pub fn take(&mut self) -> Option<(usize, Outlines)> {
+    /// The newest finished outlines, if any arrived; sends the waiting
+    /// snapshot on. Never blocks.
+    pub fn take(&mut self) -> Option<Outlines> {
         let mut newest = None;
         loop {
             match self.done.try_recv() {
@@ -124,19 +128,6 @@ impl OutlineThread {
         }
         newest
     }
-
-    /// Whether a build is in flight or waiting.
-    pub fn is_building(&self) -> bool {
-        self.busy || self.waiting.is_some()
-    }
-}
-
-impl Drop for OutlineThread {
-    fn drop(&mut self) {
-        // The thread ends after its build in flight; it is not waited for.
-        self.jobs = None;
-        drop(self.handle.take());
-    }
 }
 
 fn build(job: &Job) -> Outlines {
@@ -156,20 +147,19 @@ fn build(job: &Job) -> Outlines {
 }
 
 /// Puts `outlines` on `scenes` when they are of the same particles and
-/// letters; false when they are not (a new layout: its strokes stay).
-pub fn attach(scenes: &mut [Scene], outlines: &Outlines) -> bool {
-    if scenes.len() != outlines.len()
-        || scenes
+/// letters (else, a new layout, its strokes stay until its own come).
+pub fn attach(scenes: &mut [Scene], outlines: &Outlines) {
+    let same = scenes.len() == outlines.len()
+        && scenes
             .iter()
             .zip(outlines)
-            .any(|(s, o)| s.letters.len() != o.len())
-    {
-        return false;
+            .all(|(s, o)| s.letters.len() == o.len());
+    if !same {
+        return;
     }
     for (s, o) in scenes.iter_mut().zip(outlines) {
         for (l, outline) in s.letters.iter_mut().zip(o) {
             l.outline.clone_from(outline);
         }
     }
-    true
 }

@@ -387,6 +387,7 @@ impl TelligramApp {
         self.show_calligram = false;
         self.doc.state = None;
         self.saved_scene = None;
+        self.saved_variants = None;
     }
 
     // ---- actions ----

@@ -45,6 +45,7 @@ impl TelligramApp {
         self.controls.reset_to(&self.doc.run.params);
         self.preview = None;
         self.saved_scene = None;
+        self.saved_variants = None;
         self.banner = Some(Banner::error(format!(
             "{}. Showing the project in {} instead{}; pick another font under Advanced (Layout). The file is unchanged until you save.",
             telligram::one_line(&e),
@@ -67,6 +68,7 @@ impl TelligramApp {
         self.selected = None;
         self.preview = None;
         self.saved_scene = None;
+        self.saved_variants = None;
     }
 
     pub(super) fn save_as(&mut self) {

@@ -32,20 +32,26 @@ impl TelligramApp {
         self.exporting.is_some()
     }
 
-    /// The scenes of a saved state's particles, when it has several and no
-    /// run is live (a project opened with its variants).
-    pub(super) fn saved_variant_scenes(&mut self) -> Vec<Scene> {
+    /// Builds the scenes of a saved state's particles, when it has several
+    /// (a project opened with its variants), once per state: an outline
+    /// font's letters are bent on the way, too costly to redo every frame.
+    pub(super) fn refresh_saved_variant_scenes(&mut self) {
         let Some(state) = self.doc.state.as_ref().filter(|s| s.particles.len() > 1) else {
-            return Vec::new();
+            self.saved_variants = None;
+            return;
         };
+        if self.saved_variants.as_ref().is_some_and(|(s, _)| s == state) {
+            return;
+        }
         let layout = &self.doc.run.params.layout;
         let radius = layout.stroke_radius;
-        match self.fonts.get(&layout.font, layout.joint_spacing) {
+        let scenes = match self.fonts.get(&layout.font, layout.joint_spacing) {
             Ok(f) => (0..state.particles.len())
                 .map(|j| Scene::from_state(state, j, f, radius))
                 .collect(),
             Err(_) => Vec::new(),
-        }
+        };
+        self.saved_variants = Some((state.clone(), scenes));
     }
 
     pub(super) fn apply_variants(&mut self, ctx: &egui::Context, a: VariantsAction) {
@@ -99,6 +105,7 @@ impl TelligramApp {
         self.live.swap_particles(ctx, j);
         self.live_calligram.clear();
         self.saved_scene = None;
+        self.saved_variants = None;
         self.autosave_now = true;
         if self.realized.take().is_some() || self.auto() {
             self.show_calligram = false;

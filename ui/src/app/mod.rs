@@ -146,6 +146,9 @@ pub struct TelligramApp {
     fonts: FontCache,
     preview: Option<Preview>,
     saved_scene: Option<(telligram::State, Scene)>,
+    /// The scenes of a saved state's particles for the variants grid (one per
+    /// particle, when it has several), built once per state.
+    saved_variants: Option<(telligram::State, Vec<Scene>)>,
     /// The first progress of a run syncs the params in force back to the document.
     sync_params: bool,
     /// Stage 2 in progress, and its last result.
@@ -218,6 +221,7 @@ impl TelligramApp {
             fonts: FontCache::default(),
             preview: None,
             saved_scene: None,
+            saved_variants: None,
             sync_params: false,
             realizing: None,
             realized: None,
@@ -398,6 +402,9 @@ impl TelligramApp {
             self.banners_ui(ui);
         });
         egui::Panel::bottom("status").show(ui, |ui| toolbar::status_ui(ui, &self.status_info()));
+        if self.live.scenes.is_empty() {
+            self.refresh_saved_variant_scenes();
+        }
         egui::Panel::bottom("plots")
             .resizable(true)
             .default_size(200.0)
@@ -406,10 +413,9 @@ impl TelligramApp {
                 ui.columns(2, |cols| {
                     cols[0].strong("Losses");
                     plot::loss_plot_ui(&mut cols[0], &self.live.losses);
-                    let saved;
                     let (scenes, textures) = if self.live.scenes.is_empty() {
-                        saved = self.saved_variant_scenes();
-                        (saved.as_slice(), None)
+                        let saved = self.saved_variants.as_ref().map(|(_, v)| v.as_slice());
+                        (saved.unwrap_or(&[]), None)
                     } else {
                         (self.live.scenes.as_slice(), Some(&self.live.textures))
                     };
