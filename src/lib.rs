@@ -102,8 +102,10 @@ pub use realize::{realize, stage2_config, stage2_input, Calligram};
 pub use scorer::crop::crop_ink;
 pub use scorer::dataset::DataConfig;
 pub use scorer::render::AugmentRanges;
-pub use scorer::train::{evaluate_weights, train as train_scorer, Evaluation, TrainConfig, TrainReport};
-pub use scorer::{class_index, readable_classes, Scorer, ScorerError, DEFAULT_WEIGHTS};
+pub use scorer::train::{
+    evaluate_weights, train as train_scorer, Evaluation, TrainConfig, TrainReport, OUTLINE_SHIPPED_FACES,
+};
+pub use scorer::{class_index, readable_classes, Scorer, ScorerError, DEFAULT_WEIGHTS, OUTLINE_WEIGHTS};
 pub use stage2::config::Stage2Config;
 pub use stage2::pipeline::realize as realize_stage2;
 pub use stage2::radius::{CandidateScore, MIN_COUNTER_FRACTION};

@@ -23,6 +23,7 @@ while IFS=: read -r src name lic; do
   install -m 644 "$lic" "$out/LICENSE.${name%.*}"
 done <<'LIST'
 /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf:DejaVuSans.ttf:/usr/share/doc/fonts-dejavu-core/copyright
+/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf:DejaVuSansMono.ttf:/usr/share/doc/fonts-dejavu-core/copyright
 /usr/share/fonts/truetype/liberation2/LiberationSerif-Regular.ttf:LiberationSerif-Regular.ttf:/usr/share/doc/fonts-liberation2/copyright
 /usr/share/fonts/opentype/league-spartan/LeagueSpartan-Black.otf:LeagueSpartan-Black.otf:/usr/share/doc/fonts-league-spartan/copyright
 /usr/share/fonts/opentype/dancingscript/DancingScript-Regular.otf:DancingScript-Regular.otf:/usr/share/doc/fonts-dancingscript/copyright

@@ -167,7 +167,8 @@ pub fn batch(args: &BatchArgs) -> Result<()> {
     let text = telligram::read_text_capped(&args.jobs, telligram::MAX_BATCH_BYTES, "a jobs file")
         .with_context(|| format!("cannot read {}", args.jobs.display()))?;
     let jobs = parse_jobs(&text, &args.jobs)?;
-    let scorer = scorer()?;
+    // One scorer per font's weights, loaded when a job first needs it.
+    let (mut hershey, mut outline) = (None, None);
     let mine: Vec<_> = jobs.iter().filter(|(i, ..)| i % shards == shard).collect();
     let (mut done, mut skipped, mut failed) = (0, 0, 0);
     for (i, folder, j, params) in mine {
@@ -182,6 +183,15 @@ pub fn batch(args: &BatchArgs) -> Result<()> {
             seed: j.seed,
             params: params.clone(),
             ..Run::default()
+        };
+        let slot = if telligram::is_hershey(&params.layout.font) {
+            &mut hershey
+        } else {
+            &mut outline
+        };
+        let scorer = match slot {
+            Some(s) => s,
+            None => slot.insert(scorer(&params.layout.font)?),
         };
         match telligram::run_job(&run, args.stage1_only, &dir, scorer.as_ref(), &mut |_| {}) {
             Ok(_) => {

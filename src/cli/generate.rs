@@ -41,7 +41,7 @@ pub fn generate(args: &GenerateArgs) -> Result<()> {
         params: args.run.params()?,
         ..Run::default()
     };
-    let scorer = scorer()?;
+    let scorer = scorer(&run.params.layout.font)?;
     let bar = stage1_bar(run.params.stage1.steps, args.quiet);
     let start = Instant::now();
     let report = telligram::run_job(
@@ -118,7 +118,7 @@ pub fn realize(args: &RealizeArgs) -> Result<()> {
         .out_dir
         .clone()
         .unwrap_or_else(|| args.project.parent().map(|p| p.to_path_buf()).unwrap_or_default());
-    let scorer = scorer()?;
+    let scorer = scorer(&project.project.run.params.layout.font)?;
     let report = telligram::realize_project(&project, Some(&args.project), &dir, scorer.as_ref())?;
     print_summary(&dir, &report, args.quiet);
     Ok(())

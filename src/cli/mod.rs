@@ -335,7 +335,7 @@ fn gui() -> Result<()> {
     Ok(())
 }
 
-/// The readability scorer shipped in `assets/`.
-pub fn scorer() -> Result<Box<dyn telligram::Readability>> {
-    Ok(Box::new(telligram::Scorer::embedded()?))
+/// The readability scorer shipped in `assets/` for letters in `font` (`layout.font`).
+pub fn scorer(font: &str) -> Result<Box<dyn telligram::Readability>> {
+    Ok(Box::new(telligram::Scorer::for_font(font)?))
 }

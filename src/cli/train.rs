@@ -27,6 +27,12 @@ pub struct TrainArgs {
     /// Where the Debian font packages put their files.
     #[arg(long, default_value = "/usr/share/fonts")]
     pub font_dir: PathBuf,
+    /// Copies of each shipped face the Debian training fonts lack (League
+    /// Spartan Black, Dancing Script) among the training fonts: 0 for the
+    /// skeleton font's weights, 4 for the outline fonts'
+    /// (`--out assets/scorer_outline.safetensors`).
+    #[arg(long, default_value_t = 0)]
+    pub shipped_faces: usize,
     #[arg(long)]
     pub quiet: bool,
 }
@@ -40,6 +46,7 @@ pub fn train_scorer(args: &TrainArgs) -> Result<()> {
         batch_size: args.batch,
         torch_threads: args.threads,
         quiet: args.quiet,
+        shipped_faces: args.shipped_faces,
         ..TrainConfig::default()
     };
     let json = match &args.eval {

@@ -240,21 +240,32 @@ pub const HERSHEY: &str = "Hershey Simplex";
 
 /// The outline fonts shipped in `fonts/outline/` (built by
 /// `scripts/assets/build_fonts.sh` from their Debian packages): the names
-/// `layout.font` accepts for them, a sans, a serif, a heavy display face and a
-/// script face.
-pub const SHIPPED_FONTS: [&str; 4] = [
+/// `layout.font` accepts for them, a sans, a serif, a heavy display face, a
+/// script face and a monospaced sans (the face whose lone letters read best,
+/// README "Fonts").
+pub const SHIPPED_FONTS: [&str; 5] = [
     "DejaVu Sans",
     "Liberation Serif",
     "League Spartan Black",
     "Dancing Script",
+    "DejaVu Sans Mono",
 ];
 
-const SHIPPED_DATA: [&[u8]; 4] = [
+const SHIPPED_DATA: [&[u8]; 5] = [
     include_bytes!("../../fonts/outline/DejaVuSans.ttf"),
     include_bytes!("../../fonts/outline/LiberationSerif-Regular.ttf"),
     include_bytes!("../../fonts/outline/LeagueSpartan-Black.otf"),
     include_bytes!("../../fonts/outline/DancingScript-Regular.otf"),
+    include_bytes!("../../fonts/outline/DejaVuSansMono.ttf"),
 ];
+
+/// The bytes of the shipped outline font `name` (one of [`SHIPPED_FONTS`]).
+pub(crate) fn shipped_font_data(name: &str) -> Option<&'static [u8]> {
+    SHIPPED_FONTS
+        .iter()
+        .position(|n| n.eq_ignore_ascii_case(name))
+        .map(|k| SHIPPED_DATA[k])
+}
 
 /// The characters an outline font is asked for: printable ASCII (what the
 /// Hershey font has), then Latin-1's and Latin Extended-A's.
@@ -394,8 +405,8 @@ fn font_bytes(choice: &str) -> Result<(Vec<u8>, u32)> {
         font: choice.to_owned(),
         reason,
     };
-    if let Some(k) = SHIPPED_FONTS.iter().position(|n| n.eq_ignore_ascii_case(choice)) {
-        return Ok((SHIPPED_DATA[k].to_vec(), 0));
+    if let Some(data) = shipped_font_data(choice) {
+        return Ok((data.to_vec(), 0));
     }
     if is_path(choice) {
         let (path, index) = match choice.rsplit_once('#') {

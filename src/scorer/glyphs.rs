@@ -84,6 +84,23 @@ pub(crate) const TRAIN_FONTS: &[&str] = &[
     "opentype/urw-base35/URWGothic-BookOblique.otf",
 ];
 
+/// The shipped outline faces (`fonts/outline/`) that no Debian package of
+/// [`TRAIN_FONTS`] has: the outline fonts' weights learn them too
+/// ([`TrainConfig::shipped_faces`](super::TrainConfig::shipped_faces)).
+pub(crate) const SHIPPED_EXTRA_FACES: [&str; 2] = ["League Spartan Black", "Dancing Script"];
+
+/// The shipped outline faces, each as a glyph set named after it.
+pub(crate) fn load_shipped(names: &[&str]) -> Result<Vec<GlyphSet>, ScorerError> {
+    names
+        .iter()
+        .map(|name| {
+            let data = crate::font::shipped_font_data(name)
+                .ok_or_else(|| ScorerError::Font(format!("{name}: not a shipped font")))?;
+            parse_outline_font(name, data.to_vec())
+        })
+        .collect()
+}
+
 /// The held-out family (package fonts-noto-core): Noto Sans and Noto Serif in
 /// their four styles. Never used for training.
 pub(crate) const HELDOUT_FONTS: &[&str] = &[

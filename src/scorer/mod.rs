@@ -47,8 +47,14 @@ pub(crate) const DEFAULT_SKELETON_FONT: &str =
 /// Where `telligram train-scorer` writes by default: the weights the engine embeds.
 pub const DEFAULT_WEIGHTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scorer.safetensors");
 
+/// Where `telligram train-scorer --shipped-faces 4` writes the outline fonts' weights.
+pub const OUTLINE_WEIGHTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scorer_outline.safetensors");
+
 /// The trained weights shipped in `assets/` (see README, "Readability scorer").
 static EMBEDDED_WEIGHTS: &[u8] = include_bytes!("../../assets/scorer.safetensors");
+/// The outline fonts' weights: the same recipe with the shipped faces that
+/// no Debian training font has added (README, "Readability scorer").
+static EMBEDDED_OUTLINE_WEIGHTS: &[u8] = include_bytes!("../../assets/scorer_outline.safetensors");
 
 /// Errors of the scorer.
 #[derive(Debug, thiserror::Error)]
@@ -106,9 +112,25 @@ impl Scorer {
         Scorer::from_bytes(&bytes)
     }
 
-    /// The scorer with the weights shipped in `assets/`.
+    /// The scorer with the skeleton font's weights shipped in `assets/`.
     pub fn embedded() -> Result<Scorer, ScorerError> {
         Self::from_bytes(EMBEDDED_WEIGHTS)
+    }
+
+    /// The shipped scorer that judges letters drawn in `font` (`layout.font`;
+    /// Stage 2's choices, the report's readability, the app's Realize): the
+    /// skeleton font's weights for the Hershey font, the outline fonts'
+    /// weights (which also learnt League Spartan Black and Dancing Script)
+    /// for any other. Stage 1's readability term optimises against
+    /// [`Scorer::embedded`] whatever the font: as its target the more
+    /// lenient outline weights let letters deform further and cost 1.5–6.6
+    /// points of Tesseract (README, "Readability scorer").
+    pub fn for_font(font: &str) -> Result<Scorer, ScorerError> {
+        if crate::font::is_hershey(font) {
+            Self::embedded()
+        } else {
+            Self::from_bytes(EMBEDDED_OUTLINE_WEIGHTS)
+        }
     }
 
     /// Loads weights from the bytes of a `.safetensors` file (for `include_bytes!`).
@@ -453,6 +475,51 @@ mod tests {
             acc >= 0.95,
             "held-out accuracy {acc:.3}; confusions (want, got): {wrong:?}"
         );
+    }
+
+    /// Either-case top-1 of `scorer` on the clean glyphs of `set`.
+    fn clean_either_case(scorer: &Scorer, set: &glyphs::GlyphSet) -> f64 {
+        let mut crops = Vec::new();
+        for g in &set.glyphs {
+            let canvas = Canvas::new(128, g.advance, [0.0, 0.0]);
+            crops.extend(canvas.crop(&render_mask(g, &Style::clean(0.0), &canvas)));
+        }
+        let got = scorer.classify(&crops).expect("classify");
+        let right = set
+            .glyphs
+            .iter()
+            .zip(&got)
+            .filter(|(w, g)| class_index(g.0).is_some_and(|k| readable_classes(w.ch).contains(&k)))
+            .count();
+        right as f64 / set.glyphs.len() as f64
+    }
+
+    #[test]
+    fn each_fonts_scorer_reads_the_shipped_faces() {
+        // The outline fonts' weights learnt the two shipped faces that no
+        // Debian training font has; the skeleton font's weights did not.
+        // Measured, either case on clean glyphs with the outline weights:
+        // 1.000 / 1.000 / 0.984 / 0.984 / 0.984 (DejaVu Sans, Liberation
+        // Serif, League Spartan Black, Dancing Script, DejaVu Sans Mono);
+        // League Spartan Black 0.968 and Dancing Script 0.661 with the
+        // skeleton font's weights.
+        let outline = Scorer::for_font("Dancing Script").expect("outline weights");
+        let hershey = Scorer::for_font(crate::font::HERSHEY).expect("skeleton weights");
+        for set in glyphs::load_shipped(&crate::font::SHIPPED_FONTS).expect("shipped fonts") {
+            let acc = clean_either_case(&outline, &set);
+            assert!(acc >= 0.9, "{}: {acc:.3} with the outline weights", set.name);
+        }
+        for set in glyphs::load_shipped(&glyphs::SHIPPED_EXTRA_FACES).expect("shipped faces") {
+            let (o, h) = (
+                clean_either_case(&outline, &set),
+                clean_either_case(&hershey, &set),
+            );
+            assert!(
+                o > h,
+                "{}: outline weights {o:.3}, skeleton weights {h:.3}",
+                set.name
+            );
+        }
     }
 
     #[test]

@@ -20,7 +20,10 @@ use serde::Serialize;
 use tch::{nn, nn::OptimizerConfig, Reduction, Tensor};
 
 use super::dataset::{self, clean_set, DataConfig, GlyphBank, Samples};
-use super::glyphs::{load_fonts, load_skeleton, GlyphSet, DEFAULT_FONT_DIR, HELDOUT_FONTS, TRAIN_FONTS};
+use super::glyphs::{
+    load_fonts, load_shipped, load_skeleton, GlyphSet, DEFAULT_FONT_DIR, HELDOUT_FONTS, SHIPPED_EXTRA_FACES,
+    TRAIN_FONTS,
+};
 use super::{
     class_char, readable_prob, Scorer, ScorerError, CROP_LEN, CROP_PX, DEFAULT_SKELETON_FONT, NUM_OUTPUTS,
 };
@@ -56,6 +59,11 @@ pub struct TrainConfig {
     pub eval_every: usize,
     /// How the training crops are made.
     pub data: DataConfig,
+    /// Copies of each shipped outline face that no Debian training package
+    /// has (League Spartan Black, Dancing Script) added to the training fonts:
+    /// 0 for the skeleton font's weights, [`OUTLINE_SHIPPED_FACES`] for the
+    /// outline fonts' weights (README, "Readability scorer").
+    pub shipped_faces: usize,
     /// No progress on stderr.
     pub quiet: bool,
 }
@@ -77,10 +85,15 @@ impl Default for TrainConfig {
             data_threads: 1,
             eval_every: 500,
             data: DataConfig::default(),
+            shipped_faces: 0,
             quiet: false,
         }
     }
 }
+
+/// The recipe of the outline fonts' weights: each shipped face the Debian
+/// training fonts lack is drawn this many times as often as one of them.
+pub const OUTLINE_SHIPPED_FACES: usize = 4;
 
 /// Accuracies of a scorer.
 #[derive(Clone, Debug, Serialize)]
@@ -100,6 +113,9 @@ pub struct Evaluation {
     pub skeleton_errors: Vec<(f32, char, char)>,
     /// Top-1 on augmented training-font/skeleton glyphs (fixed validation seed).
     pub validation: f64,
+    /// Per shipped outline font (`fonts/outline/`): (font, top-1, mean
+    /// `readable_prob` of the right character) on its clean glyphs.
+    pub shipped: Vec<(String, f64, f64)>,
 }
 
 /// What a training run did.
@@ -127,6 +143,7 @@ const VAL_SEED_STREAM: u64 = 0xE7A1;
 /// The fixed sets a scorer is measured on.
 pub(crate) struct EvalSets {
     heldout: Vec<GlyphSet>,
+    shipped: Vec<GlyphSet>,
     skeleton: GlyphSet,
     validation: Samples,
 }
@@ -145,6 +162,7 @@ impl EvalSets {
         }
         Ok(EvalSets {
             heldout,
+            shipped: load_shipped(&crate::font::SHIPPED_FONTS)?,
             skeleton: bank.skeleton.clone(),
             validation,
         })
@@ -168,16 +186,20 @@ impl EvalSets {
         let mut skeleton_mean_prob = Vec::new();
         for &r in &EVAL_RADII {
             let s = clean_set(std::slice::from_ref(&self.skeleton), r, 128);
-            let probs = scorer.softmax(&s.crops)?;
-            let sum: f64 = probs
-                .chunks(NUM_OUTPUTS)
-                .zip(&s.labels)
-                .map(|(row, &l)| readable_prob(row, class_char(l as usize)) as f64)
-                .sum();
-            skeleton_mean_prob.push((r, sum / s.len().max(1) as f64));
+            skeleton_mean_prob.push((r, mean_prob(scorer, &s)?));
             let errs = mistakes(scorer, &s)?;
             skeleton.push((r, 1.0 - errs.len() as f64 / s.len().max(1) as f64));
             skeleton_errors.extend(errs.into_iter().map(|(w, g)| (r, w, g)));
+        }
+        let mut shipped = Vec::new();
+        for set in &self.shipped {
+            let s = clean_set(std::slice::from_ref(set), 0.0, 128);
+            let errs = mistakes(scorer, &s)?;
+            shipped.push((
+                set.name.clone(),
+                1.0 - errs.len() as f64 / s.len().max(1) as f64,
+                mean_prob(scorer, &s)?,
+            ));
         }
         let v = &self.validation;
         let probs = scorer.softmax(&v.crops)?;
@@ -194,8 +216,20 @@ impl EvalSets {
             skeleton_mean_prob,
             skeleton_errors,
             validation: hits as f64 / v.len().max(1) as f64,
+            shipped,
         })
     }
+}
+
+/// The mean `readable_prob` of the right character over `s`.
+fn mean_prob(scorer: &Scorer, s: &Samples) -> Result<f64, ScorerError> {
+    let probs = scorer.softmax(&s.crops)?;
+    let sum: f64 = probs
+        .chunks(NUM_OUTPUTS)
+        .zip(&s.labels)
+        .map(|(row, &l)| readable_prob(row, class_char(l as usize)) as f64)
+        .sum();
+    Ok(sum / s.len().max(1) as f64)
 }
 
 fn argmax(row: &[f32]) -> usize {
@@ -216,10 +250,22 @@ fn mistakes(scorer: &Scorer, s: &Samples) -> Result<Vec<(char, char)>, ScorerErr
         .collect())
 }
 
-/// Loads the training fonts and the skeleton font.
-pub(crate) fn load_bank(font_dir: &Path, skeleton_font: &Path) -> Result<GlyphBank, ScorerError> {
+/// Loads the training fonts (with `shipped_faces` copies of each of
+/// [`SHIPPED_EXTRA_FACES`]) and the skeleton font.
+pub(crate) fn load_bank(
+    font_dir: &Path,
+    skeleton_font: &Path,
+    shipped_faces: usize,
+) -> Result<GlyphBank, ScorerError> {
+    let mut fonts = load_fonts(font_dir, TRAIN_FONTS)?;
+    if shipped_faces > 0 {
+        let extra = load_shipped(&SHIPPED_EXTRA_FACES)?;
+        for _ in 0..shipped_faces {
+            fonts.extend(extra.iter().cloned());
+        }
+    }
     Ok(GlyphBank {
-        fonts: load_fonts(font_dir, TRAIN_FONTS)?,
+        fonts,
         skeleton: load_skeleton(skeleton_font)?,
     })
 }
@@ -246,7 +292,11 @@ pub fn train(config: &TrainConfig) -> Result<TrainReport, ScorerError> {
     }
     tch::set_num_threads(config.torch_threads.max(1));
     tch::manual_seed(config.seed as i64);
-    let bank = Arc::new(load_bank(&config.font_dir, &config.skeleton_font)?);
+    let bank = Arc::new(load_bank(
+        &config.font_dir,
+        &config.skeleton_font,
+        config.shipped_faces,
+    )?);
     let eval_sets = EvalSets::new(&config.font_dir, &bank, &config.data)?;
     say(format!(
         "{} training fonts + skeleton; {} steps of {}",
@@ -369,7 +419,7 @@ pub fn evaluate_weights(
     skeleton_font: &Path,
 ) -> Result<Evaluation, ScorerError> {
     let scorer = Scorer::load(weights)?;
-    let bank = load_bank(font_dir, skeleton_font)?;
+    let bank = load_bank(font_dir, skeleton_font, 0)?;
     EvalSets::new(font_dir, &bank, &DataConfig::default())?.evaluate(&scorer)
 }
 

@@ -44,13 +44,15 @@ impl ExportAllJob {
         std::thread::Builder::new()
             .name(THREAD_NAME.into())
             .spawn(move || {
-                let result = Scorer::embedded().map_err(|e| e.to_string()).and_then(|scorer| {
-                    telligram::export_variants(&run, &state, &to, &scorer, &mut |done, n| {
-                        let _ = tx.send(Message::Progress(done, n));
-                        repaint();
-                    })
-                    .map_err(|e| telligram::one_line(&e))
-                });
+                let result = Scorer::for_font(&run.params.layout.font)
+                    .map_err(|e| e.to_string())
+                    .and_then(|scorer| {
+                        telligram::export_variants(&run, &state, &to, &scorer, &mut |done, n| {
+                            let _ = tx.send(Message::Progress(done, n));
+                            repaint();
+                        })
+                        .map_err(|e| telligram::one_line(&e))
+                    });
                 let _ = tx.send(Message::Done(result));
                 repaint();
             })?;

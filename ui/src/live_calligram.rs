@@ -120,7 +120,7 @@ impl Drop for PreviewThread {
 
 /// The thread's loop: wait for a job, take the newest one pending, realise it.
 fn serve(jobs: &Receiver<Job>, replies: &Sender<Reply>, repaint: &dyn Fn()) {
-    let mut scorer: Option<Scorer> = None;
+    let mut scorer: Option<(bool, Scorer)> = None;
     while let Ok(mut job) = jobs.recv() {
         // Coalesce: only the newest request pending is realised.
         loop {
@@ -150,10 +150,18 @@ type Previews = (Calligram, ColorImage, Vec<ColorImage>);
 
 /// Stage 2 at preview size, as the app's Realize runs it, and its image; then
 /// the other variants' at [`VARIANT_SIZE`].
-fn preview(job: &Job, scorer: &mut Option<Scorer>) -> Result<Previews, String> {
+fn preview(job: &Job, scorer: &mut Option<(bool, Scorer)>) -> Result<Previews, String> {
+    // The scorer of the job's font, loaded again when the font changes kind.
+    let hershey = telligram::is_hershey(&job.run.params.layout.font);
+    if scorer.as_ref().is_some_and(|(h, _)| *h != hershey) {
+        *scorer = None;
+    }
     let scorer = match scorer {
-        Some(s) => s,
-        None => scorer.insert(Scorer::embedded().map_err(|e| e.to_string())?),
+        Some((_, s)) => s,
+        None => {
+            let s = Scorer::for_font(&job.run.params.layout.font).map_err(|e| e.to_string())?;
+            &mut scorer.insert((hershey, s)).1
+        }
     };
     let (c, img) = realize_one(job, &job.state, PREVIEW_SIZE, IMAGE_SIZE, scorer)?;
     let n = job.variants.min(job.state.particles.len());

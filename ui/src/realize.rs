@@ -60,7 +60,7 @@ fn run(req: &Project) -> Result<Calligram, String> {
         .clone()
         .ok_or("run Stage 1 first: there is nothing to realise yet")?;
     let a = Arrangement::from_run(&req.run, state).map_err(|e| e.to_string())?;
-    let scorer = Scorer::embedded().map_err(|e| e.to_string())?;
+    let scorer = Scorer::for_font(&req.run.params.layout.font).map_err(|e| e.to_string())?;
     telligram::realize(&a, &scorer).map_err(|e| e.to_string())
 }
 
