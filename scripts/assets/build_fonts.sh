@@ -7,7 +7,7 @@ root="$(cd "$(dirname "$0")/../.." && pwd)"
 out="$root/fonts/outline"
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-pkgs=(fonts-dejavu-core fonts-liberation2 fonts-league-spartan fonts-dancingscript)
+pkgs=(fonts-dejavu-core fonts-liberation2 fonts-league-spartan fonts-dancingscript fonts-ebgaramond)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -27,6 +27,7 @@ done <<'LIST'
 /usr/share/fonts/truetype/liberation2/LiberationSerif-Regular.ttf:LiberationSerif-Regular.ttf:/usr/share/doc/fonts-liberation2/copyright
 /usr/share/fonts/opentype/league-spartan/LeagueSpartan-Black.otf:LeagueSpartan-Black.otf:/usr/share/doc/fonts-league-spartan/copyright
 /usr/share/fonts/opentype/dancingscript/DancingScript-Regular.otf:DancingScript-Regular.otf:/usr/share/doc/fonts-dancingscript/copyright
+/usr/share/fonts/opentype/ebgaramond/EBGaramond12-Regular.otf:EBGaramond12-Regular.otf:/usr/share/doc/fonts-ebgaramond/copyright
 LIST
 for p in "${pkgs[@]}"; do
   printf '%s %s\n' "$p" "$(dpkg-query -W -f='${Version}' "$p")"

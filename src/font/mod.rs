@@ -240,23 +240,25 @@ pub const HERSHEY: &str = "Hershey Simplex";
 
 /// The outline fonts shipped in `fonts/outline/` (built by
 /// `scripts/assets/build_fonts.sh` from their Debian packages): the names
-/// `layout.font` accepts for them, a sans, a serif, a heavy display face, a
-/// script face and a monospaced sans (the face whose lone letters read best,
-/// README "Fonts").
-pub const SHIPPED_FONTS: [&str; 5] = [
+/// `layout.font` accepts for them: a sans, a serif, a heavy display face, a
+/// script face, then a monospaced sans and an old-style serif (the faces
+/// whose lone letters Tesseract reads best, README "Fonts").
+pub const SHIPPED_FONTS: [&str; 6] = [
     "DejaVu Sans",
     "Liberation Serif",
     "League Spartan Black",
     "Dancing Script",
     "DejaVu Sans Mono",
+    "EB Garamond",
 ];
 
-const SHIPPED_DATA: [&[u8]; 5] = [
+const SHIPPED_DATA: [&[u8]; 6] = [
     include_bytes!("../../fonts/outline/DejaVuSans.ttf"),
     include_bytes!("../../fonts/outline/LiberationSerif-Regular.ttf"),
     include_bytes!("../../fonts/outline/LeagueSpartan-Black.otf"),
     include_bytes!("../../fonts/outline/DancingScript-Regular.otf"),
     include_bytes!("../../fonts/outline/DejaVuSansMono.ttf"),
+    include_bytes!("../../fonts/outline/EBGaramond12-Regular.otf"),
 ];
 
 /// The bytes of the shipped outline font `name` (one of [`SHIPPED_FONTS`]).

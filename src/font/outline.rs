@@ -457,6 +457,32 @@ fn branches(on: &[bool], w: usize, h: usize) -> Vec<Branch> {
     out
 }
 
+/// Gives every part of the ink that thinning erased completely its deepest
+/// pixel back. Zhang–Suen deletes a 2 × 2 block whole, so a small round dot
+/// (EB Garamond's `i`) could vanish and the letter lose a part; the pixel
+/// becomes a dot's short bar in [`centre_lines`].
+fn keep_every_part(ink: &[bool], on: &mut [bool], w: usize, h: usize) {
+    let parts = flood::components(ink, w, h, Neighbours::Eight);
+    let mut kept = vec![false; parts.sizes.len()];
+    for (i, &l) in parts.labels.iter().enumerate() {
+        if on[i] && (l as usize) < kept.len() {
+            kept[l as usize] = true;
+        }
+    }
+    for (part, _) in kept.iter().enumerate().filter(|(_, &k)| !k) {
+        let deepest = (0..ink.len())
+            .filter(|&i| parts.labels[i] as usize == part)
+            .map(|i| (half_width(ink, w, h, i), i))
+            .fold(None, |best: Option<(f64, usize)>, c| match best {
+                Some(b) if b.0 >= c.0 => Some(b),
+                _ => Some(c),
+            });
+        if let Some((_, i)) = deepest {
+            on[i] = true;
+        }
+    }
+}
+
 /// Distance (pixels) from ink pixel `i` to the nearest background pixel.
 fn half_width(ink: &[bool], w: usize, h: usize, i: usize) -> f64 {
     let (x, y) = ((i % w) as i64, (i / w) as i64);
@@ -491,6 +517,7 @@ pub(crate) fn centre_lines(r: &GlyphRaster) -> Vec<Vec<Point>> {
     let (w, h) = (r.w, r.h);
     let mut on = thin(&r.ink, w, h);
     break_blocks(&mut on, w, h);
+    keep_every_part(&r.ink, &mut on, w, h);
     // Prune spurs until none is left (each pass can expose the next).
     for _ in 0..8 {
         let mut pruned = false;
@@ -684,6 +711,36 @@ mod tests {
             }
         }
         assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    }
+
+    #[test]
+    fn a_dot_that_thinning_erases_keeps_a_centre_line() {
+        // A 2 × 2 pixel block (Zhang–Suen deletes it whole) beside a stem:
+        // the glyph has two parts, so its centre lines must have two.
+        let (w, h) = (12, 24);
+        let mut ink = vec![false; w * h];
+        for (x, y) in [(3, 3), (4, 3), (3, 4), (4, 4)] {
+            ink[y * w + x] = true;
+        }
+        for y in 8..22 {
+            for x in 2..6 {
+                ink[y * w + x] = true;
+            }
+        }
+        let thinned = thin(&ink, w, h);
+        assert!(!thinned[3 * w + 3] && !thinned[3 * w + 4] && !thinned[4 * w + 3] && !thinned[4 * w + 4]);
+        let r = GlyphRaster {
+            w,
+            h,
+            origin: Point::ZERO,
+            ink,
+        };
+        let lines = centre_lines(&r);
+        assert_eq!(lines.len(), 2, "{lines:?}");
+        assert!(
+            lines.iter().any(|l| l.iter().all(|p| p.y < 1.0)),
+            "no line at the dot: {lines:?}"
+        );
     }
 
     #[test]

@@ -85,8 +85,10 @@ pub(crate) const TRAIN_FONTS: &[&str] = &[
 ];
 
 /// The shipped outline faces (`fonts/outline/`) that no Debian package of
-/// [`TRAIN_FONTS`] has: the outline fonts' weights learn them too
-/// ([`TrainConfig::shipped_faces`](super::TrainConfig::shipped_faces)).
+/// [`TRAIN_FONTS`] has and the outline fonts' weights learnt
+/// ([`TrainConfig::shipped_faces`](super::TrainConfig::shipped_faces)). EB
+/// Garamond, shipped after those weights were trained, is not among them:
+/// they read its clean glyphs 96.8 % without it.
 pub(crate) const SHIPPED_EXTRA_FACES: [&str; 2] = ["League Spartan Black", "Dancing Script"];
 
 /// The shipped outline faces, each as a glyph set named after it.

@@ -499,8 +499,9 @@ mod tests {
         // The outline fonts' weights learnt the two shipped faces that no
         // Debian training font has; the skeleton font's weights did not.
         // Measured, either case on clean glyphs with the outline weights:
-        // 1.000 / 1.000 / 0.984 / 0.984 / 0.984 (DejaVu Sans, Liberation
-        // Serif, League Spartan Black, Dancing Script, DejaVu Sans Mono);
+        // 1.000 / 1.000 / 0.984 / 0.984 / 0.984 / 0.968 (DejaVu Sans,
+        // Liberation Serif, League Spartan Black, Dancing Script, DejaVu Sans
+        // Mono, EB Garamond);
         // League Spartan Black 0.968 and Dancing Script 0.661 with the
         // skeleton font's weights.
         let outline = Scorer::for_font("Dancing Script").expect("outline weights");
