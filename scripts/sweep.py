@@ -81,7 +81,8 @@ def run_points(points, out, seeds, default, plot_only):
         if not plot_only and not (d / "summary.json").exists():
             cmd = [sys.executable, str(ROOT / "scripts/eval.py"), "--out", str(d), "--seeds", seeds]
             for p in params:
-                cmd += ["--param", p]
+                # "section.key=value", or an eval.py option as one word ("--control=fill=0").
+                cmd += [p] if p.startswith("--") else ["--param", p]
             print("running", name, file=sys.stderr)
             subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         if (d / "summary.json").exists():

@@ -9,7 +9,7 @@
 //!
 //! | control | 0 | default | 1 |
 //! |---|---|---|---|
-//! | `figure` | `w_sem` ×¼, pose limits halved (rotation 10°, aspect 1.5, shear 0.15), stiffness ×2, `lambda_read` as default | 0.5: the defaults | `lambda_read` 0, `limit_stiffness` 0 (no readability force, no pose limits) |
+//! | `figure` | `lambda_clear` 0.1 (letters kept apart: no stroke across a neighbour) | 0.5: the defaults | `lambda_read` 0, `limit_stiffness` 0 (no readability force, no pose limits) |
 //! | `fill` | `stage2.fill` 0 (thin strokes) | `stage2.fill`'s default | `stage2.fill` 1 (filled) |
 //! | `weight` | `stage2.radius_factors` ×½ | 0.5: the defaults | `stage2.radius_factors` ×2 |
 //!
@@ -34,8 +34,8 @@ use crate::run::Run;
 #[serde(default, deny_unknown_fields)]
 pub struct Controls {
     /// Figure ↔ Legibility: 0 puts legibility first, 1 the figure first, 0.5
-    /// is the defaults. Moves the readability weight, the pose limits and the
-    /// semantic weight together (module docs).
+    /// is the defaults. Moves the clearance between letters, the readability
+    /// weight and the pose limits (module docs).
     pub figure: f64,
     /// Strokes ↔ filled: `stage2.fill`.
     pub fill: f64,
@@ -76,8 +76,8 @@ impl Control {
     pub fn doc(self) -> &'static str {
         match self {
             Control::Figure => {
-                "0 legibility first (less pull to the figure, tighter pose limits), 1 the figure first \
-                 (no readability force, no pose limits); 0.5 is the defaults"
+                "0 legibility first (letters kept apart, no stroke across a neighbour), 1 the figure \
+                 first (no readability force, no pose limits); 0.5 is the defaults"
             }
             Control::Fill => "0 draws each letter as a thin stroke, 1 fills its region (stage2.fill)",
             Control::Weight => {
@@ -145,10 +145,11 @@ pub struct ShippedPreset {
 pub const PRESETS: [ShippedPreset; 3] = [
     ShippedPreset {
         name: "Legible",
-        figure: 0.5,
+        figure: 0.0,
         fill: 0.0,
         weight: 0.1,
-        doc: "letters first: each drawn as a thin stroke (0.37-0.49 of Stage 1's at its size), unfilled",
+        doc: "letters first: kept apart (no stroke across a neighbour), each drawn as a thin stroke \
+              (0.37-0.49 of Stage 1's at its size), unfilled",
     },
     ShippedPreset {
         name: "Balanced",
@@ -203,13 +204,13 @@ impl ShippedPreset {
     }
 }
 
-/// Share of the default semantic weight left at the legibility end.
-const LEGIBLE_W_SEM: f64 = 0.25;
-/// Share of the default pose limits (rotation, aspect beyond 1, shear) left
-/// at the legibility end.
-const LEGIBLE_LIMITS: f64 = 0.5;
-/// Multiple of the default limit stiffness at the legibility end.
-const LEGIBLE_STIFFNESS: f64 = 2.0;
+/// `stage1.lambda_clear` at the legibility end (README, "Presets": 0.1 keeps
+/// crossings off the letters; 0.03 leaves some, 0.3 costs more figure).
+const LEGIBLE_CLEAR: f64 = 0.1;
+/// Before the clearance term, the legibility half lowered `w_sem` to this
+/// share of its default at 0 (and tightened the pose limits): a project saved
+/// then still reads back on that side.
+const OLD_LEGIBLE_W_SEM: f64 = 0.25;
 /// The factor on `stage2.radius_factors` at `weight` 1 (its inverse at 0).
 const WEIGHT_RANGE: f64 = 2.0;
 
@@ -281,33 +282,30 @@ fn clamp_unit(v: f64) -> f64 {
     }
 }
 
-/// Below 0.5 (`s` = 1 − 2·figure, 0 → 1): the semantic weight falls to
-/// `LEGIBLE_W_SEM` of its default and the pose limits tighten; the
-/// readability weight stays at its default (raising it to 40 read worse on
-/// the quality set: README, "The figure kept through Stage 1"). Above 0.5
-/// (`t` = 2·figure − 1, 0 → 1): the readability weight falls as (1 − t)², through
-/// the sweep's measured points 20, 5 (at 0.75) and 0, and the limits'
-/// stiffness to 0 (the sweep's `no-read-no-limits` point).
+/// Below 0.5 (`s` = 1 − 2·figure, 0 → 1): the clearance term rises linearly
+/// to `LEGIBLE_CLEAR`, the rest at the defaults (the earlier legibility half,
+/// a weaker pull to the figure and tighter pose limits, read no better on the
+/// quality set: README, "Presets"). Above 0.5 (`t` = 2·figure − 1, 0 → 1):
+/// the readability weight falls as (1 − t)², through the sweep's measured
+/// points 20, 5 (at 0.75) and 0, and the limits' stiffness to 0 (the sweep's
+/// `no-read-no-limits` point).
 fn apply_figure(figure: f64, p: &mut Params) {
     let d = Params::default().stage1;
     let f = clamp_unit(figure);
     let s1 = &mut p.stage1;
+    s1.w_sem = d.w_sem;
+    s1.max_rotation = d.max_rotation;
+    s1.max_aspect = d.max_aspect;
+    s1.max_shear = d.max_shear;
     if f <= 0.5 {
         let s = 1.0 - 2.0 * f;
-        s1.w_sem = d.w_sem * (1.0 - (1.0 - LEGIBLE_W_SEM) * s);
+        s1.lambda_clear = d.lambda_clear + (LEGIBLE_CLEAR - d.lambda_clear) * s;
         s1.lambda_read = d.lambda_read;
-        let tighten = (1.0 - LEGIBLE_LIMITS) * s;
-        s1.max_rotation = d.max_rotation - d.max_rotation * tighten;
-        s1.max_aspect = d.max_aspect - (d.max_aspect - 1.0) * tighten;
-        s1.max_shear = d.max_shear - d.max_shear * tighten;
-        s1.limit_stiffness = d.limit_stiffness + d.limit_stiffness * (LEGIBLE_STIFFNESS - 1.0) * s;
+        s1.limit_stiffness = d.limit_stiffness;
     } else {
         let t = 2.0 * f - 1.0;
-        s1.w_sem = d.w_sem;
+        s1.lambda_clear = d.lambda_clear;
         s1.lambda_read = d.lambda_read * (1.0 - t) * (1.0 - t);
-        s1.max_rotation = d.max_rotation;
-        s1.max_aspect = d.max_aspect;
-        s1.max_shear = d.max_shear;
         s1.limit_stiffness = d.limit_stiffness * (1.0 - t);
     }
 }
@@ -318,8 +316,11 @@ fn figure_of(p: &Params) -> f64 {
     let f = if d.lambda_read > 0.0 && s1.lambda_read < d.lambda_read {
         let t = 1.0 - (s1.lambda_read.max(0.0) / d.lambda_read).sqrt();
         0.5 + t / 2.0
+    } else if s1.lambda_clear > d.lambda_clear {
+        let s = (s1.lambda_clear - d.lambda_clear) / (LEGIBLE_CLEAR - d.lambda_clear);
+        0.5 - s.min(1.0) / 2.0
     } else if d.w_sem > 0.0 && s1.w_sem < d.w_sem {
-        let s = (1.0 - s1.w_sem.max(0.0) / d.w_sem) / (1.0 - LEGIBLE_W_SEM);
+        let s = (1.0 - s1.w_sem.max(0.0) / d.w_sem) / (1.0 - OLD_LEGIBLE_W_SEM);
         0.5 - s.min(1.0) / 2.0
     } else {
         0.5
@@ -391,7 +392,10 @@ mod tests {
                 .applied_to(&Controls::default()),
         );
         assert_eq!(legible.stage2.fill, 0.0);
-        assert_eq!(legible.stage1, d);
+        assert!(legible.stage1.lambda_clear > d.lambda_clear);
+        let mut rest = legible.stage1.clone();
+        rest.lambda_clear = d.lambda_clear;
+        assert_eq!(rest, d, "Legible moves only the clearance in Stage 1");
         let figure = applied(
             ShippedPreset::named("figure first")
                 .unwrap()
@@ -418,18 +422,23 @@ mod tests {
             ..Controls::default()
         });
         let s = &legible.stage1;
-        close(s.w_sem, 30.0);
+        close(s.lambda_clear, 0.1);
+        close(s.w_sem, 120.0);
         close(s.lambda_read, 20.0);
-        close(s.max_rotation, 10.0);
-        close(s.max_aspect, 1.5);
-        close(s.max_shear, 0.15);
-        close(s.limit_stiffness, 0.4);
+        close(s.max_rotation, 20.0);
+        close(s.limit_stiffness, 0.2);
+        let quarter = applied(Controls {
+            figure: 0.25,
+            ..Controls::default()
+        });
+        close(quarter.stage1.lambda_clear, 0.05);
         let figure = applied(Controls {
             figure: 1.0,
             ..Controls::default()
         });
         let s = &figure.stage1;
         close(s.w_sem, 120.0);
+        close(s.lambda_clear, 0.0);
         close(s.lambda_read, 0.0);
         close(s.limit_stiffness, 0.0);
         close(s.max_rotation, 20.0);
@@ -489,6 +498,13 @@ mod tests {
                 close(back.weight, weight);
                 assert_eq!(back.variation, 7);
             }
+        }
+        // A project saved when the legibility half lowered the semantic
+        // weight (30 at 0, 75 at 0.25) still reads on that side.
+        for (w_sem, figure) in [(30.0, 0.0), (75.0, 0.25)] {
+            let mut run = Run::default();
+            run.params.stage1.w_sem = w_sem;
+            close(Controls::from_run(&run).figure, figure);
         }
     }
 

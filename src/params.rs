@@ -104,7 +104,8 @@ fields::params! {
             max_letters: usize = 40, count(1, 200);
             /// The letters' typeface: `Hershey Simplex` (the single-stroke skeleton
             /// font), a shipped outline font (`DejaVu Sans`, `Liberation Serif`,
-            /// `League Spartan Black`, `Dancing Script`), the path of a TTF/OTF/TTC
+            /// `League Spartan Black`, `Dancing Script`, `DejaVu Sans Mono`, `EB
+            /// Garamond`), the path of a TTF/OTF/TTC
             /// file (`file.ttc#1` for a collection's second face) or an installed
             /// family. Outline fonts become centre-line skeletons (README, "Fonts").
             font: String = crate::font::HERSHEY.to_owned(), Kind::Font;
@@ -153,6 +154,16 @@ fields::params! {
             w_sem: f64 = 120.0, drag(Range::NON_NEGATIVE, 1.0);
             /// λ_overlap: weight of the letter-overlap penalty.
             lambda_overlap: f64 = 1.0, drag(Range::NON_NEGATIVE, 0.05);
+            /// λ_clear: weight of the clearance term, which keeps each letter's centre
+            /// line `clearance` stroke radii from every other letter's, so that a
+            /// stroke laid across a neighbour (an `l` on an `e`) is pushed off it. 0
+            /// (the default) turns it off; the Figure control's legibility half raises
+            /// it to 0.1, where the letters read in place about twice as often and the
+            /// figure is much weaker (README, "Letters kept apart").
+            lambda_clear: f64 = 0.0, drag(Range::NON_NEGATIVE, 0.001);
+            /// The clearance term's distance between two letters' centre lines, in
+            /// stroke radii (2: Stage 1's strokes just touch).
+            clearance: f64 = 2.5, drag(Range::NON_NEGATIVE, 0.05);
             /// λ_single: weight of the single-component term.
             lambda_single: f64 = 12.0, drag(Range::NON_NEGATIVE, 0.1);
             /// λ_area: weight of the area-share floor that keeps letters from shrinking to dots.

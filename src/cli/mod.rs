@@ -78,9 +78,9 @@ pub struct RunOptions {
     /// override it (README, "Presets").
     #[arg(long, value_name = "NAME")]
     pub preset: Option<String>,
-    /// Figure ↔ Legibility, 0 (legibility first: less pull to the figure,
-    /// tighter pose limits) to 1 (the figure first: no readability force, no
-    /// pose limits); 0.5 is the defaults. Applied after --params (README, "Controls").
+    /// Figure ↔ Legibility, 0 (legibility first: the letters kept apart, no
+    /// stroke across a neighbour) to 1 (the figure first: no readability force,
+    /// no pose limits); 0.5 is the defaults. Applied after --params (README, "Controls").
     #[arg(long, value_name = "0..1", allow_negative_numbers = true)]
     pub figure: Option<f64>,
     /// Stroke thickness of the final letters, 0 (half the default width) to 1
@@ -112,7 +112,8 @@ pub struct RunOptions {
     pub fill: Option<f64>,
     /// The letters' font: `Hershey Simplex` (the default), a shipped one
     /// (`DejaVu Sans`, `Liberation Serif`, `League Spartan Black`,
-    /// `Dancing Script`), a TTF/OTF/TTC file or an installed family: `layout.font`.
+    /// `Dancing Script`, `DejaVu Sans Mono`, `EB Garamond`), a TTF/OTF/TTC file
+    /// or an installed family: `layout.font`.
     #[arg(long, value_name = "NAME|FILE")]
     pub font: Option<String>,
 }

@@ -5,6 +5,7 @@
 //! hierarchical affine-then-skeleton projection).
 
 pub(crate) mod arrangement;
+pub(crate) mod clearance;
 pub(crate) mod legibility;
 pub(crate) mod losses;
 pub(crate) mod morphology;

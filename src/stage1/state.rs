@@ -90,6 +90,10 @@ pub struct Losses {
     /// reported whether or not `lambda_read` weighs it in).
     #[serde(default)]
     pub read: f64,
+    /// The clearance term: letters' centre lines closer than
+    /// `stage1.clearance` stroke radii (unweighted; 0 when `lambda_clear` is 0).
+    #[serde(default)]
+    pub clear: f64,
 }
 
 /// Milliseconds spent in each part of one iteration.

@@ -465,3 +465,60 @@ fn an_sds_run_explores_its_starts_then_keeps_one() {
     one.stage1.step().unwrap();
     assert_eq!(one.stage1.state().particles.len(), 1);
 }
+
+/// The share of a particle's joints whose centre line comes within `within`
+/// (canvas units) of another letter's: strokes lying across a neighbour.
+fn crowded_share(s1: &telligram::Stage1, within: f64) -> f64 {
+    let letters = s1.letters();
+    let joints: Vec<Vec<kurbo::Point>> = (0..letters.len()).map(|k| s1.canvas_joints(0, k)).collect();
+    let dist = |q: kurbo::Point, k: usize| {
+        let js = &joints[k];
+        let mut best = f64::INFINITY;
+        for e in &letters[k].edges {
+            let seg = kurbo::Line::new(js[e[0] as usize], js[e[1] as usize]);
+            best = best.min(
+                kurbo::ParamCurveNearest::nearest(&seg, q, 1e-9)
+                    .distance_sq
+                    .sqrt(),
+            );
+        }
+        for p in js {
+            best = best.min((*p - q).hypot());
+        }
+        best
+    };
+    let (mut near, mut all) = (0usize, 0usize);
+    for (k, js) in joints.iter().enumerate() {
+        for &q in js {
+            all += 1;
+            near += (0..joints.len()).any(|o| o != k && dist(q, o) < within) as usize;
+        }
+    }
+    near as f64 / all.max(1) as f64
+}
+
+/// `stage1.lambda_clear` keeps the letters' strokes off one another: on
+/// camel/camel (whose `l` the figure lays on the `e` without it) far fewer
+/// joints end within two stroke radii of another letter's centre line.
+#[test]
+fn the_clearance_term_keeps_letters_off_one_another() {
+    let mut shares = Vec::new();
+    for lambda in [0.0, 0.1] {
+        let mut params = Params::default();
+        params.stage1.lambda_clear = lambda;
+        let mut run = Pipeline::new("camel", "camel", 0, params).unwrap();
+        while !run.stage1.is_done() {
+            run.stage1.step().unwrap();
+        }
+        let r = run.stage1.stroke_radius();
+        shares.push(crowded_share(&run.stage1, 2.0 * r));
+        if lambda > 0.0 {
+            assert!(run.stage1.snapshot().losses.clear >= 0.0);
+        }
+    }
+    eprintln!(
+        "camel/camel seed 0, joints within 2 radii of another letter: λ 0 {:.3}, λ 0.1 {:.3}",
+        shares[0], shares[1]
+    );
+    assert!(shares[1] < 0.5 * shares[0], "{shares:?}");
+}

@@ -10,15 +10,15 @@ const MAX_POINTS: usize = 20_000;
 /// The loss terms received so far, one series each.
 #[derive(Clone, Debug, Default)]
 pub struct LossHistory {
-    series: [Vec<PlotPoint>; 6],
+    series: [Vec<PlotPoint>; 7],
     last_iteration: Option<usize>,
 }
 
-const NAMES: [&str; 6] = ["total", "vsd", "overlap", "single", "area", "read"];
+const NAMES: [&str; 7] = ["total", "vsd", "overlap", "single", "area", "read", "clear"];
 
 /// One colour per series, shared by the curves and the legend above them:
 /// the engine's palette, in its order.
-fn colors() -> [Color32; 6] {
+fn colors() -> [Color32; 7] {
     std::array::from_fn(|i| {
         let [r, g, b] = telligram::palette_color(i);
         Color32::from_rgb(r, g, b)
@@ -39,7 +39,7 @@ impl LossHistory {
         for (s, y) in self
             .series
             .iter_mut()
-            .zip([l.total, l.vsd, l.overlap, l.single, l.area, l.read])
+            .zip([l.total, l.vsd, l.overlap, l.single, l.area, l.read, l.clear])
         {
             s.push(PlotPoint::new(x, if y.is_finite() { y } else { 0.0 }));
             if s.len() > MAX_POINTS {

@@ -13,6 +13,7 @@ use crate::error::{Error, Result};
 use crate::params::{RendererKind, UpdateRule};
 use crate::prior::schedule::{alpha_bar, annealed_t};
 use crate::stage1::arrangement::LetterStatic;
+use crate::stage1::clearance::add_clearance;
 use crate::stage1::pose_limits::{self, PoseLimits};
 use crate::stage1::projection::{affine_displacement, project_affine};
 use crate::stage1::state::{LetterState, Timings};
@@ -96,6 +97,19 @@ impl Stage1 {
                 }
             }
         }
+        // Clearance: letters' centre lines kept apart, from the first
+        // iteration (a stroke that has crossed another is not pushed back out:
+        // its joints either side of the other's line are pushed opposite ways).
+        if p.lambda_clear > 0.0 {
+            let edges: Vec<&[[u32; 2]]> = self.letters.iter().map(|l| l.edges.as_slice()).collect();
+            let c = (p.clearance * radius) as f32;
+            let mut energy = 0.0;
+            for (g, pg) in grads.iter_mut().zip(&geo) {
+                energy += add_clearance(pg, &edges, c, p.lambda_clear as f32, g);
+            }
+            losses.clear = energy;
+            losses.total += p.lambda_clear * energy;
+        }
         losses.read = self
             .read
             .readability
@@ -115,6 +129,7 @@ impl Stage1 {
                 &mut losses.single,
                 &mut losses.area,
                 &mut losses.read,
+                &mut losses.clear,
             ] {
                 *v /= n;
             }
