@@ -204,8 +204,9 @@ impl ShippedPreset {
     }
 }
 
-/// `stage1.lambda_clear` at the legibility end (README, "Presets": 0.1 keeps
-/// crossings off the letters; 0.03 leaves some, 0.3 costs more figure).
+/// `stage1.lambda_clear` at the legibility end (README, "Letters kept apart":
+/// at Legible's fill and weight 0.1 reads 53.3 % in place on seed 0, 0.03
+/// 42.7 %, for about the same figure).
 const LEGIBLE_CLEAR: f64 = 0.1;
 /// Before the clearance term, the legibility half lowered `w_sem` to this
 /// share of its default at 0 (and tightened the pose limits): a project saved

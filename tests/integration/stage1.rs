@@ -512,8 +512,12 @@ fn the_clearance_term_keeps_letters_off_one_another() {
         }
         let r = run.stage1.stroke_radius();
         shares.push(crowded_share(&run.stage1, 2.0 * r));
+        // The term is reported (some joints stay within its reach) and only when on.
+        let clear = run.stage1.snapshot().losses.clear;
         if lambda > 0.0 {
-            assert!(run.stage1.snapshot().losses.clear >= 0.0);
+            assert!(clear > 0.0, "λ {lambda}: clear {clear}");
+        } else {
+            assert_eq!(clear, 0.0);
         }
     }
     eprintln!(

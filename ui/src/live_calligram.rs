@@ -4,7 +4,7 @@
 //! calligram" view) where the occupancy lies.
 //!
 //! Stage 2 runs exactly as the app's Realize does ([`Arrangement::from_run`],
-//! then [`telligram::realize`] with the embedded scorer), on a clone
+//! then [`telligram::realize`] with the font's scorer, `Scorer::for_font`), on a clone
 //! of the params whose `stage2.output_size` is [`PREVIEW_SIZE`]; the thread
 //! also renders the glyphs into an image, so the UI only uploads a texture
 //! when a new result arrives. With several particles (the variants grid) a

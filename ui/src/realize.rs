@@ -4,7 +4,7 @@
 //! A short-lived thread named `stage2-realize` runs the engine's Stage 2 the
 //! way `telligram realize` does ([`Arrangement::from_run`], then
 //! [`telligram::realize`]: plain data, no prior, no silhouette
-//! library) with the embedded scorer and sends the [`Calligram`] back; exports
+//! library) with the font's scorer (`Scorer::for_font`) and sends the [`Calligram`] back; exports
 //! are written by the engine's writers (`telligram::write_svg`, `write_png`,
 //! `write_letter_crops`), the files a job writes. The Stage 1 worker keeps running meanwhile.
 
