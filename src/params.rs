@@ -127,6 +127,12 @@ fields::params! {
             starts: usize = 3, count_slider(1, 8);
             /// Share of the run the starts are explored for, in (0, 0.9].
             start_fraction: f64 = 0.2, slider(0.01, 0.9);
+            /// Whether the run starts with every letter placed in its own part of
+            /// the figure (the prior's clean estimate of the laid-out row, split in
+            /// reading order, each letter a share as wide as the letter) instead of
+            /// the row itself (README, "Letters started in the figure"). A layout
+            /// with hand-set poses or pinned letters is kept as it is.
+            figure_start: bool = true, Kind::Bool;
             /// The update rule (paper §5): hierarchical (affine projection, then the
             /// smoothed residual: the paper's method), smoothed ((I + λL)⁻¹ G into
             /// the joints) or direct (the full force into the joints).

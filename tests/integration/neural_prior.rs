@@ -223,14 +223,21 @@ fn stage1_runs_with_the_tiny_prior_on_its_schedule_and_guidance() {
         .iter()
         .flat_map(|l| &l.joints)
         .all(|j| j[0].is_finite() && j[1].is_finite()));
-    // One query per iteration at the annealed noise level, with the run's
-    // prompt and guidance, and one more where the explored starts end (the
-    // choice of the start, at the final level ᾱ(t_min)).
+    // One query before the first iteration (the figure the start is laid
+    // out in, at t 0.4), one per iteration at the annealed noise level, with
+    // the run's prompt and guidance, and one more where the explored starts
+    // end (the choice of the start, at the final level ᾱ(t_min)).
     let seen = seen.lock().unwrap();
-    assert_eq!(seen.len(), steps + 1);
+    assert_eq!(seen.len(), steps + 2);
+    assert!(
+        (seen[0].0 - alpha_bar(0.4)).abs() < 1e-12,
+        "the start's query: ᾱ {}",
+        seen[0].0
+    );
+    assert_eq!(seen[0].1, cond("merlion", 7.5));
     let p = s1.params().stage1.clone();
     let end_of_starts = (p.start_fraction * steps as f64).round() as usize;
-    for (i, (ab, c)) in seen.iter().enumerate() {
+    for (i, (ab, c)) in seen[1..].iter().enumerate() {
         let want = match i.cmp(&end_of_starts) {
             std::cmp::Ordering::Less => alpha_bar(annealed_t(i, steps, p.t_max, p.t_min)),
             std::cmp::Ordering::Equal => alpha_bar(p.t_min),
@@ -239,7 +246,7 @@ fn stage1_runs_with_the_tiny_prior_on_its_schedule_and_guidance() {
         assert!((ab - want).abs() < 1e-12, "query {i}: ᾱ {ab} vs {want}");
         assert_eq!(c, &cond("merlion", 7.5));
     }
-    assert!(seen.last().unwrap().0 > seen[0].0, "noise does not anneal");
+    assert!(seen.last().unwrap().0 > seen[1].0, "noise does not anneal");
     // Guidance changes the run: the same seed without it ends elsewhere.
     let (mut plain, _) = stage1_with(steps, 1.0);
     while !plain.is_done() {

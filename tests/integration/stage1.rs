@@ -526,3 +526,58 @@ fn the_clearance_term_keeps_letters_off_one_another() {
     );
     assert!(shares[1] < 0.5 * shares[0], "{shares:?}");
 }
+
+/// `stage1.figure_start` starts every letter in its own part of the prompt's
+/// figure, in reading order: the start already has the figure's shape (the
+/// row has little of it), the letters stay in order from left to right, and
+/// the finished occupancy keeps more of the figure than a run from the row.
+#[test]
+fn the_figure_start_lays_the_letters_out_in_the_figure() {
+    let mut starts = Vec::new();
+    let mut ends = Vec::new();
+    for on in [false, true] {
+        let mut params = Params::default();
+        params.stage1.figure_start = on;
+        let res = params.stage1.resolution;
+        let mut run = Pipeline::new("camel", "camel", 0, params).unwrap();
+        starts.push(run.best_iou(&run.stage1.occupancy_at(0, res)).unwrap());
+        if on {
+            // Reading order: each letter's centre right of the one before.
+            let centres: Vec<f64> = (0..run.stage1.letters().len())
+                .map(|k| {
+                    let js = run.stage1.canvas_joints(0, k);
+                    js.iter().map(|p| p.x).sum::<f64>() / js.len() as f64
+                })
+                .collect();
+            assert!(centres.windows(2).all(|w| w[0] < w[1]), "{centres:?}");
+        }
+        while !run.stage1.is_done() {
+            run.stage1.step().unwrap();
+        }
+        ends.push(run.best_iou(&run.stage1.occupancy_at(0, res)).unwrap());
+    }
+    eprintln!(
+        "camel/camel seed 0, IoU from the row: {:.3} → {:.3}; from the figure: {:.3} → {:.3}",
+        starts[0], ends[0], starts[1], ends[1]
+    );
+    assert!(starts[1] > starts[0] + 0.15, "{starts:?}");
+    assert!(ends[1] > ends[0], "{ends:?}");
+}
+
+/// A hand-set pose or a pinned letter keeps the layout as the designer left
+/// it: the figure start moves nothing then.
+#[test]
+fn the_figure_start_keeps_a_hand_set_layout() {
+    let mut params = Params::default();
+    params.stage1.figure_start = true;
+    let mut row_params = Params::default();
+    row_params.stage1.figure_start = false;
+    let row = Pipeline::new("camel", "camel", 0, row_params).unwrap();
+    let row_joints: Vec<_> = (0..5).map(|k| row.stage1.canvas_joints(0, k)).collect();
+    let mut spec = telligram::Run::new("camel", "camel", 0, params);
+    spec.pins = vec![false, true];
+    let pinned = Pipeline::from_run(spec).unwrap();
+    for (k, js) in row_joints.iter().enumerate() {
+        assert_eq!(&pinned.stage1.canvas_joints(0, k), js, "letter {k} moved");
+    }
+}

@@ -17,6 +17,10 @@ fn realized_with(
 ) -> (Pipeline, Calligram) {
     params.stage1.steps = steps.max(1);
     params.stage2.output_size = size;
+    if steps == 0 {
+        // No step: the letters as laid out in a row, each its template.
+        params.stage1.figure_start = false;
+    }
     let mut run = Pipeline::new(text, prompt, 11, params).unwrap();
     for _ in 0..steps {
         run.stage1.step().unwrap();
@@ -343,6 +347,7 @@ fn a_saved_project_realises_without_its_silhouette() {
 fn realized_in_solid(text: &str, fill: f64) -> telligram::Stage2Output {
     let mut params = Params::default();
     params.stage1.steps = 1;
+    params.stage1.figure_start = false; // the row, in a solid box around it
     params.stage2.output_size = 768;
     params.stage2.fill = fill;
     let run = Pipeline::new(text, "camel", 0, params.clone()).unwrap();
@@ -476,6 +481,10 @@ fn the_fill_setting_moves_coverage_monotonically() {
     let mut params = Params::default();
     params.stage1.steps = 150;
     params.stage2.output_size = 512;
+    // From the row: 150 steps leave room between the strokes for the fill
+    // (started in the figure, camel seed 1's thin strokes already cover 0.92
+    // of its occupancy).
+    params.stage1.figure_start = false;
     let mut run = Pipeline::new("camel", "camel", 1, params).unwrap();
     for _ in 0..150 {
         run.stage1.step().unwrap();

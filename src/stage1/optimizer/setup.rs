@@ -14,6 +14,7 @@ use crate::prior::{Condition, ScorePrior};
 use crate::run::Run;
 use crate::scorer::Scorer;
 use crate::stage1::arrangement::{self, LetterStatic};
+use crate::stage1::figure_start;
 use crate::stage1::read_term::ReadTerm;
 use crate::stage1::state::{LetterState, ParticleState, State};
 
@@ -30,14 +31,17 @@ impl Stage1 {
                 prior.resolution()
             )));
         }
-        let (font, lay, letters) = arrangement::lay_out(&spec.text, &spec.params, &spec.overrides)?;
-        let state = initial_state(&lay, &letters, &spec.params, spec.seed, &spec.pins);
-        let band = crate::stage1::morphology::border_band(res, res, spec.params.stage1.border_band, device);
-        let band_px = crate::stage1::morphology::border_band_values(res, res, spec.params.stage1.border_band);
+        let (font, mut lay, letters) = arrangement::lay_out(&spec.text, &spec.params, &spec.overrides)?;
         let cond = Condition {
             prompt: spec.silhouette.typed(),
             guidance_scale: spec.params.prior.guidance_scale,
         };
+        if starts_in_figure(&spec) {
+            figure_start::fit(&mut lay, &letters, &spec.params, prior.as_ref(), &cond, device)?;
+        }
+        let state = initial_state(&lay, &letters, &spec.params, spec.seed, &spec.pins);
+        let band = crate::stage1::morphology::border_band(res, res, spec.params.stage1.border_band, device);
+        let band_px = crate::stage1::morphology::border_band_values(res, res, spec.params.stage1.border_band);
         let pins = spec.pins.clone();
         let mut s1 = Stage1 {
             spec,
@@ -71,8 +75,18 @@ impl Stage1 {
         if let Some(s) = seed {
             self.spec.seed = s;
         }
-        let (font, lay, letters) =
+        let (font, mut lay, letters) =
             arrangement::lay_out(&self.spec.text, &self.spec.params, &self.spec.overrides)?;
+        if starts_in_figure(&self.spec) && !pins.iter().any(|&p| p) {
+            figure_start::fit(
+                &mut lay,
+                &letters,
+                &self.spec.params,
+                self.prior.as_ref(),
+                &self.cond,
+                self.device,
+            )?;
+        }
         self.font = font;
         self.letters = letters;
         self.state = initial_state(&lay, &self.letters, &self.spec.params, self.spec.seed, &pins);
@@ -93,6 +107,14 @@ impl Stage1 {
         self.read.discard();
         Ok(())
     }
+}
+
+/// Whether `spec` starts its letters in the figure: asked for, and nothing in
+/// its layout set by hand (no hand-set pose, no pinned letter).
+fn starts_in_figure(spec: &Run) -> bool {
+    spec.params.stage1.figure_start
+        && spec.overrides.iter().all(Option::is_none)
+        && !spec.pins.iter().any(|&p| p)
 }
 
 /// The state a run starts from: the layout, and for every further particle a
