@@ -9,7 +9,7 @@
 //!
 //! | control | 0 | default | 1 |
 //! |---|---|---|---|
-//! | `figure` | `lambda_clear` 0.1 (letters kept apart: no stroke across a neighbour) | 0.5: the defaults | `lambda_read` 0, `limit_stiffness` 0 (no readability force, no pose limits) |
+//! | `figure` | `lambda_clear` 0.1 (letters kept apart: no stroke across a neighbour), and below 0.5 the run starts from the row (`figure_start` off) | 0.5: the defaults | `lambda_read` 0, `limit_stiffness` 0 (no readability force, no pose limits) |
 //! | `fill` | `stage2.fill` 0 (thin strokes) | `stage2.fill`'s default | `stage2.fill` 1 (filled) |
 //! | `weight` | `stage2.radius_factors` ×½ | 0.5: the defaults | `stage2.radius_factors` ×2 |
 //!
@@ -283,8 +283,9 @@ fn clamp_unit(v: f64) -> f64 {
     }
 }
 
-/// Below 0.5 (`s` = 1 − 2·figure, 0 → 1): the clearance term rises linearly
-/// to `LEGIBLE_CLEAR`, the rest at the defaults (the earlier legibility half,
+/// Below 0.5 (`s` = 1 − 2·figure, 0 → 1): the run starts from the row, not
+/// in the figure, and the clearance term rises linearly to `LEGIBLE_CLEAR`,
+/// the rest at the defaults (the earlier legibility half,
 /// a weaker pull to the figure and tighter pose limits, read no better on the
 /// quality set: README, "Presets"). Above 0.5 (`t` = 2·figure − 1, 0 → 1):
 /// the readability weight falls as (1 − t)², through the sweep's measured
@@ -298,6 +299,9 @@ fn apply_figure(figure: f64, p: &mut Params) {
     s1.max_rotation = d.max_rotation;
     s1.max_aspect = d.max_aspect;
     s1.max_shear = d.max_shear;
+    // The legibility half starts from the row: started in the figure, the
+    // Legible preset read 33.2 % in place against 49.4 % from the row.
+    s1.figure_start = f >= 0.5;
     if f <= 0.5 {
         let s = 1.0 - 2.0 * f;
         s1.lambda_clear = d.lambda_clear + (LEGIBLE_CLEAR - d.lambda_clear) * s;
@@ -394,9 +398,14 @@ mod tests {
         );
         assert_eq!(legible.stage2.fill, 0.0);
         assert!(legible.stage1.lambda_clear > d.lambda_clear);
+        assert!(!legible.stage1.figure_start, "Legible starts from the row");
         let mut rest = legible.stage1.clone();
         rest.lambda_clear = d.lambda_clear;
-        assert_eq!(rest, d, "Legible moves only the clearance in Stage 1");
+        rest.figure_start = d.figure_start;
+        assert_eq!(
+            rest, d,
+            "Legible moves only the clearance and the start in Stage 1"
+        );
         let figure = applied(
             ShippedPreset::named("figure first")
                 .unwrap()
@@ -433,6 +442,7 @@ mod tests {
             ..Controls::default()
         });
         close(quarter.stage1.lambda_clear, 0.05);
+        assert!(!quarter.stage1.figure_start && !s.figure_start);
         let figure = applied(Controls {
             figure: 1.0,
             ..Controls::default()

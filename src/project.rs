@@ -152,6 +152,14 @@ impl Project {
     }
 }
 
+/// Whether a project file's params (if any) were written before
+/// `stage1.figure_start` existed: it names no such setting.
+fn predates_figure_start(text: &str) -> bool {
+    serde_json::from_str::<serde_json::Value>(text)
+        .map(|v| v.pointer("/params/stage1/figure_start").is_none())
+        .unwrap_or(false)
+}
+
 impl ProjectFile {
     /// The file of a project nobody measured.
     pub fn new(project: Project) -> Self {
@@ -161,8 +169,13 @@ impl ProjectFile {
     /// Parses and checks a project file; the message says what is wrong. A
     /// file that names no pins (older ones) takes its state's.
     pub fn from_json(text: &str) -> Result<Self> {
-        let f: FileJson = serde_json::from_str(text)
+        let mut f: FileJson = serde_json::from_str(text)
             .map_err(|e| Error::Project(format!("not a Telligram project file: {e}")))?;
+        if predates_figure_start(text) {
+            // Written before runs started in the figure: it reopens to run
+            // as it did then, from the row.
+            f.params.stage1.figure_start = false;
+        }
         let silhouette = match (f.version, f.silhouette, f.prompt) {
             (1, None, Some(p)) => Silhouette::from_typed(&p),
             (2, Some(s), None) => s,
@@ -285,6 +298,25 @@ mod tests {
         let text = p.to_json().unwrap();
         assert!(text.contains("\"controls\""), "{text}");
         assert_eq!(Project::from_json(&text).unwrap(), p);
+    }
+
+    #[test]
+    fn a_file_from_before_the_figure_start_runs_from_the_row() {
+        let old = r#"{"version": 1, "text": "ox", "prompt": "ox", "seed": 3}"#;
+        let f = ProjectFile::from_json(old).unwrap();
+        assert!(!f.project.run.params.stage1.figure_start);
+        // Params written before the setting existed: the same.
+        let now = project();
+        assert!(now.run.params.stage1.figure_start);
+        let text = now.to_json().unwrap();
+        let back = Project::from_json(&text).unwrap();
+        assert!(back.run.params.stage1.figure_start, "a file of today keeps it");
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        if let Some(s1) = v.pointer_mut("/params/stage1").and_then(|s| s.as_object_mut()) {
+            s1.remove("figure_start");
+        }
+        let before = Project::from_json(&v.to_string()).unwrap();
+        assert!(!before.run.params.stage1.figure_start);
     }
 
     #[test]

@@ -79,8 +79,9 @@ pub struct RunOptions {
     #[arg(long, value_name = "NAME")]
     pub preset: Option<String>,
     /// Figure ↔ Legibility, 0 (legibility first: the letters kept apart, no
-    /// stroke across a neighbour) to 1 (the figure first: no readability force,
-    /// no pose limits); 0.5 is the defaults. Applied after --params (README, "Controls").
+    /// stroke across a neighbour; below 0.5 the run starts from the row, not in
+    /// the figure) to 1 (the figure first: no readability force, no pose
+    /// limits); 0.5 is the defaults. Applied after --params (README, "Controls").
     #[arg(long, value_name = "0..1", allow_negative_numbers = true)]
     pub figure: Option<f64>,
     /// Stroke thickness of the final letters, 0 (half the default width) to 1
