@@ -12,7 +12,7 @@ use super::morphology::border_band_values;
 use super::objective::{Masks, ParticleObjective};
 use super::projection::Smoother;
 use super::render_fused;
-use super::state::State;
+use super::state::{LetterState, ParticleState, State};
 use crate::error::{Error, Result};
 use crate::font::SkeletonFont;
 use crate::layout::{self, Layout, Pose, MAX_JOINT, MAX_POSE_SCALE};
@@ -289,12 +289,42 @@ pub(super) fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) 
         .collect()
 }
 
-/// Whether a template is one bar: more than three times taller than wide.
-fn is_thin(joints: &[Point]) -> bool {
+/// The particle the layout draws: each letter its template at its layout pose
+/// (pinned where `pins` says).
+pub(super) fn layout_particle(lay: &Layout, letters: &[LetterStatic], pins: &[bool]) -> ParticleState {
+    ParticleState {
+        letters: lay
+            .letters
+            .iter()
+            .zip(letters)
+            .enumerate()
+            .map(|(k, (pl, st))| LetterState {
+                ch: pl.ch,
+                pose: pl.pose,
+                joints: st.template.iter().map(|p| [p.x, p.y]).collect(),
+                pinned: pins.get(k).copied().unwrap_or(false),
+                force_ms: 0.0,
+                area0: 0.0,
+            })
+            .collect(),
+    }
+}
+
+/// A template's joint box: its width, height and centre (zeros when empty).
+pub(super) fn template_box(joints: &[Point]) -> (f64, f64, Point) {
     let (mut lo, mut hi) = (Point::new(f64::MAX, f64::MAX), Point::new(f64::MIN, f64::MIN));
     for p in joints {
         lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
         hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
     }
-    hi.y - lo.y > 3.0 * (hi.x - lo.x).max(1e-9)
+    if lo.x > hi.x {
+        return (0.0, 0.0, Point::ZERO);
+    }
+    (hi.x - lo.x, hi.y - lo.y, lo.midpoint(hi))
+}
+
+/// Whether a template is one bar: more than three times taller than wide.
+fn is_thin(joints: &[Point]) -> bool {
+    let (w, h, _) = template_box(joints);
+    h > 3.0 * w.max(1e-9)
 }

@@ -9,12 +9,11 @@
 //! Started in their own parts, they have a place each from the first step.
 //! Any prior answers the estimate, so neural priors get the same start.
 
-use kurbo::Point;
 use tch::{Device, Tensor};
 
-use super::arrangement::{self, LetterStatic};
+use super::arrangement::{self, template_box, LetterStatic};
 use super::morphology::to_vec;
-use super::state::{LetterState, ParticleState, State};
+use super::state::State;
 use crate::error::Result;
 use crate::layout::{Layout, Pose};
 use crate::params::Params;
@@ -50,7 +49,12 @@ pub(crate) fn fit(
     if lay.letters.is_empty() || letters.len() != lay.letters.len() {
         return Ok(());
     }
-    let row = row_state(lay, letters);
+    let row = State {
+        iteration: 0,
+        seed: 0,
+        base_scale: lay.base_scale,
+        particles: vec![arrangement::layout_particle(lay, letters, &[])],
+    };
     let occ = arrangement::occupancy_at(params, letters, &row, 0, res);
     let ab = alpha_bar(ESTIMATE_T);
     let flat: Vec<f32> = occ.iter().map(|v| (2.0 * v - 1.0) * ab.sqrt() as f32).collect();
@@ -71,30 +75,6 @@ pub(crate) fn fit(
     Ok(())
 }
 
-/// The layout as a one-particle state.
-fn row_state(lay: &Layout, letters: &[LetterStatic]) -> State {
-    State {
-        iteration: 0,
-        seed: 0,
-        base_scale: lay.base_scale,
-        particles: vec![ParticleState {
-            letters: lay
-                .letters
-                .iter()
-                .zip(letters)
-                .map(|(pl, st)| LetterState {
-                    ch: pl.ch,
-                    pose: pl.pose,
-                    joints: st.template.iter().map(|p| [p.x, p.y]).collect(),
-                    pinned: false,
-                    force_ms: 0.0,
-                    area0: 0.0,
-                })
-                .collect(),
-        }],
-    }
-}
-
 /// A part's box on the canvas (0–1 units): x0, y0, x1, y1.
 type PartBox = [f64; 4];
 
@@ -112,14 +92,13 @@ fn split(
     if (total as f64) < MIN_FIGURE_SHARE * (res * res) as f64 {
         return out;
     }
-    let lines = lay.letters.iter().map(|l| l.line).max().map_or(0, |m| m + 1);
     let line_ids: Vec<usize> = {
         let mut ids: Vec<usize> = lay.letters.iter().map(|l| l.line).collect();
         ids.sort_unstable();
         ids.dedup();
         ids
     };
-    if lines == 0 {
+    if line_ids.is_empty() {
         return out;
     }
     // Rows to lines, an equal share of the figure's pixels each.
@@ -135,7 +114,7 @@ fn split(
             .collect();
         let widths: Vec<f64> = members
             .iter()
-            .map(|&i| extent(&letters[i].template).0 + 2.0 * pad)
+            .map(|&i| template_box(&letters[i].template).0 + 2.0 * pad)
             .collect();
         let col_mass: Vec<usize> = (0..res)
             .map(|x| (y_lo..y_hi).filter(|&y| figure[y * res + x]).count())
@@ -192,7 +171,7 @@ fn cuts(mass: &[usize], weights: &[f64]) -> Vec<usize> {
             acc += mass[idx];
             idx += 1;
         }
-        out.push(idx.max(*out.last().unwrap_or(&0)));
+        out.push(idx);
     }
     out.push(mass.len());
     out
@@ -207,25 +186,12 @@ fn quantile_range(v: &mut [usize]) -> (usize, usize) {
     (v[lo], v[hi])
 }
 
-/// Width and height of a template's joints, and their box's centre.
-fn extent(template: &[Point]) -> (f64, f64, Point) {
-    let (mut lo, mut hi) = (Point::new(f64::MAX, f64::MAX), Point::new(f64::MIN, f64::MIN));
-    for p in template {
-        lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
-        hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
-    }
-    if lo.x > hi.x {
-        return (0.0, 0.0, Point::ZERO);
-    }
-    (hi.x - lo.x, hi.y - lo.y, lo.midpoint(hi))
-}
-
 /// The pose that puts letter `st`'s ink box (its joints plus the stroke
 /// radius) on `b`, upright, within `MAX_START_ASPECT` of its own proportions
 /// and the scale limits.
 fn place(st: &LetterStatic, b: PartBox, params: &Params, base: f64) -> Pose {
     let pad = params.layout.stroke_radius;
-    let (w, h, mid) = extent(&st.template);
+    let (w, h, mid) = template_box(&st.template);
     let (gw, gh) = (w + 2.0 * pad, h + 2.0 * pad);
     let (bw, bh) = (b[2] - b[0], b[3] - b[1]);
     let (mut sx, sy) = (bw / gw, bh / gh);

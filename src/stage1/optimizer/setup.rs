@@ -16,7 +16,7 @@ use crate::scorer::Scorer;
 use crate::stage1::arrangement::{self, LetterStatic};
 use crate::stage1::figure_start;
 use crate::stage1::read_term::ReadTerm;
-use crate::stage1::state::{LetterState, ParticleState, State};
+use crate::stage1::state::State;
 
 impl Stage1 {
     /// Lays out the text and sets up the run with `prior` (whose resolution
@@ -120,22 +120,7 @@ fn starts_in_figure(spec: &Run) -> bool {
 /// The state a run starts from: the layout, and for every further particle a
 /// jittered copy (letters pinned in `pins` stay where the layout put them).
 fn initial_state(lay: &Layout, letters: &[LetterStatic], params: &Params, seed: u64, pins: &[bool]) -> State {
-    let base = ParticleState {
-        letters: lay
-            .letters
-            .iter()
-            .zip(letters)
-            .enumerate()
-            .map(|(k, (pl, st))| LetterState {
-                ch: pl.ch,
-                pose: pl.pose,
-                joints: st.template.iter().map(|p| [p.x, p.y]).collect(),
-                pinned: pins.get(k).copied().unwrap_or(false),
-                force_ms: 0.0,
-                area0: 0.0,
-            })
-            .collect(),
-    };
+    let base = arrangement::layout_particle(lay, letters, pins);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut particles = vec![base.clone()];
     for _ in 1..particles_at(&params.stage1, 0) {
