@@ -76,6 +76,7 @@ pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
             stroke_radius: radius,
             pinned: l.pinned,
             outline: st.outline.clone(),
+            curves: st.curves.clone(),
         });
     }
     Stage2Input {

@@ -39,6 +39,11 @@ pub struct Glyph {
     /// segments (font units, y down, non-zero fill); empty for the Hershey
     /// font, whose letters are their strokes.
     pub outline: Vec<[Point; 2]>,
+    /// The same outline as the font draws it, its lines and quadratic or
+    /// cubic Béziers (font units, y down; one closed subpath per contour):
+    /// what the SVG carries along with the letter's bends. Empty for the
+    /// Hershey font.
+    pub curves: kurbo::BezPath,
 }
 
 impl Glyph {
@@ -149,6 +154,7 @@ impl SkeletonFont {
                     joints: graph.joints,
                     edges: graph.edges,
                     outline: Vec::new(),
+                    curves: kurbo::BezPath::new(),
                 },
             );
         }
@@ -212,7 +218,11 @@ impl LazyOutline {
         self.glyphs
             .get(&ch)?
             .get_or_init(|| {
-                let (advance, segments) = outline::glyph_segments(&self.font, ch, self.scale)?;
+                let outline::GlyphOutline {
+                    advance,
+                    lines: segments,
+                    curves,
+                } = outline::glyph_outline(&self.font, ch, self.scale)?;
                 let strokes = match outline::GlyphRaster::fill(&segments) {
                     Some(r) => outline::centre_lines(&r),
                     None if ch.is_whitespace() => Vec::new(),
@@ -229,6 +239,7 @@ impl LazyOutline {
                     joints: graph.joints,
                     edges: graph.edges,
                     outline,
+                    curves,
                 })
             })
             .as_ref()

@@ -16,7 +16,7 @@
 //! keeps its own advance, as the scorer's outline fonts do.
 
 use ab_glyph::{Font, FontVec, OutlineCurve};
-use kurbo::Point;
+use kurbo::{BezPath, Point};
 
 use super::graph::MERGE_EPS;
 use super::metrics;
@@ -57,25 +57,81 @@ pub(crate) fn frame_scale(font: &FontVec) -> Option<f32> {
 /// advance. `None` when the font has no glyph for `ch`; an empty list of
 /// segments for a glyph that draws nothing (a space).
 pub(crate) fn glyph_segments(font: &FontVec, ch: char, s: f32) -> Option<(f32, Vec<[Pt; 2]>)> {
+    glyph_outline(font, ch, s).map(|g| (g.advance, g.lines))
+}
+
+/// A glyph's outline in the letter's frame (font units, y down).
+pub(crate) struct GlyphOutline {
+    pub(crate) advance: f32,
+    /// The contours flattened to line segments.
+    pub(crate) lines: Vec<[Pt; 2]>,
+    /// The font's own contours: its lines and quadratic or cubic Béziers,
+    /// each contour a closed subpath.
+    pub(crate) curves: BezPath,
+}
+
+/// [`glyph_segments`] with the font's own curves beside the flattened lines.
+pub(crate) fn glyph_outline(font: &FontVec, ch: char, s: f32) -> Option<GlyphOutline> {
     let id = font.glyph_id(ch);
     if id.0 == 0 {
         return None;
     }
     let baseline = metrics::BASELINE as f32;
     let map = |p: ab_glyph::Point| -> Pt { [p.x * s, baseline - p.y * s] };
+    let kp = |p: Pt| Point::new(f64::from(p[0]), f64::from(p[1]));
     let mut lines = Vec::new();
+    let mut curves = BezPath::new();
+    // The current point and the open contour's start, if any.
+    let mut at: Option<Pt> = None;
+    let mut first: Option<Pt> = None;
     if let Some(outline) = font.outline(id) {
         for curve in &outline.curves {
+            let (start, end) = match *curve {
+                OutlineCurve::Line(a, b) => (map(a), map(b)),
+                OutlineCurve::Quad(a, _, c) => (map(a), map(c)),
+                OutlineCurve::Cubic(a, _, _, d) => (map(a), map(d)),
+            };
+            // The font lists its contours' curves one after another: a curve
+            // that does not start where the last one ended starts a contour.
+            if at != Some(start) {
+                if at.is_some() {
+                    curves.close_path();
+                }
+                curves.move_to(kp(start));
+                first = Some(start);
+            }
             match *curve {
-                OutlineCurve::Line(a, b) => lines.push([map(a), map(b)]),
-                OutlineCurve::Quad(a, b, c) => flatten_into(&mut lines, &[map(a), map(b), map(c)]),
+                OutlineCurve::Line(a, b) => {
+                    lines.push([map(a), map(b)]);
+                    curves.line_to(kp(map(b)));
+                }
+                OutlineCurve::Quad(a, b, c) => {
+                    flatten_into(&mut lines, &[map(a), map(b), map(c)]);
+                    curves.quad_to(kp(map(b)), kp(map(c)));
+                }
                 OutlineCurve::Cubic(a, b, c, d) => {
-                    flatten_into(&mut lines, &[map(a), map(b), map(c), map(d)])
+                    flatten_into(&mut lines, &[map(a), map(b), map(c), map(d)]);
+                    curves.curve_to(kp(map(b)), kp(map(c)), kp(map(d)));
                 }
             }
+            at = Some(end);
+            // Back at its start, the contour is closed (the next one may
+            // start at the same point).
+            if first == Some(end) {
+                curves.close_path();
+                at = None;
+                first = None;
+            }
+        }
+        if at.is_some() {
+            curves.close_path();
         }
     }
-    Some((font.h_advance_unscaled(id) * s, lines))
+    Some(GlyphOutline {
+        advance: font.h_advance_unscaled(id) * s,
+        lines,
+        curves,
+    })
 }
 
 /// Appends a quadratic or cubic Bézier (control points `pts`) as line

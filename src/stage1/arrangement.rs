@@ -37,6 +37,9 @@ pub struct LetterStatic {
     /// The outline font's own outline (font units; empty for Hershey): what
     /// Stage 2 draws the letter from.
     pub outline: Vec<[Point; 2]>,
+    /// The same outline as the font's own curves (font units; empty for
+    /// Hershey): what the SVG draws the letter from.
+    pub curves: kurbo::BezPath,
     pub(super) skel: Smoother,
     pub(super) smooth: Smoother,
 }
@@ -283,6 +286,7 @@ pub(super) fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) 
             advance: g.advance,
             thin: is_thin(&g.joints),
             outline: g.outline.clone(),
+            curves: g.curves.clone(),
             skel: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_skel),
             smooth: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_smooth),
         })

@@ -49,6 +49,7 @@
 //!     stroke_radius: 3.0,
 //!     pinned: false,
 //!     outline: Vec::new(),
+//!     curves: kurbo::BezPath::new(),
 //! };
 //! let input = Stage2Input { width: w, height: h, occupancy, letters: vec![letter] };
 //! // The product's Stage 2 settings.
@@ -115,6 +116,11 @@ pub struct LetterInput {
     /// places it), closed contours as line segments; empty: the letter is
     /// drawn from its skeleton (the Hershey font).
     pub outline: Vec<[Point; 2]>,
+    /// The same outline as the font's own lines and Béziers (font units,
+    /// `frame` places it; one closed subpath per contour), or empty: the SVG
+    /// then traces the letter's pixels. Carried along with the letter's bends,
+    /// it is the letter's path wherever the glyph keeps the whole outline.
+    pub curves: kurbo::BezPath,
 }
 
 /// Everything Stage 2 needs.
@@ -156,8 +162,11 @@ pub struct LetterOutput {
     /// The glyph Ĝ_k over its own bounding box (never empty while any part
     /// of the letter lies in the image).
     pub glyph: BoxMask,
-    /// SVG path data of the glyph (absolute M/L/Z, two decimals, output
-    /// pixels); fill with `fill-rule` nonzero or evenodd.
+    /// SVG path data of the glyph (absolute M/L/Q/C/Z, two decimals, output
+    /// pixels); fill with `fill-rule` nonzero. An outline font's letter that
+    /// keeps its whole outline is the font's own curves carried with its
+    /// bends, plus its fill beyond them traced (the two overlap, so evenodd
+    /// would open them); any other glyph is its pixels traced into curves.
     pub path: String,
     /// |M_k|: pixels of the letter's region.
     pub region_area: usize,

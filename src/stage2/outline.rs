@@ -5,7 +5,9 @@
 //! the same room a skeleton letter's stroke has. The fill then grows it from
 //! there like a thin stroke.
 
-use kurbo::{Affine, Point, Vec2};
+use kurbo::{
+    Affine, BezPath, CubicBez, Line, ParamCurve, ParamCurveArclen, PathEl, PathSeg, Point, QuadBez, Vec2,
+};
 
 use super::geom::project_on_segment;
 
@@ -92,6 +94,51 @@ impl Bones<'_> {
                 let to = self.carry(a.lerp(b, k as f64 / pieces as f64), &widths);
                 out.push([from, to]);
                 from = to;
+            }
+        }
+        out
+    }
+
+    /// The font's own curves (output pixels, on the rest pose) carried with
+    /// the bones as Béziers: each line, quadratic or cubic becomes cubics
+    /// whose control points are its own carried (lines that stay straight
+    /// stay lines), split in half where the carried curve would stray more
+    /// than [`CARRY_TOLERANCE`] from the carried points of the font's curve —
+    /// a bend is smooth on the scale of a stroke, so a few pieces per curve
+    /// follow it. Unmoved bones leave the path as it is.
+    pub(crate) fn carry_path(&self, path: &BezPath) -> BezPath {
+        let widths = self.width_factors();
+        if !self.moved() && widths.iter().all(|&k| (k - 1.0).abs() < 1e-9) {
+            return path.clone();
+        }
+        let carry = |p: Point| self.carry(p, &widths);
+        let mut out = BezPath::new();
+        let (mut at, mut start) = (Point::ZERO, Point::ZERO);
+        for el in path.elements() {
+            match *el {
+                PathEl::MoveTo(p) => {
+                    out.move_to(carry(p));
+                    (at, start) = (p, p);
+                }
+                PathEl::LineTo(p) => {
+                    carry_seg(&mut out, PathSeg::Line(Line::new(at, p)), &carry, 0);
+                    at = p;
+                }
+                PathEl::QuadTo(a, b) => {
+                    carry_seg(&mut out, PathSeg::Quad(QuadBez::new(at, a, b)), &carry, 0);
+                    at = b;
+                }
+                PathEl::CurveTo(a, b, c) => {
+                    carry_seg(&mut out, PathSeg::Cubic(CubicBez::new(at, a, b, c)), &carry, 0);
+                    at = c;
+                }
+                PathEl::ClosePath => {
+                    if at != start {
+                        carry_seg(&mut out, PathSeg::Line(Line::new(at, start)), &carry, 0);
+                    }
+                    out.close_path();
+                    at = start;
+                }
             }
         }
         out
@@ -202,6 +249,47 @@ impl Bones<'_> {
         } else {
             Some(p)
         }
+    }
+}
+
+/// How far a carried Bézier may stray from the carried points of the font's
+/// curve it stands for, px ([`Bones::carry_path`]).
+pub(crate) const CARRY_TOLERANCE: f64 = 0.25;
+
+/// At most this many halvings of one font curve when it is carried.
+const MAX_HALVINGS: u32 = 8;
+
+/// Appends `seg` (the current point is its start, carried) carried by
+/// `carry` as a cubic (or a line, where the carried line stays straight),
+/// halving it while the cubic strays from the carried curve.
+fn carry_seg(out: &mut BezPath, seg: PathSeg, carry: &impl Fn(Point) -> Point, depth: u32) {
+    let c = match seg {
+        PathSeg::Line(l) => CubicBez::new(l.p0, l.p0.lerp(l.p1, 1.0 / 3.0), l.p0.lerp(l.p1, 2.0 / 3.0), l.p1),
+        PathSeg::Quad(q) => q.raise(),
+        PathSeg::Cubic(c) => c,
+    };
+    let moved = CubicBez::new(carry(c.p0), carry(c.p1), carry(c.p2), carry(c.p3));
+    let strays = [0.25, 0.5, 0.75]
+        .iter()
+        .map(|&t| carry(seg.eval(t)).distance(moved.eval(t)))
+        .fold(0.0, f64::max);
+    let long = seg.arclen(0.1) > 4.0 * CARRY_TOLERANCE;
+    if (strays > CARRY_TOLERANCE || !strays.is_finite()) && long && depth < MAX_HALVINGS {
+        let (a, b) = seg.subdivide();
+        carry_seg(out, a, carry, depth + 1);
+        carry_seg(out, b, carry, depth + 1);
+        return;
+    }
+    let chord = Line::new(moved.p0, moved.p3);
+    let straight = matches!(seg, PathSeg::Line(_))
+        && [moved.p1, moved.p2].iter().all(|&p| {
+            let (_, q) = project_on_segment(p, chord.p0, chord.p1);
+            p.distance(q) < 0.01
+        });
+    if straight {
+        out.line_to(moved.p3);
+    } else {
+        out.curve_to(moved.p1, moved.p2, moved.p3);
     }
 }
 

@@ -7,7 +7,7 @@ use super::check::check_input;
 use super::config::Stage2Config;
 use super::fit::{self, FitParams};
 use crate::error::Stage2Error;
-use kurbo::{Affine, Point, Vec2};
+use kurbo::{Affine, BezPath, Point, Shape, Vec2};
 
 use super::fill::{self, GapRule, Skeleton};
 use super::geom::bounds;
@@ -221,6 +221,9 @@ fn realise_glyphs(
     }
     let mut letters = Vec::with_capacity(n);
     let mut rescues = Vec::new();
+    // Per letter, an outline font's curves carried with its bends (output
+    // pixels) and the whole outline's pixels.
+    let mut fonts_curves: Vec<Option<(BezPath, BoxMask)>> = Vec::with_capacity(n);
     for (k, (l, letter)) in work.into_iter().zip(&input.letters).enumerate() {
         let radii = candidate_radii(&config.radius_factors, l.stroke, ctx.min_radius);
         let frame = FontFrame {
@@ -256,6 +259,14 @@ fn realise_glyphs(
         };
         let whole = (!letter.outline.is_empty())
             .then(|| outline::whole_outline(&letter.outline, l.frame, &bones, ctx.image));
+        // The font's own curves, bent as the outline is: the letter's path
+        // where its glyph keeps the whole outline.
+        fonts_curves.push(
+            whole
+                .as_ref()
+                .filter(|_| !letter.curves.is_empty())
+                .map(|w| (bones.carry_path(&(l.frame * letter.curves.clone())), w.clone())),
+        );
         let (thin, thin_radius, thin_read) = if let Some(whole) = &whole {
             let g = outline::in_region(whole, &region);
             let half = outline::half_width(&g, &l.joints, &l.segs).max(ctx.min_radius);
@@ -340,20 +351,69 @@ fn realise_glyphs(
     if config.crossings == Crossings::Knockout {
         knock_out(&mut letters, f64::from(config.band_width) * ctx.scale);
     }
-    for out in &mut letters {
+    for (out, curves) in letters.iter_mut().zip(fonts_curves) {
         // Slivers cut off by the band read as noise, not as part of the letter.
         out.glyph.drop_islands(ISLAND_FRACTION);
-        let g = &out.glyph;
-        let polygons = contour::trace(
-            &g.ink,
-            g.width,
-            g.height,
-            Vec2::new(g.x0 as f64, g.y0 as f64),
-            0.0,
-        );
-        out.path = contour::bez_svg(&contour::curves(&polygons));
+        out.path = match curves {
+            Some((curves, whole)) => font_path(&out.glyph, &curves, &whole),
+            None => None,
+        }
+        .unwrap_or_else(|| contour::bez_svg(&contour::curves(&trace(&out.glyph))));
     }
     letters
+}
+
+/// A glyph's closed pixel outlines (output pixels).
+fn trace(g: &BoxMask) -> Vec<contour::Polygon> {
+    contour::trace(
+        &g.ink,
+        g.width,
+        g.height,
+        Vec2::new(g.x0 as f64, g.y0 as f64),
+        0.0,
+    )
+}
+
+/// The most of a letter's whole outline its glyph may lack, as a fraction of
+/// the outline's pixels, for the font's curves still to stand for it (a few
+/// pixels where the outline runs past the occupancy's edge).
+const MISSING_FRACTION: f64 = 0.01;
+
+/// A letter's path from its font's own `curves` (carried with its bends,
+/// output pixels): the curves, and where the glyph reaches beyond the whole
+/// outline `whole` (its fill) that part traced, one pixel into the outline
+/// so that the two overlap where they meet, with the curves' winding (the
+/// path fills with the non-zero rule). `None` where the glyph lacks more of
+/// the outline than [`MISSING_FRACTION`] (cut at its region, knocked out,
+/// rescued): then the glyph is traced whole.
+fn font_path(glyph: &BoxMask, curves: &BezPath, whole: &BoxMask) -> Option<String> {
+    let area = whole.area();
+    if area == 0 || curves.is_empty() {
+        return None;
+    }
+    let missing = whole.pixels().filter(|&(x, y)| !glyph.contains(x, y)).count();
+    if missing as f64 > MISSING_FRACTION * area as f64 {
+        return None;
+    }
+    let beyond = masked(glyph, |x, y| !whole.contains(x, y));
+    let mut path = curves.clone();
+    if beyond.area() > 0 {
+        let near = |x: usize, y: usize| {
+            (y.saturating_sub(1)..=y + 1)
+                .any(|v| (x.saturating_sub(1)..=x + 1).any(|u| beyond.contains(u, v)))
+        };
+        let mut polygons = trace(&masked(glyph, near));
+        if curves.area() < 0.0 {
+            for p in &mut polygons {
+                p.outer.reverse();
+                for h in &mut p.holes {
+                    h.reverse();
+                }
+            }
+        }
+        path.extend(contour::curves(&polygons));
+    }
+    Some(contour::bez_svg(&path))
 }
 
 /// Each letter passes over every earlier one: its ink, widened by `outline`

@@ -81,6 +81,7 @@ fn letter(ch: char, s: f64, origin: (f64, f64), deform: impl Fn(Point) -> Point)
         stroke_radius: (STROKE_FONT * s) as f32,
         pinned: false,
         outline: Vec::new(),
+        curves: kurbo::BezPath::new(),
     }
 }
 
@@ -676,14 +677,15 @@ fn pinned_outline_letter(
         stroke_radius: (STROKE_FONT * s) as f32,
         pinned: true,
         outline: g.outline.clone(),
+        curves: g.curves.clone(),
     };
     (letter, outline_px)
 }
 
 /// An outline font's letter left where the layout put it (pinned, no fill)
 /// is the font's own outline: the glyph is the outline's fill pixel for
-/// pixel, and the path's vertices lie on the outline within 0.5 px (the
-/// issue's bound at 1024 px; here a capital is 420 px tall).
+/// pixel, and the path is the font's own lines and Béziers, placed (to the
+/// SVG's two decimals).
 #[test]
 fn an_undeformed_outline_letter_is_the_fonts_own_outline() {
     for ch in ['o', 'B', 'e', 'n'] {
@@ -704,36 +706,23 @@ fn an_undeformed_outline_letter_is_the_fonts_own_outline() {
             }
         }
         assert_eq!(differ, 0, "{ch}: the glyph is the outline's own fill");
-        // The path's curves, sampled finely, lie on the font's outline.
+        // The path is the font's own lines and Béziers, placed.
         let curves = kurbo::BezPath::from_svg(&out.letters[0].path).expect("path data");
-        let mut samples = Vec::new();
-        kurbo::flatten(&curves, 0.05, |el| match el {
-            kurbo::PathEl::MoveTo(p) | kurbo::PathEl::LineTo(p) => samples.push(p),
-            _ => {}
-        });
-        assert!(samples.len() > 20, "{ch}: a path");
-        let off: Vec<f64> = samples
-            .iter()
-            .map(|&q| {
-                outline_px
-                    .iter()
-                    .map(|&[a, b]| segment_distance(q, a, b))
-                    .fold(f64::MAX, f64::min)
-            })
-            .collect();
-        let worst = off.iter().copied().fold(0.0, f64::max);
-        let mean = off.iter().sum::<f64>() / off.len() as f64;
-        // The curves are fitted to the glyph's pixels, which lie up to half a
-        // pixel either side of the outline: measured worst 0.44 (o) to
-        // 0.56 px (B, e) at a few points, mean 0.16 (o) to 0.20 px (B).
-        assert!(
-            mean <= 0.25,
-            "{ch}: the path is {mean:.2} px off the outline on average"
+        let g = font.glyph(ch).expect("the glyph");
+        let fr = frame(20.0, Point::new(60.0, 40.0), g.advance as f32);
+        let own = fr.to_pixels * g.curves.clone();
+        assert_eq!(
+            curves.elements().len(),
+            own.elements().len(),
+            "{ch}: the font's curves"
         );
-        assert!(
-            worst <= 0.6,
-            "{ch}: the path passes {worst:.2} px off the outline"
-        );
+        for (a, b) in curves.elements().iter().zip(own.elements()) {
+            let (pa, pb) = (el_points(a), el_points(b));
+            assert_eq!(pa.len(), pb.len(), "{ch}: {a:?} against the font's {b:?}");
+            for (p, q) in pa.iter().zip(&pb) {
+                assert!(p.distance(*q) < 0.01, "{ch}: {a:?} against the font's {b:?}");
+            }
+        }
     }
 }
 
@@ -934,6 +923,85 @@ fn an_outline_letter_follows_its_skeletons_bends() {
     }
 }
 
+/// A path element's points (none for a close).
+fn el_points(el: &kurbo::PathEl) -> Vec<Point> {
+    match *el {
+        kurbo::PathEl::MoveTo(p) | kurbo::PathEl::LineTo(p) => vec![p],
+        kurbo::PathEl::QuadTo(a, b) => vec![a, b],
+        kurbo::PathEl::CurveTo(a, b, c) => vec![a, b, c],
+        kurbo::PathEl::ClosePath => Vec::new(),
+    }
+}
+
+/// An outline letter bent by Stage 1 (a DejaVu Sans `e` whose skeleton is
+/// swirled) keeps the font's curves in its path: Béziers carried with the
+/// bones, a few per curve of the font, that fill the glyph's own pixels; and
+/// filled, the fill beyond the outline is added to those curves.
+#[test]
+fn a_bent_outline_letters_path_is_the_fonts_curves_carried() {
+    let font = crate::font::SkeletonFont::load("DejaVu Sans", 1.6).expect("a shipped font");
+    let (w, h) = (360, 360);
+    let (mut l, _) = pinned_outline_letter(&font, 'e', 12.0, Point::new(90.0, 60.0));
+    l.pinned = false;
+    let c = Point::new(170.0, 200.0);
+    l.joints = l
+        .template
+        .iter()
+        .map(|&p| {
+            let d = p - c;
+            let a = 0.004 * d.hypot();
+            let (s, co) = a.sin_cos();
+            c + kurbo::Vec2::new(co * d.x - s * d.y, s * d.x + co * d.y)
+        })
+        .collect();
+    let own = font.glyph('e').expect("the glyph").curves.elements().len();
+    for fill in [0.0, 1.0] {
+        let inp = input(w, h, vec![l.clone()], |_, _| true);
+        let mut params = Params::default();
+        params.stage2.fill = fill;
+        params.stage2.output_size = w.max(h);
+        let out = realize(&inp, &settings(&params), &SkeletonScorer::new()).expect("valid input");
+        let letter = &out.letters[0];
+        let path = kurbo::BezPath::from_svg(&letter.path).expect("path data");
+        let curves = path
+            .elements()
+            .iter()
+            .filter(|e| matches!(e, kurbo::PathEl::CurveTo(..)))
+            .count();
+        assert!(curves > 0, "fill {fill}: Béziers");
+        let mut segments = Vec::new();
+        let mut at = Point::ZERO;
+        kurbo::flatten(&path, 0.05, |el| match el {
+            kurbo::PathEl::MoveTo(p) => at = p,
+            kurbo::PathEl::LineTo(p) => {
+                segments.push([at, p]);
+                at = p;
+            }
+            _ => {}
+        });
+        let drawn = crate::font::outline::fill_nonzero(&segments, w, h);
+        let g = &letter.glyph;
+        let (mut both, mut either) = (0, 0);
+        for y in 0..h {
+            for x in 0..w {
+                let (a, b) = (drawn[y * w + x], g.contains(x, y));
+                both += usize::from(a && b);
+                either += usize::from(a || b);
+            }
+        }
+        let iou = both as f64 / either.max(1) as f64;
+        assert!(iou > 0.98, "fill {fill}: the path fills the glyph (IoU {iou:.3})");
+        if fill == 0.0 {
+            // Unfilled, the path is the carried curves alone.
+            assert!(
+                path.elements().len() <= 6 * own,
+                "{} elements for the font's {own}",
+                path.elements().len()
+            );
+        }
+    }
+}
+
 /// A Hershey letter: `bend` 0 draws the template as the fit placed it, 1
 /// Stage 1's bent skeleton, 0.5 half way.
 #[test]
@@ -959,6 +1027,7 @@ fn bend_draws_a_skeleton_letter_from_its_template_to_stage1s_skeleton() {
         stroke_radius: 6.0,
         pinned: false,
         outline: Vec::new(),
+        curves: kurbo::BezPath::new(),
     };
     let inp = input(w, h, vec![letter], |_, _| true);
     let middle = |bend: f64| {
