@@ -12,7 +12,7 @@
 //! same pixels under SVG `fill-rule` `nonzero` and `evenodd`. Pixels outside the
 //! mask's rectangle count as background, so masks touching the border close.
 
-use kurbo::{BezPath, PathEl, Point, Vec2};
+use kurbo::{BezPath, CubicBez, ParamCurve, ParamCurveDeriv, PathEl, Point, Vec2};
 
 use super::geom::{segment_distance, shoelace_area};
 use crate::flood::{self, Neighbours};
@@ -206,9 +206,9 @@ fn simplify_indices(pts: &[Point], tolerance: f64) -> Vec<usize> {
     (0..n).filter(|&i| keep[i]).collect()
 }
 
-/// How far the smoothed outline's vertices may lie from it after
-/// simplification, px (the curves pass through them).
-const CURVE_TOLERANCE: f64 = 0.25;
+/// How far the smoothed outline's vertices may lie from the curves fitted to
+/// them, px.
+const CURVE_TOLERANCE: f64 = 0.5;
 /// A vertex where the outline turns by more than this (its cosine: about 46°),
 /// measured over [`CORNER_REACH`] vertices each side, stays a corner: its
 /// curve handles are empty. The traced outline turns by 45° at each step of
@@ -222,10 +222,10 @@ const CORNER_REACH: usize = 3;
 const SMOOTHING_PASSES: usize = 3;
 
 /// The polygons as smooth curves, in each loop's own orientation: the traced
-/// outline (unit-edge midpoints) smoothed with its corners held, simplified
-/// (Ramer–Douglas–Peucker, [`CURVE_TOLERANCE`]) and drawn through its
-/// vertices as cubic Béziers (Catmull–Rom tangents scaled to the segments'
-/// lengths; none at corners). What the SVG holds and the PNG is drawn from.
+/// outline (unit-edge midpoints) smoothed with its corners held, then cut at
+/// its corners and each piece fitted with as few cubic Béziers as stay
+/// within [`CURVE_TOLERANCE`] of it ([`fit_loop`]). What the SVG holds and
+/// the PNG is drawn from.
 pub(crate) fn curves(polygons: &[Polygon]) -> BezPath {
     let mut out = BezPath::new();
     for poly in polygons {
@@ -235,18 +235,7 @@ pub(crate) fn curves(polygons: &[Polygon]) -> BezPath {
             }
             let corner = corners(lp);
             let smooth = smooth_closed(lp, &corner);
-            // Simplify with the corners as fixed vertices: RDP keeps index 0
-            // and its farthest point; corners are re-added after.
-            let kept = simplify_indices(&smooth, CURVE_TOLERANCE);
-            let mut idx: Vec<usize> = kept
-                .into_iter()
-                .chain((0..lp.len()).filter(|&i| corner[i]))
-                .collect();
-            idx.sort_unstable();
-            idx.dedup();
-            let pts: Vec<Point> = idx.iter().map(|&i| smooth[i]).collect();
-            let sharp: Vec<bool> = idx.iter().map(|&i| corner[i]).collect();
-            append_loop(&mut out, &pts, &sharp);
+            fit_loop(&mut out, &smooth, &corner);
         }
     }
     out
@@ -290,41 +279,173 @@ fn smooth_closed(pts: &[Point], fixed: &[bool]) -> Vec<Point> {
     cur
 }
 
-/// One closed loop through `pts` as cubic Béziers: at each vertex the
-/// tangent is the chord of its neighbours, each handle a third of its
-/// segment's length along it; a `sharp` vertex has none (a corner).
-fn append_loop(out: &mut BezPath, pts: &[Point], sharp: &[bool]) {
+/// One closed loop of dense points (about a pixel apart) as few cubic
+/// Béziers: cut at its `corner` vertices (or, with none, at its first
+/// point, where the tangent is kept continuous), each piece fitted with one
+/// cubic whose end tangents follow the points (least-squares handle lengths,
+/// the points' parameters refined by Newton steps, as in Schneider's
+/// "An algorithm for automatically fitting digitized curves", 1990) and split
+/// at its worst point until every point lies within [`CURVE_TOLERANCE`].
+fn fit_loop(out: &mut BezPath, pts: &[Point], corner: &[bool]) {
     let n = pts.len();
     if n < 3 {
         return;
     }
-    // Unit-length-scaled tangent at each vertex (zero at corners).
-    let tangent: Vec<Vec2> = (0..n)
-        .map(|i| {
-            let (a, b, c) = (pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]);
-            let span = (b - a).hypot() + (c - b).hypot();
-            if sharp[i] || span <= 0.0 {
-                Vec2::ZERO
+    let cuts: Vec<usize> = (0..n).filter(|&i| corner[i]).collect();
+    let (start, closed_smooth) = match cuts.first() {
+        Some(&c) => (c, false),
+        None => (0, true),
+    };
+    // The loop unrolled from `start`, that point repeated at the end.
+    let ring: Vec<Point> = (0..=n).map(|k| pts[(start + k) % n]).collect();
+    let sharp: Vec<bool> = (0..=n).map(|k| corner[(start + k) % n]).collect();
+    let tangent_at = |k: usize, forward: bool| -> Vec2 {
+        // The tangent of the unrolled loop at `k`: across its neighbours
+        // at a smooth point, one-sided (into the piece) at a corner.
+        let at = |k: isize| ring[k.rem_euclid(n as isize) as usize];
+        let k = k as isize;
+        let t = if sharp[k as usize] && !(closed_smooth && (k == 0 || k == n as isize)) {
+            if forward {
+                at(k + 2) - at(k)
             } else {
-                (c - a) / span
+                at(k - 2) - at(k)
             }
-        })
-        .collect();
-    out.move_to(pts[0]);
-    for i in 0..n {
-        let j = (i + 1) % n;
-        let len = (pts[j] - pts[i]).hypot();
-        if tangent[i] == Vec2::ZERO && tangent[j] == Vec2::ZERO {
-            out.line_to(pts[j]);
+        } else if forward {
+            at(k + 2) - at(k - 2)
         } else {
-            out.curve_to(
-                pts[i] + tangent[i] * (len / 3.0),
-                pts[j] - tangent[j] * (len / 3.0),
-                pts[j],
-            );
+            at(k - 2) - at(k + 2)
+        };
+        unit(t)
+    };
+    out.move_to(ring[0]);
+    let mut a = 0;
+    for b in (1..=n).filter(|&k| k == n || sharp[k]) {
+        if b - a < 2 {
+            out.line_to(ring[b]);
+        } else {
+            fit_piece(out, &ring[a..=b], tangent_at(a, true), tangent_at(b, false), 0);
         }
+        a = b;
     }
     out.close_path();
+}
+
+/// Unit vector along `v` (zero for a zero vector).
+fn unit(v: Vec2) -> Vec2 {
+    let l = v.hypot();
+    if l > 1e-12 && l.is_finite() {
+        v / l
+    } else {
+        Vec2::ZERO
+    }
+}
+
+/// Deepest splitting of one piece of a loop.
+const MAX_FIT_DEPTH: u32 = 12;
+
+/// Appends cubics (from the current point, `pts[0]`) through `pts` to its
+/// last point, leaving along `t0` and arriving against `t1` (unit tangents,
+/// `t1` pointing back into the piece).
+fn fit_piece(out: &mut BezPath, pts: &[Point], t0: Vec2, t1: Vec2, depth: u32) {
+    let n = pts.len();
+    let p3 = pts[n - 1];
+    if n <= 2 {
+        out.line_to(p3);
+        return;
+    }
+    // Chord-length parameters.
+    let mut u = vec![0.0; n];
+    for i in 1..n {
+        u[i] = u[i - 1] + pts[i].distance(pts[i - 1]);
+    }
+    let total = u[n - 1];
+    if total <= 1e-9 {
+        out.line_to(p3);
+        return;
+    }
+    for v in &mut u {
+        *v /= total;
+    }
+    let mut c = fit_cubic(pts, &u, t0, t1);
+    for _ in 0..3 {
+        let (err, _) = fit_error(&c, pts, &u);
+        if err <= CURVE_TOLERANCE {
+            break;
+        }
+        for (t, &p) in u.iter_mut().zip(pts) {
+            *t = newton(&c, p, *t);
+        }
+        c = fit_cubic(pts, &u, t0, t1);
+    }
+    let (err, worst) = fit_error(&c, pts, &u);
+    if err <= CURVE_TOLERANCE || depth >= MAX_FIT_DEPTH || n < 4 {
+        out.curve_to(c.p1, c.p2, c.p3);
+        return;
+    }
+    // Split at the worst point, with the tangent across it.
+    let k = worst.clamp(1, n - 2);
+    let mid = unit(pts[(k + 1).min(n - 1)] - pts[k - 1]);
+    fit_piece(out, &pts[..=k], t0, -mid, depth + 1);
+    fit_piece(out, &pts[k..], mid, t1, depth + 1);
+}
+
+/// The cubic from `pts[0]` along `t0` to the last point against `t1` whose
+/// two handle lengths best fit `pts` at parameters `u` (least squares); a
+/// third of the chord each where the system is singular or gives a handle
+/// that is not forward.
+fn fit_cubic(pts: &[Point], u: &[f64], t0: Vec2, t1: Vec2) -> CubicBez {
+    let n = pts.len();
+    let (p0, p3) = (pts[0], pts[n - 1]);
+    let (mut c00, mut c01, mut c11, mut x0, mut x1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (&p, &t) in pts.iter().zip(u) {
+        let s = 1.0 - t;
+        let (b0, b1, b2, b3) = (s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t);
+        let (a0, a1) = (t0 * b1, t1 * b2);
+        c00 += a0.dot(a0);
+        c01 += a0.dot(a1);
+        c11 += a1.dot(a1);
+        let rest = p.to_vec2() - (p0.to_vec2() * (b0 + b1) + p3.to_vec2() * (b2 + b3));
+        x0 += a0.dot(rest);
+        x1 += a1.dot(rest);
+    }
+    let det = c00 * c11 - c01 * c01;
+    let chord = p0.distance(p3);
+    let (mut l0, mut l1) = if det.abs() > 1e-12 {
+        ((x0 * c11 - x1 * c01) / det, (c00 * x1 - c01 * x0) / det)
+    } else {
+        (chord / 3.0, chord / 3.0)
+    };
+    let eps = 1e-6 * chord;
+    if !(l0 > eps && l1 > eps && l0.is_finite() && l1.is_finite()) {
+        (l0, l1) = (chord / 3.0, chord / 3.0);
+    }
+    CubicBez::new(p0, p0 + t0 * l0, p3 + t1 * l1, p3)
+}
+
+/// The largest distance from a point to the cubic at its parameter, and
+/// that point's index.
+fn fit_error(c: &CubicBez, pts: &[Point], u: &[f64]) -> (f64, usize) {
+    let mut worst = (0.0, 0);
+    for (i, (&p, &t)) in pts.iter().zip(u).enumerate() {
+        let d = c.eval(t).distance(p);
+        if d > worst.0 || !d.is_finite() {
+            worst = (if d.is_finite() { d } else { f64::MAX }, i);
+        }
+    }
+    worst
+}
+
+/// One Newton step towards the parameter of the point of `c` nearest `p`.
+fn newton(c: &CubicBez, p: Point, t: f64) -> f64 {
+    let d1 = c.deriv();
+    let d2 = d1.deriv();
+    let diff = c.eval(t) - p;
+    let (q1, q2) = (d1.eval(t).to_vec2(), d2.eval(t).to_vec2());
+    let den = q1.dot(q1) + diff.dot(q2);
+    if den.abs() < 1e-12 || !den.is_finite() {
+        return t;
+    }
+    (t - diff.dot(q1) / den).clamp(0.0, 1.0)
 }
 
 /// SVG path data of a path: absolute `M`, `L`, `Q`, `C` and `Z`, two decimals.
@@ -510,7 +631,9 @@ mod tests {
             .iter()
             .filter(|e| matches!(e, PathEl::CurveTo(..)))
             .count();
-        assert!((4..60).contains(&segments), "{segments} curves");
+        // Fitted piece by piece: a circle of radius 30 px is a handful of
+        // cubics (6 measured), not one per traced vertex.
+        assert!((4..=12).contains(&segments), "{segments} curves");
         let mut worst: f64 = 0.0;
         kurbo::flatten(&path, 0.05, |el| {
             if let PathEl::MoveTo(p) | PathEl::LineTo(p) = el {
