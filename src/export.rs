@@ -76,14 +76,29 @@ pub fn svg(c: &Calligram, export: &ExportParams, title: &str) -> String {
             r##"<rect x="0" y="0" width="{s}" height="{s}" fill="#ffffff"/>"##
         );
     }
+    let clips = !c.output.occupied_path.is_empty();
+    if clips {
+        // The occupancy's outline: letters drawn from their font's curves
+        // past its edge are clipped to it, as their glyphs are.
+        let _ = writeln!(
+            out,
+            r#"<defs><clipPath id="occupancy"><path d="{}"/></clipPath></defs>"#,
+            c.output.occupied_path
+        );
+    }
     let _ = writeln!(out, r#"<g fill-rule="nonzero" stroke="none">"#);
     for (k, l) in c.output.letters.iter().enumerate() {
         if l.path.is_empty() {
             continue;
         }
+        let clip = if l.clipped && clips {
+            r#" clip-path="url(#occupancy)""#
+        } else {
+            ""
+        };
         let _ = writeln!(
             out,
-            r#"<path id="letter-{k:03}-{}" fill="{}" d="{}"/>"#,
+            r#"<path id="letter-{k:03}-{}" fill="{}"{clip} d="{}"/>"#,
             char_slug(l.ch),
             hex(letter_color(export, k)),
             l.path
@@ -134,15 +149,22 @@ pub fn render_png(c: &Calligram, export: &ExportParams, size: usize) -> Result<P
     }
     let scale = size as f32 / c.size as f32;
     let t = Transform::from_scale(scale, scale);
-    for k in 0..c.output.letters.len() {
-        let Some(path) = letter_path(&c.output.letters[k].path) else {
+    // The occupancy's outline as a mask, for the letters the SVG clips to it.
+    let clip = letter_path(&c.output.occupied_path).and_then(|path| {
+        let mut mask = tiny_skia::Mask::new(size as u32, size as u32)?;
+        mask.fill_path(&path, FillRule::Winding, true, t);
+        Some(mask)
+    });
+    for (k, l) in c.output.letters.iter().enumerate() {
+        let Some(path) = letter_path(&l.path) else {
             continue;
         };
         let [r, g, b] = letter_color(export, k);
         let mut paint = Paint::default();
         paint.set_color_rgba8(r, g, b, 255);
         paint.anti_alias = true;
-        pm.fill_path(&path, &paint, FillRule::Winding, t, None);
+        let mask = if l.clipped { clip.as_ref() } else { None };
+        pm.fill_path(&path, &paint, FillRule::Winding, t, mask);
     }
     Ok(pm)
 }

@@ -168,6 +168,10 @@ pub struct LetterOutput {
     /// bends, plus its fill beyond them traced (the two overlap, so evenodd
     /// would open them); any other glyph is its pixels traced into curves.
     pub path: String,
+    /// The path is drawn clipped to [`Stage2Output::occupied_path`]: an
+    /// outline font's letter drawn from its curves whose outline runs past
+    /// the occupied pixels M (the glyph is kept to M).
+    pub clipped: bool,
     /// |M_k|: pixels of the letter's region.
     pub region_area: usize,
     /// |Ĝ_k| / Σ_j |Ĝ_j|.
@@ -187,6 +191,9 @@ pub struct Stage2Output {
     pub height: usize,
     /// W·H row-major: the occupied pixels M (`occupied` of the input's occupancy).
     pub occupied: Vec<bool>,
+    /// SVG path data of M's outline, what a [`LetterOutput::clipped`] letter
+    /// is clipped to (non-zero fill); empty when no letter is clipped.
+    pub occupied_path: String,
     /// W·H row-major: −1 background, else the index of the letter owning the pixel.
     pub labels: Vec<i32>,
     /// W·H row-major: the protection band C restricted to occupied pixels

@@ -88,9 +88,23 @@ pub fn realize(
     };
     let mut letters = realise_glyphs(input, work, &regions, scorer, &ctx);
     let stats = word_stats(&mut letters, &ctx.occupied);
+    // The clip of the letters drawn from their font's curves past M's edge.
+    let occupied_path = if letters.iter().any(|l| l.clipped) {
+        let m = BoxMask {
+            x0: 0,
+            y0: 0,
+            width: w,
+            height: h,
+            ink: ctx.occupied.clone(),
+        };
+        contour::bez_svg(&contour::curves(&trace(&m)))
+    } else {
+        String::new()
+    };
     Ok(Stage2Output {
         width: w,
         height: h,
+        occupied_path,
         occupied: ctx.occupied,
         labels,
         band,
@@ -341,6 +355,7 @@ fn realise_glyphs(
             candidates: selection.candidates,
             glyph: filled.glyph,
             path: String::new(),
+            clipped: false,
             region_area: region_area[k],
             area_ratio: 0.0,
             fallback: false,
@@ -354,11 +369,12 @@ fn realise_glyphs(
     for (out, curves) in letters.iter_mut().zip(fonts_curves) {
         // Slivers cut off by the band read as noise, not as part of the letter.
         out.glyph.drop_islands(ISLAND_FRACTION);
-        out.path = match curves {
-            Some((curves, whole)) => font_path(&out.glyph, &curves, &whole),
-            None => None,
-        }
-        .unwrap_or_else(|| contour::bez_svg(&contour::curves(&trace(&out.glyph))));
+        let font =
+            curves.and_then(|(curves, whole)| font_path(&out.glyph, &curves, &whole, &ctx.occupied, ctx.w));
+        (out.path, out.clipped) = match font {
+            Some(drawn) => drawn,
+            None => (contour::bez_svg(&contour::curves(&trace(&out.glyph))), false),
+        };
     }
     letters
 }
@@ -376,23 +392,45 @@ fn trace(g: &BoxMask) -> Vec<contour::Polygon> {
 
 /// The most of a letter's whole outline its glyph may lack, as a fraction of
 /// the outline's pixels, for the font's curves still to stand for it (a few
-/// pixels where the outline runs past the occupancy's edge).
+/// pixels the band or a dropped island took).
 const MISSING_FRACTION: f64 = 0.01;
 
 /// A letter's path from its font's own `curves` (carried with its bends,
 /// output pixels): the curves, and where the glyph reaches beyond the whole
 /// outline `whole` (its fill) that part traced, one pixel into the outline
 /// so that the two overlap where they meet, with the curves' winding (the
-/// path fills with the non-zero rule). `None` where the glyph lacks more of
-/// the outline than [`MISSING_FRACTION`] (cut at its region, knocked out,
-/// rescued): then the glyph is traced whole.
-fn font_path(glyph: &BoxMask, curves: &BezPath, whole: &BoxMask) -> Option<String> {
+/// path fills with the non-zero rule). The outline is kept to the occupied
+/// pixels M (`occupied`, `width` a row) as the glyph is: where more than
+/// [`MISSING_FRACTION`] of it lies outside M the path is to be clipped to M
+/// (`true`). `None` where the glyph lacks more than that of the outline
+/// inside M (cut at its region, knocked out, rescued): then the glyph is
+/// traced whole.
+fn font_path(
+    glyph: &BoxMask,
+    curves: &BezPath,
+    whole: &BoxMask,
+    occupied: &[bool],
+    width: usize,
+) -> Option<(String, bool)> {
     let area = whole.area();
     if area == 0 || curves.is_empty() {
         return None;
     }
-    let missing = whole.pixels().filter(|&(x, y)| !glyph.contains(x, y)).count();
-    if missing as f64 > MISSING_FRACTION * area as f64 {
+    let inside = |x: usize, y: usize| occupied.get(y * width + x).copied().unwrap_or(false);
+    let (mut outside, mut missing) = (0usize, 0usize);
+    for (x, y) in whole.pixels() {
+        if !inside(x, y) {
+            outside += 1;
+        } else if !glyph.contains(x, y) {
+            missing += 1;
+        }
+    }
+    let limit = MISSING_FRACTION * area as f64;
+    if missing as f64 > limit {
+        return None;
+    }
+    // A glyph drawn outside M (a rescued letter) is not the outline clipped.
+    if outside as f64 > limit && glyph.pixels().any(|(x, y)| !inside(x, y)) {
         return None;
     }
     let beyond = masked(glyph, |x, y| !whole.contains(x, y));
@@ -413,7 +451,7 @@ fn font_path(glyph: &BoxMask, curves: &BezPath, whole: &BoxMask) -> Option<Strin
         }
         path.extend(contour::curves(&polygons));
     }
-    Some(contour::bez_svg(&path))
+    Some((contour::bez_svg(&path), outside as f64 > limit))
 }
 
 /// Each letter passes over every earlier one: its ink, widened by `outline`

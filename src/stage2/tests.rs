@@ -1002,6 +1002,117 @@ fn a_bent_outline_letters_path_is_the_fonts_curves_carried() {
     }
 }
 
+/// Path data filled with the non-zero rule on a `w`×`h` grid.
+fn fill_path_data(d: &str, w: usize, h: usize) -> Vec<bool> {
+    let path = kurbo::BezPath::from_svg(d).expect("path data");
+    let mut segments = Vec::new();
+    let (mut at, mut start) = (Point::ZERO, Point::ZERO);
+    kurbo::flatten(&path, 0.05, |el| match el {
+        kurbo::PathEl::MoveTo(p) => (at, start) = (p, p),
+        kurbo::PathEl::LineTo(p) => {
+            segments.push([at, p]);
+            at = p;
+        }
+        kurbo::PathEl::ClosePath => {
+            segments.push([at, start]);
+            at = start;
+        }
+        _ => {}
+    });
+    crate::font::outline::fill_nonzero(&segments, w, h)
+}
+
+/// An outline letter whose outline runs past the occupancy (here cut off by
+/// its right third) is still drawn from the font's curves, clipped to the
+/// occupancy's outline as its glyph is kept to it: the curves, filled within
+/// the clip, are the glyph.
+#[test]
+fn an_outline_letter_past_the_occupancy_is_its_curves_clipped() {
+    let font = crate::font::SkeletonFont::load("DejaVu Sans", 1.6).expect("a shipped font");
+    let (w, h) = (360, 360);
+    let (l, outline_px) = pinned_outline_letter(&font, 'o', 12.0, Point::new(90.0, 60.0));
+    let xs: Vec<f64> = outline_px.iter().flatten().map(|p| p.x).collect();
+    let (lo, hi) = xs
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    let cut = lo + (hi - lo) * 2.0 / 3.0;
+    // The occupancy alone (not the strokes' union that `input` adds).
+    let inp = Stage2Input {
+        width: w,
+        height: h,
+        occupancy: (0..w * h)
+            .map(|i| if ((i % w) as f64 + 0.5) < cut { 1.0 } else { 0.0 })
+            .collect(),
+        letters: vec![l],
+    };
+    let mut params = Params::default();
+    params.stage2.fill = 0.0;
+    params.stage2.output_size = w.max(h);
+    let out = realize(&inp, &settings(&params), &SkeletonScorer::new()).expect("valid input");
+    let letter = &out.letters[0];
+    assert!(letter.clipped, "clipped to the occupancy");
+    assert!(!out.occupied_path.is_empty(), "the occupancy's outline");
+    let path = kurbo::BezPath::from_svg(&letter.path).expect("path data");
+    assert!(
+        path.elements()
+            .iter()
+            .any(|e| matches!(e, kurbo::PathEl::QuadTo(..) | kurbo::PathEl::CurveTo(..))),
+        "the font's curves"
+    );
+    let (drawn, clip) = (
+        fill_path_data(&letter.path, w, h),
+        fill_path_data(&out.occupied_path, w, h),
+    );
+    let g = &letter.glyph;
+    let (mut both, mut either, mut cut_off) = (0, 0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let a = drawn[y * w + x] && clip[y * w + x];
+            let b = g.contains(x, y);
+            both += usize::from(a && b);
+            either += usize::from(a || b);
+            cut_off += usize::from(drawn[y * w + x] && !clip[y * w + x]);
+        }
+    }
+    let iou = both as f64 / either.max(1) as f64;
+    assert!(iou > 0.98, "the clipped curves are the glyph (IoU {iou:.3})");
+    assert!(
+        cut_off > 100,
+        "the clip takes the outline's right part off ({cut_off} px)"
+    );
+    // The SVG clips the letter to the occupancy's outline, and the PNG, drawn
+    // from the same paths, is the glyph.
+    let glyph = letter.glyph.clone();
+    let c = crate::realize::Calligram {
+        size: w,
+        output: out,
+        stage2_ms: 0.0,
+    };
+    let export = crate::params::ExportParams::default();
+    let svg = crate::export::svg(&c, &export, "o");
+    assert!(svg.contains(r#"<clipPath id="occupancy">"#) && svg.contains(r#"clip-path="url(#occupancy)""#));
+    let png = crate::export::render_png(&c, &export, w).expect("a PNG");
+    let (mut both, mut either) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let dark = png.pixel(x as u32, y as u32).expect("in the image").red() < 128;
+            both += usize::from(dark && glyph.contains(x, y));
+            either += usize::from(dark || glyph.contains(x, y));
+        }
+    }
+    let iou = both as f64 / either.max(1) as f64;
+    assert!(iou > 0.97, "the PNG is the glyph (IoU {iou:.3})");
+    // Within the occupancy, no clip.
+    let inp = input(
+        w,
+        h,
+        vec![pinned_outline_letter(&font, 'o', 12.0, Point::new(90.0, 60.0)).0],
+        |_, _| true,
+    );
+    let out = realize(&inp, &settings(&params), &SkeletonScorer::new()).expect("valid input");
+    assert!(!out.letters[0].clipped && out.occupied_path.is_empty());
+}
+
 /// A Hershey letter: `bend` 0 draws the template as the fit placed it, 1
 /// Stage 1's bent skeleton, 0.5 half way.
 #[test]
