@@ -1102,6 +1102,25 @@ fn an_outline_letter_past_the_occupancy_is_its_curves_clipped() {
     }
     let iou = both as f64 / either.max(1) as f64;
     assert!(iou > 0.97, "the PNG is the glyph (IoU {iou:.3})");
+    // An SVG renderer (resvg) draws the SVG's clip the same.
+    let tree = crate::export::parse_svg(&svg).expect("a valid SVG");
+    let mut other = resvg::tiny_skia::Pixmap::new(w as u32, h as u32).expect("a pixmap");
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::identity(),
+        &mut other.as_mut(),
+    );
+    let (mut both, mut either) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let dark =
+                |p: &resvg::tiny_skia::Pixmap| p.pixel(x as u32, y as u32).is_some_and(|c| c.red() < 128);
+            both += usize::from(dark(&png) && dark(&other));
+            either += usize::from(dark(&png) || dark(&other));
+        }
+    }
+    let iou = both as f64 / either.max(1) as f64;
+    assert!(iou > 0.99, "resvg draws the SVG as the PNG is (IoU {iou:.3})");
     // Within the occupancy, no clip.
     let inp = input(
         w,
