@@ -291,9 +291,8 @@ fn fit_loop(out: &mut BezPath, pts: &[Point], corner: &[bool]) {
     if n < 3 {
         return;
     }
-    let cuts: Vec<usize> = (0..n).filter(|&i| corner[i]).collect();
-    let (start, closed_smooth) = match cuts.first() {
-        Some(&c) => (c, false),
+    let (start, closed_smooth) = match corner.iter().position(|&c| c) {
+        Some(c) => (c, false),
         None => (0, true),
     };
     // The loop unrolled from `start`, that point repeated at the end.

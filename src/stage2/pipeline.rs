@@ -273,14 +273,6 @@ fn realise_glyphs(
         };
         let whole = (!letter.outline.is_empty())
             .then(|| outline::whole_outline(&letter.outline, l.frame, &bones, ctx.image));
-        // The font's own curves, bent as the outline is: the letter's path
-        // where its glyph keeps the whole outline.
-        fonts_curves.push(
-            whole
-                .as_ref()
-                .filter(|_| !letter.curves.is_empty())
-                .map(|w| (bones.carry_path(&(l.frame * letter.curves.clone())), w.clone())),
-        );
         let (thin, thin_radius, thin_read) = if let Some(whole) = &whole {
             let g = outline::in_region(whole, &region);
             let half = outline::half_width(&g, &l.joints, &l.segs).max(ctx.min_radius);
@@ -323,12 +315,16 @@ fn realise_glyphs(
             // band between them: crossing strokes overprint. Inside its own
             // region the glyph stays as the fill drew it (its counters and
             // gaps kept open).
-            let stroke = match whole {
+            let skeleton_stroke;
+            let stroke = match &whole {
                 Some(whole) => whole,
-                None => skeleton_mask(&l.joints, &l.segs, thin_radius, ctx.image),
+                None => {
+                    skeleton_stroke = skeleton_mask(&l.joints, &l.segs, thin_radius, ctx.image);
+                    &skeleton_stroke
+                }
             };
             let own = k as i32;
-            let stroke = masked(&stroke, |x, y| {
+            let stroke = masked(stroke, |x, y| {
                 let i = y * w + x;
                 ctx.occupied[i] && (maps.labels[i] != own || maps.band[i])
             });
@@ -342,6 +338,13 @@ fn realise_glyphs(
         if let Some(rescue) = fallback::rescue(&l, filled.glyph.area(), &limits, ctx.image) {
             rescues.push((k, rescue));
         }
+        // The font's own curves, bent as the outline is: the letter's path
+        // where its glyph keeps the whole outline.
+        fonts_curves.push(
+            whole
+                .filter(|_| !letter.curves.is_empty())
+                .map(|w| (bones.carry_path(&(l.frame * letter.curves.clone())), w)),
+        );
         let mut warnings = l.warnings;
         warnings.extend(selection.warnings);
         letters.push(LetterOutput {

@@ -969,17 +969,7 @@ fn a_bent_outline_letters_path_is_the_fonts_curves_carried() {
             .filter(|e| matches!(e, kurbo::PathEl::CurveTo(..)))
             .count();
         assert!(curves > 0, "fill {fill}: Béziers");
-        let mut segments = Vec::new();
-        let mut at = Point::ZERO;
-        kurbo::flatten(&path, 0.05, |el| match el {
-            kurbo::PathEl::MoveTo(p) => at = p,
-            kurbo::PathEl::LineTo(p) => {
-                segments.push([at, p]);
-                at = p;
-            }
-            _ => {}
-        });
-        let drawn = crate::font::outline::fill_nonzero(&segments, w, h);
+        let drawn = fill_path_data(&letter.path, w, h);
         let g = &letter.glyph;
         let (mut both, mut either) = (0, 0);
         for y in 0..h {
