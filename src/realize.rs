@@ -74,6 +74,7 @@ pub fn stage2_input(a: &Arrangement, size: usize) -> Stage2Input {
             frame: FontFrame::on_canvas(to_canvas, s, st.advance as f32),
             support: Vec::new(),
             stroke_radius: radius,
+            radii: st.radii.clone(),
             pinned: l.pinned,
             outline: st.outline.clone(),
             curves: st.curves.clone(),

@@ -44,6 +44,10 @@ pub struct Glyph {
     /// what the SVG carries along with the letter's bends. Empty for the
     /// Hershey font.
     pub curves: kurbo::BezPath,
+    /// An outline font's stroke half-width at each joint (font units; the
+    /// distance from the joint to the glyph's outline), one per joint; empty
+    /// for the Hershey font, whose strokes are all one width.
+    pub widths: Vec<f64>,
 }
 
 impl Glyph {
@@ -155,6 +159,7 @@ impl SkeletonFont {
                     edges: graph.edges,
                     outline: Vec::new(),
                     curves: kurbo::BezPath::new(),
+                    widths: Vec::new(),
                 },
             );
         }
@@ -201,7 +206,12 @@ struct LazyOutline {
     /// Font units to the letter frame's ([`outline::frame_scale`]).
     scale: f32,
     glyphs: BTreeMap<char, std::sync::OnceLock<Option<Glyph>>>,
+    /// [`SkeletonFont::reference_width`], measured on first use.
+    reference: std::sync::OnceLock<Option<f64>>,
 }
+
+/// The letters whose stroke half-widths give an outline font's typical one.
+const REFERENCE_CHARS: &str = "noH";
 
 impl std::fmt::Debug for LazyOutline {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -229,10 +239,11 @@ impl LazyOutline {
                     None => return None,
                 };
                 let graph = build_joint_graph(&strokes, spacing);
-                let outline = segments
+                let outline: Vec<[Point; 2]> = segments
                     .iter()
                     .map(|s| s.map(|p| Point::new(f64::from(p[0]), f64::from(p[1]))))
                     .collect();
+                let widths = outline::joint_widths(&graph.joints, &outline);
                 Some(Glyph {
                     ch,
                     advance: f64::from(advance),
@@ -240,6 +251,7 @@ impl LazyOutline {
                     edges: graph.edges,
                     outline,
                     curves,
+                    widths,
                 })
             })
             .as_ref()
@@ -359,9 +371,33 @@ impl SkeletonFont {
         }
         Ok(SkeletonFont {
             glyphs: BTreeMap::new(),
-            lazy: Some(std::sync::Arc::new(LazyOutline { font, scale, glyphs })),
+            lazy: Some(std::sync::Arc::new(LazyOutline {
+                font,
+                scale,
+                glyphs,
+                reference: std::sync::OnceLock::new(),
+            })),
             spacing,
             name: name.to_owned(),
+        })
+    }
+
+    /// An outline font's typical stroke half-width, font units: the median
+    /// of [`Glyph::widths`] over its `n`, `o` and `H` (those it has), cached
+    /// per font. `None` for the Hershey font (one width) or a font without
+    /// those letters. Stage 1 draws each edge at `layout.stroke_radius` times
+    /// its width over this one, raised to `layout.stroke_contrast`.
+    pub fn reference_width(&self) -> Option<f64> {
+        let lazy = self.lazy.as_ref()?;
+        *lazy.reference.get_or_init(|| {
+            let mut w: Vec<f64> = REFERENCE_CHARS
+                .chars()
+                .filter_map(|ch| lazy.glyph(ch, self.spacing))
+                .flat_map(|g| g.widths.iter().copied())
+                .filter(|v| v.is_finite() && *v > 0.0)
+                .collect();
+            w.sort_by(f64::total_cmp);
+            w.get(w.len() / 2).copied()
         })
     }
 

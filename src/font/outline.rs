@@ -539,6 +539,33 @@ fn keep_every_part(ink: &[bool], on: &mut [bool], w: usize, h: usize) {
     }
 }
 
+/// Each joint's distance to the nearest segment of the outline (font
+/// units): a centre-line joint's stroke half-width.
+pub(crate) fn joint_widths(joints: &[Point], outline: &[[Point; 2]]) -> Vec<f64> {
+    joints
+        .iter()
+        .map(|&p| {
+            outline
+                .iter()
+                .map(|&[a, b]| segment_distance(p, a, b))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .map(|d| if d.is_finite() { d } else { 0.0 })
+        .collect()
+}
+
+/// Distance from `p` to segment `a`–`b`.
+fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    let d = b - a;
+    let l2 = d.hypot2();
+    let t = if l2 > 0.0 {
+        ((p - a).dot(d) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + d * t)
+}
+
 /// Distance (pixels) from ink pixel `i` to the nearest background pixel.
 fn half_width(ink: &[bool], w: usize, h: usize, i: usize) -> f64 {
     let (x, y) = ((i % w) as i64, (i / w) as i64);
@@ -710,6 +737,16 @@ mod tests {
             .collect()
     }
 
+    /// The rectangle [x0, x1] × [y0, y1] as a closed contour.
+    fn rect(x0: f32, y0: f32, x1: f32, y1: f32) -> Vec<[Pt; 2]> {
+        vec![
+            [[x0, y0], [x1, y0]],
+            [[x1, y0], [x1, y1]],
+            [[x1, y1], [x0, y1]],
+            [[x0, y1], [x0, y0]],
+        ]
+    }
+
     #[test]
     fn a_ring_fills_with_one_hole_and_thins_to_one_loop() {
         let mut segs = ring(10.0, 10.0, 8.0, false);
@@ -725,6 +762,73 @@ mod tests {
             let d = ((p.x - 10.0).powi(2) + (p.y - 10.0).powi(2)).sqrt();
             assert!((d - 6.5).abs() < 0.6, "on the ring's middle: {d}");
         }
+    }
+
+    /// A joint's width is the stroke's half-width there: a bar's joints
+    /// measure half its width (the ends less: they sit in its end caps), and
+    /// a serif face's `o` is thick at its sides and thin at its top and
+    /// bottom, as the font draws it.
+    #[test]
+    fn joints_keep_the_fonts_stroke_width() {
+        use crate::font::SkeletonFont;
+        // A 3 × 20 bar: every joint but the two ends is 1.5 from its sides.
+        let segs = rect(0.0, 0.0, 3.0, 20.0);
+        let r = GlyphRaster::fill(&segs).unwrap();
+        let g = crate::font::build_joint_graph(&centre_lines(&r), 1.6);
+        let outline: Vec<[Point; 2]> = segs
+            .iter()
+            .map(|s| s.map(|p| Point::new(f64::from(p[0]), f64::from(p[1]))))
+            .collect();
+        let w = joint_widths(&g.joints, &outline);
+        assert_eq!(w.len(), g.joints.len());
+        let inner: Vec<f64> = g
+            .joints
+            .iter()
+            .zip(&w)
+            .filter(|(p, _)| p.y > 2.0 && p.y < 18.0)
+            .map(|(_, &w)| w)
+            .collect();
+        assert!(inner.len() > 5);
+        assert!(inner.iter().all(|w| (w - 1.5).abs() < 0.25), "{inner:?}");
+
+        let font = SkeletonFont::load("Liberation Serif", 1.6).unwrap();
+        let o = font.glyph('o').unwrap();
+        assert_eq!(o.widths.len(), o.joints.len());
+        let (lo, hi) = o
+            .joints
+            .iter()
+            .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.y), a.1.max(p.y)));
+        let mid = 0.5 * (lo + hi);
+        let (mut sides, mut ends) = (Vec::new(), Vec::new());
+        for (p, &w) in o.joints.iter().zip(&o.widths) {
+            if (p.y - mid).abs() < 0.15 * (hi - lo) {
+                sides.push(w);
+            } else if (p.y - mid).abs() > 0.45 * (hi - lo) {
+                ends.push(w);
+            }
+        }
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let reference = font.reference_width().unwrap();
+        eprintln!(
+            "Liberation Serif o: sides {:.2}, top and bottom {:.2}, the font's {reference:.2}",
+            mean(&sides),
+            mean(&ends)
+        );
+        assert!(!sides.is_empty() && !ends.is_empty());
+        assert!(mean(&sides) > 1.8 * mean(&ends), "{sides:?} {ends:?}");
+        assert!(reference > mean(&ends) && reference < mean(&sides));
+        for name in crate::font::SHIPPED_FONTS {
+            let w = SkeletonFont::load(name, 1.6).unwrap().reference_width().unwrap();
+            eprintln!("{name}: typical stroke half-width {w:.2} font units");
+            assert!((0.3..4.0).contains(&w), "{name}: {w}");
+        }
+        assert!(SkeletonFont::embedded(1.6).unwrap().reference_width().is_none());
+        assert!(SkeletonFont::embedded(1.6)
+            .unwrap()
+            .glyph('o')
+            .unwrap()
+            .widths
+            .is_empty());
     }
 
     /// Every alphanumeric of every shipped font: the skeleton's joint graph
@@ -801,14 +905,6 @@ mod tests {
 
     #[test]
     fn a_bar_thins_to_one_straight_line_without_spurs() {
-        let rect = |x0: f32, y0: f32, x1: f32, y1: f32| -> Vec<[Pt; 2]> {
-            vec![
-                [[x0, y0], [x1, y0]],
-                [[x1, y0], [x1, y1]],
-                [[x1, y1], [x0, y1]],
-                [[x0, y1], [x0, y0]],
-            ]
-        };
         let r = GlyphRaster::fill(&rect(0.0, 0.0, 3.0, 20.0)).unwrap();
         let lines = centre_lines(&r);
         assert_eq!(lines.len(), 1, "{lines:?}");

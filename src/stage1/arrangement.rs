@@ -40,6 +40,10 @@ pub struct LetterStatic {
     /// The same outline as the font's own curves (font units; empty for
     /// Hershey): what the SVG draws the letter from.
     pub curves: kurbo::BezPath,
+    /// Each edge's stroke radius as a factor of the layout's (the outline
+    /// font's own width there, `layout.stroke_contrast`); empty: every edge
+    /// is the layout's radius (the Hershey font).
+    pub radii: Vec<f32>,
     pub(super) skel: Smoother,
     pub(super) smooth: Smoother,
 }
@@ -270,11 +274,13 @@ pub(super) fn letter_geoms<'a>(
         .map(|(points, l)| render_fused::LetterGeom {
             points,
             edges: &l.edges,
+            radii: &l.radii,
         })
         .collect()
 }
 
 pub(super) fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) -> Vec<LetterStatic> {
+    let reference = font.reference_width();
     lay.letters
         .iter()
         .filter_map(|l| font.glyph(l.ch))
@@ -287,8 +293,36 @@ pub(super) fn build_letters(font: &SkeletonFont, lay: &Layout, params: &Params) 
             thin: is_thin(&g.joints),
             outline: g.outline.clone(),
             curves: g.curves.clone(),
+            radii: edge_radii(g, reference, params.layout.stroke_contrast),
             skel: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_skel),
             smooth: Smoother::new(g.joints.len(), &g.edges, params.stage1.lambda_smooth),
+        })
+        .collect()
+}
+
+/// The range [`edge_radii`] keeps an edge's factor in: a hairline still
+/// draws, and a heavy junction does not swallow its neighbours.
+pub(crate) const EDGE_RADIUS_RANGE: (f64, f64) = (0.35, 2.5);
+
+/// Each edge's stroke radius over the layout's: the glyph's half-width at
+/// the edge (its joints' mean) over the font's `reference`, to the power
+/// `contrast`, kept in [`EDGE_RADIUS_RANGE`]. Empty (one radius) for a glyph
+/// without widths (Hershey), without a reference, or at contrast 0.
+pub(crate) fn edge_radii(g: &crate::font::Glyph, reference: Option<f64>, contrast: f64) -> Vec<f32> {
+    let Some(reference) = reference.filter(|r| r.is_finite() && *r > 0.0) else {
+        return Vec::new();
+    };
+    if g.widths.len() != g.joints.len() || !(contrast.is_finite() && contrast > 0.0) {
+        return Vec::new();
+    }
+    g.edges
+        .iter()
+        .map(|&[a, b]| {
+            let at = |i: u32| g.widths.get(i as usize).copied().unwrap_or(reference);
+            let w = 0.5 * (at(a) + at(b));
+            let f = (w / reference).powf(contrast);
+            let f = if f.is_finite() { f } else { 1.0 };
+            f.clamp(EDGE_RADIUS_RANGE.0, EDGE_RADIUS_RANGE.1) as f32
         })
         .collect()
 }
@@ -331,4 +365,72 @@ pub(super) fn template_box(joints: &[Point]) -> (f64, f64, Point) {
 fn is_thin(joints: &[Point]) -> bool {
     let (w, h, _) = template_box(joints);
     h > 3.0 * w.max(1e-9)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The ink of row `y` (the first run of α > 0.5 from the left) and of
+    /// column `x` (from the top), pixels.
+    fn runs(alpha: &[f32], res: usize, y: usize, x: usize) -> (usize, usize) {
+        let first_run =
+            |it: &mut dyn Iterator<Item = f32>| it.skip_while(|&a| a <= 0.5).take_while(|&a| a > 0.5).count();
+        let row = first_run(&mut alpha[y * res..(y + 1) * res].iter().copied());
+        let col = first_run(&mut (0..res).map(|j| alpha[j * res + x]));
+        (row, col)
+    }
+
+    /// Stage 1 draws an outline font's thick and thin strokes: a serif `o`,
+    /// thick at its sides and thin at its top, is drawn so at contrast 1 and
+    /// with one width at contrast 0; the Hershey `o` has one width.
+    #[test]
+    fn stage1_draws_an_outline_fonts_thick_and_thin_strokes() {
+        let res = 192;
+        let draw = |font: &str, contrast: f64| {
+            let mut params = Params::default();
+            params.layout.font = font.to_owned();
+            params.layout.stroke_radius = 0.9;
+            params.layout.stroke_contrast = contrast;
+            let (_, lay, letters) = lay_out("o", &params, &[]).unwrap();
+            let state = State {
+                iteration: 0,
+                seed: 0,
+                base_scale: lay.base_scale,
+                particles: vec![layout_particle(&lay, &letters, &[])],
+            };
+            let alpha = render_letters(&params, &letters, &state, 0, res);
+            // Through the o's middle, across and down.
+            let ink: Vec<(usize, usize)> = (0..res * res)
+                .filter(|&i| alpha[i] > 0.5)
+                .map(|i| (i % res, i / res))
+                .collect();
+            let (x0, x1) = (
+                ink.iter().map(|p| p.0).min().unwrap(),
+                ink.iter().map(|p| p.0).max().unwrap(),
+            );
+            let (y0, y1) = (
+                ink.iter().map(|p| p.1).min().unwrap(),
+                ink.iter().map(|p| p.1).max().unwrap(),
+            );
+            let (side, top) = runs(&alpha, res, (y0 + y1) / 2, (x0 + x1) / 2);
+            (letters[0].radii.clone(), side as f64 / top.max(1) as f64)
+        };
+        let (radii, serif) = draw("Liberation Serif", 1.0);
+        let (flat_radii, flat) = draw("Liberation Serif", 0.0);
+        let (hershey_radii, hershey) = draw(crate::font::HERSHEY, 1.0);
+        eprintln!(
+            "side / top stroke: Liberation Serif {serif:.2} (contrast 0: {flat:.2}), Hershey {hershey:.2}"
+        );
+        assert!(!radii.is_empty() && flat_radii.is_empty() && hershey_radii.is_empty());
+        let (lo, hi) = radii
+            .iter()
+            .fold((f32::MAX, f32::MIN), |a, &r| (a.0.min(r), a.1.max(r)));
+        assert!(hi > 1.4 && lo < 0.9, "radius factors {lo}..{hi}");
+        assert!(serif > 1.5, "{serif}");
+        assert!(
+            (flat - 1.0).abs() < 0.25 && (hershey - 1.0).abs() < 0.25,
+            "{flat} {hershey}"
+        );
+    }
 }

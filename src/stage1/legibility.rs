@@ -89,6 +89,8 @@ pub struct LetterView<'a> {
     pub points: &'a [[f32; 2]],
     /// Its edges, as pairs of indices into `points`.
     pub edges: &'a [[u32; 2]],
+    /// Each edge's radius as a factor of the stroke radius (empty: all 1).
+    pub radii: &'a [f32],
 }
 
 /// What one evaluation gives back per letter.
@@ -178,6 +180,7 @@ fn render_crops(
             .map(|(&j, pts)| LetterGeom {
                 points: pts,
                 edges: letters[j].edges,
+                radii: letters[j].radii,
             })
             .collect();
         render_fused::render_into(&crop_canvas(radius, frame), &geom, render);
@@ -295,6 +298,7 @@ pub fn judge_in_place(
             .map(|(&j, pts)| LetterGeom {
                 points: pts,
                 edges: letters[j].edges,
+                radii: letters[j].radii,
             })
             .collect();
         let g_crop = render_fused::backward(&crop_canvas(radius, p.frame), &geom, &renders[k], &grad_alpha);

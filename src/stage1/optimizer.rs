@@ -127,7 +127,7 @@ impl Stage1 {
     }
 
     /// Replaces the params from the next iteration on. Layout settings (spacing,
-    /// stroke radius, joint spacing) and the resolution take effect at the next
+    /// stroke radius and contrast, joint spacing) and the resolution take effect at the next
     /// [`Stage1::reset`]; everything else applies at once. Particles are added
     /// (copies of particle 0, jittered) or dropped to match.
     pub fn set_params(&mut self, params: Params) -> Result<()> {

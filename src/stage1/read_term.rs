@@ -22,6 +22,8 @@ pub(crate) struct ReadInputs {
     pub(crate) geo: Vec<Vec<Vec<[f32; 2]>>>,
     pub(crate) chars: Vec<char>,
     pub(crate) edges: Vec<Vec<[u32; 2]>>,
+    /// Per letter: each edge's radius factor (empty: all 1).
+    pub(crate) radii: Vec<Vec<f32>>,
     /// Stroke radius, semantic pixels.
     pub(crate) radius: f64,
     /// Per particle: the crop jitter's seed.
@@ -68,7 +70,13 @@ fn evaluate(scorer: &Scorer, renders: &mut Vec<Render>, inputs: &ReadInputs) -> 
             .iter()
             .zip(&inputs.chars)
             .zip(&inputs.edges)
-            .map(|((points, &ch), edges)| LetterView { ch, points, edges })
+            .zip(&inputs.radii)
+            .map(|(((points, &ch), edges), radii)| LetterView {
+                ch,
+                points,
+                edges,
+                radii,
+            })
             .collect();
         let judged = legibility::judge_in_place(
             scorer,

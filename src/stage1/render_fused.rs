@@ -86,6 +86,9 @@ pub struct LetterGeom<'a> {
     pub points: &'a [[f32; 2]],
     /// Edges, as pairs of indices into `points`.
     pub edges: &'a [[u32; 2]],
+    /// Each edge's radius as a factor of the canvas's (an outline font's
+    /// thick and thin strokes); empty, or an edge past its end: 1.
+    pub radii: &'a [f32],
 }
 
 /// Image size and stroke parameters shared by all letters (radius and softness in pixels).
@@ -95,7 +98,7 @@ pub struct Canvas {
     pub width: usize,
     /// Height, pixels.
     pub height: usize,
-    /// Capsule radius, pixels.
+    /// Capsule radius, pixels (each letter's edges scale it by their `radii`).
     pub radius: f32,
     /// Width of the capsules' soft edge, pixels (> 0).
     pub softness: f32,
@@ -153,8 +156,8 @@ impl Render {
 struct Kernel {
     radius: f32,
     inv_softness: f32,
-    /// Support radius `r + CUTOFF·s` used for the pixel boxes.
-    reach: f32,
+    /// How far past its radius a capsule's support reaches, `CUTOFF·s`.
+    fringe: f32,
     /// `exp(-softplus(-CUTOFF)) = 1 / (1 + e^-CUTOFF)`.
     tail: f32,
 }
@@ -166,7 +169,7 @@ impl Kernel {
         (r.is_finite() && s.is_finite() && s > 0.0).then(|| Kernel {
             radius: r,
             inv_softness: 1.0 / s,
-            reach: r + CUTOFF * s,
+            fringe: CUTOFF * s,
             tail: (-tail_shift()).exp() as f32,
         })
     }
@@ -186,16 +189,19 @@ struct Capsule {
     ux: f32,
     uy: f32,
     len: f32,
-    /// Support radius, inflated a hair so rounding never drops a pixel that
-    /// the `z > -CUTOFF` test would keep.
+    /// This capsule's radius, pixels.
+    radius: f32,
+    /// Support radius `radius + CUTOFF·s`, inflated a hair so rounding never
+    /// drops a pixel that the `z > -CUTOFF` test would keep.
     reach: f32,
     rows: (usize, usize),
 }
 
 impl Capsule {
-    /// `None` when the edge is unusable (non-finite) or touches no pixel.
-    fn new(a: [f32; 2], b: [f32; 2], reach: f32, width: usize, height: usize) -> Option<Self> {
-        if !a.iter().chain(&b).all(|v| v.is_finite()) {
+    /// `None` when the edge is unusable (non-finite) or touches no pixel;
+    /// `radius` and `fringe` as in [`Kernel`].
+    fn new(a: [f32; 2], b: [f32; 2], radius: f32, fringe: f32, width: usize, height: usize) -> Option<Self> {
+        if !a.iter().chain(&b).all(|v| v.is_finite()) || !radius.is_finite() {
             return None;
         }
         let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
@@ -214,7 +220,7 @@ impl Capsule {
         } else {
             (0.0, 0.0)
         };
-        let reach = reach * (1.0 + 1e-4) + 1e-3;
+        let reach = (radius + fringe) * (1.0 + 1e-4) + 1e-3;
         let rows = pixel_range(a[1].min(b[1]) - reach, a[1].max(b[1]) + reach, height);
         let cols = pixel_range(a[0].min(b[0]) - reach, a[0].max(b[0]) + reach, width);
         if cols.0 >= cols.1 || rows.0 >= rows.1 {
@@ -230,6 +236,7 @@ impl Capsule {
             ux,
             uy,
             len,
+            radius,
             reach,
             rows,
         })
@@ -330,12 +337,14 @@ fn capsules<'a>(
     kernel: &Kernel,
     letter: &LetterGeom<'a>,
 ) -> impl Iterator<Item = (usize, usize, Capsule)> + 'a {
-    let (width, height, reach) = (canvas.width, canvas.height, kernel.reach);
-    let points = letter.points;
-    letter.edges.iter().filter_map(move |&[ia, ib]| {
+    let (width, height) = (canvas.width, canvas.height);
+    let (radius, fringe) = (kernel.radius, kernel.fringe);
+    let (points, radii) = (letter.points, letter.radii);
+    letter.edges.iter().enumerate().filter_map(move |(e, &[ia, ib])| {
         let (ia, ib) = (ia as usize, ib as usize);
         let (a, b) = (points.get(ia)?, points.get(ib)?);
-        Capsule::new(*a, *b, reach, width, height).map(|cap| (ia, ib, cap))
+        let r = radius * radii.get(e).copied().unwrap_or(1.0);
+        Capsule::new(*a, *b, r, fringe, width, height).map(|cap| (ia, ib, cap))
     })
 }
 
@@ -458,7 +467,7 @@ avx2_dispatch! {
 #[inline(always)]
 fn capsule_factor(cap: &Capsule, k: &Kernel, x: f32, y: f32) -> f32 {
     let (_, qx, qy) = cap.offset(x, y);
-    let z = (k.radius - (qx * qx + qy * qy).sqrt()) * k.inv_softness;
+    let z = (cap.radius - (qx * qx + qy * qy).sqrt()) * k.inv_softness;
     let f = (1.0 + fast_exp(z)) * k.tail;
     // A select (maxps); also keeps rounding from taking D below 1.
     if f > 1.0 {
@@ -684,7 +693,7 @@ fn edge_gradient(cap: &Capsule, k: &Kernel, px: &LetterPixels, width: usize) -> 
 fn pixel_weight(cap: &Capsule, k: &Kernel, x: f32, y: f32, grad_trans: f32) -> (f32, f32, f32) {
     let (t, qx, qy) = cap.offset(x, y);
     let d = (qx * qx + qy * qy).sqrt();
-    let z = (k.radius - d) * k.inv_softness;
+    let z = (cap.radius - d) * k.inv_softness;
     // σ(z) = e^z / (1 + e^z): accurate for small σ, where 1 - 1/(1+e^z) would cancel.
     let e = fast_exp(z);
     let w = if z > -CUTOFF && d > MIN_DIST {
@@ -728,6 +737,8 @@ mod tests {
     struct Letter {
         points: Vec<[f32; 2]>,
         edges: Vec<[u32; 2]>,
+        /// Per-edge radius factors (empty: all 1).
+        radii: Vec<f32>,
     }
 
     fn geoms(letters: &[Letter]) -> Vec<LetterGeom<'_>> {
@@ -736,8 +747,19 @@ mod tests {
             .map(|l| LetterGeom {
                 points: &l.points,
                 edges: &l.edges,
+                radii: &l.radii,
             })
             .collect()
+    }
+
+    /// About every other letter has its own radius factor per edge (an
+    /// outline font's thick and thin strokes); the rest none (the canvas's).
+    fn some_radii(rng: &mut Rng, edges: usize) -> Vec<f32> {
+        if rng.next_u64().is_multiple_of(2) {
+            (0..edges).map(|_| rng.range(0.5, 1.8)).collect()
+        } else {
+            Vec::new()
+        }
     }
 
     /// Letter-like random graphs: a random-walk polyline plus a few chords.
@@ -758,7 +780,8 @@ mod tests {
                     let b = (rng.next_u64() % n as u64) as u32;
                     edges.push([a, b]);
                 }
-                Letter { points, edges }
+                let radii = some_radii(rng, edges.len());
+                Letter { points, edges, radii }
             })
             .collect()
     }
@@ -804,7 +827,8 @@ mod tests {
                         edges.push([a, b]);
                     }
                 }
-                Letter { points, edges }
+                let radii = some_radii(rng, edges.len());
+                Letter { points, edges, radii }
             })
             .collect()
     }
@@ -835,7 +859,8 @@ mod tests {
                 for i in 0..c.width {
                     let x = [i as f64 + 0.5, j as f64 + 0.5];
                     let mut a = 0.0;
-                    for &[ia, ib] in l.edges {
+                    for (e, &[ia, ib]) in l.edges.iter().enumerate() {
+                        let r = r * l.radii.get(e).map_or(1.0, |&f| f as f64);
                         if let (Some(&pa), Some(&pb)) = (l.points.get(ia as usize), l.points.get(ib as usize))
                         {
                             a += (softplus64((r - seg_dist64(x, pa, pb)) / s) - tail_shift()).max(0.0);
@@ -886,7 +911,7 @@ mod tests {
             let len = if n % 10 == 0 { 0.0 } else { rng.range(0.0, 30.0) };
             let ang = rng.range(0.0, std::f32::consts::TAU);
             let b = [a[0] + len * ang.cos(), a[1] + len * ang.sin()];
-            let cap = Capsule::new(a, b, k.reach, c.width, c.height);
+            let cap = Capsule::new(a, b, k.radius, k.fringe, c.width, c.height);
             for j in 0..c.height {
                 let y = j as f32 + 0.5;
                 let span = match cap {
@@ -982,22 +1007,27 @@ mod tests {
         let far = Letter {
             points: vec![[-1e6, -1e6], [-2e6, 5e5], [1e30, 1e30], [-3e38, 3e38]],
             edges: vec![[0, 1], [2, 3], [1, 2]],
+            radii: vec![],
         };
         let dot = Letter {
             points: vec![[10.3, 12.7]],
             edges: vec![[0, 0]],
+            radii: vec![],
         };
         let bad = Letter {
             points: vec![[5.0, 5.0], [f32::NAN, 3.0], [f32::INFINITY, 1.0]],
             edges: vec![[0, 7], [9, 0], [u32::MAX, u32::MAX], [0, 1], [2, 0]],
+            radii: vec![f32::NAN, f32::INFINITY, -3.0, f32::NAN],
         };
         let empty = Letter {
             points: vec![],
             edges: vec![],
+            radii: vec![],
         };
         let no_edges = Letter {
             points: vec![[3.0, 4.0]],
             edges: vec![[0, 1]],
+            radii: vec![],
         };
         let letters = [far, dot, bad, empty, no_edges];
         let g = geoms(&letters);
@@ -1044,6 +1074,7 @@ mod tests {
         let nan_pt = Letter {
             points: vec![[5.0, 5.0], [9.0, 5.0], [f32::NAN, f32::NAN]],
             edges: vec![[0, 1], [1, 2]],
+            radii: vec![],
         };
         let g = geoms(std::slice::from_ref(&nan_pt));
         let f = render(&c, &g);
@@ -1059,11 +1090,13 @@ mod tests {
         let line = Letter {
             points: vec![[10.0, 24.5], [50.0, 24.5]],
             edges: vec![[0, 1]],
+            radii: vec![],
         };
         // Same line split in two at x = 30.5, a pixel centre.
         let split = Letter {
             points: vec![[10.0, 24.5], [30.5, 24.5], [50.0, 24.5]],
             edges: vec![[0, 1], [1, 2]],
+            radii: vec![],
         };
         let letters = [line, split];
         let g = geoms(&letters);

@@ -40,10 +40,13 @@ pub(crate) fn joint_leaves(letters: &[Vec<[f32; 2]>], device: Device) -> Vec<Ten
 }
 
 /// The per-letter masks `[K, h, w]` for joints (`[n_k, 2]` pixel coordinates,
-/// possibly requiring grad) and edges per letter. Out-of-range edges are skipped.
+/// possibly requiring grad) and edges per letter, each edge's radius
+/// `radius` times its factor in `radii` (per letter; a letter or edge past
+/// its end: 1). Out-of-range edges are skipped.
 pub fn render(
     joints: &[Tensor],
     edges: &[Vec<[u32; 2]>],
+    radii: &[Vec<f32>],
     h: usize,
     w: usize,
     radius: f64,
@@ -52,13 +55,16 @@ pub fn render(
     let device = joints.first().map(|j| j.device()).unwrap_or(Device::Cpu);
     let grid = pixel_grid(h, w, device);
     let mut out = Vec::with_capacity(joints.len());
-    for (j, e) in joints.iter().zip(edges) {
+    for (k, (j, e)) in joints.iter().zip(edges).enumerate() {
         let n = j.size().first().copied().unwrap_or(0) as u32;
-        let valid: Vec<i64> = e
-            .iter()
-            .filter(|[a, b]| *a < n && *b < n)
-            .flat_map(|[a, b]| [*a as i64, *b as i64])
-            .collect();
+        let factors = radii.get(k).map_or(&[][..], Vec::as_slice);
+        let (mut valid, mut r): (Vec<i64>, Vec<f32>) = (Vec::new(), Vec::new());
+        for (i, [a, b]) in e.iter().enumerate() {
+            if *a < n && *b < n {
+                valid.extend([*a as i64, *b as i64]);
+                r.push((radius * f64::from(factors.get(i).copied().unwrap_or(1.0))) as f32);
+            }
+        }
         if valid.is_empty() {
             out.push(Tensor::zeros([h as i64, w as i64], (Kind::Float, device)));
             continue;
@@ -76,7 +82,8 @@ pub fn render(
         .clamp(0.0, 1.0);
         let diff = ap - t.unsqueeze(2) * ab.unsqueeze(0);
         let d = ((&diff * &diff).sum_dim_intlist([2i64].as_slice(), false, Kind::Float) + 1e-12).sqrt(); // [P, E]
-        let z = (radius - d) / softness;
+        let r = Tensor::from_slice(&r).to_device(device); // [E]
+        let z = (r.unsqueeze(0) - d) / softness;
         let a_sum = (z.softplus() - tail_shift()).clamp_min(0.0).sum_dim_intlist(
             [1i64].as_slice(),
             false,

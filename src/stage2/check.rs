@@ -65,6 +65,15 @@ pub(super) fn check_input(input: &Stage2Input) -> Result<Vec<Vec<[usize; 2]>>, S
                 l.stroke_radius
             )));
         }
+        if !l.radii.is_empty()
+            && (l.radii.len() != l.edges.len() || !l.radii.iter().all(|r| r.is_finite() && *r >= 0.0))
+        {
+            return Err(bad(format!(
+                "{} edge radii for {} edges, each finite and >= 0 wanted",
+                l.radii.len(),
+                l.edges.len()
+            )));
+        }
         let m = l.template.len();
         let mut segs = Vec::with_capacity(l.edges.len().max(1));
         for e in &l.edges {

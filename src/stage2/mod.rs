@@ -47,6 +47,7 @@
 //!     frame: FontFrame { to_pixels: Affine::new([2.3, 0.0, 0.0, 2.3, 22.8, 5.7]), advance: 8.0 },
 //!     support: Vec::new(), // rendered from `joints`
 //!     stroke_radius: 3.0,
+//!     radii: Vec::new(),
 //!     pinned: false,
 //!     outline: Vec::new(),
 //!     curves: kurbo::BezPath::new(),
@@ -109,6 +110,10 @@ pub struct LetterInput {
     /// Stage 1 stroke radius, output pixels (finite, >= 0; raised to
     /// `min_radius` where smaller).
     pub stroke_radius: f32,
+    /// Each edge's Stage 1 radius as a factor of `stroke_radius` (an outline
+    /// font's thick and thin strokes; finite, >= 0, one per edge), or empty:
+    /// every edge is `stroke_radius`. The support is drawn so.
+    pub radii: Vec<f32>,
     /// Pinned letters were not moved by Stage 1: their template is kept as the
     /// fitted skeleton (no fitting).
     pub pinned: bool,

@@ -14,7 +14,7 @@ use super::geom::bounds;
 use super::hull;
 use super::outline;
 use super::radius::{self, Query, Region};
-use super::raster::{skeleton_mask, BoxMask, PixRect};
+use super::raster::{skeleton_mask, skeleton_mask_radii, BoxMask, PixRect};
 use super::regions::{assign_regions, Segment};
 use super::voronoi::protection_band;
 use super::work::Work;
@@ -122,14 +122,14 @@ fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) ->
     let template = letter.template.clone();
     let mut warnings = Vec::new();
     let mut support = if letter.support.is_empty() {
-        let m = skeleton_mask(&letter.joints, &segs, stroke, ctx.image);
+        let m = skeleton_mask_radii(&letter.joints, &segs, stroke, &letter.radii, ctx.image);
         masked(&m, |x, y| ctx.occupied[y * w + x])
     } else {
         support_mask(&letter.support, &ctx.occupied, w, ctx.h)
     };
     if support.area() == 0 {
         warnings.push("no support in the occupancy; the template's capsules stand in".to_string());
-        support = skeleton_mask(&template, &segs, stroke, ctx.image);
+        support = skeleton_mask_radii(&template, &segs, stroke, &letter.radii, ctx.image);
     }
     let hull_pts = if support.area() > 0 {
         hull::pixel_hull(support.row_extents())

@@ -342,12 +342,25 @@ impl BoxMask {
 /// Rasterises a skeleton (segments over `joints`) dilated by `r`, clipped to
 /// `clip`, into a mask over the ink's bounding box.
 pub(crate) fn skeleton_mask(joints: &[Point], segs: &[[usize; 2]], r: f64, clip: PixRect) -> BoxMask {
+    skeleton_mask_radii(joints, segs, r, &[], clip)
+}
+
+/// [`skeleton_mask`] with segment `i`'s radius `r` times `factors[i]` (1
+/// past the list's end).
+pub(crate) fn skeleton_mask_radii(
+    joints: &[Point],
+    segs: &[[usize; 2]],
+    r: f64,
+    factors: &[f32],
+    clip: PixRect,
+) -> BoxMask {
     let mut bbox = PixRect::default();
     let mut spans = Vec::new();
-    for &[i, j] in segs {
+    for (k, &[i, j]) in segs.iter().enumerate() {
         let (Some(&a), Some(&b)) = (joints.get(i), joints.get(j)) else {
             continue;
         };
+        let r = r * factors.get(k).map_or(1.0, |&f| f64::from(f));
         capsule_spans(a, b, r, clip, |y, xs, xe| {
             bbox.include(xs, y);
             bbox.include(xe - 1, y);

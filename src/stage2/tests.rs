@@ -79,6 +79,7 @@ fn letter(ch: char, s: f64, origin: (f64, f64), deform: impl Fn(Point) -> Point)
         frame,
         support: Vec::new(),
         stroke_radius: (STROKE_FONT * s) as f32,
+        radii: Vec::new(),
         pinned: false,
         outline: Vec::new(),
         curves: kurbo::BezPath::new(),
@@ -560,6 +561,16 @@ fn bad_input_is_refused_not_panicked_on() {
         Some(Stage2Error::InvalidLetter { .. })
     ));
     assert!(matches!(
+        err(&with(&|i| i.letters[0].radii = vec![1.0; 3])),
+        Some(Stage2Error::InvalidLetter { .. })
+    ));
+    assert!(matches!(
+        err(&with(
+            &|i| i.letters[0].radii = vec![f32::NAN; i.letters[0].edges.len()]
+        )),
+        Some(Stage2Error::InvalidLetter { .. })
+    ));
+    assert!(matches!(
         err(&with(
             &|i| i.letters[0].frame.to_pixels = Affine::new([f64::INFINITY, 0.0, 0.0, 1.0, 0.0, 0.0])
         )),
@@ -576,6 +587,7 @@ fn bad_input_is_refused_not_panicked_on() {
     let odd = with(&|i| {
         i.occupancy[0] = f32::NAN;
         i.letters[0].stroke_radius = 0.0;
+        i.letters[1].radii = vec![0.5; i.letters[1].edges.len()];
         i.letters.push(letter('.', 6.0, (200.0, 150.0), |p| p));
     });
     let out = realize(&odd, &config, &scorer).expect("odd but valid");
@@ -675,6 +687,7 @@ fn pinned_outline_letter(
         frame: fr,
         support: Vec::new(),
         stroke_radius: (STROKE_FONT * s) as f32,
+        radii: Vec::new(),
         pinned: true,
         outline: g.outline.clone(),
         curves: g.curves.clone(),
@@ -1145,6 +1158,7 @@ fn bend_draws_a_skeleton_letter_from_its_template_to_stage1s_skeleton() {
         frame: frame(10.0, Point::new(90.0, 40.0), 10.0),
         support: Vec::new(),
         stroke_radius: 6.0,
+        radii: Vec::new(),
         pinned: false,
         outline: Vec::new(),
         curves: kurbo::BezPath::new(),

@@ -27,6 +27,7 @@ fn readability(scorer: &Scorer, ch: char, pts: &[[f32; 2]], edges: &[[u32; 2]], 
         ch,
         points: pts,
         edges,
+        radii: &[],
     }];
     judge_letters(scorer, &view, radius, None, false, &mut Vec::new())
         .expect("judge")
@@ -81,6 +82,7 @@ fn the_readability_gradient_turns_a_rotated_letter_back() {
             ch,
             points: &pts,
             edges: &edges,
+            radii: &[],
         }];
         let j = judge_letters(&scorer, &view, 2.4, None, true, &mut Vec::new()).unwrap();
         // dL/dω for a turn ω about the centre: Σ g · (−(y − cy), x − cx).
@@ -120,11 +122,13 @@ fn judged_in_place_a_neighbour_through_a_letter_spoils_it_and_is_pushed_out() {
             ch: 'o',
             points: &o,
             edges: &o_edges,
+            radii: &[],
         },
         LetterView {
             ch: 'l',
             points: &bar,
             edges: &bar_edges,
+            radii: &[],
         },
     ];
     let alone = judge_letters(&scorer, &views, 2.4, None, true, &mut Vec::new()).unwrap();

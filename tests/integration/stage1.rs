@@ -51,10 +51,25 @@ fn fused_renderer_matches_the_reference_in_value_and_gradient() {
             radius: radius as f32,
             softness: softness as f32,
         };
+        // Every other letter has a radius of its own per edge (an outline
+        // font's thick and thin strokes), the rest the canvas's.
+        let radii: Vec<Vec<f32>> = edges
+            .iter()
+            .enumerate()
+            .map(|(k, e)| match (k + case) % 2 {
+                0 => e.iter().map(|_| 0.5 + 1.3 * rng.next() as f32).collect(),
+                _ => Vec::new(),
+            })
+            .collect();
         let geo: Vec<telligram::LetterGeom> = pts
             .iter()
             .zip(&edges)
-            .map(|(p, e)| telligram::LetterGeom { points: p, edges: e })
+            .zip(&radii)
+            .map(|((p, e), r)| telligram::LetterGeom {
+                points: p,
+                edges: e,
+                radii: r,
+            })
             .collect();
         let fwd = telligram::render_fused(&canvas, &geo);
 
@@ -66,7 +81,7 @@ fn fused_renderer_matches_the_reference_in_value_and_gradient() {
                     .set_requires_grad(true)
             })
             .collect();
-        let reference = telligram::render_reference(&leaves, &edges, h, w, radius, softness);
+        let reference = telligram::render_reference(&leaves, &edges, &radii, h, w, radius, softness);
         let ref_vals = Vec::<f32>::try_from(&reference.detach().reshape([-1])).unwrap();
         let max_err = fwd
             .alpha()
@@ -115,7 +130,11 @@ fn fused_gradients_match_central_differences() {
         let geo: Vec<telligram::LetterGeom> = p
             .iter()
             .zip(&edges)
-            .map(|(p, e)| telligram::LetterGeom { points: p, edges: e })
+            .map(|(p, e)| telligram::LetterGeom {
+                points: p,
+                edges: e,
+                radii: &[],
+            })
             .collect();
         telligram::render_fused(&canvas, &geo)
             .alpha()
@@ -127,7 +146,11 @@ fn fused_gradients_match_central_differences() {
     let geo: Vec<telligram::LetterGeom> = pts
         .iter()
         .zip(&edges)
-        .map(|(p, e)| telligram::LetterGeom { points: p, edges: e })
+        .map(|(p, e)| telligram::LetterGeom {
+            points: p,
+            edges: e,
+            radii: &[],
+        })
         .collect();
     let fwd = telligram::render_fused(&canvas, &geo);
     let g = telligram::render_fused_backward(&canvas, &geo, &fwd, &weights);

@@ -234,11 +234,14 @@ impl Stage1 {
         let radius = self.stroke_radius() * res as f64;
         let t_render = Instant::now();
         let edges: Vec<Vec<[u32; 2]>> = self.letters.iter().map(|l| l.edges.clone()).collect();
+        let radii: Vec<Vec<f32>> = self.letters.iter().map(|l| l.radii.clone()).collect();
         let mut alphas = Vec::new();
         let mut joint_leaves: Vec<Vec<Tensor>> = Vec::new();
         for g in geo {
             let leaves = render_ref::joint_leaves(g, self.device);
-            alphas.push(render_ref::render(&leaves, &edges, res, res, radius, p.softness));
+            alphas.push(render_ref::render(
+                &leaves, &edges, &radii, res, res, radius, p.softness,
+            ));
             joint_leaves.push(leaves);
         }
         timings.render_ms = ms(t_render);
@@ -342,6 +345,7 @@ impl Stage1 {
             geo,
             chars: self.letters.iter().map(|l| l.ch).collect(),
             edges: self.letters.iter().map(|l| l.edges.clone()).collect(),
+            radii: self.letters.iter().map(|l| l.radii.clone()).collect(),
             radius,
             seeds,
             with_grad,

@@ -50,6 +50,7 @@ impl Stage1 {
         let k = self.letters.len();
         let area0: Vec<f64> = self.state.particles[0].letters.iter().map(|l| l.area0).collect();
         let edges: Vec<Vec<[u32; 2]>> = self.letters.iter().map(|l| l.edges.clone()).collect();
+        let radii: Vec<Vec<f32>> = self.letters.iter().map(|l| l.radii.clone()).collect();
         let radius = f64::from(canvas.radius);
         let reps_ref = reps.div_ceil(4).max(1);
         let mut out = Vec::new();
@@ -65,7 +66,7 @@ impl Stage1 {
         let reference = reference_render.then(|| {
             per_call(reps_ref.div_ceil(4), || {
                 let leaves = render_ref::joint_leaves(&geo, tch::Device::Cpu);
-                render_ref::render(&leaves, &edges, res, res, radius, p.softness)
+                render_ref::render(&leaves, &edges, &radii, res, res, radius, p.softness)
                     .sum(Kind::Float)
                     .backward();
             })
