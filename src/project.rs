@@ -160,6 +160,14 @@ fn predates_figure_start(text: &str) -> bool {
         .unwrap_or(false)
 }
 
+/// Whether a project file's params (if any) were written before
+/// `layout.stroke_contrast` existed: it names no such setting.
+fn predates_stroke_contrast(text: &str) -> bool {
+    serde_json::from_str::<serde_json::Value>(text)
+        .map(|v| v.pointer("/params/layout/stroke_contrast").is_none())
+        .unwrap_or(false)
+}
+
 impl ProjectFile {
     /// The file of a project nobody measured.
     pub fn new(project: Project) -> Self {
@@ -175,6 +183,11 @@ impl ProjectFile {
             // Written before runs started in the figure: it reopens to run
             // as it did then, from the row.
             f.params.stage1.figure_start = false;
+        }
+        if predates_stroke_contrast(text) {
+            // Written when Stage 1 drew every stroke at one radius: its state
+            // was formed so, and reopens drawn so.
+            f.params.layout.stroke_contrast = 0.0;
         }
         let silhouette = match (f.version, f.silhouette, f.prompt) {
             (1, None, Some(p)) => Silhouette::from_typed(&p),
@@ -317,6 +330,28 @@ mod tests {
         }
         let before = Project::from_json(&v.to_string()).unwrap();
         assert!(!before.run.params.stage1.figure_start);
+    }
+
+    #[test]
+    fn a_file_from_before_the_stroke_contrast_draws_one_width() {
+        let now = project();
+        assert_eq!(now.run.params.layout.stroke_contrast, 1.0);
+        let text = now.to_json().unwrap();
+        assert_eq!(
+            Project::from_json(&text)
+                .unwrap()
+                .run
+                .params
+                .layout
+                .stroke_contrast,
+            1.0
+        );
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        if let Some(l) = v.pointer_mut("/params/layout").and_then(|s| s.as_object_mut()) {
+            l.remove("stroke_contrast");
+        }
+        let before = Project::from_json(&v.to_string()).unwrap();
+        assert_eq!(before.run.params.layout.stroke_contrast, 0.0);
     }
 
     #[test]
