@@ -146,7 +146,16 @@ fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) ->
     let (mut joints, mut affine) = if letter.pinned {
         (template.clone(), Affine::IDENTITY)
     } else {
-        fit_letter(&template, &segs, &support, &hull_pts, stroke, ctx.image, &params)
+        fit_letter(
+            &template,
+            &segs,
+            &letter.radii,
+            &support,
+            &hull_pts,
+            stroke,
+            ctx.image,
+            &params,
+        )
     };
     let mut rest = joints.clone();
     let bend = f64::from(config.bend);
@@ -526,18 +535,21 @@ fn masked(m: &BoxMask, keep: impl Fn(usize, usize) -> bool) -> BoxMask {
     out.cropped()
 }
 
-/// Affine moment fit of the template's capsules onto the support, joints
-/// projected into the hull, then local refinement.
+/// Affine moment fit of the template's capsules (each segment's radius
+/// `stroke` times its factor in `radii`, as the support was drawn) onto the
+/// support, joints projected into the hull, then local refinement.
+#[allow(clippy::too_many_arguments)]
 fn fit_letter(
     template: &[Point],
     segs: &[[usize; 2]],
+    radii: &[f32],
     support: &BoxMask,
     hull_pts: &[Point],
     stroke: f64,
     image: PixRect,
     params: &FitParams,
 ) -> (Vec<Point>, Affine) {
-    let mass = skeleton_mask(template, segs, stroke, image);
+    let mass = skeleton_mask_radii(template, segs, stroke, radii, image);
     let affine = match (fit::moments(&mass), fit::moments(support)) {
         (Some(t), Some(s)) => fit::moment_fit(&t, &s, params.max_scale),
         _ => Affine::IDENTITY,
