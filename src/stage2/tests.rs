@@ -7,7 +7,7 @@ use std::cell::Cell;
 use kurbo::{Affine, Point, Vec2};
 
 use super::geom::{segment_distance, tests::assert_approx};
-use super::raster::{skeleton_mask, PixRect};
+use super::raster::{skeleton_mask, skeleton_mask_radii, PixRect};
 use super::*;
 use crate::error::Stage2Error;
 use crate::params::{Crossings, Params};
@@ -736,6 +736,55 @@ fn an_undeformed_outline_letter_is_the_fonts_own_outline() {
                 assert!(p.distance(*q) < 0.01, "{ch}: {a:?} against the font's {b:?}");
             }
         }
+    }
+}
+
+/// A letter Stage 1 left undeformed, drawn with the font's thick and thin
+/// strokes (a radius per edge), is fitted where it stands: the moment fit
+/// compares the template's capsules with the support at the same radii. Fitted
+/// with capsules of one width, the serif `e`'s frame would drift and shrink.
+#[test]
+fn a_letter_of_thick_and_thin_strokes_is_fitted_where_it_stands() {
+    let font = crate::font::SkeletonFont::load("Liberation Serif", 1.6).expect("a shipped font");
+    let reference = font.reference_width();
+    let (w, h) = (420, 560);
+    for ch in ['e', 'o', 'a'] {
+        let (mut l, _) = pinned_outline_letter(&font, ch, 20.0, Point::new(60.0, 40.0));
+        let g = font.glyph(ch).expect("the glyph");
+        l.radii = crate::stage1::arrangement::edge_radii(g, reference, 1.0);
+        l.pinned = false;
+        let (lo, hi) = l
+            .radii
+            .iter()
+            .fold((f32::MAX, f32::MIN), |a, &r| (a.0.min(r), a.1.max(r)));
+        assert!(
+            hi > 1.3 * lo,
+            "{ch}: the serif has thick and thin strokes ({lo}..{hi})"
+        );
+        let segs: Vec<[usize; 2]> = l.edges.iter().map(|e| [e[0] as usize, e[1] as usize]).collect();
+        let own = skeleton_mask_radii(
+            &l.joints,
+            &segs,
+            f64::from(l.stroke_radius),
+            &l.radii,
+            PixRect::full(w, h),
+        );
+        let inp = input(w, h, vec![l.clone()], |x, y| own.contains(x, y));
+        let mut params = Params::default();
+        params.stage2.fill = 0.0;
+        params.stage2.bend = 0.0;
+        params.stage2.output_size = w.max(h);
+        let out = realize(&inp, &settings(&params), &SkeletonScorer::new()).expect("valid input");
+        let worst = out.letters[0]
+            .fitted_joints
+            .iter()
+            .zip(&l.template)
+            .map(|(a, b)| a.distance(*b))
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1.0,
+            "{ch}: a joint fitted {worst:.2} px from where it stood"
+        );
     }
 }
 
