@@ -100,9 +100,10 @@ fields::params! {
             /// How much of an outline font's own stroke contrast Stage 1 draws: each
             /// edge's radius is `stroke_radius` times the font's half-width there over
             /// its typical one, raised to this power (0: one width for every stroke;
-            /// 1: the font's thick and thin strokes; applies at the next start). No
-            /// effect on the Hershey font.
-            stroke_contrast: f64 = 1.0, slider(0.0, 1.0);
+            /// 1: the font's thick and thin strokes, more figure for 3 points less
+            /// reading, README "Fonts"; applies at the next start). No effect on the
+            /// Hershey font.
+            stroke_contrast: f64 = 0.0, slider(0.0, 1.0);
             /// Largest distance between neighbouring skeleton joints, font units
             /// (applies at the next start).
             joint_spacing: f64 = 1.6, slider(0.5, 20.0);

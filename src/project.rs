@@ -186,7 +186,7 @@ impl ProjectFile {
         }
         if predates_stroke_contrast(text) {
             // Written when Stage 1 drew every stroke at one radius: its state
-            // was formed so, and reopens drawn so.
+            // was formed so, and reopens drawn so (whatever the default).
             f.params.layout.stroke_contrast = 0.0;
         }
         let silhouette = match (f.version, f.silhouette, f.prompt) {
@@ -334,8 +334,8 @@ mod tests {
 
     #[test]
     fn a_file_from_before_the_stroke_contrast_draws_one_width() {
-        let now = project();
-        assert_eq!(now.run.params.layout.stroke_contrast, 1.0);
+        let mut now = project();
+        now.run.params.layout.stroke_contrast = 1.0;
         let text = now.to_json().unwrap();
         assert_eq!(
             Project::from_json(&text)
