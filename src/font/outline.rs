@@ -547,23 +547,11 @@ pub(crate) fn joint_widths(joints: &[Point], outline: &[[Point; 2]]) -> Vec<f64>
         .map(|&p| {
             outline
                 .iter()
-                .map(|&[a, b]| segment_distance(p, a, b))
+                .map(|&[a, b]| crate::stage2::geom::segment_distance(p, a, b))
                 .fold(f64::INFINITY, f64::min)
         })
         .map(|d| if d.is_finite() { d } else { 0.0 })
         .collect()
-}
-
-/// Distance from `p` to segment `a`–`b`.
-fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
-    let d = b - a;
-    let l2 = d.hypot2();
-    let t = if l2 > 0.0 {
-        ((p - a).dot(d) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(a + d * t)
 }
 
 /// Distance (pixels) from ink pixel `i` to the nearest background pixel.
