@@ -167,6 +167,13 @@ fields::params! {
             w_sem: f64 = 120.0, drag(Range::NON_NEGATIVE, 1.0);
             /// λ_overlap: weight of the letter-overlap penalty.
             lambda_overlap: f64 = 1.0, drag(Range::NON_NEGATIVE, 0.05);
+            /// How far λ_overlap rises once the figure has formed: from half way
+            /// through the run the overlap weight grows along ((2·i / steps − 1)⁺)²
+            /// to this many times `lambda_overlap` at the last step, so that letters
+            /// laid over each other are pushed apart late. 1 (the default) keeps it
+            /// constant; 20 reads about 3 points more in place, 1 less on the own
+            /// crops, with the same figure (README, "Tried for `camel`").
+            overlap_rise: f64 = 1.0, log_slider(1.0, 100.0);
             /// λ_clear: weight of the clearance term, which keeps each letter's centre
             /// line `clearance` stroke radii from every other letter's, so that a
             /// stroke laid across a neighbour (an `l` on an `e`) is pushed off it. 0
@@ -455,6 +462,16 @@ impl Params {
     }
 }
 
+impl Stage1Params {
+    /// λ_overlap at iteration `it`: `lambda_overlap` for the first half of
+    /// the run, then rising along ((2·it / steps − 1)⁺)² to `overlap_rise`
+    /// times it at the last step (and past it, when a run goes on).
+    pub fn overlap_weight(&self, it: usize) -> f64 {
+        let t = (2.0 * it as f64 / self.steps.max(1) as f64 - 1.0).clamp(0.0, 1.0);
+        self.lambda_overlap * (1.0 + (self.overlap_rise - 1.0) * t * t)
+    }
+}
+
 impl Stage2Params {
     /// A candidate's score needs one of its two weights.
     fn check_weights(&self) -> Result<()> {
@@ -630,6 +647,27 @@ mod tests {
         assert_eq!(Params::from_toml_str(&t).unwrap(), p);
         let j = serde_json::to_string(&p).unwrap();
         assert_eq!(Params::from_json_str(&j).unwrap(), p);
+    }
+
+    #[test]
+    fn the_overlap_weight_rises_only_in_the_second_half() {
+        let mut p = Params::default().stage1;
+        p.steps = 400;
+        p.lambda_overlap = 2.0;
+        p.overlap_rise = 1.0;
+        assert!([0, 200, 300, 400, 900]
+            .iter()
+            .all(|&it| p.overlap_weight(it) == 2.0));
+        p.overlap_rise = 21.0;
+        let w: Vec<f64> = (0..=500).map(|it| p.overlap_weight(it)).collect();
+        assert!(w[..=200].iter().all(|&v| v == 2.0), "{:?}", &w[..=200]);
+        assert!(w.windows(2).all(|v| v[1] >= v[0]));
+        assert!((w[300] - 2.0 * (1.0 + 20.0 * 0.25)).abs() < 1e-9, "{}", w[300]);
+        assert!((w[400] - 42.0).abs() < 1e-9 && (w[500] - 42.0).abs() < 1e-9);
+        let e = Params::from_toml_str("[stage1]\noverlap_rise = 0.5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("overlap_rise"), "{e}");
     }
 
     #[test]

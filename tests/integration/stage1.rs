@@ -604,3 +604,38 @@ fn the_figure_start_keeps_a_hand_set_layout() {
         assert_eq!(&pinned.stage1.canvas_joints(0, k), js, "letter {k} moved");
     }
 }
+
+/// Raising the overlap weight once the figure has formed
+/// (`stage1.overlap_rise`) takes letters laid over each other off one
+/// another, and the figure stays.
+#[test]
+fn a_late_overlap_rise_takes_letters_off_each_other_and_keeps_the_figure() {
+    let mut shared = Vec::new();
+    let mut ious = Vec::new();
+    for rise in [1.0, 40.0] {
+        let mut params = Params::default();
+        params.stage1.overlap_rise = rise;
+        let res = params.stage1.resolution;
+        let mut run = Pipeline::new("camel", "camel", 0, params).unwrap();
+        while !run.stage1.is_done() {
+            run.stage1.step().unwrap();
+        }
+        let masks = run.stage1.render_letters(0, res);
+        let n = res * res;
+        let k = masks.len() / n;
+        let (mut inked, mut both) = (0usize, 0usize);
+        for i in 0..n {
+            let on = (0..k).filter(|&l| masks[l * n + i] > 0.5).count();
+            inked += usize::from(on > 0);
+            both += usize::from(on > 1);
+        }
+        shared.push(both as f64 / inked.max(1) as f64);
+        ious.push(run.best_iou(&run.stage1.occupancy_at(0, res)).unwrap());
+    }
+    eprintln!(
+        "camel/camel seed 0: ink shared by two letters {:.3} → {:.3}, IoU {:.3} → {:.3}",
+        shared[0], shared[1], ious[0], ious[1]
+    );
+    assert!(shared[1] < 0.85 * shared[0], "{shared:?}");
+    assert!(ious[1] > ious[0] - 0.05, "{ious:?}");
+}

@@ -47,7 +47,8 @@ impl Stage1 {
         alpha_bar: f64,
         timings: &mut Timings,
     ) -> Result<Evaluated> {
-        let p = self.spec.params.stage1.clone();
+        let mut p = self.spec.params.stage1.clone();
+        p.lambda_overlap = p.overlap_weight(it);
         let res = p.resolution;
         let n = res * res;
         let npx = n as f64;
@@ -229,7 +230,8 @@ impl Stage1 {
         alpha_bar: f64,
         timings: &mut Timings,
     ) -> Result<Evaluated> {
-        let p = self.spec.params.stage1.clone();
+        let mut p = self.spec.params.stage1.clone();
+        p.lambda_overlap = p.overlap_weight(self.state.iteration);
         let res = p.resolution;
         let radius = self.stroke_radius() * res as f64;
         let t_render = Instant::now();
