@@ -170,10 +170,12 @@ fields::params! {
             /// How far λ_overlap rises once the figure has formed: from half way
             /// through the run the overlap weight grows along ((2·i / steps − 1)⁺)²
             /// to this many times `lambda_overlap` at the last step, so that letters
-            /// laid over each other are pushed apart late. 1 (the default) keeps it
-            /// constant; 20 reads about 3 points more in place, 1 less on the own
-            /// crops, with the same figure (README, "Tried for `camel`").
-            overlap_rise: f64 = 1.0, log_slider(1.0, 100.0);
+            /// laid over each other are pushed apart late. 1 keeps it constant.
+            // Measured (README, "Letters pushed apart late"): 20 reads 2.9 points
+            // more in place on seeds 0–2 and 3–5 alike, the own crops −1.0 / +2.0,
+            // the figure the same (final IoU −0.003 / −0.006); constant weights
+            // that push as hard cost figure.
+            overlap_rise: f64 = 20.0, log_slider(1.0, 100.0);
             /// λ_clear: weight of the clearance term, which keeps each letter's centre
             /// line `clearance` stroke radii from every other letter's, so that a
             /// stroke laid across a neighbour (an `l` on an `e`) is pushed off it. 0

@@ -168,6 +168,14 @@ fn predates_stroke_contrast(text: &str) -> bool {
         .unwrap_or(false)
 }
 
+/// Whether a project file's params (if any) were written before
+/// `stage1.overlap_rise` existed: it names no such setting.
+fn predates_overlap_rise(text: &str) -> bool {
+    serde_json::from_str::<serde_json::Value>(text)
+        .map(|v| v.pointer("/params/stage1/overlap_rise").is_none())
+        .unwrap_or(false)
+}
+
 impl ProjectFile {
     /// The file of a project nobody measured.
     pub fn new(project: Project) -> Self {
@@ -188,6 +196,11 @@ impl ProjectFile {
             // Written when Stage 1 drew every stroke at one radius: its state
             // was formed so, and reopens drawn so (whatever the default).
             f.params.layout.stroke_contrast = 0.0;
+        }
+        if predates_overlap_rise(text) {
+            // Written when the overlap weight stayed constant: it reopens to
+            // run as it did then.
+            f.params.stage1.overlap_rise = 1.0;
         }
         let silhouette = match (f.version, f.silhouette, f.prompt) {
             (1, None, Some(p)) => Silhouette::from_typed(&p),
@@ -352,6 +365,23 @@ mod tests {
         }
         let before = Project::from_json(&v.to_string()).unwrap();
         assert_eq!(before.run.params.layout.stroke_contrast, 0.0);
+    }
+
+    #[test]
+    fn a_file_from_before_the_overlap_rise_keeps_its_overlap_weight_constant() {
+        let now = project();
+        let text = now.to_json().unwrap();
+        let reopened = Project::from_json(&text).unwrap().run.params.stage1.overlap_rise;
+        assert_eq!(reopened, now.run.params.stage1.overlap_rise);
+        assert_eq!(reopened, 20.0, "the default");
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let stage1 = v
+            .pointer_mut("/params/stage1")
+            .and_then(|s| s.as_object_mut())
+            .unwrap();
+        assert!(stage1.remove("overlap_rise").is_some());
+        let before = Project::from_json(&v.to_string()).unwrap();
+        assert_eq!(before.run.params.stage1.overlap_rise, 1.0);
     }
 
     #[test]

@@ -10,14 +10,14 @@ use std::process::Command;
 /// `SHORT_OCR_MEASURED` of the letters; the median Stage 1 IoU is
 /// `SHORT_IOU_MEASURED`; the final calligram covers `SHORT_COVERAGE_MEASURED`
 /// of the occupancy (median) and its IoU with the prompt's silhouette is
-/// `SHORT_FINAL_IOU_MEASURED` (median; the defaults of 2026-12-22 with
-/// crossings overprinted, each letter drawn at 0.65–0.85 of the Stage 1
-/// stroke times its own size with fill 0.6: 16 of 22 letters; 14 of 22,
-/// 0.591 and 0.480 cut at 0.5–0.65 with fill 0.3).
+/// `SHORT_FINAL_IOU_MEASURED` (median; the defaults of 2026-12-24, started
+/// in the figure, the overlap weight rising 20 times over the run's second
+/// half: 16 of 22 letters; 17 of 22, 0.804, 0.754 and 0.618 with it
+/// constant).
 const SHORT_OCR_MEASURED: f64 = 0.727;
-const SHORT_IOU_MEASURED: f64 = 0.78;
-const SHORT_COVERAGE_MEASURED: f64 = 0.719;
-const SHORT_FINAL_IOU_MEASURED: f64 = 0.570;
+const SHORT_IOU_MEASURED: f64 = 0.802;
+const SHORT_COVERAGE_MEASURED: f64 = 0.764;
+const SHORT_FINAL_IOU_MEASURED: f64 = 0.623;
 
 #[test]
 fn short_quality_benchmark_reads_and_keeps_the_figure() {
