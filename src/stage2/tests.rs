@@ -191,6 +191,11 @@ fn settings(params: &Params) -> Stage2Config {
     Stage2Config::from_params(&params).expect("valid Stage 2 settings")
 }
 
+/// The largest distance between corresponding points of `a` and `b`.
+fn farthest(a: &[Point], b: &[Point]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| p.distance(*q)).fold(0.0, f64::max)
+}
+
 fn run(input: &Stage2Input) -> Stage2Output {
     match realize(input, &product(), &SkeletonScorer::new()) {
         Ok(out) => out,
@@ -446,18 +451,8 @@ fn fitting_moves_the_template_onto_its_support() {
     let inp = input(320, 220, letters, |_, _| false);
     let out = run(&inp);
     for (l, o) in inp.letters.iter().zip(&out.letters) {
-        let err = l
-            .joints
-            .iter()
-            .zip(&o.fitted_joints)
-            .map(|(a, b)| a.distance(*b))
-            .fold(0.0, f64::max);
-        let before = l
-            .joints
-            .iter()
-            .zip(&l.template)
-            .map(|(a, b)| a.distance(*b))
-            .fold(0.0, f64::max);
+        let err = farthest(&l.joints, &o.fitted_joints);
+        let before = farthest(&l.joints, &l.template);
         assert!(
             err < 0.25 * before && err < f64::from(l.stroke_radius),
             "{}: error {err}, before {before}",
@@ -775,12 +770,7 @@ fn a_letter_of_thick_and_thin_strokes_is_fitted_where_it_stands() {
         params.stage2.bend = 0.0;
         params.stage2.output_size = w.max(h);
         let out = realize(&inp, &settings(&params), &SkeletonScorer::new()).expect("valid input");
-        let worst = out.letters[0]
-            .fitted_joints
-            .iter()
-            .zip(&l.template)
-            .map(|(a, b)| a.distance(*b))
-            .fold(0.0, f64::max);
+        let worst = farthest(&out.letters[0].fitted_joints, &l.template);
         assert!(
             worst < 1.0,
             "{ch}: a joint fitted {worst:.2} px from where it stood"
