@@ -285,7 +285,13 @@ fields::params! {
         stage2: Stage2Params {
             /// Output resolution, pixels on the long side.
             output_size: usize = 1024, count(64, MAX_OUTPUT_SIZE);
-            /// Full width of the Voronoi protection band, pixels at 1024 (scaled with the size).
+            /// Full width of the Voronoi protection band between letters' regions, pixels
+            /// at 1024 (scaled with the size). It shows where `crossings` cuts or knocks
+            /// out. Overprinted (the default), each letter's stroke is drawn whole across
+            /// it and the fill keeps its own white, about a stroke wide, towards other
+            /// letters, so the band does not change the calligram.
+            // Measured (README, "What keeps `camel` from reading by eye"): 3, 8 and 14
+            // give the same calligram for camel, fish, BEAR and apple.
             band_width: f64 = 3.0, drag(Range::NON_NEGATIVE, 0.1);
             /// Candidate fill radii, as multiples of the Stage 1 stroke radius
             /// (comma-separated in the app).
