@@ -152,28 +152,26 @@ impl Project {
     }
 }
 
-/// Whether a project file's params (if any) were written before
-/// `stage1.figure_start` existed: it names no such setting.
-fn predates_figure_start(text: &str) -> bool {
-    serde_json::from_str::<serde_json::Value>(text)
-        .map(|v| v.pointer("/params/stage1/figure_start").is_none())
-        .unwrap_or(false)
-}
-
-/// Whether a project file's params (if any) were written before
-/// `layout.stroke_contrast` existed: it names no such setting.
-fn predates_stroke_contrast(text: &str) -> bool {
-    serde_json::from_str::<serde_json::Value>(text)
-        .map(|v| v.pointer("/params/layout/stroke_contrast").is_none())
-        .unwrap_or(false)
-}
-
-/// Whether a project file's params (if any) were written before
-/// `stage1.overlap_rise` existed: it names no such setting.
-fn predates_overlap_rise(text: &str) -> bool {
-    serde_json::from_str::<serde_json::Value>(text)
-        .map(|v| v.pointer("/params/stage1/overlap_rise").is_none())
-        .unwrap_or(false)
+/// Gives the settings newer than a project file, where its params (if any)
+/// do not name them, the value it ran with when it was written.
+fn reopen_as_written(text: &str, params: &mut Params) {
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(text) else {
+        return;
+    };
+    let lacks = |pointer: &str| v.pointer(pointer).is_none();
+    if lacks("/params/stage1/figure_start") {
+        // Written before runs started in the figure: from the row.
+        params.stage1.figure_start = false;
+    }
+    if lacks("/params/layout/stroke_contrast") {
+        // Written when Stage 1 drew every stroke at one radius: its state
+        // was formed so, and reopens drawn so (whatever the default).
+        params.layout.stroke_contrast = 0.0;
+    }
+    if lacks("/params/stage1/overlap_rise") {
+        // Written when the overlap weight stayed constant.
+        params.stage1.overlap_rise = 1.0;
+    }
 }
 
 impl ProjectFile {
@@ -187,21 +185,7 @@ impl ProjectFile {
     pub fn from_json(text: &str) -> Result<Self> {
         let mut f: FileJson = serde_json::from_str(text)
             .map_err(|e| Error::Project(format!("not a Telligram project file: {e}")))?;
-        if predates_figure_start(text) {
-            // Written before runs started in the figure: it reopens to run
-            // as it did then, from the row.
-            f.params.stage1.figure_start = false;
-        }
-        if predates_stroke_contrast(text) {
-            // Written when Stage 1 drew every stroke at one radius: its state
-            // was formed so, and reopens drawn so (whatever the default).
-            f.params.layout.stroke_contrast = 0.0;
-        }
-        if predates_overlap_rise(text) {
-            // Written when the overlap weight stayed constant: it reopens to
-            // run as it did then.
-            f.params.stage1.overlap_rise = 1.0;
-        }
+        reopen_as_written(text, &mut f.params);
         let silhouette = match (f.version, f.silhouette, f.prompt) {
             (1, None, Some(p)) => Silhouette::from_typed(&p),
             (2, Some(s), None) => s,
