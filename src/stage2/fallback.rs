@@ -1,9 +1,13 @@
 //! A letter must never be erased.
 //!
 //! When a letter's selected glyph is empty or tiny next to its own thinnest
-//! rendering Dilate(S_k, r_min) (its region was swallowed by neighbours, or it
-//! had no support), the glyph becomes that rendering without the region
-//! constraint; a collapsed skeleton is first rescaled to a minimum extent.
+//! rendering Dilate(S_k, r_min) (its region was swallowed by neighbours), the
+//! glyph becomes that rendering without the region constraint; a collapsed
+//! skeleton is first rescaled to a minimum extent. A letter with no support
+//! in the occupancy (Stage 1 pushed it out of the figure) is always drawn so:
+//! the pipeline gives it no region, sets it upright at the word's median size
+//! (its Stage 1 pose stretched it for nothing) and moves it wholly inside the
+//! image.
 //! Unconstrained glyphs are then carved away from the other letters' glyphs
 //! (keeping a one-pixel gap) unless carving would make them tiny again, in
 //! which case they are drawn over their neighbours and say so.

@@ -53,16 +53,32 @@ pub fn realize(
         occupied: super::occupied(&input.occupancy),
     };
     // Steps 1–2: support, hull, fit.
-    let work: Vec<Work> = input
+    let supports: Vec<BoxMask> = input
+        .letters
+        .iter()
+        .zip(&segs)
+        .map(|(l, s)| letter_support(l, s, &ctx))
+        .collect();
+    // The size a letter with no support is drawn at: the others' median
+    // (every letter's where none has support).
+    let supported = input.letters.iter().zip(&supports).filter(|(_, s)| s.area() > 0);
+    let typical = match median_scale(supported.map(|(l, _)| l)) {
+        s if s > 0.0 => s,
+        _ => median_scale(input.letters.iter()),
+    };
+    let mut work: Vec<Work> = input
         .letters
         .iter()
         .zip(segs)
-        .map(|(l, s)| prepare_letter(l, s, &ctx))
+        .zip(supports)
+        .map(|((l, s), support)| prepare_letter(l, s, support, typical, &ctx))
         .collect();
+    set_lost_apart(&mut work, w);
     // Step 3: regions.
     let segments: Vec<Segment> = work
         .iter()
         .enumerate()
+        .filter(|(_, l)| !l.lost)
         .flat_map(|(k, l)| {
             l.segs.iter().map(move |&[i, j]| Segment {
                 a: l.joints[i],
@@ -116,19 +132,48 @@ pub fn realize(
 }
 
 /// Steps 1–2 for one letter: support, hull Π_k, fitted skeleton and frame.
-fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) -> Work {
-    let (config, w) = (ctx.config, ctx.w);
-    let stroke = f64::from(letter.stroke_radius).max(ctx.min_radius);
-    let template = letter.template.clone();
-    let mut warnings = Vec::new();
-    let mut support = if letter.support.is_empty() {
-        let m = skeleton_mask_radii(&letter.joints, &segs, stroke, &letter.radii, ctx.image);
+/// Step 1's support of a letter: α_k > 0.5 on occupied pixels (its
+/// capsules there when it brings no α_k).
+fn letter_support(letter: &LetterInput, segs: &[[usize; 2]], ctx: &Ctx<'_>) -> BoxMask {
+    let w = ctx.w;
+    if letter.support.is_empty() {
+        let stroke = f64::from(letter.stroke_radius).max(ctx.min_radius);
+        let m = skeleton_mask_radii(&letter.joints, segs, stroke, &letter.radii, ctx.image);
         masked(&m, |x, y| ctx.occupied[y * w + x])
     } else {
         support_mask(&letter.support, &ctx.occupied, w, ctx.h)
-    };
+    }
+}
+
+/// Steps 1–2 for one letter, its `support` made: hull Π_k, fitted skeleton
+/// and frame. `typical` is the size (px per font unit) a letter with no
+/// support is drawn at.
+fn prepare_letter(
+    letter: &LetterInput,
+    segs: Vec<[usize; 2]>,
+    mut support: BoxMask,
+    typical: f64,
+    ctx: &Ctx<'_>,
+) -> Work {
+    let (config, w) = (ctx.config, ctx.w);
+    let stroke = f64::from(letter.stroke_radius).max(ctx.min_radius);
+    let mut template = letter.template.clone();
+    let mut template_frame = letter.frame.to_pixels;
+    let mut warnings = Vec::new();
+    // Stage 1 left it outside the figure (a pinned letter stays as pinned).
+    let lost = support.area() == 0 && !letter.pinned;
     if support.area() == 0 {
         warnings.push("no support in the occupancy; the template's capsules stand in".to_string());
+        if lost {
+            // Stage 1 pushed the letter out of the figure, and its pose
+            // (stretched, squashed) shaped nothing: it is drawn as its
+            // font draws it, upright at the word's size, where it lay.
+            if let Some(upright) = upright_frame(&template, template_frame, typical, (w, ctx.h)) {
+                let to_upright = upright * template_frame.inverse();
+                template.iter_mut().for_each(|p| *p = to_upright * *p);
+                template_frame = upright;
+            }
+        }
         support = skeleton_mask_radii(&template, &segs, stroke, &letter.radii, ctx.image);
     }
     let hull_pts = if support.area() > 0 {
@@ -143,7 +188,9 @@ fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) ->
         max_scale: f64::from(config.max_fit_scale),
         max_shift: f64::from(config.max_joint_shift) * stroke,
     };
-    let (mut joints, mut affine) = if letter.pinned {
+    // A lost letter is drawn as placed: a fit to its capsules cut at the
+    // image's edge would squash it.
+    let (mut joints, mut affine) = if letter.pinned || lost {
         (template.clone(), Affine::IDENTITY)
     } else {
         fit_letter(
@@ -159,19 +206,27 @@ fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) ->
     };
     let mut rest = joints.clone();
     let bend = f64::from(config.bend);
-    if !letter.pinned && bend > 0.0 && letter.joints.len() == joints.len() {
+    // A letter with no support keeps no bends: they were drawn nowhere in
+    // the figure (Stage 1 pushed it out, often far past the canvas).
+    if !letter.pinned && !lost && bend > 0.0 && letter.joints.len() == joints.len() {
         // Towards Stage 1's bent skeleton (the support was drawn from it).
         for (j, &bent) in joints.iter_mut().zip(&letter.joints) {
             *j = j.lerp(bent, bend);
         }
     }
-    if let Some(shift) = shift_into_image(&joints, w, ctx.h) {
+    let drawn = sized_stroke(stroke, affine * template_frame, config).max(ctx.min_radius);
+    // A letter outside the figure is drawn whole (its skeleton's strokes),
+    // half a stroke inside the image's edge; one with support stays where
+    // Stage 1 put it unless its middle left the image.
+    let whole_box = lost
+        .then(|| bounds(&joints).map(|r| r.inflate(drawn, drawn)))
+        .flatten();
+    if let Some(shift) = shift_into_image(&joints, whole_box, 0.5 * drawn, w, ctx.h) {
         warnings.push("the letter lay outside the image; moved inside".to_string());
         joints.iter_mut().for_each(|p| *p += shift);
         rest.iter_mut().for_each(|p| *p += shift);
         affine = Affine::translate(shift) * affine;
     }
-    let template_frame = letter.frame.to_pixels;
     let frame = affine * template_frame;
     Work {
         segs,
@@ -182,6 +237,7 @@ fn prepare_letter(letter: &LetterInput, segs: Vec<[usize; 2]>, ctx: &Ctx<'_>) ->
         template_frame,
         hull: hull_pts,
         stroke: sized_stroke(stroke, frame, config).max(ctx.min_radius),
+        lost,
         warnings,
     }
 }
@@ -344,7 +400,9 @@ fn realise_glyphs(
             min_fraction: f64::from(config.min_glyph_fraction),
             min_extent: f64::from(config.min_glyph_extent) * ctx.scale,
         };
-        if let Some(rescue) = fallback::rescue(&l, filled.glyph.area(), &limits, ctx.image) {
+        // A lost letter has no region: it is drawn whole, as a rescue is.
+        let area = if l.lost { 0 } else { filled.glyph.area() };
+        if let Some(rescue) = fallback::rescue(&l, area, &limits, ctx.image) {
             rescues.push((k, rescue));
         }
         // The font's own curves, bent as the outline is: the letter's path
@@ -562,9 +620,142 @@ fn fit_letter(
     (joints, affine)
 }
 
-/// The translation that brings the joints' bbox centre into the image, if
-/// it lies outside.
-fn shift_into_image(joints: &[Point], w: usize, h: usize) -> Option<Vec2> {
+/// Lost letters (no support; each moved wholly inside the image on its
+/// own, often onto the same edge) are set side by side in reading order:
+/// those on the image's right half from the last one leftwards, those on
+/// its left half from the first one rightwards, each moved sideways,
+/// towards the image's middle, until its box (its joints widened by its
+/// stroke) is half a stroke clear of those already set (at most to the
+/// image's edge).
+fn set_lost_apart(work: &mut [Work], w: usize) {
+    let centre_x = |l: &Work| bounds(&l.joints).map(|r| r.center().x);
+    let lost: Vec<usize> = (0..work.len()).filter(|&k| work[k].lost).collect();
+    let right = |k: &usize| centre_x(&work[*k]).is_some_and(|x| x > 0.5 * w as f64);
+    let (mut on_right, on_left): (Vec<usize>, Vec<usize>) = lost.into_iter().partition(right);
+    on_right.reverse();
+    let mut placed: Vec<kurbo::Rect> = Vec::new();
+    for (k, leftwards) in on_right
+        .into_iter()
+        .map(|k| (k, true))
+        .chain(on_left.into_iter().map(|k| (k, false)))
+    {
+        let l = &mut work[k];
+        let Some(mut r) = bounds(&l.joints).map(|r| r.inflate(l.stroke, l.stroke)) else {
+            continue;
+        };
+        let gap = 0.5 * l.stroke;
+        let mut dx = 0.0;
+        for _ in 0..placed.len() {
+            let Some(o) = placed.iter().find(|o| o.intersect(r).area() > 0.0) else {
+                break;
+            };
+            let step = if leftwards {
+                o.x0 - gap - r.x1
+            } else {
+                o.x1 + gap - r.x0
+            };
+            r = r + Vec2::new(step, 0.0);
+            dx += step;
+        }
+        // Kept on the image where it can be.
+        let fix = if r.x0 < 0.0 {
+            -r.x0
+        } else if r.x1 > w as f64 {
+            w as f64 - r.x1
+        } else {
+            0.0
+        };
+        dx += fix;
+        r = r + Vec2::new(fix, 0.0);
+        if dx != 0.0 {
+            let v = Vec2::new(dx, 0.0);
+            l.joints.iter_mut().for_each(|p| *p += v);
+            l.rest.iter_mut().for_each(|p| *p += v);
+            l.frame = Affine::translate(v) * l.frame;
+        }
+        placed.push(r);
+    }
+}
+
+/// The median of the letters' scales (px per font unit along each frame's
+/// shorter axis: a letter Stage 1 stretched counts at its unstretched
+/// size); 0 where no frame has a finite, positive one.
+fn median_scale<'a>(letters: impl Iterator<Item = &'a LetterInput>) -> f64 {
+    let mut s: Vec<f64> = letters
+        .map(|l| {
+            let [a, b, c, d, _, _] = l.frame.to_pixels.as_coeffs();
+            // The smaller singular value: √ of MᵀM's smaller eigenvalue.
+            let (p, q, r) = (a * a + b * b, a * c + b * d, c * c + d * d);
+            let mean = 0.5 * (p + r);
+            let rad = (0.25 * (p - r) * (p - r) + q * q).sqrt();
+            (mean - rad).max(0.0).sqrt()
+        })
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .collect();
+    s.sort_by(f64::total_cmp);
+    s.get(s.len() / 2).copied().unwrap_or(0.0)
+}
+
+/// The most of the image's width or height a lost letter's skeleton spans.
+const LOST_FIT: f64 = 0.6;
+
+/// The frame that draws a letter upright (no rotation, stretch or shear) at
+/// `scale` px per font unit, its joints' box centred where `template` (the
+/// joints placed by `frame`) has it, and at most [`LOST_FIT`] of the
+/// `image`'s (width, height) across; the frame's handedness is kept (an
+/// outline font's y-up units stay flipped). `None` where `frame` or `scale`
+/// cannot give one.
+fn upright_frame(template: &[Point], frame: Affine, scale: f64, image: (usize, usize)) -> Option<Affine> {
+    let det = frame.determinant();
+    if !(scale.is_finite() && scale > 0.0 && det.is_finite() && det.abs() > 1e-12) {
+        return None;
+    }
+    let centre = bounds(template)?.center();
+    let font = frame.inverse();
+    let units: Vec<Point> = template.iter().map(|&p| font * p).collect();
+    let b = bounds(&units)?;
+    let middle = b.center();
+    // At most [`LOST_FIT`] of the image's width and height.
+    let room = |side: usize, extent: f64| {
+        if extent > 1e-9 {
+            LOST_FIT * side as f64 / extent
+        } else {
+            f64::INFINITY
+        }
+    };
+    let scale = scale.min(room(image.0, b.width())).min(room(image.1, b.height()));
+    let linear = Affine::new([scale, 0.0, 0.0, scale * det.signum(), 0.0, 0.0]);
+    let upright = Affine::translate(centre.to_vec2()) * linear * Affine::translate(-middle.to_vec2());
+    upright.is_finite().then_some(upright)
+}
+
+/// The translation that brings a letter into the image, if it needs one:
+/// the whole of `whole` (what the letter draws), `margin` px inside the
+/// edge where the image has room (centred where it has none), when given;
+/// else the joints' bbox centre, where it lies outside.
+fn shift_into_image(
+    joints: &[Point],
+    whole: Option<kurbo::Rect>,
+    margin: f64,
+    w: usize,
+    h: usize,
+) -> Option<Vec2> {
+    if let Some(r) = whole.filter(|r| r.is_finite()) {
+        let axis = |lo: f64, hi: f64, size: f64| {
+            let m = margin.min(((size - (hi - lo)) * 0.5).max(0.0));
+            if hi - lo > size - 2.0 * m {
+                0.5 * size - 0.5 * (lo + hi)
+            } else if lo < m {
+                m - lo
+            } else if hi > size - m {
+                size - m - hi
+            } else {
+                0.0
+            }
+        };
+        let v = Vec2::new(axis(r.x0, r.x1, w as f64), axis(r.y0, r.y1, h as f64));
+        return (v.hypot() > 1e-9).then_some(v);
+    }
     let c = bounds(joints)?.center();
     let inside = Point::new(c.x.clamp(0.5, w as f64 - 0.5), c.y.clamp(0.5, h as f64 - 0.5));
     (inside != c).then(|| inside - c)

@@ -393,6 +393,94 @@ fn letter_without_support_is_not_erased() {
 }
 
 #[test]
+fn a_letter_pushed_off_the_image_is_drawn_whole_and_upright_inside_it() {
+    // Stage 1 pushed the "L" past the right edge, turned it a quarter turn
+    // and squashed it to a third of its height, as it does a bar of a heavy
+    // face that finds no room in the figure.
+    let (w, h) = (300, 180);
+    let s = 6.0;
+    let mut lost = letter('L', s, (0.0, 0.0), |p| p);
+    let pose = Affine::translate((520.0, 40.0))
+        * Affine::rotate(std::f64::consts::FRAC_PI_2)
+        * Affine::scale_non_uniform(1.0, 1.0 / 3.0);
+    lost.template.iter_mut().for_each(|p| *p = pose * *p);
+    lost.joints = lost.template.clone();
+    lost.frame.to_pixels = pose * lost.frame.to_pixels;
+    let kept = input(w, h, vec![letter('I', s, (20.0, 20.0), |p| p)], |_, _| false);
+    let inp = Stage2Input {
+        letters: vec![kept.letters[0].clone(), lost],
+        ..kept
+    };
+    let out = run(&inp);
+    let l = &out.letters[1];
+    // It takes no region: the figure stays the other letter's.
+    assert!(out.labels.iter().all(|&k| k != 1));
+    assert_eq!(out.letters[0].region_area, out.occupied_area);
+    assert!(
+        out.letters[0].warnings.is_empty(),
+        "{:?}",
+        out.letters[0].warnings
+    );
+    // Whole inside the image, clear of its edge.
+    let g = &l.glyph;
+    assert!(g.area() > 100, "area {}", g.area());
+    assert!(
+        g.x0 > 0 && g.x0 + g.width < w && g.y0 > 0 && g.y0 + g.height < h,
+        "{g:?}"
+    );
+    // Upright at the word's size: the L's stem stands (its box taller than
+    // wide, about the "I"'s height: 21 font units × 6), its foot to the right
+    // of the stem at the bottom.
+    let box_h = g.height as f64;
+    assert!(
+        box_h > 1.2 * g.width as f64 && (box_h - 21.0 * s).abs() < 3.0 * s,
+        "{}×{}",
+        g.width,
+        g.height
+    );
+    let stem_x = l.fitted_joints[0].x;
+    assert!((l.fitted_joints[1].x - stem_x).abs() < 1e-6 && l.fitted_joints[2].x > stem_x + 10.0 * s);
+    assert!(l.fallback && !l.path.is_empty());
+    for what in ["no support", "moved inside"] {
+        assert!(
+            l.warnings.iter().any(|w| w.contains(what)),
+            "{what}: {:?}",
+            l.warnings
+        );
+    }
+}
+
+#[test]
+fn letters_pushed_off_the_same_edge_are_set_side_by_side() {
+    // Two "I"s Stage 1 pushed past the right edge at the same height.
+    let (w, h) = (300, 180);
+    let s = 6.0;
+    let kept = input(w, h, vec![letter('L', s, (20.0, 20.0), |p| p)], |_, _| false);
+    let mut letters = kept.letters.clone();
+    for x in [420.0, 480.0] {
+        letters.push(letter('I', s, (x, 20.0), |p| p));
+    }
+    let out = run(&Stage2Input { letters, ..kept });
+    let boxes: Vec<(usize, usize)> = out.letters[1..]
+        .iter()
+        .map(|l| {
+            let g = &l.glyph;
+            assert!(g.area() > 50 && g.x0 + g.width < w, "{g:?}");
+            (g.x0, g.x0 + g.width)
+        })
+        .collect();
+    // Reading order kept: the first stands left of the second, clear of it.
+    assert!(boxes[0].1 < boxes[1].0, "{boxes:?}");
+    for l in &out.letters[1..] {
+        assert!(
+            !l.warnings.iter().any(|w| w.contains("overlaps")),
+            "{:?}",
+            l.warnings
+        );
+    }
+}
+
+#[test]
 fn empty_occupancy_still_draws_every_letter() {
     let mut inp = lio(260, 180);
     inp.occupancy.fill(0.0);

@@ -17,5 +17,8 @@ pub(super) struct Work {
     pub(super) template_frame: Affine,
     pub(super) hull: Vec<Point>,
     pub(super) stroke: f64,
+    /// The letter had no support in the occupancy (Stage 1 left it outside
+    /// the figure): it takes no region and is drawn whole where it lies.
+    pub(super) lost: bool,
     pub(super) warnings: Vec<String>,
 }
