@@ -64,6 +64,16 @@ pub(super) fn rescue(l: &Work, area: usize, limits: &Limits, image: PixRect) -> 
     })
 }
 
+impl Rescue {
+    /// The same rescue without its warning (the letter's own says why).
+    pub(super) fn quiet(self) -> Self {
+        Rescue {
+            warning: String::new(),
+            ..self
+        }
+    }
+}
+
 /// Installs the rescues into `letters`, carving each away from the glyphs
 /// already placed (normal glyphs first, then rescues in reading order).
 pub(super) fn apply(letters: &mut [LetterOutput], rescues: Vec<(usize, Rescue)>, w: usize, h: usize) {
@@ -79,7 +89,9 @@ pub(super) fn apply(letters: &mut [LetterOutput], rescues: Vec<(usize, Rescue)>,
         let Some(out) = letters.get_mut(k) else {
             continue;
         };
-        out.warnings.push(r.warning);
+        if !r.warning.is_empty() {
+            out.warnings.push(r.warning);
+        }
         let carved = carve(&r.glyph, &owner, w, h, k as i32);
         let keep_carved = carved.area() > 0 && carved.area() as f64 >= r.min_fraction * r.glyph.area() as f64;
         out.glyph = if keep_carved {

@@ -162,8 +162,15 @@ fn prepare_letter(
     let mut warnings = Vec::new();
     // Stage 1 left it outside the figure (a pinned letter stays as pinned).
     let lost = support.area() == 0 && !letter.pinned;
-    if support.area() == 0 {
+    if lost {
+        warnings.push(
+            "no support in the occupancy (Stage 1 left it outside the figure); drawn whole, upright, inside the image"
+                .to_string(),
+        );
+    } else if support.area() == 0 {
         warnings.push("no support in the occupancy; the template's capsules stand in".to_string());
+    }
+    if support.area() == 0 {
         if lost {
             // Stage 1 pushed the letter out of the figure, and its pose
             // (stretched, squashed) shaped nothing: it is drawn as its
@@ -222,7 +229,9 @@ fn prepare_letter(
         .then(|| bounds(&joints).map(|r| r.inflate(drawn, drawn)))
         .flatten();
     if let Some(shift) = shift_into_image(&joints, whole_box, 0.5 * drawn, w, ctx.h) {
-        warnings.push("the letter lay outside the image; moved inside".to_string());
+        if !lost {
+            warnings.push("the letter lay outside the image; moved inside".to_string());
+        }
         joints.iter_mut().for_each(|p| *p += shift);
         rest.iter_mut().for_each(|p| *p += shift);
         affine = Affine::translate(shift) * affine;
@@ -403,7 +412,8 @@ fn realise_glyphs(
         // A lost letter has no region: it is drawn whole, as a rescue is.
         let area = if l.lost { 0 } else { filled.glyph.area() };
         if let Some(rescue) = fallback::rescue(&l, area, &limits, ctx.image) {
-            rescues.push((k, rescue));
+            // Its own warning says how a lost letter is drawn.
+            rescues.push((k, if l.lost { rescue.quiet() } else { rescue }));
         }
         // The font's own curves, bent as the outline is: the letter's path
         // where its glyph keeps the whole outline.

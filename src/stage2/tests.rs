@@ -283,9 +283,10 @@ fn band_separates_touching_letters() {
 
 #[test]
 fn swallowed_letter_is_redrawn_beside_its_neighbour() {
-    // Stage 1 left this "I" with no mass of its own, its template crossing the
-    // "L"'s bar: its region is a small wedge of the bar, so it is redrawn
-    // from its skeleton outside the region and carved out of the "L".
+    // Stage 1 left this "I" with no mass of its own (its support lies off
+    // the occupancy), its template crossing the "L"'s bar: it takes no
+    // region, so it is drawn whole from its skeleton and carved out of the
+    // "L".
     let s = 6.0;
     let only_l = input(260, 220, vec![letter('L', s, (20.0, 20.0), |p| p)], |_, _| false);
     let swallowed = letter('I', s, (56.0, 60.0), |p| p + Vec2::new(100.0, 0.0));
@@ -298,7 +299,7 @@ fn swallowed_letter_is_redrawn_beside_its_neighbour() {
     assert!(i.fallback, "{:?}", i.candidates);
     assert!(i.glyph.area() > 1000, "area {}", i.glyph.area());
     assert!(
-        i.warnings.iter().any(|w| w.contains("outside its region")),
+        i.warnings.iter().any(|w| w.contains("drawn whole")),
         "{:?}",
         i.warnings
     );
@@ -441,13 +442,9 @@ fn a_letter_pushed_off_the_image_is_drawn_whole_and_upright_inside_it() {
     let stem_x = l.fitted_joints[0].x;
     assert!((l.fitted_joints[1].x - stem_x).abs() < 1e-6 && l.fitted_joints[2].x > stem_x + 10.0 * s);
     assert!(l.fallback && !l.path.is_empty());
-    for what in ["no support", "moved inside"] {
-        assert!(
-            l.warnings.iter().any(|w| w.contains(what)),
-            "{what}: {:?}",
-            l.warnings
-        );
-    }
+    // One warning says what happened, in the user's words.
+    assert_eq!(l.warnings.len(), 1, "{:?}", l.warnings);
+    assert!(l.warnings[0].contains("outside the figure") && l.warnings[0].contains("drawn whole"));
 }
 
 #[test]
