@@ -4,7 +4,8 @@
 //! rendering Dilate(S_k, r_min) (its region was swallowed by neighbours), the
 //! glyph becomes that rendering without the region constraint; a collapsed
 //! skeleton is first rescaled to a minimum extent. A letter with no support
-//! in the occupancy (Stage 1 pushed it out of the figure) is always drawn so:
+//! in the occupancy (Stage 1 pushed it out of the figure; not pinned) is
+//! always drawn so:
 //! the pipeline gives it no region, sets it upright at the word's median size
 //! (its Stage 1 pose stretched it for nothing) and moves it wholly inside the
 //! image.
@@ -36,7 +37,8 @@ pub(super) struct Rescue {
     min_fraction: f64,
     /// New skeleton and frame when the skeleton had to be rescaled.
     rescaled: Option<(Vec<Point>, Affine)>,
-    warning: String,
+    /// What the report says of it; `None`: the letter's own warning says it.
+    warning: Option<String>,
 }
 
 /// Decides whether letter `l`, whose selected glyph has `area` pixels, needs
@@ -60,7 +62,7 @@ pub(super) fn rescue(l: &Work, area: usize, limits: &Limits, image: PixRect) -> 
         r_min: limits.r_min,
         min_fraction: limits.min_fraction,
         rescaled,
-        warning,
+        warning: Some(warning),
     })
 }
 
@@ -68,7 +70,7 @@ impl Rescue {
     /// The same rescue without its warning (the letter's own says why).
     pub(super) fn quiet(self) -> Self {
         Rescue {
-            warning: String::new(),
+            warning: None,
             ..self
         }
     }
@@ -89,9 +91,7 @@ pub(super) fn apply(letters: &mut [LetterOutput], rescues: Vec<(usize, Rescue)>,
         let Some(out) = letters.get_mut(k) else {
             continue;
         };
-        if !r.warning.is_empty() {
-            out.warnings.push(r.warning);
-        }
+        out.warnings.extend(r.warning);
         let carved = carve(&r.glyph, &owner, w, h, k as i32);
         let keep_carved = carved.area() > 0 && carved.area() as f64 >= r.min_fraction * r.glyph.area() as f64;
         out.glyph = if keep_carved {

@@ -131,7 +131,6 @@ pub fn realize(
     })
 }
 
-/// Steps 1–2 for one letter: support, hull Π_k, fitted skeleton and frame.
 /// Step 1's support of a letter: α_k > 0.5 on occupied pixels (its
 /// capsules there when it brings no α_k).
 fn letter_support(letter: &LetterInput, segs: &[[usize; 2]], ctx: &Ctx<'_>) -> BoxMask {
@@ -160,27 +159,25 @@ fn prepare_letter(
     let mut template = letter.template.clone();
     let mut template_frame = letter.frame.to_pixels;
     let mut warnings = Vec::new();
+    let unsupported = support.area() == 0;
     // Stage 1 left it outside the figure (a pinned letter stays as pinned).
-    let lost = support.area() == 0 && !letter.pinned;
+    let lost = unsupported && !letter.pinned;
     if lost {
         warnings.push(
             "no support in the occupancy (Stage 1 left it outside the figure); drawn whole, upright, inside the image"
                 .to_string(),
         );
-    } else if support.area() == 0 {
+        // Its pose (stretched, squashed) shaped nothing: it is drawn as its
+        // font draws it, upright at the word's size, where it lay.
+        if let Some(upright) = upright_frame(&template, template_frame, typical, (w, ctx.h)) {
+            let to_upright = upright * template_frame.inverse();
+            template.iter_mut().for_each(|p| *p = to_upright * *p);
+            template_frame = upright;
+        }
+    } else if unsupported {
         warnings.push("no support in the occupancy; the template's capsules stand in".to_string());
     }
-    if support.area() == 0 {
-        if lost {
-            // Stage 1 pushed the letter out of the figure, and its pose
-            // (stretched, squashed) shaped nothing: it is drawn as its
-            // font draws it, upright at the word's size, where it lay.
-            if let Some(upright) = upright_frame(&template, template_frame, typical, (w, ctx.h)) {
-                let to_upright = upright * template_frame.inverse();
-                template.iter_mut().for_each(|p| *p = to_upright * *p);
-                template_frame = upright;
-            }
-        }
+    if unsupported {
         support = skeleton_mask_radii(&template, &segs, stroke, &letter.radii, ctx.image);
     }
     let hull_pts = if support.area() > 0 {
@@ -221,17 +218,21 @@ fn prepare_letter(
             *j = j.lerp(bent, bend);
         }
     }
+    // The drawn stroke (a shift below leaves the frame's scale as it is).
     let drawn = sized_stroke(stroke, affine * template_frame, config).max(ctx.min_radius);
     // A letter outside the figure is drawn whole (its skeleton's strokes),
     // half a stroke inside the image's edge; one with support stays where
     // Stage 1 put it unless its middle left the image.
-    let whole_box = lost
-        .then(|| bounds(&joints).map(|r| r.inflate(drawn, drawn)))
-        .flatten();
-    if let Some(shift) = shift_into_image(&joints, whole_box, 0.5 * drawn, w, ctx.h) {
-        if !lost {
+    let shift = if lost {
+        bounds(&joints).and_then(|r| box_into_image(r.inflate(drawn, drawn), 0.5 * drawn, w, ctx.h))
+    } else {
+        let shift = centre_into_image(&joints, w, ctx.h);
+        if shift.is_some() {
             warnings.push("the letter lay outside the image; moved inside".to_string());
         }
+        shift
+    };
+    if let Some(shift) = shift {
         joints.iter_mut().for_each(|p| *p += shift);
         rest.iter_mut().for_each(|p| *p += shift);
         affine = Affine::translate(shift) * affine;
@@ -245,7 +246,7 @@ fn prepare_letter(
         frame,
         template_frame,
         hull: hull_pts,
-        stroke: sized_stroke(stroke, frame, config).max(ctx.min_radius),
+        stroke: drawn,
         lost,
         warnings,
     }
@@ -739,33 +740,32 @@ fn upright_frame(template: &[Point], frame: Affine, scale: f64, image: (usize, u
     upright.is_finite().then_some(upright)
 }
 
-/// The translation that brings a letter into the image, if it needs one:
-/// the whole of `whole` (what the letter draws), `margin` px inside the
-/// edge where the image has room (centred where it has none), when given;
-/// else the joints' bbox centre, where it lies outside.
-fn shift_into_image(
-    joints: &[Point],
-    whole: Option<kurbo::Rect>,
-    margin: f64,
-    w: usize,
-    h: usize,
-) -> Option<Vec2> {
-    if let Some(r) = whole.filter(|r| r.is_finite()) {
-        let axis = |lo: f64, hi: f64, size: f64| {
-            let m = margin.min(((size - (hi - lo)) * 0.5).max(0.0));
-            if hi - lo > size - 2.0 * m {
-                0.5 * size - 0.5 * (lo + hi)
-            } else if lo < m {
-                m - lo
-            } else if hi > size - m {
-                size - m - hi
-            } else {
-                0.0
-            }
-        };
-        let v = Vec2::new(axis(r.x0, r.x1, w as f64), axis(r.y0, r.y1, h as f64));
-        return (v.hypot() > 1e-9).then_some(v);
+/// The translation that brings the box `r` (what a letter draws) wholly
+/// into the image, `margin` px inside its edge where it has room (centred
+/// where it has none), if it needs one.
+fn box_into_image(r: kurbo::Rect, margin: f64, w: usize, h: usize) -> Option<Vec2> {
+    if !r.is_finite() {
+        return None;
     }
+    let axis = |lo: f64, hi: f64, size: f64| {
+        let m = margin.min(((size - (hi - lo)) * 0.5).max(0.0));
+        if hi - lo > size - 2.0 * m {
+            0.5 * size - 0.5 * (lo + hi)
+        } else if lo < m {
+            m - lo
+        } else if hi > size - m {
+            size - m - hi
+        } else {
+            0.0
+        }
+    };
+    let v = Vec2::new(axis(r.x0, r.x1, w as f64), axis(r.y0, r.y1, h as f64));
+    (v.hypot() > 1e-9).then_some(v)
+}
+
+/// The translation that brings the joints' bbox centre into the image, if
+/// it lies outside.
+fn centre_into_image(joints: &[Point], w: usize, h: usize) -> Option<Vec2> {
     let c = bounds(joints)?.center();
     let inside = Point::new(c.x.clamp(0.5, w as f64 - 0.5), c.y.clamp(0.5, h as f64 - 0.5));
     (inside != c).then(|| inside - c)
