@@ -9,7 +9,7 @@
 //!
 //! | control | 0 | default | 1 |
 //! |---|---|---|---|
-//! | `figure` | `lambda_clear` 0.1 (letters kept apart: no stroke across a neighbour), and below 0.5 the run starts from the row (`figure_start` off) | 0.5: the defaults | `lambda_read` 0, `limit_stiffness` 0 (no readability force, no pose limits) |
+//! | `figure` | `lambda_clear` 0.1 (letters kept apart: no stroke across a neighbour), and below 0.5 the run starts from the row (`figure_start` off) | 0.5: the defaults | `lambda_read` 0, `lambda_inside` 0, `limit_stiffness` 0 (no readability force, letters may lie over each other, no pose limits) |
 //! | `fill` | `stage2.fill` 0 (thin strokes) | `stage2.fill`'s default | `stage2.fill` 1 (filled) |
 //! | `weight` | `stage2.radius_factors` ×½ | 0.5: the defaults | `stage2.radius_factors` ×2 |
 //!
@@ -289,8 +289,9 @@ fn clamp_unit(v: f64) -> f64 {
 /// a weaker pull to the figure and tighter pose limits, read no better on the
 /// quality set: README, "Presets"). Above 0.5 (`t` = 2·figure − 1, 0 → 1):
 /// the readability weight falls as (1 − t)², through the sweep's measured
-/// points 20, 5 (at 0.75) and 0, and the limits' stiffness to 0 (the sweep's
-/// `no-read-no-limits` point).
+/// points 20, 5 (at 0.75) and 0, the interior term's weight with it (letters
+/// may lie over each other again at 1) and the limits' stiffness to 0 (the
+/// sweep's `no-read-no-limits` point).
 fn apply_figure(figure: f64, p: &mut Params) {
     let d = Params::default().stage1;
     let f = clamp_unit(figure);
@@ -305,12 +306,14 @@ fn apply_figure(figure: f64, p: &mut Params) {
     if f <= 0.5 {
         let s = 1.0 - 2.0 * f;
         s1.lambda_clear = d.lambda_clear + (LEGIBLE_CLEAR - d.lambda_clear) * s;
+        s1.lambda_inside = d.lambda_inside;
         s1.lambda_read = d.lambda_read;
         s1.limit_stiffness = d.limit_stiffness;
     } else {
         let t = 2.0 * f - 1.0;
         s1.lambda_clear = d.lambda_clear;
         s1.lambda_read = d.lambda_read * (1.0 - t) * (1.0 - t);
+        s1.lambda_inside = d.lambda_inside * (1.0 - t) * (1.0 - t);
         s1.limit_stiffness = d.limit_stiffness * (1.0 - t);
     }
 }
@@ -433,6 +436,7 @@ mod tests {
         });
         let s = &legible.stage1;
         close(s.lambda_clear, 0.1);
+        close(s.lambda_inside, Params::default().stage1.lambda_inside);
         close(s.w_sem, 120.0);
         close(s.lambda_read, 20.0);
         close(s.max_rotation, 20.0);
@@ -451,6 +455,7 @@ mod tests {
         close(s.w_sem, 120.0);
         close(s.lambda_clear, 0.0);
         close(s.lambda_read, 0.0);
+        close(s.lambda_inside, 0.0);
         close(s.limit_stiffness, 0.0);
         close(s.max_rotation, 20.0);
         // The sweep's read-5 point.

@@ -186,6 +186,16 @@ fields::params! {
             /// The clearance term's distance between two letters' centre lines, in
             /// stroke radii (2: Stage 1's strokes just touch).
             clearance: f64 = 2.5, drag(Range::NON_NEGATIVE, 0.05);
+            /// λ_inside: weight of the interior term, which keeps each letter's
+            /// ink out of the other letters' convex hulls (a letter laid over
+            /// another, a stroke in the mouth of a `c`), rising with λ_overlap's
+            /// schedule. 0 turns it off; the Figure control's figure half lowers
+            /// it to 0 with the readability weight.
+            // Measured (README, "Letters kept out of each other"; full set, 3
+            // seeds): 12 reads about 10 points more in place for the same own
+            // crops, for about 10 points of the final top-5; 5 and 8 give less
+            // reading for nearly the same figure, 40 loses the own crops.
+            lambda_inside: f64 = 12.0, drag(Range::NON_NEGATIVE, 0.05);
             /// λ_single: weight of the single-component term.
             lambda_single: f64 = 12.0, drag(Range::NON_NEGATIVE, 0.1);
             /// λ_area: weight of the area-share floor that keeps letters from shrinking to dots.
@@ -475,8 +485,20 @@ impl Stage1Params {
     /// the run, then rising along ((2·it / steps − 1)⁺)² to `overlap_rise`
     /// times it at the last step (and past it, when a run goes on).
     pub fn overlap_weight(&self, it: usize) -> f64 {
+        self.lambda_overlap * self.overlap_rise_at(it)
+    }
+
+    /// λ_inside at iteration `it`: it rises with λ_overlap
+    /// ([`Self::overlap_weight`]).
+    pub fn inside_weight(&self, it: usize) -> f64 {
+        self.lambda_inside * self.overlap_rise_at(it)
+    }
+
+    /// The late rise's factor at iteration `it`: 1 for the first half of the
+    /// run, then 1 + (`overlap_rise` − 1)·((2·it / steps − 1)⁺)².
+    fn overlap_rise_at(&self, it: usize) -> f64 {
         let t = (2.0 * it as f64 / self.steps.max(1) as f64 - 1.0).clamp(0.0, 1.0);
-        self.lambda_overlap * (1.0 + (self.overlap_rise - 1.0) * t * t)
+        1.0 + (self.overlap_rise - 1.0) * t * t
     }
 }
 

@@ -7,6 +7,7 @@
 pub(crate) mod arrangement;
 pub(crate) mod clearance;
 mod figure_start;
+pub(crate) mod interior;
 pub(crate) mod legibility;
 pub(crate) mod losses;
 pub(crate) mod morphology;

@@ -75,7 +75,7 @@ impl State {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Losses {
     /// The objective the step descends: `w_sem`·`vsd` plus the λ-weighted
-    /// overlap, single and area terms.
+    /// overlap, single, area, interior and clearance terms.
     pub total: f64,
     /// The score-distillation term: the prior's gradient times the occupancy,
     /// averaged over the pixels.
@@ -94,6 +94,10 @@ pub struct Losses {
     /// `stage1.clearance` stroke radii (unweighted; 0 when `lambda_clear` is 0).
     #[serde(default)]
     pub clear: f64,
+    /// The interior term: letters' ink inside the other letters' hulls
+    /// (unweighted; 0 when `lambda_inside` is 0).
+    #[serde(default)]
+    pub inside: f64,
 }
 
 /// Milliseconds spent in each part of one iteration.

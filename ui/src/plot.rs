@@ -10,15 +10,17 @@ const MAX_POINTS: usize = 20_000;
 /// The loss terms received so far, one series each.
 #[derive(Clone, Debug, Default)]
 pub struct LossHistory {
-    series: [Vec<PlotPoint>; 7],
+    series: [Vec<PlotPoint>; 8],
     last_iteration: Option<usize>,
 }
 
-const NAMES: [&str; 7] = ["total", "vsd", "overlap", "single", "area", "read", "clear"];
+const NAMES: [&str; 8] = [
+    "total", "vsd", "overlap", "single", "area", "read", "clear", "inside",
+];
 
 /// One colour per series, shared by the curves and the legend above them:
 /// the engine's palette, in its order.
-fn colors() -> [Color32; 7] {
+fn colors() -> [Color32; 8] {
     std::array::from_fn(|i| {
         let [r, g, b] = telligram::palette_color(i);
         Color32::from_rgb(r, g, b)
@@ -36,11 +38,9 @@ impl LossHistory {
         }
         self.last_iteration = Some(iteration);
         let x = iteration as f64;
-        for (s, y) in self
-            .series
-            .iter_mut()
-            .zip([l.total, l.vsd, l.overlap, l.single, l.area, l.read, l.clear])
-        {
+        for (s, y) in self.series.iter_mut().zip([
+            l.total, l.vsd, l.overlap, l.single, l.area, l.read, l.clear, l.inside,
+        ]) {
             s.push(PlotPoint::new(x, if y.is_finite() { y } else { 0.0 }));
             if s.len() > MAX_POINTS {
                 *s = s.iter().step_by(2).copied().collect();

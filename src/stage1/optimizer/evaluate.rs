@@ -11,6 +11,7 @@ use super::{ms, Stage1};
 use crate::error::Result;
 use crate::prior::vsd::{vsd_gradient, Distilled};
 use crate::stage1::arrangement::{self, letter_geoms};
+use crate::stage1::interior;
 use crate::stage1::losses::particle_terms;
 use crate::stage1::morphology::to_vec;
 use crate::stage1::objective::{MaskTerms, Masks, ParticleObjective};
@@ -29,6 +30,10 @@ pub(super) struct Evaluated {
     pub(super) x0: Vec<Vec<f32>>,
     pub(super) areas: Vec<Vec<f64>>,
 }
+
+/// One particle's backward pass: its objective and where its joints'
+/// gradients go.
+type Backward<'a> = (&'a mut ParticleObjective, &'a mut Vec<Vec<[f32; 2]>>);
 
 impl Stage1 {
     /// The fused CPU path: the fused renderer, the fused objective
@@ -180,20 +185,35 @@ impl Stage1 {
         losses.total = total;
         timings.loss_ms = ms(t_loss) + shape_ms;
 
+        // The interior term: its gradient is the other letters' hulls.
+        let w_inside = self.spec.params.stage1.inside_weight(it);
+        let hulls: Vec<Vec<f32>> = if w_inside > 0.0 {
+            geo.iter().map(|g| interior::others_hulls(g, res)).collect()
+        } else {
+            Vec::new()
+        };
+
         let t_back = Instant::now();
         let w = (2.0 * p.w_sem / npx) as f32;
         let mut grads: Vec<Vec<Vec<[f32; 2]>>> = vec![Vec::new(); n_particles];
-        let mut work: Vec<(&mut ParticleObjective, &mut Vec<Vec<[f32; 2]>>)> = self.objective[..n_particles]
+        let mut inside = vec![0.0f64; n_particles];
+        let mut work: Vec<(Backward, &mut f64)> = self.objective[..n_particles]
             .iter_mut()
             .zip(grads.iter_mut())
+            .zip(inside.iter_mut())
             .collect();
         let fused = &self.fused;
-        for_each_split(&mut work, by_particle, |j, (o, out)| {
+        for_each_split(&mut work, by_particle, |j, ((o, out), e_inside)| {
             let g_occ: Vec<f32> = g_prior[j * n..(j + 1) * n].iter().map(|v| v * w).collect();
             // The buffer goes back into the particle's objective: one
             // allocation for the run, not one per iteration.
             let mut g_alpha = std::mem::take(&mut o.grad_alpha);
             o.backward(Masks::from(&fused[j]), band, &g_occ, &p, &mut g_alpha);
+            if let Some(h) = hulls.get(j) {
+                let f = &fused[j];
+                **e_inside =
+                    interior::add_interior(f.alpha(), h, f.rows(), res, w_inside as f32, &mut g_alpha);
+            }
             render_fused::backward_into_threads(
                 &canvas,
                 &letter_geoms(&geo[j], letters),
@@ -205,6 +225,8 @@ impl Stage1 {
             o.grad_alpha = g_alpha;
         });
         drop(work);
+        losses.inside = inside.iter().sum();
+        losses.total += w_inside * losses.inside;
         timings.backward_ms = ms(t_back);
         Ok(Evaluated {
             grads,
@@ -281,6 +303,17 @@ impl Stage1 {
             losses.overlap += t.overlap.double_value(&[]);
             losses.single += t.single.double_value(&[]);
             losses.area += t.area.double_value(&[]);
+        }
+        let w_inside = self.spec.params.stage1.inside_weight(self.state.iteration);
+        if w_inside > 0.0 {
+            for (g, a) in geo.iter().zip(&alphas) {
+                let hulls = Tensor::from_slice(&interior::others_hulls(g, res))
+                    .reshape(a.size())
+                    .to_device(self.device);
+                let inside = (a * hulls).sum(Kind::Float) / npx;
+                losses.inside += inside.double_value(&[]);
+                total += inside * w_inside;
+            }
         }
         losses.vsd = vsd.double_value(&[]);
         losses.total = total.double_value(&[]);

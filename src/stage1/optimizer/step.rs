@@ -130,6 +130,7 @@ impl Stage1 {
                 &mut losses.area,
                 &mut losses.read,
                 &mut losses.clear,
+                &mut losses.inside,
             ] {
                 *v /= n;
             }
