@@ -31,13 +31,13 @@ COLOUR = (30, 80, 180)
 
 def plot(rows, out):
     img, d, at = chart(
-        (0.4, 0.85),
+        (0.5, 0.9),
         (0.1, 0.4),
         (0.61, "61 %: the final top-5 before the readability work"),
         (0.1, ""),
         "share of final calligrams whose prompt is a top-5 shape match (telligram figure-rank)",
         "Tesseract, each letter read in place (its box of the calligram)",
-        x_ticks=10,
+        x_ticks=9,
         y_ticks=7,
         size=(860, 560),
     )
@@ -45,15 +45,21 @@ def plot(rows, out):
     xy = [at(r["calligram_top5"], r["tesseract_in_context"]) for r in pts]
     if len(xy) > 1:
         d.line(xy, fill=COLOUR, width=2)
+    used = []
     for r, (px, py) in zip(pts, xy):
         big = 7 if r["default"] else 5
+        # A label near an earlier one goes below it.
+        ty = py - 6
+        while any(abs(ty - uy) < 13 and abs(px - ux) < 200 for ux, uy in used):
+            ty += 13
+        used.append((px, ty))
         d.ellipse([px - big, py - big, px + big, py + big], fill=COLOUR)
         lam = r["name"].rsplit("-", 1)[1]
         label = (
             f"{lam}{' (default)' if r['default'] else ''}: own {r['tesseract_accuracy'] * 100:.0f} %, "
             f"final IoU {r['calligram_iou_median']:.2f}"
         )
-        d.text((px + 9, py - 6), label, fill=COLOUR)
+        d.text((px + 9, ty), label, fill=COLOUR)
     img.save(out)
 
 

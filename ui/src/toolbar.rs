@@ -324,8 +324,8 @@ pub fn status_ui(ui: &mut Ui, s: &StatusInfo<'_>) {
         if let Some(l) = s.losses {
             ui.separator();
             ui.label(format!(
-                "loss {:.4} (vsd {:.4}, overlap {:.4}, single {:.4}, area {:.4})",
-                l.total, l.vsd, l.overlap, l.single, l.area
+                "loss {:.4} (vsd {:.4}, overlap {:.4}, inside {:.4}, single {:.4}, area {:.4})",
+                l.total, l.vsd, l.overlap, l.inside, l.single, l.area
             ));
         }
         if s.show_timings {
