@@ -9,7 +9,7 @@
 //!
 //! | control | 0 | default | 1 |
 //! |---|---|---|---|
-//! | `figure` | `lambda_clear` 0.1 (letters kept apart: no stroke across a neighbour), and below 0.5 the run starts from the row (`figure_start` off) | 0.5: the defaults | `lambda_read` 0, `lambda_inside` 0, `limit_stiffness` 0 (no readability force, letters may lie over each other, no pose limits) |
+//! | `figure` | `lambda_clear` 0.1 (letters kept apart: no stroke across a neighbour), `lambda_inside` 0, and below 0.5 the run starts from the row (`figure_start` off) | 0.5: the defaults | `lambda_read` 0, `lambda_inside` 0, `limit_stiffness` 0 (no readability force, letters may lie over each other, no pose limits) |
 //! | `fill` | `stage2.fill` 0 (thin strokes) | `stage2.fill`'s default | `stage2.fill` 1 (filled) |
 //! | `weight` | `stage2.radius_factors` ×½ | 0.5: the defaults | `stage2.radius_factors` ×2 |
 //!
@@ -284,7 +284,10 @@ fn clamp_unit(v: f64) -> f64 {
 }
 
 /// Below 0.5 (`s` = 1 − 2·figure, 0 → 1): the run starts from the row, not
-/// in the figure, and the clearance term rises linearly to `LEGIBLE_CLEAR`,
+/// in the figure, the clearance term rises linearly to `LEGIBLE_CLEAR` and
+/// the interior term falls linearly to 0 (with the clearance term at 0.1 it
+/// cost *Legible* 2.4 points of the own crops and 6 of the final top-5 for
+/// 0.4 in place: README, "Presets"),
 /// the rest at the defaults (the earlier legibility half,
 /// a weaker pull to the figure and tighter pose limits, read no better on the
 /// quality set: README, "Presets"). Above 0.5 (`t` = 2·figure − 1, 0 → 1):
@@ -306,7 +309,7 @@ fn apply_figure(figure: f64, p: &mut Params) {
     if f <= 0.5 {
         let s = 1.0 - 2.0 * f;
         s1.lambda_clear = d.lambda_clear + (LEGIBLE_CLEAR - d.lambda_clear) * s;
-        s1.lambda_inside = d.lambda_inside;
+        s1.lambda_inside = d.lambda_inside * (1.0 - s);
         s1.lambda_read = d.lambda_read;
         s1.limit_stiffness = d.limit_stiffness;
     } else {
@@ -402,12 +405,14 @@ mod tests {
         assert_eq!(legible.stage2.fill, 0.0);
         assert!(legible.stage1.lambda_clear > d.lambda_clear);
         assert!(!legible.stage1.figure_start, "Legible starts from the row");
+        assert_eq!(legible.stage1.lambda_inside, 0.0);
         let mut rest = legible.stage1.clone();
         rest.lambda_clear = d.lambda_clear;
+        rest.lambda_inside = d.lambda_inside;
         rest.figure_start = d.figure_start;
         assert_eq!(
             rest, d,
-            "Legible moves only the clearance and the start in Stage 1"
+            "Legible moves only the clearance, the interior term and the start in Stage 1"
         );
         let figure = applied(
             ShippedPreset::named("figure first")
@@ -436,7 +441,7 @@ mod tests {
         });
         let s = &legible.stage1;
         close(s.lambda_clear, 0.1);
-        close(s.lambda_inside, Params::default().stage1.lambda_inside);
+        close(s.lambda_inside, 0.0);
         close(s.w_sem, 120.0);
         close(s.lambda_read, 20.0);
         close(s.max_rotation, 20.0);
