@@ -12,39 +12,48 @@
 //!
 //! with `H_j` letter `j`'s hull (the convex hull of its joints, rasterised at
 //! pixel centres, held fixed in the gradient), so d L_in / d a_k is
-//! max_{j ≠ k} H_j / n_px. A letter of one stroke (`l`, `I`) has no inside.
+//! max_{j ≠ k} H_j / n_px. A letter of one stroke (`l`, `I`) has little or no
+//! inside.
 //! Both renderers use the same hulls ([`others_hulls`]).
 
+use super::objective::Masks;
+
 /// Per letter, the hulls of every other letter (`K × res²`, letter-major,
-/// 1 inside one of them), from the letters' joints in pixels.
+/// 1 inside one of them), from the letters' joints in pixels. Each hull is
+/// drawn once and counted per pixel: a pixel lies in another letter's hull
+/// when more hulls than the letter's own cover it.
 pub(crate) fn others_hulls(geo: &[Vec<[f32; 2]>], res: usize) -> Vec<f32> {
     let n = res * res;
-    let hulls: Vec<Vec<f32>> = geo.iter().map(|j| hull_mask(&convex_hull(j), res)).collect();
+    let hulls: Vec<Vec<bool>> = geo.iter().map(|j| hull_mask(&convex_hull(j), res)).collect();
+    let mut count = vec![0u16; n];
+    for h in &hulls {
+        for (c, &inside) in count.iter_mut().zip(h) {
+            *c += u16::from(inside);
+        }
+    }
     let mut out = vec![0.0f32; geo.len() * n];
-    for (k, o) in out.chunks_exact_mut(n.max(1)).enumerate() {
-        for (j, h) in hulls.iter().enumerate() {
-            if j != k {
-                for (v, &hv) in o.iter_mut().zip(h) {
-                    *v = v.max(hv);
-                }
+    for (o, h) in out.chunks_exact_mut(n.max(1)).zip(&hulls) {
+        for ((v, &c), &own) in o.iter_mut().zip(&count).zip(h) {
+            if c > u16::from(own) {
+                *v = 1.0;
             }
         }
     }
     out
 }
 
-/// L_in of the masks `alpha` (`K × res²`) against [`others_hulls`]; adds
-/// `weight` · d L_in / d a_k to `g_alpha` within each letter's `rows` (where
-/// its gradient lives; none: every row).
+/// L_in of the masks against [`others_hulls`]; adds `weight` · d L_in / d a_k
+/// to `g_alpha` (`K × res²`) within each letter's rows (where its gradient
+/// lives, [`Masks`]).
 pub(crate) fn add_interior(
-    alpha: &[f32],
+    masks: Masks,
     others: &[f32],
-    rows: &[(usize, usize)],
     res: usize,
     weight: f32,
     g_alpha: &mut [f32],
 ) -> f64 {
     let n = res * res;
+    let alpha = masks.alpha;
     if n == 0 || alpha.len() != others.len() || g_alpha.len() != others.len() {
         return 0.0;
     }
@@ -52,13 +61,9 @@ pub(crate) fn add_interior(
     let npx = n as f32;
     let mut energy = 0.0f64;
     for kk in 0..k {
-        let (r0, r1) = rows
-            .get(kk)
-            .copied()
-            .filter(|_| rows.len() == k)
-            .unwrap_or((0, res));
-        let span = kk * n + (r0 * res).min(n)..kk * n + (r1 * res).clamp((r0 * res).min(n), n);
-        for i in span {
+        let span = masks.span(kk, k, res, n);
+        let at = kk * n;
+        for i in at + span.start..at + span.end {
             let h = others[i];
             if h > 0.0 {
                 energy += f64::from(alpha[i] * h);
@@ -99,10 +104,10 @@ fn convex_hull(points: &[[f32; 2]]) -> Vec<[f32; 2]> {
     hull
 }
 
-/// 1 at the pixel centres inside the convex polygon `hull`
-/// (counter-clockwise), 0 elsewhere and everywhere when it has no area.
-fn hull_mask(hull: &[[f32; 2]], res: usize) -> Vec<f32> {
-    let mut m = vec![0.0f32; res * res];
+/// The pixel centres inside the convex polygon `hull` (counter-clockwise);
+/// none when it has no area.
+fn hull_mask(hull: &[[f32; 2]], res: usize) -> Vec<bool> {
+    let mut m = vec![false; res * res];
     if hull.len() < 3 {
         return m;
     }
@@ -118,13 +123,10 @@ fn hull_mask(hull: &[[f32; 2]], res: usize) -> Vec<f32> {
     for y in lo(y0)..hi(y1) {
         for x in lo(x0)..hi(x1) {
             let c = [x as f32 + 0.5, y as f32 + 0.5];
-            let inside = hull
+            m[y * res + x] = hull
                 .iter()
                 .zip(hull.iter().cycle().skip(1))
                 .all(|(a, b)| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) >= 0.0);
-            if inside {
-                m[y * res + x] = 1.0;
-            }
         }
     }
     m
@@ -148,10 +150,7 @@ mod tests {
     #[test]
     fn a_hull_is_the_inside_of_the_joints() {
         let m = hull_mask(&convex_hull(&square(2.0, 3.0, 4.0)), 10);
-        let inside: Vec<(usize, usize)> = (0..100)
-            .filter(|i| m[*i] > 0.0)
-            .map(|i| (i % 10, i / 10))
-            .collect();
+        let inside: Vec<(usize, usize)> = (0..100).filter(|i| m[*i]).map(|i| (i % 10, i / 10)).collect();
         // Pixel centres 2.5 … 5.5 across, 3.5 … 6.5 down.
         assert_eq!(inside.len(), 16, "{inside:?}");
         assert!(inside
@@ -159,7 +158,7 @@ mod tests {
             .all(|&(x, y)| (2..6).contains(&x) && (3..7).contains(&y)));
         // A bar has no inside.
         let bar = [[1.0, 1.0], [1.0, 5.0], [1.0, 8.0]];
-        assert!(hull_mask(&convex_hull(&bar), 10).iter().all(|v| *v == 0.0));
+        assert!(!hull_mask(&convex_hull(&bar), 10).iter().any(|v| *v));
     }
 
     #[test]
@@ -176,10 +175,10 @@ mod tests {
         let mut alpha = vec![0.0f32; 2 * n];
         alpha[n + 3 * res + 10] = 1.0;
         let mut g = vec![0.0f32; 2 * n];
-        assert_eq!(add_interior(&alpha, &others, &[], res, 1.0, &mut g), 0.0);
+        assert_eq!(add_interior(Masks::dense(&alpha), &others, res, 1.0, &mut g), 0.0);
         alpha[n + 3 * res + 3] = 0.5;
         g.fill(0.0);
-        let e = add_interior(&alpha, &others, &[], res, 2.0, &mut g);
+        let e = add_interior(Masks::dense(&alpha), &others, res, 2.0, &mut g);
         assert!((e - 0.5 / n as f64).abs() < 1e-9, "{e}");
         // The gradient is the weighted hull: descent lowers the ink inside.
         assert!((g[n + 3 * res + 3] - 2.0 / n as f32).abs() < 1e-9);
@@ -195,7 +194,12 @@ mod tests {
         let others = others_hulls(&geo, res);
         let alpha = vec![0.0f32; 2 * n];
         let mut g = vec![0.0f32; 2 * n];
-        add_interior(&alpha, &others, &[(0, res), (4, 6)], res, 1.0, &mut g);
+        let rows = [(0, res), (4, 6)];
+        let masks = Masks {
+            alpha: &alpha,
+            rows: &rows,
+        };
+        add_interior(masks, &others, res, 1.0, &mut g);
         let rows: Vec<usize> = (0..n).filter(|i| g[n + i] != 0.0).map(|i| i / res).collect();
         assert!(
             !rows.is_empty() && rows.iter().all(|r| (4..6).contains(r)),

@@ -70,7 +70,7 @@ impl<'a> Masks<'a> {
     }
 
     /// Letter `kk`'s pixel range within its own `n`-pixel image (`w` wide).
-    fn span(&self, kk: usize, k: usize, w: usize, n: usize) -> std::ops::Range<usize> {
+    pub(crate) fn span(&self, kk: usize, k: usize, w: usize, n: usize) -> std::ops::Range<usize> {
         match self.rows.get(kk) {
             Some(&(r0, r1)) if self.rows.len() == k => {
                 let start = (r0 * w).min(n);

@@ -185,6 +185,7 @@ impl Stage1 {
         losses.total = total;
         timings.loss_ms = ms(t_loss) + shape_ms;
 
+        let t_back = Instant::now();
         // The interior term: its gradient is the other letters' hulls.
         let w_inside = self.spec.params.stage1.inside_weight(it);
         let hulls: Vec<Vec<f32>> = if w_inside > 0.0 {
@@ -192,8 +193,6 @@ impl Stage1 {
         } else {
             Vec::new()
         };
-
-        let t_back = Instant::now();
         let w = (2.0 * p.w_sem / npx) as f32;
         let mut grads: Vec<Vec<Vec<[f32; 2]>>> = vec![Vec::new(); n_particles];
         let mut inside = vec![0.0f64; n_particles];
@@ -210,9 +209,8 @@ impl Stage1 {
             let mut g_alpha = std::mem::take(&mut o.grad_alpha);
             o.backward(Masks::from(&fused[j]), band, &g_occ, &p, &mut g_alpha);
             if let Some(h) = hulls.get(j) {
-                let f = &fused[j];
                 **e_inside =
-                    interior::add_interior(f.alpha(), h, f.rows(), res, w_inside as f32, &mut g_alpha);
+                    interior::add_interior(Masks::from(&fused[j]), h, res, w_inside as f32, &mut g_alpha);
             }
             render_fused::backward_into_threads(
                 &canvas,
