@@ -163,7 +163,7 @@ pub const PRESETS: [ShippedPreset; 3] = [
         figure: 0.75,
         fill: 1.0,
         weight: 0.5,
-        doc: "the figure first: a quarter of the readability force, letters filling their regions",
+        doc: "the figure first: a quarter of the readability force, no interior term, letters filling their regions",
     },
 ];
 
@@ -292,8 +292,10 @@ fn clamp_unit(v: f64) -> f64 {
 /// a weaker pull to the figure and tighter pose limits, read no better on the
 /// quality set: README, "Presets"). Above 0.5 (`t` = 2·figure − 1, 0 → 1):
 /// the readability weight falls as (1 − t)², through the sweep's measured
-/// points 20, 5 (at 0.75) and 0, the interior term's weight with it (letters
-/// may lie over each other again at 1) and the limits' stiffness to 0 (the
+/// points 20, 5 (at 0.75) and 0, the interior term's weight linearly to 0 at
+/// 0.75 (letters may lie over each other again: at 0.75 a quarter of it cost
+/// *Figure first* 0.043 of the final IoU and 2 points of the final top-5 for
+/// 4 points in place, README, "Presets") and the limits' stiffness to 0 (the
 /// sweep's `no-read-no-limits` point).
 fn apply_figure(figure: f64, p: &mut Params) {
     let d = Params::default().stage1;
@@ -316,7 +318,7 @@ fn apply_figure(figure: f64, p: &mut Params) {
         let t = 2.0 * f - 1.0;
         s1.lambda_clear = d.lambda_clear;
         s1.lambda_read = d.lambda_read * (1.0 - t) * (1.0 - t);
-        s1.lambda_inside = d.lambda_inside * (1.0 - t) * (1.0 - t);
+        s1.lambda_inside = d.lambda_inside * (1.0 - 2.0 * t).max(0.0);
         s1.limit_stiffness = d.limit_stiffness * (1.0 - t);
     }
 }
@@ -469,6 +471,12 @@ mod tests {
             ..Controls::default()
         });
         close(three_quarters.stage1.lambda_read, 5.0);
+        close(three_quarters.stage1.lambda_inside, 0.0);
+        let five_eighths = applied(Controls {
+            figure: 0.625,
+            ..Controls::default()
+        });
+        close(five_eighths.stage1.lambda_inside, 6.0);
         for end in [legible, figure] {
             end.validate().unwrap();
             let mut other = end.clone();

@@ -190,8 +190,8 @@ fields::params! {
             /// ink out of the other letters' convex hulls (a letter laid over
             /// another, a stroke in the mouth of a `c`), rising with λ_overlap's
             /// schedule. 0 turns it off; the Figure control lowers it to 0 towards
-            /// both ends (with the readability weight towards the figure, against
-            /// the clearance term towards legibility).
+            /// both ends (reached at 0.75 towards the figure, against the
+            /// clearance term towards legibility).
             // Measured (README, "Letters kept out of each other"; full set, 3
             // seeds): 12 reads about 10 points more in place for the same own
             // crops, for about 10 points of the final top-5; 5 and 8 give less

@@ -71,13 +71,17 @@ pub fn loss_plot_ui(ui: &mut Ui, history: &LossHistory) {
         return;
     }
     // The legend sits above the plot, never over the curves.
+    // Each entry (swatch, name and value) wraps as one, never split.
     ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 3.0;
         for ((name, color), s) in NAMES.iter().zip(colors()).zip(&history.series) {
             let last = s.last().map_or(0.0, |p| p.y);
-            let (rect, _) = ui.allocate_exact_size(egui::vec2(14.0, 4.0), egui::Sense::hover());
-            ui.painter().rect_filled(rect, 1.0, color);
-            ui.label(RichText::new(format!("{name} {last:.3}")).small());
-            ui.add_space(6.0);
+            ui.horizontal(|ui| {
+                let (rect, _) = ui.allocate_exact_size(egui::vec2(12.0, 4.0), egui::Sense::hover());
+                ui.painter().rect_filled(rect, 1.0, color);
+                ui.label(RichText::new(format!("{name} {last:.3}")).small());
+            });
+            ui.add_space(4.0);
         }
     });
     Plot::new("losses")
