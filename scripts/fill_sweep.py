@@ -7,6 +7,7 @@ point (the curve `stage2.fill`'s default is chosen from).
 
     scripts/fill_sweep.py --out fill-sweep             # runs every point, then plots
     scripts/fill_sweep.py --out fill-sweep --plot-only
+    scripts/fill_sweep.py --out old --points 2026-12-17  # the first sweep's points
 
 Each point is one `scripts/eval.py` run in `OUT/<name>`; the plot is
 `OUT/fill-tradeoff.png`, the table `OUT/fill-tradeoff.md`.
@@ -19,20 +20,40 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from sweep import chart, dot, run_points  # noqa: E402
 
-POINTS = [
-    ("fill-0", ["stage2.fill=0"]),
-    ("fill-0.5", ["stage2.fill=0.5"]),
-    ("fill-0.55", ["stage2.fill=0.55"]),
-    ("fill-0.625", ["stage2.fill=0.625"]),
-    ("fill-0.75", ["stage2.fill=0.75"]),
-    ("fill-1", ["stage2.fill=1"]),
-]
+# The points of each sweep: the first one (2026-12-17, seed 0, default
+# fill-0.5) and the one since the gaps narrow beyond the centred fill
+# (2026-12-24, seeds 0-2, default fill-0.6).
+SWEEPS = {
+    "2026-12-17": (
+        [
+            ("fill-0", ["stage2.fill=0"]),
+            ("fill-0.5", ["stage2.fill=0.5"]),
+            ("fill-0.55", ["stage2.fill=0.55"]),
+            ("fill-0.625", ["stage2.fill=0.625"]),
+            ("fill-0.75", ["stage2.fill=0.75"]),
+            ("fill-1", ["stage2.fill=1"]),
+        ],
+        "0",
+        "fill-0.5",
+    ),
+    "now": (
+        [
+            ("fill-0", ["stage2.fill=0"]),
+            ("fill-0.6", ["stage2.fill=0.6"]),
+            ("fill-0.75", ["stage2.fill=0.75"]),
+            ("fill-0.85", ["stage2.fill=0.85"]),
+            ("fill-1", ["stage2.fill=1"]),
+        ],
+        "0,1,2",
+        "fill-0.6",
+    ),
+}
 
 
-def plot(rows, out):
+def plot(rows, out, x_range=(0.0, 0.9), y_range=(0.3, 0.8)):
     img, d, at = chart(
-        (0.0, 0.9),
-        (0.3, 0.8),
+        x_range,
+        y_range,
         (0.55, "final IoU 0.55"),
         (0.55, "55 % goal"),
         "median IoU of the final calligram (seen at 96 px) with the prompt's silhouette",
@@ -67,11 +88,13 @@ def num(v, f=".3f"):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", required=True, type=Path)
-    ap.add_argument("--seeds", default="0")
-    ap.add_argument("--default", default="fill-0.5", help="the point the defaults sit on")
+    ap.add_argument("--points", choices=sorted(SWEEPS), default="now", help="which sweep's points")
+    ap.add_argument("--seeds", help="the sweep's seeds unless given")
+    ap.add_argument("--default", help="the point the defaults sit on, the sweep's unless given")
     ap.add_argument("--plot-only", action="store_true")
     args = ap.parse_args()
-    rows = run_points(POINTS, args.out, args.seeds, args.default, args.plot_only)
+    points, seeds, default = SWEEPS[args.points]
+    rows = run_points(points, args.out, args.seeds or seeds, args.default or default, args.plot_only)
     lines = [
         "| point | settings | Tesseract | Stage 1 IoU | final IoU | final coverage | final top-5 | occupancy top-5 |",
         "|---|---|---|---|---|---|---|---|",
@@ -83,7 +106,9 @@ def main():
             f"| {pct(r['calligram_top5'])} | {pct(r['occupancy_top5'])} |"
         )
     (args.out / "fill-tradeoff.md").write_text("\n".join(lines) + "\n")
-    plot(rows, args.out / "fill-tradeoff.png")
+    # The sweep since 2026-12-24 lies in a corner of the first one's axes.
+    ranges = {"now": ((0.5, 0.7), (0.5, 0.75))}.get(args.points, ((0.0, 0.9), (0.3, 0.8)))
+    plot(rows, args.out / "fill-tradeoff.png", *ranges)
     print("\n".join(lines))
 
 

@@ -79,7 +79,7 @@ impl Control {
                 "0 legibility first (letters kept apart, no stroke across a neighbour), 1 the figure \
                  first (no readability force, no pose limits); 0.5 is the defaults"
             }
-            Control::Fill => "0 draws each letter as a thin stroke, 1 fills its region (stage2.fill)",
+            Control::Fill => "0 draws each letter as its stroke, 1 fills its region but for thin white lines in its own gaps (stage2.fill)",
             Control::Weight => {
                 "Stroke thickness of the final letters: 0 half the default width, 1 twice it \
                  (stage2.radius_factors)"

@@ -349,8 +349,9 @@ fields::params! {
             /// How far each letter fills its region: 0 draws the letter as a thin
             /// stroke, 0.5 as a bold stroke whose width follows the room around it,
             /// 0.75 with its strokes moved to the middle of that room and as wide as
-            /// it, 1 fills the whole region except the letter's own counters and the
-            /// gaps between its strokes.
+            /// it, 1 fills the whole region but for thin white lines along the
+            /// letter's own counters and between its strokes (from 0.75 the white
+            /// kept there narrows).
             // Measured (README, "Letters that fill their region"; full set, 3 seeds,
             // the same Stage 1 states): 0.55 (strokes centred a fifth of the way)
             // reads 56.8 % with coverage 0.47 against 55.6 % and 0.46 for the

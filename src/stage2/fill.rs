@@ -38,8 +38,13 @@
 //! stroke that Stage 1 left beside the figure's edge grows into the room on
 //! its other side, and the letter keeps even, smooth strokes. Beyond it the
 //! radii rise on towards the farthest open pixel of the region and the stroke
-//! is clipped by what may take ink, so at f = 1 the letter fills its whole
-//! open region. The added part is opened morphologically (spikes and
+//! is clipped by what may take ink, while the white kept between far parts
+//! narrows ([`narrower`]: `min_gap` to [`FILLED_GAP`] of itself, `gap_growth`
+//! to 0), so at f = 1 the letter fills its whole region but for thin white
+//! lines along its counters and between its strokes, as a compact calligram's
+//! letters do. Letters drawn bold for their size already reach the wider
+//! rule's white at the centred fill, so this last part is where most of the
+//! figure comes from. The added part is opened morphologically (spikes and
 //! one-pixel necks go). Each letter tries a few fills up to the requested one
 //! and keeps the fullest that the readability scorer still reads about as
 //! well as the thin stroke and that keeps every counter the thin stroke has.
@@ -181,70 +186,97 @@ fn walk(sk: Skeleton<'_>, geo: &[f64], lens: &[f64], a: &Foot, b: &Foot) -> f64 
     best
 }
 
-/// For every pixel of the region's rectangle (row-major over `region.rect`):
-/// whether it lies in the letter's own negative space (see the module docs).
-/// Pixels outside M_k are false.
-pub(crate) fn negative_space(region: &Region<'_>, sk: Skeleton<'_>, rule: &GapRule) -> Vec<bool> {
-    let rect = region.rect;
-    let (rw, rh) = (rect.width(), rect.height());
-    let mut open = vec![false; rw * rh];
-    let segs: Vec<[usize; 2]> = sk
-        .segs
-        .iter()
-        .copied()
-        .filter(|&[a, b]| a < sk.joints.len() && b < sk.joints.len())
-        .collect();
-    if segs.len() < 2 {
-        return open;
-    }
-    let sk = Skeleton {
-        joints: sk.joints,
-        segs: &segs,
-    };
-    let geo = joint_geodesics(sk);
-    let lens: Vec<f64> = segs
-        .iter()
-        .map(|&[a, b]| sk.joints[a].distance(sk.joints[b]))
-        .collect();
-    let mut degree = vec![0usize; sk.joints.len()];
-    for &[a, b] in &segs {
-        degree[a] += 1;
-        degree[b] += 1;
-    }
-    let mut feet: Vec<Foot> = Vec::with_capacity(segs.len());
-    for y in rect.y0..rect.y1 {
-        for x in rect.x0..rect.x1 {
-            if region.labels[y * region.width + x] != region.letter {
-                continue;
-            }
-            let p = Point::new(x as f64 + 0.5, y as f64 + 0.5);
-            feet.clear();
-            for (s, &[a, b]) in segs.iter().enumerate() {
-                let (t, q) = project_on_segment(p, sk.joints[a], sk.joints[b]);
-                let end = (t <= 0.0 && degree[a] == 1) || (t >= 1.0 && degree[b] == 1);
-                feet.push(Foot {
-                    seg: s,
-                    along: t * lens[s],
-                    point: q,
-                    dist: p.distance(q),
-                    end,
-                });
-            }
-            let Some(near) = feet.iter().min_by(|u, v| u.dist.total_cmp(&v.dist)).copied() else {
-                continue;
-            };
-            let limit = near.dist + rule.min_gap + rule.growth * near.dist;
-            let detour = DETOUR * near.dist.max(rule.floor);
-            let to_near = near.point - p;
-            open[(y - rect.y0) * rw + x - rect.x0] = feet.iter().any(|f| {
-                f.seg != near.seg
-                    && f.dist < limit
-                    && ((near.end && f.end) || to_near.dot(f.point - p) < 0.0)
-                    && walk(sk, &geo, &lens, &near, f) - near.point.distance(f.point) > detour
-            });
+/// Where a letter's own negative space lies (see the module docs), measured once under a rule and
+/// then opened under it or any narrower one ([`Gaps::open`]): per pixel of the
+/// region's rectangle its distances to the nearer part of the skeleton and to
+/// the nearest far part (infinite where none is far, between and within the
+/// rule's reach).
+pub(crate) struct Gaps {
+    near: Vec<f64>,
+    far: Vec<f64>,
+}
+
+impl Gaps {
+    pub(crate) fn measure(region: &Region<'_>, sk: Skeleton<'_>, rule: &GapRule) -> Gaps {
+        let rect = region.rect;
+        let (rw, rh) = (rect.width(), rect.height());
+        let mut gaps = Gaps {
+            near: vec![0.0; rw * rh],
+            far: vec![f64::INFINITY; rw * rh],
+        };
+        let segs: Vec<[usize; 2]> = sk
+            .segs
+            .iter()
+            .copied()
+            .filter(|&[a, b]| a < sk.joints.len() && b < sk.joints.len())
+            .collect();
+        if segs.len() < 2 {
+            return gaps;
         }
+        let sk = Skeleton {
+            joints: sk.joints,
+            segs: &segs,
+        };
+        let geo = joint_geodesics(sk);
+        let lens: Vec<f64> = segs
+            .iter()
+            .map(|&[a, b]| sk.joints[a].distance(sk.joints[b]))
+            .collect();
+        let mut degree = vec![0usize; sk.joints.len()];
+        for &[a, b] in &segs {
+            degree[a] += 1;
+            degree[b] += 1;
+        }
+        let mut feet: Vec<Foot> = Vec::with_capacity(segs.len());
+        for y in rect.y0..rect.y1 {
+            for x in rect.x0..rect.x1 {
+                if region.labels[y * region.width + x] != region.letter {
+                    continue;
+                }
+                let p = Point::new(x as f64 + 0.5, y as f64 + 0.5);
+                feet.clear();
+                for (s, &[a, b]) in segs.iter().enumerate() {
+                    let (t, q) = project_on_segment(p, sk.joints[a], sk.joints[b]);
+                    let end = (t <= 0.0 && degree[a] == 1) || (t >= 1.0 && degree[b] == 1);
+                    feet.push(Foot {
+                        seg: s,
+                        along: t * lens[s],
+                        point: q,
+                        dist: p.distance(q),
+                        end,
+                    });
+                }
+                let Some(near) = feet.iter().min_by(|u, v| u.dist.total_cmp(&v.dist)).copied() else {
+                    continue;
+                };
+                let j = (y - rect.y0) * rw + x - rect.x0;
+                gaps.near[j] = near.dist;
+                let limit = near.dist + rule.min_gap + rule.growth * near.dist;
+                let detour = DETOUR * near.dist.max(rule.floor);
+                let to_near = near.point - p;
+                gaps.far[j] = feet
+                    .iter()
+                    .filter(|f| {
+                        f.seg != near.seg
+                            && f.dist < limit
+                            && ((near.end && f.end) || to_near.dot(f.point - p) < 0.0)
+                            && walk(sk, &geo, &lens, &near, f) - near.point.distance(f.point) > detour
+                    })
+                    .map(|f| f.dist)
+                    .fold(f64::INFINITY, f64::min);
+            }
+        }
+        gaps
     }
-    open
+
+    /// The open pixels under `rule` (no wider than the rule measured with).
+    pub(crate) fn open(&self, rule: &GapRule) -> Vec<bool> {
+        self.near
+            .iter()
+            .zip(&self.far)
+            .map(|(&d, &f)| f < d + rule.min_gap + rule.growth * d)
+            .collect()
+    }
 }
 
 /// For every pixel of the region's rectangle: whether it lies in the white
@@ -345,6 +377,23 @@ pub(crate) const STROKE_FILL: f64 = 0.5;
 // before widening them reads as well as the variable-width stroke at 0.5 or
 // better, with more figure; past this fill the radii grow on into the region.
 pub(crate) const CENTRED_FILL: f64 = 0.75;
+
+/// At fill 1 the white kept between far parts of a letter narrows to this
+/// fraction of `min_gap`, no longer growing with the strokes: from
+/// [`CENTRED_FILL`] to 1 the letter's own gaps close in linearly towards the
+/// thin white lines of a compact calligram.
+pub(crate) const FILLED_GAP: f64 = 0.25;
+
+/// The gap rule at fill `f`: `rule` up to [`CENTRED_FILL`], then narrowing
+/// to [`FILLED_GAP`] at 1.
+pub(crate) fn narrower(rule: &GapRule, f: f64) -> GapRule {
+    let v = ((f - CENTRED_FILL) / (1.0 - CENTRED_FILL)).clamp(0.0, 1.0);
+    GapRule {
+        min_gap: rule.min_gap * (1.0 - (1.0 - FILLED_GAP) * v),
+        growth: rule.growth * (1.0 - v),
+        floor: rule.floor,
+    }
+}
 
 /// The variable-width stroke at fill `f` (the allowed pixels it covers).
 ///
@@ -563,30 +612,43 @@ pub(crate) fn fill(
     }
     let rect = region.rect;
     let (rw, rh) = (rect.width(), rect.height());
-    let mut open = negative_space(region, sk, rule);
+    let gaps = Gaps::measure(region, sk, rule);
     let neighbours = between_letters(region, rule);
-    for (o, n) in open.iter_mut().zip(&neighbours) {
-        *o |= *n;
-    }
-    // The region's pixels that may take ink, and the farthest of them.
-    let mut allowed = vec![false; rw * rh];
-    let mut r_full = thin_radius;
-    for y in rect.y0..rect.y1 {
-        for x in rect.x0..rect.x1 {
-            let i = y * region.width + x;
-            let j = (y - rect.y0) * rw + x - rect.x0;
-            if region.labels[i] == region.letter && !region.band[i] && !open[j] {
-                allowed[j] = true;
-                r_full = r_full.max(f64::from(region.dist[i]));
+    // The region's pixels that may take ink under a rule, the farthest one's
+    // distance and each pixel's nearest one that may not.
+    let room = |rule: &GapRule| {
+        let mut open = gaps.open(rule);
+        for (o, n) in open.iter_mut().zip(&neighbours) {
+            *o |= *n;
+        }
+        let mut allowed = vec![false; rw * rh];
+        let mut r_full = thin_radius;
+        for y in rect.y0..rect.y1 {
+            for x in rect.x0..rect.x1 {
+                let i = y * region.width + x;
+                let j = (y - rect.y0) * rw + x - rect.x0;
+                if region.labels[i] == region.letter && !region.band[i] && !open[j] {
+                    allowed[j] = true;
+                    r_full = r_full.max(f64::from(region.dist[i]));
+                }
             }
         }
-    }
-    let near = nearest_forbidden(&allowed, rect);
+        let near = nearest_forbidden(&allowed, rect);
+        (allowed, r_full, near)
+    };
+    let base = room(rule);
     let thin_counters = thin.counters(MIN_COUNTER_FRACTION);
     let mut masks = Vec::with_capacity(FILL_STEPS.len());
     for step in FILL_STEPS {
         let f = (fill * step).min(1.0);
-        let added = fill_stroke(&allowed, &near, rect, sk, thin_radius, r_full, f);
+        let narrowed;
+        let (allowed, r_full, near) = if f > CENTRED_FILL {
+            narrowed = room(&narrower(rule, f));
+            (&narrowed.0, narrowed.1, &narrowed.2)
+        } else {
+            (&base.0, base.1, &base.2)
+        };
+        let added = fill_stroke(allowed, near, rect, sk, thin_radius, r_full, f);
         let added = open_mask(&added, rw, rh, OPEN_FRACTION * stroke);
         let mut m = BoxMask::empty_over(rect);
         for (j, ink) in m.ink.iter_mut().enumerate() {
@@ -638,6 +700,60 @@ mod tests {
         assert_eq!(g[2], 7.0);
         assert_eq!(g[4 + 2], 4.0);
         assert!(g[3].is_infinite());
+    }
+
+    #[test]
+    fn a_fuller_fill_narrows_the_gaps_and_keeps_them_open() {
+        // An `n`: two legs 20 px apart joined at the top, in a 40 px square region.
+        let (w, h) = (40, 40);
+        let labels = vec![0i32; w * h];
+        let dist = vec![0.0f32; w * h];
+        let band = vec![false; w * h];
+        let region = Region {
+            rect: PixRect {
+                x0: 0,
+                y0: 0,
+                x1: w,
+                y1: h,
+            },
+            width: w,
+            labels: &labels,
+            dist: &dist,
+            band: &band,
+            letter: 0,
+        };
+        let joints = [
+            Point::new(10.0, 35.0),
+            Point::new(10.0, 8.0),
+            Point::new(30.0, 8.0),
+            Point::new(30.0, 35.0),
+        ];
+        let segs = [[0, 1], [1, 2], [2, 3]];
+        let sk = Skeleton {
+            joints: &joints,
+            segs: &segs,
+        };
+        let rule = GapRule {
+            min_gap: 6.0,
+            growth: 0.5,
+            floor: 3.0,
+        };
+        let gaps = Gaps::measure(&region, sk, &rule);
+        let row = |open: &[bool]| -> Vec<usize> { (0..w).filter(|x| open[25 * w + x]).collect() };
+        // Up to the centred fill the rule is the letter's own.
+        for f in [0.0, 0.5, CENTRED_FILL] {
+            let r = narrower(&rule, f);
+            assert_eq!((r.min_gap, r.growth), (rule.min_gap, rule.growth));
+        }
+        let wide = row(&gaps.open(&rule));
+        let narrow = row(&gaps.open(&narrower(&rule, 1.0)));
+        // Between the legs, about the middle: |d_far − d_near| < 6 + 0.5 d_near,
+        // then < 1.5.
+        assert_eq!(wide, (16..24).collect::<Vec<_>>());
+        assert_eq!(narrow, vec![19, 20]);
+        // Halfway the gap is between the two.
+        let half = row(&gaps.open(&narrower(&rule, 0.875)));
+        assert!(half.len() < wide.len() && half.len() > narrow.len(), "{half:?}");
     }
 
     #[test]

@@ -457,8 +457,10 @@ fn filled_glyphs_keep_their_counters_and_the_gaps_between_their_strokes() {
         }
     }
     // The word fills (a letter as tight as `e`, whose counter leaves no room,
-    // may not). Measured at the defaults: 1.41× (1.58× when the thin strokes
-    // were drawn at 0.6–0.8 of the Stage 1 stroke, before 2026-12-18).
+    // may not). Measured at the defaults: 1.59× with the gaps narrowing
+    // beyond the centred fill (since 2026-12-24), 1.48× before; 1.58× when
+    // the thin strokes were drawn at 0.6–0.8 of the Stage 1 stroke, before
+    // 2026-12-18.
     let area = |o: &telligram::Stage2Output| o.letters.iter().map(|l| l.glyph.area()).sum::<usize>();
     assert!(
         area(&filled) as f64 >= 1.3 * area(&thin) as f64,
@@ -512,12 +514,13 @@ fn the_fill_setting_moves_coverage_monotonically() {
         assert!(cov >= last - 1e-9, "coverage fell: {all:?}");
         last = cov;
     }
-    // Measured at the defaults: 0.868 → 0.870 → 0.872 (0.5) → 0.885 (0.75,
-    // centred) → 0.897 with the letters keeping Stage 1's bends (`bend` 0.75,
-    // since 2026-12-22), which cover most of this early occupancy; 0.625 →
-    // 0.679 drawn from their templates (`bend` 0), 0.49 → 0.64 with the one
-    // light stroke before 2026-12-22.
-    assert!(all[4] > all[0] + 0.02, "fill did little: {all:?}");
+    // Measured at the defaults: 0.808 → 0.809 → 0.811 (0.5) → 0.828 (0.75,
+    // centred) → 0.868 (1, the gaps narrowed to thin white lines; 0.841
+    // before they narrowed, 2026-12-24); with the letters keeping Stage 1's
+    // bends (`bend` 0.75) they cover most of this early occupancy at once;
+    // 0.625 → 0.679 drawn from their templates (`bend` 0), 0.49 → 0.64 with
+    // the one light stroke before 2026-12-22.
+    assert!(all[4] > all[0] + 0.04, "fill did little: {all:?}");
 }
 
 #[test]
