@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from sweep import chart, run_points  # noqa: E402
+from sweep import FIGURE_COLUMNS, chart, figure_cells, run_points  # noqa: E402
 
 # (name, series, settings). The Legible series is the preset's Fill and Weight
 # with the Figure control on its legibility half: Figure 0.5 is no clearance,
@@ -75,16 +75,9 @@ def main():
     series = {n: s for n, s, _ in POINTS}
     for r in rows:
         r["series"] = series[r["name"]]
-    lines = [
-        "| point | settings | Tesseract (own crops) | in place | Stage 1 IoU | final IoU | final coverage | final top-5 | occupancy top-5 |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
+    lines = [f"| point | settings | {FIGURE_COLUMNS} |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(
-            f"| {r['name']} | `{r['settings']}` | {r['tesseract_accuracy'] * 100:.1f} % "
-            f"| {r['tesseract_in_context'] * 100:.1f} % | {r['iou_median']:.3f} | {r['calligram_iou_median']:.3f} "
-            f"| {r['calligram_coverage_median']:.2f} | {r['calligram_top5'] * 100:.0f} % | {r['occupancy_top5'] * 100:.0f} % |"
-        )
+        lines.append(f"| {r['name']} | `{r['settings']}` | {figure_cells(r)} |")
     (args.out / "clearance-tradeoff.md").write_text("\n".join(lines) + "\n")
     plot(rows, args.out / "clearance-tradeoff.png")
     print("\n".join(lines))

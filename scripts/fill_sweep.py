@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from sweep import chart, dot, run_points  # noqa: E402
+from sweep import FIGURE_COLUMNS, chart, dot, dot_boxes, figure_cells, free_y, label_width, run_points  # noqa: E402
 
 # The points of each sweep: the first one (2026-12-17, seed 0, default
 # fill-0.5) and the one since the gaps narrow beyond the centred fill
@@ -62,27 +62,16 @@ def plot(rows, out, x_range=(0.0, 0.9), y_range=(0.3, 0.8)):
         y_ticks=6,
         size=(820, 540),
     )
-    placed = []
-    for r in rows:
-        if r.get("calligram_iou_median") is not None:
-            label = f"{r['name']}  cov {r['calligram_coverage_median']:.2f}"
-            x, y = r["calligram_iou_median"], r["tesseract_accuracy"]
-            px, py = at(x, y)
-            dy = 0
-            # Points close together (same readability): labels one under another.
-            while any(abs(px - qx) < 160 and abs(py + dy - qy) < 13 for qx, qy in placed):
-                dy += 13
-            placed.append((px, py + dy))
-            dot(d, at, x, y, label, r.get("default"), dy)
+    pts = [r for r in rows if r.get("calligram_iou_median") is not None]
+    xy = [at(r["calligram_iou_median"], r["tesseract_accuracy"]) for r in pts]
+    taken = dot_boxes(xy)
+    for r, (px, py) in zip(pts, xy):
+        label = f"{r['name']}  cov {r['calligram_coverage_median']:.2f}"
+        shown = label + (" (default)" if r.get("default") else "")
+        # A label runs clear of the other labels and dots, stepping down.
+        y = free_y(taken, px + 8, px + 8 + label_width(shown), py - 6)
+        dot(d, at, r["calligram_iou_median"], r["tesseract_accuracy"], label, r.get("default"), y - (py - 6))
     img.save(out)
-
-
-def pct(v):
-    return "n/a" if v is None else f"{v * 100:.0f} %"
-
-
-def num(v, f=".3f"):
-    return "n/a" if v is None else format(v, f)
 
 
 def main():
@@ -95,16 +84,9 @@ def main():
     args = ap.parse_args()
     points, seeds, default = SWEEPS[args.points]
     rows = run_points(points, args.out, args.seeds or seeds, args.default or default, args.plot_only)
-    lines = [
-        "| point | settings | Tesseract | Stage 1 IoU | final IoU | final coverage | final top-5 | occupancy top-5 |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
+    lines = [f"| point | settings | {FIGURE_COLUMNS} |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(
-            f"| {r['name']} | {r['settings']} | {r['tesseract_accuracy'] * 100:.1f} % | {num(r['iou_median'])} "
-            f"| {num(r['calligram_iou_median'])} | {num(r['calligram_coverage_median'], '.2f')} "
-            f"| {pct(r['calligram_top5'])} | {pct(r['occupancy_top5'])} |"
-        )
+        lines.append(f"| {r['name']} | {r['settings']} | {figure_cells(r)} |")
     (args.out / "fill-tradeoff.md").write_text("\n".join(lines) + "\n")
     # The sweep since 2026-12-24 lies in a corner of the first one's axes.
     ranges = {"now": ((0.5, 0.7), (0.5, 0.75))}.get(args.points, ((0.0, 0.9), (0.3, 0.8)))

@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from sweep import chart, run_points  # noqa: E402
+from sweep import FIGURE_COLUMNS, chart, dot_boxes, figure_cells, free_y, label_width, run_points  # noqa: E402
 
 WEIGHTS = ["0", "5", "8", "12", "20", "40"]
 DEFAULT = "inside-12"
@@ -45,21 +45,17 @@ def plot(rows, out):
     xy = [at(r["calligram_top5"], r["tesseract_in_context"]) for r in pts]
     if len(xy) > 1:
         d.line(xy, fill=COLOUR, width=2)
-    used = []
+    taken = dot_boxes(xy)
     for r, (px, py) in zip(pts, xy):
         big = 7 if r["default"] else 5
-        # A label near an earlier one goes below it.
-        ty = py - 6
-        while any(abs(ty - uy) < 13 and abs(px - ux) < 200 for ux, uy in used):
-            ty += 13
-        used.append((px, ty))
         d.ellipse([px - big, py - big, px + big, py + big], fill=COLOUR)
         lam = r["name"].rsplit("-", 1)[1]
         label = (
             f"{lam}{' (default)' if r['default'] else ''}: own {r['tesseract_accuracy'] * 100:.0f} %, "
             f"final IoU {r['calligram_iou_median']:.2f}"
         )
-        d.text((px + 9, ty), label, fill=COLOUR)
+        # A label runs clear of the other labels and dots, stepping down.
+        d.text((px + 9, free_y(taken, px + 9, px + 9 + label_width(label), py - 6)), label, fill=COLOUR)
     img.save(out)
 
 
@@ -73,18 +69,10 @@ def main():
     extra = [f"--binary={args.binary}"] if args.binary else []
     points = [(f"inside-{w}", [f"stage1.lambda_inside={w}"] + extra) for w in WEIGHTS]
     rows = run_points(points, args.out, args.seeds, DEFAULT, args.plot_only)
-    lines = [
-        "| `lambda_inside` | Tesseract (own crops) | in place | Stage 1 IoU | final IoU | final coverage | final top-5 (median rank) | occupancy top-5 |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
+    lines = [f"| `lambda_inside` | {FIGURE_COLUMNS} |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lam = r["name"].rsplit("-", 1)[1]
-        lines.append(
-            f"| {lam}{' (default)' if r['default'] else ''} | {r['tesseract_accuracy'] * 100:.1f} % "
-            f"| {r['tesseract_in_context'] * 100:.1f} % | {r['iou_median']:.3f} | {r['calligram_iou_median']:.3f} "
-            f"| {r['calligram_coverage_median']:.2f} | {r['calligram_top5'] * 100:.0f} % ({r['calligram_rank_median']}) "
-            f"| {r['occupancy_top5'] * 100:.0f} % |"
-        )
+        lines.append(f"| {lam}{' (default)' if r['default'] else ''} | {figure_cells(r)} |")
     (args.out / "interior-tradeoff.md").write_text("\n".join(lines) + "\n")
     plot(rows, args.out / "interior-tradeoff.png")
     print("\n".join(lines))

@@ -72,6 +72,58 @@ def dot(d, at, x, y, label, default, dy=0):
     d.text((px + 8, py - 6 + dy), label + (" (default)" if default else ""), fill=colour)
 
 
+def free_y(taken, x0, x1, y, step=13):
+    """The first height at or below `y` where a label spanning x0..x1 px
+    clears every box in `taken` ((x0, x1, y): labels and dots); the label's
+    box is added to `taken`."""
+    while any(a < x1 and x0 < b and abs(y - ty) < step for a, b, ty in taken):
+        y += step
+    taken.append((x0, x1, y))
+    return y
+
+
+def dot_boxes(xy):
+    """The boxes of the dots at pixels `xy`, for [`free_y`]."""
+    return [(px - 6, px + 6, py - 6) for px, py in xy]
+
+
+def label_width(label):
+    """About how wide the default font draws `label`, px."""
+    return 6 * len(label)
+
+
+# The readability and figure columns every sweep's table shares.
+FIGURE_COLUMNS = (
+    "Tesseract (own crops) | in place | Stage 1 IoU | final IoU | final coverage "
+    "| final top-5 (median rank) | occupancy top-5"
+)
+
+
+def figure_cells(r):
+    """A point's summary as the cells of [`FIGURE_COLUMNS`] (n/a where a
+    measure is missing)."""
+
+    def pct(k, f=".1f"):
+        return "n/a" if r.get(k) is None else f"{r[k] * 100:{f}} %"
+
+    def num(k, f=".3f"):
+        return "n/a" if r.get(k) is None else format(r[k], f)
+
+    rank = r.get("calligram_rank_median")
+    top5 = pct("calligram_top5", ".0f") + ("" if rank is None else f" ({rank})")
+    return " | ".join(
+        [
+            pct("tesseract_accuracy"),
+            pct("tesseract_in_context"),
+            num("iou_median"),
+            num("calligram_iou_median"),
+            num("calligram_coverage_median", ".2f"),
+            top5,
+            pct("occupancy_top5", ".0f"),
+        ]
+    )
+
+
 def run_points(points, out, seeds, default, plot_only):
     """Runs `scripts/eval.py` for every (name, params) point not finished in
     `out/<name>` (unless plot_only) and returns the finished summaries."""

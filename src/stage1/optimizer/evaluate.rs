@@ -186,13 +186,7 @@ impl Stage1 {
         timings.loss_ms = ms(t_loss) + shape_ms;
 
         let t_back = Instant::now();
-        // The interior term: its gradient is the other letters' hulls.
         let w_inside = self.spec.params.stage1.inside_weight(it);
-        let hulls: Vec<Vec<f32>> = if w_inside > 0.0 {
-            geo.iter().map(|g| interior::others_hulls(g, res)).collect()
-        } else {
-            Vec::new()
-        };
         let w = (2.0 * p.w_sem / npx) as f32;
         let mut grads: Vec<Vec<Vec<[f32; 2]>>> = vec![Vec::new(); n_particles];
         let mut inside = vec![0.0f64; n_particles];
@@ -208,9 +202,17 @@ impl Stage1 {
             // allocation for the run, not one per iteration.
             let mut g_alpha = std::mem::take(&mut o.grad_alpha);
             o.backward(Masks::from(&fused[j]), band, &g_occ, &p, &mut g_alpha);
-            if let Some(h) = hulls.get(j) {
-                **e_inside =
-                    interior::add_interior(Masks::from(&fused[j]), h, res, w_inside as f32, &mut g_alpha);
+            // The interior term: its gradient is the other letters' hulls,
+            // drawn in the particle's own task.
+            if w_inside > 0.0 {
+                let hulls = interior::others_hulls(&geo[j], res);
+                **e_inside = interior::add_interior(
+                    Masks::from(&fused[j]),
+                    &hulls,
+                    res,
+                    w_inside as f32,
+                    &mut g_alpha,
+                );
             }
             render_fused::backward_into_threads(
                 &canvas,
