@@ -82,9 +82,9 @@ def main():
     rows = run_points(points, args.out, args.seeds, "defaults", args.plot_only)
     seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
     lines = [f"| point | settings | {FIGURE_COLUMNS} |", "|---|---|---|---|---|---|---|---|---|"]
+    settings = dict(POINTS)
     for r in rows:
-        settings = " ".join(s for s in r["settings"].split() if not s.startswith("--set="))
-        lines.append(f"| {r['name']} | {settings or 'the defaults'} | {figure_cells(r)} |")
+        lines.append(f"| {r['name']} | {' '.join(settings[r['name']]) or 'the defaults'} | {figure_cells(r)} |")
     (args.out / "frontier.md").write_text("\n".join(lines) + "\n")
     sheet(rows, args.out, args.text, args.prompt, seeds)
     print("\n".join(lines))
